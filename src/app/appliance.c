@@ -24,41 +24,6 @@ static enum kin_mode_id video_mode_of(const struct avb_kinect_settings *k)
     return k->video_format == AVB_VIDEO_IR ? KIN_VIDEO_IR : KIN_VIDEO_BAYER;
 }
 
-/* The blendshape stage: basis blob, one mesh per trackable face, and the weight schedule that
- * stands in for the AU engine (a later stage fills blend_eval_weights from live AUs instead). */
-static int blend_open(struct avb_app *app, const struct avb_settings *s)
-{
-    int r = blend_basis_load(&app->arena, s->blend.basis, &app->basis);
-    if (r) { LOG_E(M, "%s: the basis is needed by the blend stage (make builds it; or blend.enabled = false)", s->blend.basis); return r; }
-    if ((r = blend_eval_init(&app->blend, &app->arena, &app->basis, s->faces.max_faces)) != 0) return r;
-    app->sched = AVB_ARENA_NEW(&app->arena, struct blend_sched, 1, "blend schedule");
-    if (!app->sched) return -ENOMEM;
-    r = s->blend.schedule[0] ? blend_sched_load(app->sched, s->blend.schedule, &app->basis)
-                             : blend_sched_parse(app->sched, blend_sched_demo, "built-in demo", &app->basis);
-    if (r) return r;
-    app->blend_on = 1;
-    LOG_I(M, "blend stage: %d targets x %d vertices, weights from %s", app->basis.n_targets, app->basis.n_vertices,
-          s->blend.schedule[0] ? s->blend.schedule : "the built-in demo schedule");
-    return 0;
-}
-
-/* Face i's weights at time t from the schedule (its faces cycle), then every tracked face's mesh. */
-static void run_blend(struct avb_app *app, uint64_t now)
-{
-    struct avb_app_stats *st = &app->stats;
-    uint64_t t0 = avb_now_ns();
-    int32_t t_ms = (int32_t)(((now - app->t_start_ns) / 1000000ull) % (uint64_t)(app->sched->duration_ms + 1));
-    int n = app->fout.n < app->blend.max_faces ? app->fout.n : app->blend.max_faces;
-    for (int i = 0; i < n; i++)
-        blend_sched_sample(app->sched, t_ms, i % app->sched->n_faces, app->basis.n_targets, blend_eval_weights(&app->blend, i));
-    if (n && blend_eval_faces(&app->blend, n) == 0) {
-        uint64_t dt = avb_now_ns() - t0;
-        st->blend_frames++;
-        st->blend_sum_ns += dt;
-        if (dt > st->blend_max_ns) st->blend_max_ns = dt;
-    }
-}
-
 int avb_app_open(struct avb_app *app, const struct avb_settings *s, const struct avb_app_io *io)
 {
     memset(app, 0, sizeof *app);
@@ -66,18 +31,11 @@ int avb_app_open(struct avb_app *app, const struct avb_settings *s, const struct
     app->max_frames = (uint32_t)s->run.max_frames;
     app->idle_ms = s->run.idle_timeout_ms;
     app->arena_bytes = AVB_APP_ARENA_BASE_BYTES;
-    int r;
-    if (s->faces.enabled) {
-        char path[FACES_MODELS_MAX + 16];
-        size_t lm_bytes = 0;
-        snprintf(path, sizeof path, "%s/lm68.bin", s->faces.models);
-        if ((r = lm_model_arena_bytes(path, &lm_bytes)) != 0) {
-            LOG_E(M, "%s: the landmark model is needed by the face stages (make builds it; or faces.enabled = false)", path);
-            return r;
-        }
-        app->arena_bytes += lm_bytes;
-    }
-    if (s->blend.enabled) app->arena_bytes += 4u << 20; /* basis (~0.2 MB), meshes, schedule */
+    struct rn_config rc = { .faces = &s->faces, .blend = &s->blend, .w = PRE_W, .h = PRE_H, .kinect = 1 };
+    size_t rn_bytes = 0;
+    int r = rn_arena_bytes(&rc, &rn_bytes);
+    if (r) { LOG_E(M, "the stage runner cannot be sized (faces.enabled = false runs without models)"); return r; }
+    app->arena_bytes += rn_bytes;
     /* One mapping for the whole steady state; MAP_POPULATE prefaults it (no page faults later). */
     app->arena_mem = mmap(NULL, app->arena_bytes, PROT_READ | PROT_WRITE,
                           MAP_PRIVATE | MAP_ANONYMOUS | MAP_POPULATE, -1, 0);
@@ -109,14 +67,8 @@ int avb_app_open(struct avb_app *app, const struct avb_settings *s, const struct
         int lr = kin_set_led(app->dev, (enum kin_led)s->kinect.led);
         if (lr) LOG_W(M, "LED not set: %s", strerror(-lr));
     }
-    r = pre_init(&app->pre, kin_registration(app->dev), &app->arena);
-    if (r) return r;
-    if (s->faces.enabled) {
-        uint64_t t0 = avb_now_ns();
-        if ((r = faces_init(&app->faces, &s->faces, &app->arena, PRE_W, PRE_H)) != 0) return r;
-        LOG_I(M, "face stages ready (models from %s loaded in %.0f ms)", s->faces.models, (avb_now_ns() - t0) / 1e6);
-    }
-    if (s->faces.enabled && s->blend.enabled && (r = blend_open(app, s)) != 0) return r;
+    rc.reg = kin_registration(app->dev);
+    if ((r = rn_open(&rc, &app->arena, &app->rn)) != 0) return r;
     LOG_D(M, "arena: %zu of %zu bytes used at init", app->arena.used, app->arena_bytes);
     return 0;
 }
@@ -173,24 +125,23 @@ int avb_app_format_stats(const struct avb_app_stats *st, const struct avb_app_st
                     st->lat_max_ns[0] / 1e3, vlat, st->lat_max_ns[1] / 1e3);
 }
 
-/* The face stages on the newest video frame, with the newest depth frame when it is recent
- * (the two streams run at the same 30 Hz; a depth frame older than two periods is not used). */
-#define DEPTH_MAX_AGE_NS 70000000ull
-static void run_faces(struct avb_app *app, const struct avb_app_hooks *hooks)
+/* The stage runner's result of one video frame: statistics, then the caller's hook. */
+static void note_result(struct avb_app *app, const struct rn_result *res, const struct avb_app_hooks *hooks)
 {
     struct avb_app_stats *st = &app->stats;
-    uint64_t t0 = avb_now_ns();
-    const uint16_t *depth = app->pre.depth.reg_mm && app->depth_t_ns && t0 - app->depth_t_ns < DEPTH_MAX_AGE_NS
-                                ? app->pre.depth.reg_mm : NULL;
-    if (faces_frame(app->faces, app->pre.video.grey, app->pre.video.grey_avg, depth, t0, &app->fout) < 0) return;
-    if (app->blend_on) run_blend(app, t0);
-    for (int i = 0; i < app->fout.n; i++)
-        if (app->fout.face[i].id > st->faces_seen) st->faces_seen = app->fout.face[i].id; /* ids count up from 1 */
-    uint64_t dt = avb_now_ns() - t0;
+    app->last = res;
+    if (!app->cfg->faces.enabled) return;
+    for (int i = 0; i < res->faces.n; i++)
+        if (res->faces.face[i].id > st->faces_seen) st->faces_seen = res->faces.face[i].id; /* ids count up from 1 */
     st->faces_frames++;
-    st->faces_sum_ns += dt;
-    if (dt > st->faces_max_ns) st->faces_max_ns = dt;
-    if (hooks && hooks->on_faces) hooks->on_faces(hooks->ctx, app);
+    st->faces_sum_ns += res->faces_ns;
+    if (res->faces_ns > st->faces_max_ns) st->faces_max_ns = res->faces_ns;
+    if (res->meshes) {
+        st->blend_frames++;
+        st->blend_sum_ns += res->blend_ns;
+        if (res->blend_ns > st->blend_max_ns) st->blend_max_ns = res->blend_ns;
+    }
+    if (hooks && hooks->on_result) hooks->on_result(hooks->ctx, res);
 }
 
 int avb_app_format_faces(const struct faces_out *fo, char *buf, int len)
@@ -234,21 +185,22 @@ int avb_app_run(struct avb_app *app, const struct avb_app_hooks *hooks, int prin
             if (pr == -ENODEV) atomic_store(&et.result, pr);
         }
         if (kin_frame_get(app->dev, KIN_STREAM_DEPTH, &f) == 0) {
-            if (pre_depth_frame(&app->pre, &f) == 0) {
+            if (rn_depth_frame(app->rn, &f, avb_now_ns()) == 0) {
                 st->depth_frames++;
-                app->depth_t_ns = avb_now_ns();
                 note_latency(st, 0, f.info->t_ready_ns);
-                if (hooks && hooks->on_depth) hooks->on_depth(hooks->ctx, &f, &app->pre.depth);
+                if (hooks && hooks->on_depth) hooks->on_depth(hooks->ctx, &f, &rn_images(app->rn)->depth);
             }
             kin_frame_release(app->dev, KIN_STREAM_DEPTH, &f);
             got = 1;
         }
         if (kin_frame_get(app->dev, KIN_STREAM_VIDEO, &f) == 0) {
-            if (pre_video_frame(&app->pre, &f) == 0) {
+            const struct rn_result *res = NULL;
+            uint64_t t0 = avb_now_ns();
+            if (rn_video_frame(app->rn, &f, t0, &res) == 0) {
                 st->video_frames++;
                 note_latency(st, 1, f.info->t_ready_ns);
-                if (hooks && hooks->on_video) hooks->on_video(hooks->ctx, &f, &app->pre.video);
-                if (app->faces) run_faces(app, hooks);
+                if (hooks && hooks->on_video) hooks->on_video(hooks->ctx, &f, &rn_images(app->rn)->video);
+                if (res) note_result(app, res, hooks);
             }
             kin_frame_release(app->dev, KIN_STREAM_VIDEO, &f);
             got = 1;
@@ -262,9 +214,9 @@ int avb_app_run(struct avb_app *app, const struct avb_app_hooks *hooks, int prin
                 char line[320];
                 avb_app_format_stats(st, &prev, (now - t_start) / 1e9, interval / 1e9, line, sizeof line);
                 LOG_I(M, "%s", line);
-                if (app->faces && st->faces_frames != prev.faces_frames) {
+                if (app->last && st->faces_frames != prev.faces_frames) {
                     uint32_t fn = st->faces_frames - prev.faces_frames;
-                    int k = avb_app_format_faces(&app->fout, line, sizeof line);
+                    int k = avb_app_format_faces(&app->last->faces, line, sizeof line);
                     if (k < (int)sizeof line)
                         k += snprintf(line + k, sizeof line - (size_t)k, " | face stages %.1f ms/frame (max %.1f)",
                                       fn ? (double)(st->faces_sum_ns - prev.faces_sum_ns) / fn / 1e6 : 0.0, st->faces_max_ns / 1e6);

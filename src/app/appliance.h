@@ -2,8 +2,9 @@
  *
  * Threads: the USB event thread runs kin_poll (libusb callbacks -> packet state machine -> frame
  * pools); the calling thread is the processing thread: it takes the newest frame of each stream
- * (older ones are dropped and counted by the driver), runs the preprocess stage and hands the
- * result to the caller's callbacks. Memory: one arena of AVB_APP_ARENA_BYTES obtained once at
+ * (older ones are dropped and counted by the driver) and hands it to the stage runner
+ * (runner/runner.h), which runs every stage and publishes the result; the appliance keeps the
+ * threads, timing, statistics and the caller's hooks. Memory: one arena of AVB_APP_ARENA_BYTES obtained once at
  * avb_app_open, sealed before streaming starts, so nothing is allocated while frames flow.
  * The loop ends on SIGINT/SIGTERM, after max_frames depth frames, when the device leaves, or when no
  * frame has arrived for idle_ms (replays end that way). */
@@ -13,15 +14,14 @@
 #include "app/settings.h"
 #include "core/arena.h"
 #include "kinect/kinect.h"
-#include "blend/blend_eval.h"
-#include "blend/blend_sched.h"
 #include "faces/faces.h"
 #include "preprocess/preprocess.h"
+#include "runner/runner.h"
 #include "usb/usb.h"
 
-/* The arena: this much for the driver, preprocess and detector buffers, plus the landmark
- * model's own size (from its header) when the face stages run. */
-#define AVB_APP_ARENA_BASE_BYTES (32u << 20)
+/* The arena: this much for the driver (iso buffers, frame slots, rings, registration tables), plus
+ * what the stage runner says it needs (rn_arena_bytes: preprocess, models, meshes). */
+#define AVB_APP_ARENA_BASE_BYTES (24u << 20)
 
 struct avb_app;
 struct avb_app_hooks {
@@ -29,9 +29,9 @@ struct avb_app_hooks {
     /* After preprocess; the frame (packed bytes, damage info) stays valid during the call. */
     void (*on_depth)(void *ctx, const struct kin_frame *f, const struct pre_depth *d);
     void (*on_video)(void *ctx, const struct kin_frame *f, const struct pre_video *v);
-    /* After the face and blend stages ran on a video frame (faces.enabled): app->fout is the face
-     * set, app->pre the images, blend_eval_mesh(&app->blend, i) face i's avatar mesh. */
-    void (*on_faces)(void *ctx, const struct avb_app *app);
+    /* After every stage ran on a video frame (faces.enabled): the published result (valid during
+     * the call). Images and meshes: rn_images / rn_blend_mesh on the app's runner. */
+    void (*on_result)(void *ctx, const struct rn_result *res);
 };
 
 struct avb_app_stats {
@@ -53,15 +53,8 @@ struct avb_app {
     struct avb_arena arena;
     void *arena_mem;
     size_t arena_bytes;
-    struct pre_ctx pre;
-    struct faces *faces;                     /* NULL when faces.enabled = false */
-    struct faces_out fout;                   /* the newest face set */
-    uint64_t depth_t_ns;                     /* when the newest depth frame was decoded */
-    /* blendshape stage (blend.enabled): face i of fout drives mesh i (blend_eval_mesh) */
-    struct blend_basis basis;
-    struct blend_eval blend;
-    struct blend_sched *sched;               /* the weights until the AU engine provides them */
-    int blend_on;
+    struct rn *rn;                           /* the stage runner */
+    const struct rn_result *last;            /* the newest result (processing thread), or NULL */
     uint64_t t_start_ns;
     struct avb_app_stats stats;
     int idle_ms;

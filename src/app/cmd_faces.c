@@ -1,7 +1,7 @@
 /* cmd_faces.c — `avatarbox faces IMAGE... [--depth MM.pgm]`: one JSON line per face found.
  *
- * For each image: our fixed-point cascade detector (full search), the box converted to the dlib
- * convention, the 68 landmarks from both paths (fixed point, the product; float, dlib's own
+ * For each image, through the stage runner in photograph mode (runner.h, faces_still): our
+ * fixed-point cascade detector (full search), the box converted to the dlib convention, the 68 landmarks from both paths (fixed point, the product; float, dlib's own
  * arithmetic, when build/models/lm68_ref.bin exists), and the head pose (PnP against the canonical
  * face; with --depth, a 16-bit host-endian PGM of millimetres registered to the image, the 3D
  * lift, per-point occlusion and the weighted Kabsch fit). Fields:
@@ -9,14 +9,16 @@
  *    "neighbors":n, "points":[[x,y]...] (fixed path, px, 2 decimals), "points_float":[[x,y]...]
  *    (dlib's integer points, or null), "pose":{"method":"kabsch"|"pnp","yaw_deg","pitch_deg",
  *    "roll_deg","t_mm":[x,y,z],"rms"}, "occluded":[i...] (with --depth only)}
- * A tool: memory is ordinary heap, sized per image. Exit 0, 1 when an image cannot be read. */
+ * A tool: memory is ordinary heap (the runner's arena grows with the largest image). Exit 0, 1 when an image cannot be read. */
 #include <errno.h>
 #include <getopt.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 #include "app/commands.h"
+#include "app/settings.h"
 #include "core/arena.h"
 #include "core/log.h"
 #include "detect/detect.h"
@@ -24,8 +26,8 @@
 #include "landmarks/landmarks.h"
 #include "pose/pose.h"
 #include "preprocess/preprocess.h"
+#include "runner/runner.h"
 
-#define MAX_FACES 64
 
 static void usage(FILE *f)
 {
@@ -38,6 +40,30 @@ static void *arena_block(struct avb_arena *a, const char *name, size_t bytes)
     void *m = malloc(bytes);
     if (m) avb_arena_init(a, name, m, bytes);
     return m;
+}
+
+/* The stage runner for photographs up to w x h: reopened (models loaded again) only when an image
+ * is larger than every one before it. */
+struct still_runner {
+    struct rn_config c;
+    void *mem;
+    struct avb_arena a;
+    struct rn *rn;
+};
+
+static int still_fit(struct still_runner *sr, int w, int h)
+{
+    if (sr->rn && w <= sr->c.w && h <= sr->c.h) return 0;
+    free(sr->mem);
+    sr->mem = NULL;
+    sr->rn = NULL;
+    if (w > sr->c.w) sr->c.w = w;
+    if (h > sr->c.h) sr->c.h = h;
+    size_t need;
+    int r = rn_arena_bytes(&sr->c, &need);
+    if (r) return r;
+    if (!(sr->mem = arena_block(&sr->a, "faces", need))) return -ENOMEM;
+    return rn_open(&sr->c, &sr->a, &sr->rn);
 }
 
 static int load_depth(const char *path, int w, int h, uint16_t **out)
@@ -63,12 +89,13 @@ static int load_depth(const char *path, int w, int h, uint16_t **out)
     return 0;
 }
 
-static void print_points(const struct lm_shape *s, int fixed)
+/* The fixed path's points (pixel Q8, 2 decimals) or the float path's integer points. */
+static void print_points(const struct lm_px_q8 *q8, const struct lm_shape *fl)
 {
     printf("[");
     for (int i = 0; i < LM_POINTS; i++) {
-        if (fixed) printf("%s[%.2f,%.2f]", i ? "," : "", s->q8[i].x / 256.0, s->q8[i].y / 256.0);
-        else printf("%s[%d,%d]", i ? "," : "", (int)s->px[i].x, (int)s->px[i].y);
+        if (q8) printf("%s[%.2f,%.2f]", i ? "," : "", q8[i].x / 256.0, q8[i].y / 256.0);
+        else printf("%s[%d,%d]", i ? "," : "", (int)fl->px[i].x, (int)fl->px[i].y);
     }
     printf("]");
 }
@@ -93,91 +120,83 @@ int cmd_faces(int argc, char **argv)
     if (optind >= argc) { usage(stderr); return 2; }
     if (depth_path && argc - optind != 1) { fprintf(stderr, "avatarbox faces: --depth goes with one image\n"); return 2; }
 
-    /* models: detector, compact landmark blob, and the reference blob when it was built */
-    char path[1024], ref_path[1024];
-    struct avb_arena ma, ra;
-    size_t need = 0, need_ref = 0;
-    snprintf(path, sizeof path, "%s/lm68.bin", models);
-    snprintf(ref_path, sizeof ref_path, "%s/lm68_ref.bin", models);
-    if (lm_model_arena_bytes(path, &need)) return 1;
-    int have_ref = lm_model_arena_bytes(ref_path, &need_ref) == 0;
-    if (!arena_block(&ma, "faces models", need + (8u << 20))) return 1;
-    struct lm_model *lm, *lm_ref = NULL;
-    struct avb_det_model *dm;
-    snprintf(path, sizeof path, "%s/lm68.bin", models);
-    if (lm_model_load(path, &ma, &lm)) return 1;
-    snprintf(path, sizeof path, "%s/face_cascade.bin", models);
-    if (avb_det_model_load_file(&dm, path, &ma)) return 1;
-    if (have_ref && arena_block(&ra, "faces ref", need_ref + 4096) && lm_model_load(ref_path, &ra, &lm_ref))
+    /* the stage runner in photograph mode (faces_still: a whole sweep, every detection fitted),
+     * and dlib's float path beside it when the reference blob was built */
+    static struct faces_settings fs;
+    struct avb_settings defaults;
+    if (avb_settings_defaults(&defaults)) return 1;
+    fs = defaults.faces;
+    fs.enabled = true;
+    if (snprintf(fs.models, sizeof fs.models, "%s", models) >= (int)sizeof fs.models) {
+        fprintf(stderr, "avatarbox faces: --models %s: path too long\n", models);
+        return 2;
+    }
+    struct still_runner sr = { .c = { .faces = &fs, .still = 1 } };
+    char ref_path[FACES_MODELS_MAX + 32];
+    struct avb_arena ra;
+    size_t need_ref = 0;
+    struct lm_model *lm_ref = NULL;
+    void *ref_mem = NULL;
+    if (faces_model_path(&fs, FACES_LM_REF_MODEL, ref_path, sizeof ref_path) == 0 && access(ref_path, R_OK) == 0 &&
+        lm_model_arena_bytes(ref_path, &need_ref) == 0 && (ref_mem = arena_block(&ra, "faces ref", need_ref + 4096)) &&
+        lm_model_load(ref_path, &ra, &lm_ref))
         lm_ref = NULL;
-    struct avb_det_params dp;
-    avb_det_params_default(&dp, dm);
-    if (min_size > 0) dp.min_size = min_size;
-    struct pose_params pp;
-    pose_params_default(&pp);
-    struct pose_camera cam;
-    pose_camera_kinect(&cam);
 
     int status = 0;
     for (int a = optind; a < argc; a++) {
-        uint8_t *rgb = NULL;
+        uint8_t *rgb = NULL, *avg = NULL;
         int w, h;
         if (inp_load_image(argv[a], &rgb, &w, &h)) { status = 1; continue; }
-        size_t n = (size_t)w * h;
-        uint8_t *luma = malloc(n), *avg = malloc(n);
         uint16_t *depth = NULL;
-        struct avb_arena da;
-        void *dmem = arena_block(&da, "faces detector", (size_t)(w + 1) * (h + 1) * 8 + (4u << 20));
-        struct avb_det *det;
-        if (!luma || !avg || !dmem || avb_det_init(&det, dm, &da, w, h) ||
-            (depth_path && load_depth(depth_path, w, h, &depth))) {
+        const struct rn_result *res = NULL;
+        if ((depth_path && load_depth(depth_path, w, h, &depth)) || still_fit(&sr, w, h)) {
             status = 1;
             goto next;
         }
-        pre_rgb_to_luma(rgb, luma, n);
-        pre_rgb_to_avg(rgb, avg, n);
-        struct avb_det_box boxes[MAX_FACES];
-        struct avb_det_stats ds;
-        int nb = avb_det_detect(det, luma, w, h, w, NULL, &dp, boxes, MAX_FACES, &ds);
-        if (nb < 0) { status = 1; goto next; }
-        for (int i = 0; i < nb; i++) {
-            struct avb_det_box db;
-            avb_det_box_to_dlib(dm, &boxes[i], &db);
-            struct lm_box box = { db.x, db.y, db.x + db.w - 1, db.y + db.h - 1 };
-            struct lm_shape fx, fl;
-            if (lm_fit_fixed(lm, avg, w, h, w, &box, &fx)) { status = 1; continue; }
-            int have_float = lm_ref && lm_fit_float(lm_ref, avg, w, h, w, &box, &fl) == 0;
-            struct pose_depth pd = { depth, w, h, w };
-            struct pose_result pr;
-            int pose_ok = pose_estimate(&pose_canon68, &pp, &cam, fx.q8, depth ? &pd : NULL, &pr) == 0;
+        if (min_size > 0) faces_set_min_size(rn_faces(sr.rn), min_size);
+        struct avb_rgb view = { rgb, w, h, w * 3 };
+        struct avb_depth dv = { depth, w, h, w };
+        if (rn_image_frame(sr.rn, &view, depth ? &dv : NULL, 0, RN_SCENE_CUT | RN_FULL_SEARCH, &res)) {
+            status = 1;
+            goto next;
+        }
+        if (lm_ref && !(avg = malloc((size_t)w * h))) { status = 1; goto next; }
+        if (avg) pre_rgb_to_avg(rgb, avg, (size_t)w * h);
+        for (int i = 0; i < res->faces.n; i++) {
+            const struct faces_face *fc = &res->faces.face[i];
+            const struct pose_result *pr = &fc->pose;
+            struct lm_shape fl;
+            int have_float = lm_ref && lm_fit_float(lm_ref, avg, w, h, w, &fc->box, &fl) == 0;
             printf("{\"image\":\"%s\",\"face\":%d,\"box\":[%d,%d,%d,%d],\"box_dlib\":[%d,%d,%d,%d],\"neighbors\":%d,"
-                   "\"points\":", argv[a], i, (int)boxes[i].x, (int)boxes[i].y, (int)boxes[i].w, (int)boxes[i].h,
-                   (int)box.left, (int)box.top, (int)box.right, (int)box.bottom, (int)boxes[i].neighbors);
-            print_points(&fx, 1);
+                   "\"points\":", argv[a], i, (int)fc->det.x, (int)fc->det.y, (int)fc->det.w, (int)fc->det.h,
+                   (int)fc->box.left, (int)fc->box.top, (int)fc->box.right, (int)fc->box.bottom, (int)fc->det.neighbors);
+            print_points(fc->pts, NULL);
             printf(",\"points_float\":");
-            if (have_float) print_points(&fl, 0);
+            if (have_float) print_points(NULL, &fl);
             else printf("null");
-            if (pose_ok) {
+            if (fc->pose_ok) {
                 printf(",\"pose\":{\"method\":\"%s\",\"yaw_deg\":%.2f,\"pitch_deg\":%.2f,\"roll_deg\":%.2f,"
                        "\"t_mm\":[%.1f,%.1f,%.1f],\"rms\":%.2f,\"points_used\":%d}",
-                       pr.method == POSE_KABSCH ? "kabsch" : "pnp", q16_to_double(pr.yaw_q16) * 180 / M_PI,
-                       q16_to_double(pr.pitch_q16) * 180 / M_PI, q16_to_double(pr.roll_q16) * 180 / M_PI,
-                       pr.t_mm_q4[0] / 16.0, pr.t_mm_q4[1] / 16.0, pr.t_mm_q4[2] / 16.0, pr.rms_q8 / 256.0,
-                       pr.n_used);
+                       pr->method == POSE_KABSCH ? "kabsch" : "pnp", q16_to_double(pr->yaw_q16) * 180 / M_PI,
+                       q16_to_double(pr->pitch_q16) * 180 / M_PI, q16_to_double(pr->roll_q16) * 180 / M_PI,
+                       pr->t_mm_q4[0] / 16.0, pr->t_mm_q4[1] / 16.0, pr->t_mm_q4[2] / 16.0, pr->rms_q8 / 256.0,
+                       pr->n_used);
             } else {
                 printf(",\"pose\":null");
             }
             if (depth) {
                 printf(",\"occluded\":[");
                 for (int k = 0, first = 1; k < LM_POINTS; k++)
-                    if (pose_ok && (pr.flags[k] & POSE_PT_OCCLUDED)) { printf("%s%d", first ? "" : ",", k); first = 0; }
+                    if (fc->pose_ok && (pr->flags[k] & POSE_PT_OCCLUDED)) { printf("%s%d", first ? "" : ",", k); first = 0; }
                 printf("]");
             }
             printf("}\n");
         }
         fflush(stdout);
     next:
-        free(rgb); free(luma); free(avg); free(depth); free(dmem);
+        free(rgb); free(avg); free(depth);
     }
+    free(sr.mem);
+    free(ref_mem);
     return status;
 }

@@ -35,13 +35,14 @@ static void usage(FILE *f)
 /* After the loop: the last video frame and the last face set (no per-frame cost). */
 static void write_overlay(const struct avb_app *app, const char *path)
 {
-    struct pv_image im = { PRE_W, PRE_H, PRE_W * 3, app->pre.video.rgb };
+    if (!app->last) return;
+    struct pv_image im = { PRE_W, PRE_H, PRE_W * 3, rn_images(app->rn)->video.rgb };
     struct pose_camera cam;
     pose_camera_kinect(&cam);
-    pv_overlay_faces(&im, &app->fout, &cam);
+    pv_overlay_faces(&im, &app->last->faces, &cam);
     if (pv_png_write(path, &im) == 0) {
         char line[320];
-        avb_app_format_faces(&app->fout, line, sizeof line);
+        avb_app_format_faces(&app->last->faces, line, sizeof line);
         LOG_I("run", "overlay of the last frame (%s) -> %s", line, path);
     }
 }

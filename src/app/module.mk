@@ -4,10 +4,10 @@
 MODULES += app
 app_SRCS := src/app/appliance.c src/app/replay_exec.c src/app/settings.c src/app/run_input.c
 # Everything a program or test that links `app` needs, in one list.
-APP_MODS := app blend faces track detect landmarks pose posecanon preprocess preview input kinect usb core
+APP_MODS := app runner blend faces track detect landmarks pose posecanon preprocess preview input kinect usb core
 PROGS += avatarbox
 avatarbox_SRCS := $(filter-out $(app_SRCS),$(wildcard src/app/*.c))
-avatarbox_MODS += app core
+avatarbox_MODS += app runner core
 avatarbox_MODS += capture
 avatarbox_MODS += detect landmarks pose posecanon
 

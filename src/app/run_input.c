@@ -1,7 +1,7 @@
 /* run_input.c — `avatarbox run --input FILE_OR_DIR`: the face stages on ordinary video, images or a
- * webcam (src/input, OpenCV at the edge) instead of a Kinect: no depth, so the detector searches
- * fully and the pose comes from PnP. Frames are processed as fast as they decode (a webcam paces
- * itself). The decoder may allocate; the face stages do not (arena sealed before the first frame). */
+ * webcam (src/input, OpenCV at the edge) instead of a Kinect, through the stage runner: no depth,
+ * so the detector searches fully and the pose comes from PnP. Frames are processed as fast as they decode (a webcam paces
+ * itself). The decoder may allocate; the stages do not (arena sealed before the first frame). */
 #include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -19,24 +19,20 @@
 int avb_run_input(const struct avb_settings *s, const char *spec, const char *overlay)
 {
     if (!s->faces.enabled) { LOG_E(M, "--input needs the face stages (faces.enabled = true)"); return -EINVAL; }
-    char path[FACES_MODELS_MAX + 16];
-    size_t lm_bytes = 0;
-    snprintf(path, sizeof path, "%s/lm68.bin", s->faces.models);
-    int r = lm_model_arena_bytes(path, &lm_bytes);
+    struct rn_config rc = { .faces = &s->faces, .blend = &s->blend, .w = PRE_W, .h = PRE_H };
+    size_t bytes = 0;
+    int r = rn_arena_bytes(&rc, &bytes);
     if (r) return r;
-    size_t bytes = lm_bytes + (16u << 20);
+    bytes += (size_t)PRE_W * PRE_H * 3 + 4096;
     void *mem = malloc(bytes);
     if (!mem) return -ENOMEM;
     struct avb_arena a;
     avb_arena_init(&a, "input", mem, bytes);
-    static struct faces_out fo;
-    struct faces *f = NULL;
+    struct rn *rn = NULL;
     uint8_t *rgb = AVB_ARENA_NEW(&a, uint8_t, PRE_W * PRE_H * 3, "input rgb");
-    uint8_t *luma = AVB_ARENA_NEW(&a, uint8_t, PRE_W * PRE_H, "input luma");
-    uint8_t *avg = AVB_ARENA_NEW(&a, uint8_t, PRE_W * PRE_H, "input avg");
     struct inp_source *src = NULL;
-    if (!rgb || !luma || !avg) r = -ENOMEM;
-    if (!r) r = faces_init(&f, &s->faces, &a, PRE_W, PRE_H);
+    if (!rgb) r = -ENOMEM;
+    if (!r) r = rn_open(&rc, &a, &rn);
     if (!r) r = inp_open(spec, PRE_W, PRE_H, &src);
     if (r) { free(mem); return r; }
     avb_arena_seal(&a);
@@ -44,27 +40,24 @@ int avb_run_input(const struct avb_settings *s, const char *spec, const char *ov
     uint32_t n = 0, n_prev = 0, with_face = 0, max_id = 0;
     double fps = 0;
     const char *name = NULL;
+    const struct rn_result *res = NULL;
+    const struct avb_rgb view = { rgb, PRE_W, PRE_H, PRE_W * 3 };
     while (!avb_sig_stop_requested() && (!s->run.max_frames || n < (uint32_t)s->run.max_frames)) {
         int got = inp_next(src, rgb, &name, &fps);
         if (got < 0) { r = got; break; }
         if (got == 0) break;
-        pre_rgb_to_luma(rgb, luma, PRE_W * PRE_H);
-        pre_rgb_to_avg(rgb, avg, PRE_W * PRE_H);
-        uint64_t ts = avb_now_ns();
-        /* image folders: every image is its own scene (no tracking across unrelated photos) */
-        if (name) {
-            faces_reset(f);
-            faces_set_detect_budget(f, 0); /* one image, one chance: search it whole */
-        }
-        if (faces_frame(f, luma, avg, NULL, ts, &fo) < 0) continue;
-        fsum += avb_now_ns() - ts;
+        /* image folders: every image is its own scene (no tracking across unrelated photos), and
+         * one image is one chance: searched whole */
+        unsigned flags = name ? RN_SCENE_CUT | RN_FULL_SEARCH : 0;
+        if (rn_image_frame(rn, &view, NULL, avb_now_ns(), flags, &res) < 0) continue;
+        fsum += res->faces_ns;
         n++;
-        if (fo.n) with_face++;
-        for (int i = 0; i < fo.n; i++) if (fo.face[i].id > max_id) max_id = fo.face[i].id;
+        if (res->faces.n) with_face++;
+        for (int i = 0; i < res->faces.n; i++) if (res->faces.face[i].id > max_id) max_id = res->faces.face[i].id;
         uint64_t now = avb_now_ns();
         if (s->run.stats_interval_ms && now >= t_next) {
             char line[320];
-            avb_app_format_faces(&fo, line, sizeof line);
+            avb_app_format_faces(&res->faces, line, sizeof line);
             LOG_I(M, "t=%.1fs frames %u (%.1f/s) | %s%s%s", (now - t0) / 1e9, n,
                   (n - n_prev) * 1e9 / (double)(now - t_next + (uint64_t)s->run.stats_interval_ms * 1000000ull),
                   line, name ? " | " : "", name ? name : "");
@@ -74,11 +67,11 @@ int avb_run_input(const struct avb_settings *s, const char *spec, const char *ov
     }
     LOG_I(M, "total: %u frames from %s, a face in %u of them, %u track ids, face stages %.1f ms/frame (source %.1f fps)",
           n, spec, with_face, max_id, n ? fsum / 1e6 / n : 0.0, fps);
-    if (overlay && n) {
+    if (overlay && n && res) {
         struct pv_image im = { PRE_W, PRE_H, PRE_W * 3, rgb };
         struct pose_camera cam;
         pose_camera_kinect(&cam);
-        pv_overlay_faces(&im, &fo, &cam);
+        pv_overlay_faces(&im, &res->faces, &cam);
         if (pv_png_write(overlay, &im) == 0) LOG_I(M, "overlay of the last frame -> %s", overlay);
     }
     inp_close(src);

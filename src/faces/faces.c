@@ -2,7 +2,10 @@
 #include <errno.h>
 #include <stdio.h>
 #include <string.h>
+#include <sys/stat.h>
 #include "core/log.h"
+
+#define M "faces"
 
 struct faces {
     struct faces_settings s;
@@ -16,18 +19,48 @@ struct faces {
     struct pose_camera cam;
 };
 
-int faces_init(struct faces **out, const struct faces_settings *s, struct avb_arena *a, int w, int h)
+int faces_model_path(const struct faces_settings *s, const char *name, char *buf, size_t len)
 {
+    int n = snprintf(buf, len, "%s/%s", s->models, name);
+    if (n < 0 || (size_t)n >= len) { LOG_E(M, "%s/%s: path too long", s->models, name); return -ENAMETOOLONG; }
+    return 0;
+}
+
+static long file_bytes(const char *path)
+{
+    struct stat st;
+    return stat(path, &st) == 0 ? (long)st.st_size : -1;
+}
+
+/* The landmark model (its header's size), the detector blob (read whole, then parsed into about as
+ * much again), the detector's integral images (two (w+1)(h+1) int32 planes) and row buffers, the
+ * tracker and pose state (in struct faces), and a margin for alignment. */
+int faces_arena_bytes(const struct faces_settings *s, int w, int h, size_t *bytes)
+{
+    char path[FACES_MODELS_MAX + 32];
+    size_t lm = 0;
+    int r = faces_model_path(s, FACES_LM_MODEL, path, sizeof path);
+    if (r || (r = lm_model_arena_bytes(path, &lm)) != 0) return r;
+    if ((r = faces_model_path(s, FACES_DET_MODEL, path, sizeof path)) != 0) return r;
+    long det = file_bytes(path);
+    if (det < 0) { LOG_E(M, "%s: %s (make builds it)", path, strerror(errno)); return -errno; }
+    *bytes = lm + 3 * (size_t)det + (size_t)(w + 1) * (size_t)(h + 1) * 8 + (size_t)w * 32 + sizeof(struct faces) +
+             (2u << 20);
+    return 0;
+}
+
+int faces_open(const struct faces_settings *s, struct avb_arena *a, int w, int h, struct faces **out)
+{
+    *out = NULL;
     struct faces *f = AVB_ARENA_NEW(a, struct faces, 1, "faces");
     if (!f) return -ENOMEM;
     f->s = *s;
     f->w = w;
     f->h = h;
     char path[FACES_MODELS_MAX + 32];
-    snprintf(path, sizeof path, "%s/lm68.bin", s->models);
-    int r = lm_model_load(path, a, &f->lm);
-    if (r) return r;
-    snprintf(path, sizeof path, "%s/face_cascade.bin", s->models);
+    int r = faces_model_path(s, FACES_LM_MODEL, path, sizeof path);
+    if (r || (r = lm_model_load(path, a, &f->lm)) != 0) return r;
+    if ((r = faces_model_path(s, FACES_DET_MODEL, path, sizeof path)) != 0) return r;
     if ((r = avb_det_model_load_file(&f->dm, path, a)) != 0) return r;
     if ((r = avb_det_init(&f->det, f->dm, a, w, h)) != 0) return r;
     avb_det_params_default(&f->dp, f->dm);
@@ -52,40 +85,84 @@ void faces_reset(struct faces *f)
 
 void faces_set_detect_budget(struct faces *f, uint32_t windows) { f->dp.window_budget = windows; }
 
-int faces_frame(struct faces *f, const uint8_t *luma, const uint8_t *avg, const uint16_t *reg_mm,
-                uint64_t t_ns, struct faces_out *out)
+void faces_set_min_size(struct faces *f, int px)
 {
-    struct trk_depth td = { reg_mm, f->w, f->h, f->w };
-    const struct trk_depth *tdp = reg_mm ? &td : NULL;
+    avb_det_params_default(&f->dp, f->dm);
+    f->dp.window_budget = (uint32_t)f->s.detect_budget;
+    if (px > 0) f->dp.min_size = px;
+}
+
+static int image_ok(const struct faces *f, const struct avb_grey *luma, const struct avb_grey *avg,
+                    const struct avb_depth *depth)
+{
+    if (!luma || !avg || !luma->px || !avg->px || luma->w != avg->w || luma->h != avg->h || luma->w > f->w ||
+        luma->h > f->h || (avb_depth_present(depth) && (depth->w != luma->w || depth->h != luma->h)))
+        return -EINVAL;
+    return 0;
+}
+
+/* Detections of this call (0 while a budgeted sweep is partial), boxes in detector order. */
+static int detect(struct faces *f, const struct avb_grey *luma, const struct avb_depth *depth,
+                  struct avb_det_box *boxes, int max, struct faces_out *out)
+{
+    int gated = avb_depth_present(depth) && f->s.depth_gating;
+    struct avb_det_depth dd = { gated ? depth->mm : NULL, gated ? depth->stride : 0, (uint32_t)(f->cam.fx_q8 >> 4) };
+    int n = avb_det_detect(f->det, luma->px, luma->w, luma->h, luma->stride, gated ? &dd : NULL, &f->dp, boxes, max,
+                           &out->det);
+    out->detected = 1;
+    return n;
+}
+
+static struct lm_box landmark_box(const struct faces *f, const struct avb_det_box *det)
+{
+    struct avb_det_box d;
+    avb_det_box_to_dlib(f->dm, det, &d);
+    struct lm_box b = { d.x, d.y, d.x + d.w - 1, d.y + d.h - 1 };
+    return b;
+}
+
+static void pose_of(const struct faces *f, const struct avb_depth *depth, struct faces_face *o)
+{
+    struct pose_depth pd = { avb_depth_present(depth) ? depth->mm : NULL, depth ? depth->w : 0, depth ? depth->h : 0,
+                             depth ? depth->stride : 0 };
+    o->pose_ok = pose_estimate(&pose_canon68, &f->pp, &f->cam, o->pts, pd.mm ? &pd : NULL, &o->pose) == 0;
+}
+
+int faces_frame(struct faces *f, const struct avb_grey *luma, const struct avb_grey *avg,
+                const struct avb_depth *depth, uint64_t t_ns, struct faces_out *out)
+{
+    int r = image_ok(f, luma, avg, depth);
+    if (r) return r;
+    struct trk_depth td = { avb_depth_present(depth) ? depth->mm : NULL, luma->w, luma->h,
+                            avb_depth_present(depth) ? depth->stride : 0 };
+    const struct trk_depth *tdp = td.mm ? &td : NULL;
     struct lm_shape s;
     struct lm_box b;
-    int r = trk_begin(&f->trk, t_ns);
-    if (r) return r;
+    struct avb_det_box found[TRK_MAX_FACES];
+    memset(found, 0, sizeof found);
+    if ((r = trk_begin(&f->trk, t_ns)) != 0) return r;
     for (int i = 0; i < TRK_MAX_FACES; i++) {
         if (trk_box(&f->trk, i, &b)) continue;
-        if (lm_fit_fixed(f->lm, avg, f->w, f->h, f->w, &b, &s) == 0) trk_observe(&f->trk, i, &s, tdp);
+        if (lm_fit_fixed(f->lm, avg->px, avg->w, avg->h, avg->stride, &b, &s) == 0) trk_observe(&f->trk, i, &s, tdp);
     }
     memset(&out->det, 0, sizeof out->det);
     out->detected = 0;
     if (trk_detect_wanted(&f->trk)) {
         struct avb_det_box boxes[16];
-        struct avb_det_depth dd = { reg_mm, f->w, (uint32_t)(f->cam.fx_q8 >> 4) };
-        int n = avb_det_detect(f->det, luma, f->w, f->h, f->w, reg_mm && f->s.depth_gating ? &dd : NULL, &f->dp,
-                               boxes, 16, &out->det);
-        out->detected = 1;
+        int n = detect(f, luma, depth, boxes, 16, out);
         for (int k = 0, fitted = 0; k < n && fitted < FACES_MAX_NEW; k++) {
-            struct avb_det_box d;
-            avb_det_box_to_dlib(f->dm, &boxes[k], &d);
-            struct lm_box nb = { d.x, d.y, d.x + d.w - 1, d.y + d.h - 1 };
+            struct lm_box nb = landmark_box(f, &boxes[k]);
             if (!trk_is_new(&f->trk, &nb)) continue;
             fitted++;
-            if (lm_fit_fixed(f->lm, avg, f->w, f->h, f->w, &nb, &s) == 0) trk_add(&f->trk, &nb, &s, tdp);
+            if (lm_fit_fixed(f->lm, avg->px, avg->w, avg->h, avg->stride, &nb, &s) == 0) {
+                int slot = trk_add(&f->trk, &nb, &s, tdp);
+                if (slot >= 0 && slot < TRK_MAX_FACES) found[slot] = boxes[k];
+            }
         }
     }
     trk_end(&f->trk);
     out->t_ns = t_ns;
     out->n = 0;
-    struct pose_depth pd = { reg_mm, f->w, f->h, f->w };
     for (int i = 0; i < TRK_MAX_FACES; i++) {
         const struct trk_face *tf = &f->trk.face[i];
         if (tf->state == TRK_EMPTY) continue;
@@ -94,8 +171,40 @@ int faces_frame(struct faces *f, const uint8_t *luma, const uint8_t *avg, const 
         o->state = tf->state;
         o->age = tf->age;
         o->box = tf->box;
+        o->det = found[i];
         memcpy(o->pts, tf->smooth, sizeof o->pts);
-        o->pose_ok = pose_estimate(&pose_canon68, &f->pp, &f->cam, o->pts, reg_mm ? &pd : NULL, &o->pose) == 0;
+        pose_of(f, depth, o);
+    }
+    return out->n;
+}
+
+int faces_still(struct faces *f, const struct avb_grey *luma, const struct avb_grey *avg,
+                const struct avb_depth *depth, struct faces_out *out)
+{
+    int r = image_ok(f, luma, avg, depth);
+    if (r) return r;
+    struct avb_det_box boxes[FACES_MAX_OUT];
+    uint32_t budget = f->dp.window_budget;
+    f->dp.window_budget = 0; /* one image, one chance: the whole sweep */
+    avb_det_reset_sweep(f->det);
+    memset(&out->det, 0, sizeof out->det);
+    int n = detect(f, luma, depth, boxes, FACES_MAX_OUT, out);
+    f->dp.window_budget = budget;
+    if (n < 0) return n;
+    out->t_ns = 0;
+    out->n = 0;
+    for (int k = 0; k < n; k++) {
+        struct faces_face *o = &out->face[out->n];
+        struct lm_shape s;
+        memset(o, 0, sizeof *o);
+        o->box = landmark_box(f, &boxes[k]);
+        if (lm_fit_fixed(f->lm, avg->px, avg->w, avg->h, avg->stride, &o->box, &s) != 0) continue;
+        o->id = (uint32_t)out->n + 1;
+        o->state = TRK_ACTIVE;
+        o->det = boxes[k];
+        memcpy(o->pts, s.q8, sizeof o->pts);
+        pose_of(f, depth, o);
+        out->n++;
     }
     return out->n;
 }

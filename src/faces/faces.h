@@ -2,30 +2,42 @@
  * (landmarks on each track's predicted box), look for new ones with the depth-gated detector
  * within a per-frame window budget, smooth, lift to 3D and estimate each head's pose.
  *
- *   struct faces *f; faces_init(&f, &settings.faces, arena, 640, 480);           (init)
- *   faces_frame(f, grey_luma, grey_avg, reg_mm_or_NULL, t_ns, &out);             (per frame)
+ *   size_t need; faces_arena_bytes(&settings.faces, 640, 480, &need);            (sizing)
+ *   struct faces *f; faces_open(&settings.faces, arena, 640, 480, &f);             (init)
+ *   faces_frame(f, &luma, &avg, &depth, t_ns, &out);                              (per frame)
+ *   faces_still(f, &luma, &avg, &depth, &out);                                    (one photograph)
  *
- * Inputs: the detector's grey (BT.601 luma, what the cascade was trained on), the landmark
- * model's grey ((R+G+B)/3, dlib's), both w x h with stride w, and optionally the depth in mm
- * registered onto that image (0 = none): with it the detector is depth-gated, the tracker checks
- * physical size and depth jumps, and the pose is the weighted 3D Kabsch fit with occlusion; without
- * it the detector searches fully and the pose comes from PnP.
+ * Inputs (views, src/core/view.h): the detector's grey (BT.601 luma, what the cascade was trained
+ * on), the landmark model's grey ((R+G+B)/3, dlib's), both at most the size given at open, and
+ * optionally the depth in mm registered onto that image (NULL or a NULL view = none): with it the
+ * detector is depth-gated, the tracker checks physical size and depth jumps, and the pose is the
+ * weighted 3D Kabsch fit with occlusion; without it the detector searches fully and the pose comes
+ * from PnP. faces_frame tracks across frames (video); faces_still treats the image on its own: a
+ * whole detector sweep, every detection fitted (up to FACES_MAX_OUT), no tracker, no smoothing.
  * Output: struct faces_out, a plain struct of up to TRK_MAX_FACES faces (copyable into a triple
  * buffer for the outputs). Work per frame: at most max_faces landmark fits for tracks, plus the
  * detector's budget and at most FACES_MAX_NEW fits of new detections; no allocation after init.
- * Models: build/models/lm68.bin and build/models/face_cascade.bin (faces.models folder). */
+ * Models: the stage owns their names: FACES_LM_MODEL and FACES_DET_MODEL in the faces.models
+ * folder (made by `make` under build/models), and faces_model_path() for tools that want the
+ * optional float reference model. Memory: everything from the arena given to faces_open;
+ * faces_arena_bytes() says how much (it reads the landmark model's header). */
 #ifndef AVB_FACES_H
 #define AVB_FACES_H
 #include <stdbool.h>
 #include <stdint.h>
 #include "core/arena.h"
 #include "core/config.h"
+#include "core/view.h"
 #include "detect/detect.h"
 #include "landmarks/landmarks.h"
 #include "pose/pose.h"
 #include "track/track.h"
 
 #define FACES_MAX_NEW 4        /* new detections fitted per frame at most */
+#define FACES_MAX_OUT 64       /* faces in one result: TRK_MAX_FACES tracked, or a photograph's */
+#define FACES_LM_MODEL "lm68.bin"          /* 68-point ERT, fixed-point layout (landmarks/) */
+#define FACES_LM_REF_MODEL "lm68_ref.bin"  /* the same model in dlib's float layout (optional) */
+#define FACES_DET_MODEL "face_cascade.bin" /* the face cascade (detect/) */
 #define FACES_MODELS_MAX 200
 
 /* [faces] of config/avatarbox.conf */
@@ -39,28 +51,41 @@ struct faces_settings {
 extern const struct avb_cfg_key faces_cfg_keys[];
 
 struct faces_face {
-    uint32_t id;               /* stable while tracked; never reused */
+    uint32_t id;               /* stable while tracked; never reused (faces_still: 1..n) */
     int state;                 /* TRK_ACTIVE (fitted this frame) or TRK_COASTING */
     uint32_t age;
-    struct lm_box box;
-    struct lm_px_q8 pts[LM_POINTS];   /* one-euro smoothed landmarks, pixel Q8 */
+    struct lm_box box;         /* the box the landmarks were fitted in (dlib convention) */
+    struct avb_det_box det;    /* the detection that found the face this frame (w = 0: none) */
+    struct lm_px_q8 pts[LM_POINTS];   /* one-euro smoothed landmarks, pixel Q8 (faces_still: raw) */
     int pose_ok;
     struct pose_result pose;
 };
 struct faces_out {
     uint64_t t_ns;
     int n;
-    struct faces_face face[TRK_MAX_FACES];
+    struct faces_face face[FACES_MAX_OUT];
     struct avb_det_stats det;  /* the detector's work in this frame */
     int detected;              /* the detector ran this frame */
 };
 
 struct faces;
-int faces_init(struct faces **out, const struct faces_settings *s, struct avb_arena *a, int w, int h);
+/* Arena bytes faces_open needs for images up to w x h with these settings (reads the landmark
+ * model's header: -ENOENT etc. when it is missing, logged with the path). */
+int faces_arena_bytes(const struct faces_settings *s, int w, int h, size_t *bytes);
+/* Loads the models and carves the detector, tracker and pose state for images up to w x h. */
+int faces_open(const struct faces_settings *s, struct avb_arena *a, int w, int h, struct faces **out);
+/* path of model `name` (one of the FACES_*_MODEL names) in the settings' folder. */
+int faces_model_path(const struct faces_settings *s, const char *name, char *buf, size_t len);
 /* Drops every track (a scene cut: the next image is unrelated to the last). */
 void faces_reset(struct faces *f);
 /* Detector windows per frame from now on (0 = a whole sweep per frame: single images). */
 void faces_set_detect_budget(struct faces *f, uint32_t windows);
-int faces_frame(struct faces *f, const uint8_t *luma, const uint8_t *avg, const uint16_t *reg_mm,
-                uint64_t t_ns, struct faces_out *out);
+/* Detector window side limits for photographs (px; 0 = the model's own). */
+void faces_set_min_size(struct faces *f, int px);
+/* One video frame: returns the number of faces in out (0..max_faces) or -errno. */
+int faces_frame(struct faces *f, const struct avb_grey *luma, const struct avb_grey *avg,
+                const struct avb_depth *depth, uint64_t t_ns, struct faces_out *out);
+/* One photograph, on its own: returns the number of faces in out (0..FACES_MAX_OUT) or -errno. */
+int faces_still(struct faces *f, const struct avb_grey *luma, const struct avb_grey *avg,
+                const struct avb_depth *depth, struct faces_out *out);
 #endif

@@ -5,3 +5,4 @@ $(B)/tests/faces/pgm_patch: tests/faces/pgm_patch.c
 EXTRA_TEST += $(B)/tests/faces/pgm_patch
 SCRIPT_TESTS += tests/faces/test_faces_cmd.sh
 SCRIPT_TESTS += tests/faces/test_run_input.sh
+SCRIPT_TESTS += tests/faces/test_faces_golden.sh

@@ -13,6 +13,7 @@
 #include <limits.h>
 #include <unistd.h>
 #include "app/appliance.h"
+#include "blend/blend_eval.h"
 #include "app/replay_exec.h"
 #include "core/log.h"
 
@@ -58,22 +59,24 @@ static void on_video(void *ctx, const struct kin_frame *f, const struct pre_vide
     p->video++;
 }
 
-static void on_faces(void *ctx, const struct avb_app *app)
+static struct avb_app app;
+
+static void on_result(void *ctx, const struct rn_result *res)
 {
     struct loop_probe *p = ctx;
-    const struct faces_out *fo = &app->fout;
+    const struct faces_out *fo = &res->faces;
     if (fo->n > 0) p->face_frames++;
     if ((uint32_t)fo->n > p->max_faces) p->max_faces = (uint32_t)fo->n;
     /* once, outside the counted window: the loop's fixed-point avatar mesh of face 0 against the
      * double reference with the same weights */
-    if (app->blend_on && fo->n > 0 && p->depth > p->disarm_at && !p->mesh_checked) {
+    const struct blend_basis *b = rn_blend_basis(app.rn);
+    if (b && res->meshes > 0 && p->depth > p->disarm_at && !p->mesh_checked) {
         static double w[BLEND_MAX_TARGETS], ref[BLEND_MAX_VERTICES * 3];
-        const struct blend_basis *b = &app->basis;
-        const int16_t *wq = app->blend.w_q15;
+        const int16_t *wq = rn_blend_weights(app.rn, 0);
         int active = 0;
         for (int t = 0; t < b->n_targets; t++) { w[t] = wq[t] / 32768.0; active += wq[t] != 0; }
         blend_eval_ref(b, w, ref);
-        const int32_t *v = blend_eval_mesh(&app->blend, 0);
+        const int32_t *v = rn_blend_mesh(app.rn, 0);
         double worst = 0;
         for (int k = 0; k < b->n_vertices * 3; k++) {
             double d = fabs(v[k] / 1024.0 - ref[k]);
@@ -93,8 +96,7 @@ static int run_loop(struct loop_probe *p, uint32_t frames)
     s.run.stats_interval_ms = 500;   /* the statistics line runs inside the counted window too */
     s.run.idle_timeout_ms = 3000;
     s.kinect.led = AVB_LED_KEEP;
-    static struct avb_app app;
-    struct avb_app_hooks hooks = { p, on_depth, on_video, on_faces };
+    struct avb_app_hooks hooks = { p, on_depth, on_video, on_result };
     p->arm_at = 2;                   /* after the first frame: init and stream start are done */
     p->disarm_at = p->arm_at + frames;
     int r = avb_app_open(&app, &s, NULL);
@@ -143,7 +145,10 @@ int main(int argc, char **argv)
         char lib[PATH_MAX];
         if (!realpath("build/libusb-replay.so", lib)) { printf("not ok - setup: build/libusb-replay.so missing\n"); return 1; }
         setenv("AVATARBOX_REPLAY_LIB", lib, 1);
-        avb_replay_exec(cap, "1", argv);   /* recorded pace: the threads run as on a device */
+        /* Half the recorded pace: the threads run as on a device, with twice the time per frame,
+         * so a loaded machine still processes every frame of the counted window (the proof is
+         * about allocations, not speed; make bench measures speed). */
+        avb_replay_exec(cap, "0.5", argv);
         printf("not ok - setup: cannot run over the replay shim with %s\n", cap);
         return 1;
     }
