@@ -2,7 +2,7 @@
 # a subcommand add themselves with `avatarbox_MODS += name` in their own module.mk.
 # Module `app` is the part tests link too: the appliance loop, settings and the replay re-exec.
 MODULES += app
-app_SRCS := src/app/appliance.c src/app/replay_exec.c src/app/settings.c src/app/run_input.c
+app_SRCS := src/app/appliance.c src/app/replay_exec.c src/app/settings.c src/app/run_input.c src/app/csv_sink.c
 # Everything a program or test that links `app` needs, in one list.
 APP_MODS := app runner blend faces track detect landmarks pose posecanon preprocess preview input kinect usb core
 PROGS += avatarbox

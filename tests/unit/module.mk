@@ -38,3 +38,7 @@ bench_core_MODS := core
 TESTS += test_core_crc32
 test_core_crc32_SRCS := tests/unit/test_core_crc32.c
 test_core_crc32_MODS := core
+
+TESTS += test_csv_sink
+test_csv_sink_SRCS := tests/unit/test_csv_sink.c tests/support/alloc_count.c src/app/csv_sink.c
+test_csv_sink_MODS := core
