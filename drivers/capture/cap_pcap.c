@@ -14,6 +14,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "core/bytes.h"
 #include "core/log.h"
 
 #define PCAP_MAGIC_US 0xA1B2C3D4u   /* libpcap, microsecond timestamps */
@@ -25,35 +26,13 @@
 #define DEFAULT_SNAPLEN 0x40000u    /* dumpcap's default, larger than any usbmon record we write */
 
 /* ---------------------------------------------------------------- byte access */
-static uint16_t ld16(const uint8_t *p, int swap)
-{
-    uint16_t v = (uint16_t)(p[0] | p[1] << 8);
-    return swap ? (uint16_t)(v >> 8 | v << 8) : v;
-}
-static uint32_t ld32(const uint8_t *p, int swap)
-{
-    uint32_t v = (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
-    return swap ? __builtin_bswap32(v) : v;
-}
-static uint64_t ld64(const uint8_t *p, int swap)
-{
-    uint64_t lo = ld32(p, 0), hi = ld32(p + 4, 0);
-    uint64_t v = lo | hi << 32;
-    return swap ? __builtin_bswap64(v) : v;
-}
-static void st16(uint8_t *p, uint16_t v, int be)
-{
-    if (be) { p[0] = (uint8_t)(v >> 8); p[1] = (uint8_t)v; }
-    else { p[0] = (uint8_t)v; p[1] = (uint8_t)(v >> 8); }
-}
-static void st32(uint8_t *p, uint32_t v, int be)
-{
-    for (int i = 0; i < 4; i++) p[be ? 3 - i : i] = (uint8_t)(v >> (8 * i));
-}
-static void st64(uint8_t *p, uint64_t v, int be)
-{
-    for (int i = 0; i < 8; i++) p[be ? 7 - i : i] = (uint8_t)(v >> (8 * i));
-}
+/* The file's byte order: swap / be set = big-endian (core/bytes.h does the work). */
+static uint16_t ld16(const uint8_t *p, int swap) { return swap ? avb_be16(p) : avb_le16(p); }
+static uint32_t ld32(const uint8_t *p, int swap) { return swap ? avb_be32(p) : avb_le32(p); }
+static uint64_t ld64(const uint8_t *p, int swap) { return swap ? avb_be64(p) : avb_le64(p); }
+static void st16(uint8_t *p, uint16_t v, int be) { if (be) avb_put_be16(p, v); else avb_put_le16(p, v); }
+static void st32(uint8_t *p, uint32_t v, int be) { if (be) avb_put_be32(p, v); else avb_put_le32(p, v); }
+static void st64(uint8_t *p, uint64_t v, int be) { if (be) avb_put_be64(p, v); else avb_put_le64(p, v); }
 
 /* ---------------------------------------------------------------- reader */
 struct cap_reader {

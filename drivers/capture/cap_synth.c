@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "capture/cap_synth_int.h"
+#include "core/bytes.h"
 #include "core/log.h"
 
 #define XFER_FLAGS_DIR_IN 0x200u
@@ -121,7 +122,7 @@ static void emit_ctl(struct synth *y)
     y->ctl_t = t;
     switch (st->kind) {
     case CTL_XFER: {
-        uint16_t wlength = (uint16_t)(st->setup[6] | st->setup[7] << 8);
+        uint16_t wlength = avb_le16(st->setup + 6);
         struct usb_event ev = { .urb_id = id, .type = 'S', .xfer_type = USB_XFER_CONTROL,
                                 .endpoint = in ? 0x80 : 0x00, .devnum = st->devnum, .status = STATUS_INPROGRESS,
                                 .length = wlength, .has_setup = 1, .data = in ? NULL : st->data,

@@ -17,7 +17,11 @@
 #include <stdint.h>
 #include "capture/cap_pcap.h"
 
-/* Frame and packet geometry (../shared/reference/kinect-v1-protocol.md 1.4). */
+/* Frame and packet geometry (docs/reference/kinect-v1-protocol.md#frame-sizes-and-packet-counts).
+ * The synthesiser keeps its own copy of every Kinect wire fact (these, the descriptors, opcodes and
+ * registers in cap_synth_ctl.c, the packet header in cap_synth_iso.c) on purpose, independent of
+ * drivers/kinect/kin_wire.h, so that its traffic is a test oracle a mistake in the driver's table
+ * cannot also creep into. */
 #define CAP_FRAME_W 640
 #define CAP_FRAME_H 480
 #define CAP_DEPTH_FRAME_BYTES 422400u /* 640*480*11/8 */
@@ -32,7 +36,7 @@
 #define CAP_ISO_URBS 16u
 #define CAP_UFRAME_US 125             /* USB 2.0 microframe */
 #define CAP_TICKS_PER_UFRAME 7500u    /* assumed 60 MHz device clock */
-#define CAP_DEPTH_FRAME_TICKS 2002155u  /* measured depth frame delta (reference 1.4) */
+#define CAP_DEPTH_FRAME_TICKS 2002155u  /* measured depth frame delta (docs/reference/kinect-v1-protocol.md#timestamps) */
 #define CAP_VIDEO_FRAME_TICKS2 4000575u /* twice the RGB delta: 2000287/2000288 alternate */
 #define CAP_EP_VIDEO 0x81
 #define CAP_EP_DEPTH 0x82

@@ -1,12 +1,14 @@
 /* cap_synth_ctl.c — the control side of a synthetic Kinect session: USB descriptors of the camera,
  * motor and audio devices, the camera's GM/RB command exchanges at open time, and the register
  * writes that start and stop the streams. Order and contents: docs/capture-format.md section 3;
- * protocol facts: ../shared/reference/kinect-v1-protocol.md 1.1-1.3, 1.9, 2. */
+ * protocol facts: docs/reference/kinect-v1-protocol.md. The numbers here are the synthesiser's own
+ * copy, independent of the driver's kinect/kin_wire.h on purpose (cap_synth.h says why). */
 #include <errno.h>
 #include <stdio.h>
 #include <string.h>
 
 #include "capture/cap_synth_int.h"
+#include "core/bytes.h"
 #include "core/log.h"
 
 /* Real factory calibration of a Kinect 1414, as read from the device over USB: the 29 registration
@@ -72,8 +74,6 @@ static int add_xfer(struct ctl_script *s, uint8_t dev, uint8_t req_type, uint8_t
     return 0;
 }
 
-static void put16(uint8_t *p, uint16_t v) { p[0] = (uint8_t)v; p[1] = (uint8_t)(v >> 8); }
-static void put32(uint8_t *p, uint32_t v) { put16(p, (uint16_t)v); put16(p + 2, (uint16_t)(v >> 16)); }
 
 /* ------------------------------------------------------------------ descriptors */
 struct devinfo {
@@ -177,14 +177,14 @@ static int command(struct ctl_script *s, uint8_t dev, uint16_t cmd, uint16_t *ta
     uint8_t *o = pool_take(s, out_len), *in = pool_take(s, in_len);
     if (!o || !in) return -ENOSPC;
     o[0] = 'G'; o[1] = 'M';
-    put16(o + 2, (uint16_t)nwords);
-    put16(o + 4, cmd);
-    put16(o + 6, *tag);
-    for (unsigned i = 0; i < nwords; i++) put16(o + 8 + 2 * i, words[i]);
+    avb_put_le16(o + 2, (uint16_t)nwords);
+    avb_put_le16(o + 4, cmd);
+    avb_put_le16(o + 6, *tag);
+    for (unsigned i = 0; i < nwords; i++) avb_put_le16(o + 8 + 2 * i, words[i]);
     in[0] = 'R'; in[1] = 'B';
-    put16(in + 2, (uint16_t)(reply_len / 2));
-    put16(in + 4, cmd);
-    put16(in + 6, *tag);
+    avb_put_le16(in + 2, (uint16_t)(reply_len / 2));
+    avb_put_le16(in + 4, cmd);
+    avb_put_le16(in + 6, *tag);
     if (reply_len) memcpy(in + 8, reply, reply_len);
     (*tag)++;
     if (add_xfer(s, dev, 0x40, 0, 0, 0, out_len, o, out_len)) return -ENOSPC;
@@ -202,13 +202,13 @@ static int open_camera(struct ctl_script *s, uint8_t dev, uint16_t *tag, int new
 {
     const struct cap_kinect_calib *c = &cap_kinect_1414_calib;
     uint8_t pad[8] = { 0 }, shift[4] = { 0 }, reg[118] = { 0 }, fixed[FIXED_PARAMS_NEWER] = { 0 };
-    for (int i = 0; i < 3; i++) put16(pad + 2 + 2 * i, c->pad[i]);
-    for (int i = 0; i < 29; i++) put32(reg + 2 + 4 * i, (uint32_t)c->reg[i]);
-    put16(shift + 2, c->const_shift);
+    for (int i = 0; i < 3; i++) avb_put_le16(pad + 2 + 2 * i, c->pad[i]);
+    for (int i = 0; i < 29; i++) avb_put_le32(reg + 2 + 4 * i, (uint32_t)c->reg[i]);
+    avb_put_le16(shift + 2, c->const_shift);
     for (int i = 0; i < 4; i++) {
         uint32_t bits;
         memcpy(&bits, &c->zero_plane[i], 4);
-        put32(fixed + ZERO_PLANE_OFFSET + 4 * i, bits);
+        avb_put_le32(fixed + ZERO_PLANE_OFFSET + 4 * i, bits);
     }
     /* Resolution and fps 0, as Debian's libfreenect 0.5.3 sends them at open time. */
     const uint16_t p41[5] = { 0x41, 0, 0, 0, 0 }, p04[5] = { 0 }, p40[5] = { 0x40, 0, 0, 0, 0 },
@@ -220,7 +220,7 @@ static int open_camera(struct ctl_script *s, uint8_t dev, uint16_t *tag, int new
     return rc;
 }
 
-/* reg <- value pairs of the stream starts (reference 1.3). */
+/* reg <- value pairs of the stream starts (docs/reference/kinect-v1-protocol.md#start-and-stop-sequences). */
 static const uint16_t depth_start_regs[][2] = {
     { 0x105, 0 }, { 0x06, 0 }, { 0x12, 3 }, { 0x13, 1 }, { 0x14, 0x1E }, { 0x06, 2 }, { 0x17, 0 } };
 static const uint16_t video_start_regs[][2] = {

@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "capture/cap_synth_int.h"
+#include "core/bytes.h"
 #include "core/log.h"
 
 /* ------------------------------------------------------------------ frame timing */
@@ -123,9 +124,8 @@ static uint32_t gen_packet(struct synth *y, struct sgen *g, int64_t m, uint8_t *
     slot[3] = (uint8_t)(g->flag_hi | (bad_flag ? 3 : p == 0 ? 1 : p == g->ppf - 1 ? 5 : 2));
     slot[4] = 0;
     slot[5] = seq;
-    slot[6] = (uint8_t)(total >> 8); /* big-endian packet length, header included */
-    slot[7] = (uint8_t)total;
-    slot[8] = (uint8_t)ts; slot[9] = (uint8_t)(ts >> 8); slot[10] = (uint8_t)(ts >> 16); slot[11] = (uint8_t)(ts >> 24);
+    avb_put_be16(slot + 6, (uint16_t)total); /* big-endian packet length, header included */
+    avb_put_le32(slot + 8, ts);              /* little-endian device timestamp */
     memcpy(slot + CAP_PKT_HDR_BYTES, g->frame + (size_t)p * g->payload, plen);
     uint32_t len = total;
     if (bad_magic) { g->rep->bad_magic++; cap_syn_fault(y, g, CAP_FAULT_BAD_MAGIC, f, p, seq, 0); }

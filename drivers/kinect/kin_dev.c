@@ -10,7 +10,7 @@ void kin_settings_default(struct kin_settings *s)
     memset(s, 0, sizeof *s);
     s->iso_xfers = 16;  /* libfreenect Linux: 16 transfers x 16 packets (src/usb_libusb10.h) */
     s->iso_pkts = 16;
-    s->iso_slot = 0;    /* ask the endpoint like libfreenect, 1920 when it cannot say */
+    s->iso_slot = 0;    /* ask the endpoint like libfreenect, KIN_ISO_SLOT_BYTES when it cannot say */
     s->frame_slots = 4;
     s->damage_policy = KIN_DAMAGE_MARK;
     s->open_motor = 1;
@@ -67,7 +67,7 @@ static int setup_stream(struct kin_dev *dev, enum kin_mode_id id, struct avb_are
     uint32_t slot = dev->set.iso_slot;
     if (!slot) {
         int mx = usb_max_iso_packet(dev->cam, m->ep);
-        slot = mx > 0 ? (uint32_t)mx : 1920; /* 1920 = 2 x 960-byte transactions per microframe */
+        slot = mx > 0 ? (uint32_t)mx : KIN_ISO_SLOT_BYTES; /* 2 x 960-byte transactions per microframe */
     }
     struct usb_iso_cfg cfg = { m->ep, dev->set.iso_xfers, dev->set.iso_pkts, slot, on_packet, on_xfer, s };
     r = usb_iso_init(dev->cam, &cfg, a, &s->iso);
@@ -119,13 +119,13 @@ int kin_open(struct usb_ctx *usb, const char *serial, int index, const struct ki
     atomic_init(&dev->gone, 0);
     int r = usb_open(usb, &dev->desc.camera, &dev->cam);
     if (r) { LOG_E("kinect", "camera open: %s", usb_strerror(r)); return r; }
-    r = usb_detach_kernel(dev->cam, 0); /* gspca_kinect */
+    r = usb_detach_kernel(dev->cam, KIN_CAM_IFACE); /* gspca_kinect */
     if (r < 0) goto fail;
     dev->kernel_detached = r == 1;
-    r = usb_claim(dev->cam, 0);
+    r = usb_claim(dev->cam, KIN_CAM_IFACE);
     if (r) { LOG_E("kinect", "camera: claim interface 0: %s", usb_strerror(r)); goto fail; }
     if (dev->desc.model == KIN_MODEL_K4W) {
-        r = usb_set_alt(dev->cam, 0, 1); /* K4W streams on alternate setting 1 */
+        r = usb_set_alt(dev->cam, KIN_CAM_IFACE, KIN_K4W_ALT); /* K4W streams on alternate setting 1 */
         if (r) { LOG_E("kinect", "K4W camera: alt setting 1: %s", usb_strerror(r)); goto fail; }
     }
     if (dev->set.open_motor) open_siblings(dev);
@@ -172,8 +172,8 @@ void kin_close(struct kin_dev *dev)
     if (dev->audio) { usb_release(dev->audio, 0); usb_close(dev->audio); dev->audio = NULL; }
     if (dev->cam) {
         if (!atomic_load(&dev->gone)) {
-            usb_release(dev->cam, 0);
-            if (dev->kernel_detached) usb_attach_kernel(dev->cam, 0);
+            usb_release(dev->cam, KIN_CAM_IFACE);
+            if (dev->kernel_detached) usb_attach_kernel(dev->cam, KIN_CAM_IFACE);
         }
         usb_close(dev->cam);
         dev->cam = NULL;

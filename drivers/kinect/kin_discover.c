@@ -1,4 +1,5 @@
-/* kin_discover.c — models, sibling matching and serial numbers (ref 1.1, 1.8, 2 step 4). */
+/* kin_discover.c — models, sibling matching and serial numbers
+ * (docs/reference/kinect-v1-protocol.md#usb-devices-and-models, #libusb-calls-of-libfreenect). */
 #include <errno.h>
 #include <stdio.h>
 #include <string.h>
@@ -24,8 +25,9 @@ static int is_camera(const struct usb_dev_info *d)
 static int is_audio_for(const struct usb_dev_info *d, enum kin_model m)
 {
     if (d->vid != KIN_VID) return 0;
-    if (m == KIN_MODEL_K4W) return d->pid == 0x02be || d->pid == 0x02c3 || d->pid == 0x02bb; /* boot / SDK / beta fw */
-    return d->pid == 0x02ad;
+    if (m == KIN_MODEL_K4W)
+        return d->pid == KIN_PID_AUDIO_K4W_BOOT || d->pid == KIN_PID_AUDIO_K4W || d->pid == KIN_PID_AUDIO_K4W_BETA;
+    return d->pid == KIN_PID_AUDIO;
 }
 
 static int is_motor(const struct usb_dev_info *d, enum kin_model m)
@@ -69,7 +71,7 @@ int kin_list_from(const struct usb_dev_info *devs, int n, struct kin_desc *out, 
             if (ai >= 0) {
                 d->audio = devs[ai];
                 d->has_audio = 1;
-                d->audio_fw_running = devs[ai].num_interfaces >= 2 && devs[ai].pid != 0x02be;
+                d->audio_fw_running = devs[ai].num_interfaces >= KIN_AUDIO_FW_IFACES && devs[ai].pid != KIN_PID_AUDIO_K4W_BOOT;
             }
         }
         k++;

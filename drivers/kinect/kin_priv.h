@@ -9,9 +9,9 @@
 #include "kinect/kin_stream.h"
 #include "kinect/kinect.h"
 
-#define KIN_CMD_OBUF 0x400  /* header + payload limit (ref 1.2) */
-#define KIN_CMD_IBUF 0x200  /* wLength of every reply read */
-#define KIN_CMD_HDR 8
+#define KIN_CMD_OBUF KIN_CMD_OUT_MAX     /* command buffer: header + payload limit */
+#define KIN_CMD_IBUF KIN_CMD_RPL_WLENGTH /* reply buffer: wLength of every reply read */
+#define KIN_CMD_HDR KIN_CMD_HDR_BYTES
 
 struct kin_strm {
     const struct kin_mode *mode;
@@ -51,7 +51,7 @@ struct kin_dev {
  * to reply, at most rmax bytes) or -errno: -EPROTO (header check; the log names the field),
  * -ETIMEDOUT (only 0/512-byte reads), -EMSGSIZE, or the USB error (-EPIPE stall, -ENODEV). */
 int kin_cmd(struct kin_dev *dev, uint16_t cmd, const uint8_t *payload, uint16_t plen, uint8_t *reply, uint16_t rmax);
-/* Open-time sequence: 0x16/0x41, 0x04, 0x16/0x40, 0x16/0x00 into dev->cal. */
+/* Open-time sequence: pad info, fixed params, registration params, const shift into dev->cal. */
 int kin_cam_fetch_calib(struct kin_dev *dev);
 int kin_cam_start(struct kin_dev *dev, struct kin_strm *s);
 int kin_cam_stop(struct kin_dev *dev, struct kin_strm *s);

@@ -6,7 +6,8 @@
 
 #include "core/log.h"
 
-enum { POS_BAD = 0, POS_SOF = 1, POS_MID = 2, POS_EOF = 5 }; /* low nibble of the flag (ref 1.4) */
+/* Position in the frame: the low nibble of the flag (kin_wire.h), 0 for anything else. */
+enum { POS_BAD = 0, POS_SOF = KIN_PKT_POS_SOF, POS_MID = KIN_PKT_POS_MID, POS_EOF = KIN_PKT_POS_EOF };
 
 const char *kin_sm_state_name(enum kin_sm_state s)
 {
@@ -23,7 +24,7 @@ int kin_sm_init(struct kin_sm *sm, const struct kin_mode *m, uint8_t policy, con
               m->row_bytes ? m->frame_bytes / m->row_bytes : 0);
         return -EINVAL;
     }
-    sm->flag_base = m->stream == KIN_STREAM_DEPTH ? 0x70 : 0x80;
+    sm->flag_base = m->stream == KIN_STREAM_DEPTH ? KIN_PKT_STREAM_DEPTH : KIN_PKT_STREAM_VIDEO;
     sm->policy = policy;
     sm->stream = m->stream;
     sm->n_pkts = (uint16_t)n;
@@ -130,14 +131,15 @@ void kin_sm_packet(struct kin_sm *sm, const uint8_t *p, uint32_t len, int usb_st
     if (sm->state == KIN_SM_STOPPED) return;
     if (usb_status) { sm->st.pkts_usb_err++; return; }
     if (len == 0) { sm->st.pkts_idle++; return; }
-    if (len < KIN_PKT_HDR) { sm->st.pkts_truncated++; return; }
-    if (p[0] != 'R' || p[1] != 'B') { sm->st.pkts_bad_magic++; return; }
-    uint8_t flag = p[3], seq = p[5];
-    uint32_t ts = (uint32_t)p[8] | (uint32_t)p[9] << 8 | (uint32_t)p[10] << 16 | (uint32_t)p[11] << 24;
-    int pos = (flag & 0xF0) != sm->flag_base ? POS_BAD : (flag & 0x0F);
+    if (len < KIN_PKT_HDR_BYTES) { sm->st.pkts_truncated++; return; }
+    if (!kin_pkt_magic_ok(p)) { sm->st.pkts_bad_magic++; return; }
+    struct kin_pkt_hdr h = kin_pkt_hdr_get(p); /* the length field (h.len) is not trusted: len is */
+    uint8_t flag = h.flag, seq = h.seq;
+    uint32_t ts = h.timestamp;
+    int pos = (flag & KIN_PKT_STREAM_MASK) != sm->flag_base ? POS_BAD : (flag & KIN_PKT_POS_MASK);
     if (pos != POS_SOF && pos != POS_MID && pos != POS_EOF) pos = POS_BAD;
-    const uint8_t *pl = p + KIN_PKT_HDR;
-    uint32_t plen = len - KIN_PKT_HDR;
+    const uint8_t *pl = p + KIN_PKT_HDR_BYTES;
+    uint32_t plen = len - KIN_PKT_HDR_BYTES;
 
     switch (sm->state) {
     case KIN_SM_HUNT:

@@ -1,7 +1,8 @@
 /* kin_stream.h — the iso packet state machine of one stream (pure: no USB, no allocation).
  *
- * Fed one iso packet at a time (12-byte header 'R','B', pad, flag, ?, u8 seq, 2 bytes, LE32 time;
- * ref 1.4), it reassembles frames into slots from a sink and accounts damage per frame.
+ * Fed one iso packet at a time (12-byte header 'R','B', pad, flag, ?, u8 seq, BE16 length, LE32 time;
+ * kin_wire.h, docs/reference/kinect-v1-protocol.md#iso-packet-header), it reassembles frames into
+ * slots from a sink and accounts damage per frame.
  * States (one switch in kin_sm_packet):
  *   STOPPED  not streaming, everything ignored
  *   HUNT     not synced: discard until a start-of-frame packet (flag base|1)
@@ -22,9 +23,6 @@
 #include <stdint.h>
 #include "kinect/kinect.h"
 
-#define KIN_PKT_HDR 12
-#define KIN_MAX_LOST_RUN 5 /* libfreenect resyncs above 5 lost packets */
-
 enum kin_sm_state { KIN_SM_STOPPED = 0, KIN_SM_HUNT, KIN_SM_GAP, KIN_SM_FRAME };
 
 struct kin_sm_sink {
@@ -35,7 +33,7 @@ struct kin_sm_sink {
 
 struct kin_sm {
     enum kin_sm_state state;
-    uint8_t flag_base;      /* 0x70 depth, 0x80 video */
+    uint8_t flag_base;      /* KIN_PKT_STREAM_DEPTH or KIN_PKT_STREAM_VIDEO */
     uint8_t policy;         /* enum kin_damage_policy */
     uint8_t stream;
     uint8_t expect_seq;

@@ -1,6 +1,7 @@
 /* kinect.h — the Kinect v1 driver (prefix kin_): discovery, command channel, open sequence, streams,
  * frame pools, unpackers, depth->mm and registration, motor/LED/accelerometer. Protocol facts:
- * ../shared/reference/kinect-v1-protocol.md (sections 1.1-1.9, 2), summarised in docs/kinect-driver.md.
+ * docs/reference/kinect-v1-protocol.md (the numbers themselves: kinect/kin_wire.h), summarised in
+ * docs/kinect-driver.md.
  *
  * Threads: kin_open/kin_start/kin_stop/motor calls run on the control thread; kin_poll() runs USB
  * events (and so the packet state machine, kin_stream.h) on the event thread; kin_frame_get/release
@@ -16,13 +17,9 @@
 #include <stddef.h>
 #include <stdint.h>
 #include "core/arena.h"
+#include "kinect/kin_wire.h" /* USB ids, opcodes, registers, packet header: the wire facts */
 #include "usb/usb.h"
 
-#define KIN_VID 0x045e
-#define KIN_PID_CAMERA 0x02ae     /* 1414 and 1473 (ref 1.1) */
-#define KIN_PID_CAMERA_K4W 0x02bf /* model 1517 */
-#define KIN_PID_MOTOR 0x02b0      /* 1414 only */
-#define KIN_BCD_1414 0x010B       /* bcdDevice of a 1414 camera; any other 02ae is a 1473 */
 #define KIN_MAX_DEVICES 8
 #define KIN_SERIAL_LEN 32
 #define KIN_MAX_PKTS 1024
@@ -109,7 +106,7 @@ static inline int kin_pkt_damaged(const struct kin_frame_info *f, unsigned i) { 
 static inline int kin_row_damaged(const struct kin_frame_info *f, unsigned r) { return (int)(f->row_bitmap[r >> 6] >> (r & 63)) & 1; }
 
 /* ---- calibration (read at open: cmd 0x04 and 0x16 params 0x40/0x41/0x00) ---- */
-struct kin_reg_params { /* param 0x40, 29 int32 in wire order (ref 1.9) */
+struct kin_reg_params { /* param 0x40, 29 int32 in wire order (docs/reference/kinect-v1-protocol.md#calibration-data) */
     int32_t dx_center, ax, bx, cx, dx, dx_start, ay, by, cy, dy, dy_start;
     int32_t dx_beta_start, dy_beta_start, rollout_blank, rollout_size, dx_beta_inc, dy_beta_inc;
     int32_t dxdx_start, dxdy_start, dydx_start, dydy_start;
@@ -197,7 +194,6 @@ int kin_write_cmos(struct kin_dev *dev, uint16_t reg, uint16_t val);
 /* ---- motor, LED, accelerometer (kin_motor.c) ---- */
 enum kin_led { KIN_LED_OFF = 0, KIN_LED_GREEN = 1, KIN_LED_RED = 2, KIN_LED_YELLOW = 3,
                KIN_LED_BLINK_GREEN = 4, KIN_LED_BLINK_RED_YELLOW = 6 };
-#define KIN_COUNTS_PER_G 819 /* libfreenect FREENECT_COUNTS_PER_G (Kionix KXSD9 brief) */
 struct kin_motor_state {
     int16_t accel[3];   /* raw counts, 819 per g */
     int8_t tilt_half_deg; /* half-degrees (1473/K4W: whole degrees doubled) */

@@ -22,7 +22,9 @@
 #include <stdint.h>
 #include "capture/cap_pcap.h"
 #include "core/arena.h"
+#include "core/bytes.h"
 #include "core/clock.h"
+#include "kinect/kin_wire.h" /* the Kinect wire facts, shared with the driver */
 
 #define RP_MAX_DEVS 32     /* 24 recorded (a usbmon0 capture holds every bus; more are ignored) + 8 synthesised */
 #define RP_MAX_IFACES 4
@@ -33,8 +35,8 @@
 #define RP_MAX_STRLEN 128
 #define RP_MAX_HANDLES 32
 #define RP_MAX_CONFIG 512  /* bytes of a raw configuration descriptor (the Kinect's is < 100) */
-#define RP_REPLY_MAX 512   /* the GM reply read is wLength 0x200 (kinect-v1-protocol.md 1.2) */
-#define RP_BULK_REPLY 104  /* largest reply of the audio-device motor protocol: the state (1.8) */
+#define RP_REPLY_MAX KIN_CMD_RPL_WLENGTH /* the GM reply read is wLength 0x200 */
+#define RP_BULK_REPLY KIN_ALT_STATE_BYTES /* largest reply of the audio-device motor protocol: the state */
 
 /* One recorded iso packet, in capture order for its endpoint. */
 struct rp_pkt {
@@ -166,7 +168,4 @@ void rp_write_stats(void);
 void rp_xfer_reset(void);
 void rp_signal(void);      /* makes event_fd readable */
 int rp_ms_errno_to_status(int err); /* -errno of a completion -> enum libusb_transfer_status */
-
-/* Shared helpers. */
-static inline uint16_t rp_le16(const uint8_t *p) { return (uint16_t)(p[0] | p[1] << 8); }
 #endif

@@ -1,6 +1,8 @@
-/* replay_answer.c — control and bulk requests answered like the recorded device.
+/* replay_answer.c — control and bulk requests answered like the recorded device. The wire numbers
+ * (opcodes, registers, motor requests) are the driver's, from kinect/kin_wire.h: the shim answers
+ * the very requests the driver sends, so both must agree by construction.
  *
- * Camera commands (kinect-v1-protocol.md 1.2): a control OUT 0x40/0 carrying 'GM' is matched against
+ * Camera commands (docs/reference/kinect-v1-protocol.md#camera-commands): a control OUT 0x40/0 carrying 'GM' is matched against
  * the recorded commands of that device, most specific first: an unused command with the same payload,
  * an unused one with the same key, then a used one with the same payload, then a used one with the
  * same key. The key is the parameter id for 0x16 (resolution/fps differ between drivers) and the
@@ -18,14 +20,7 @@
 #include "replay/replay.h"
 #include "core/log.h"
 
-#define GM_READ_REG 0x02
-#define GM_WRITE_REG 0x03
-#define GM_FIXED_PARAMS 0x04
-#define GM_ALGO_PARAMS 0x16
-#define GM_CMOS 0x95
-#define REG_VIDEO 0x05  /* 0 stop, 1 colour, 3 IR (1.2) */
-#define REG_DEPTH 0x06  /* 0 stop, 2 start */
-#define ACCEL_1G 819    /* FREENECT_COUNTS_PER_G (1.7): the motor's rest reading on Y */
+#define ACCEL_1G KIN_COUNTS_PER_G /* the motor's rest reading on Y */
 
 static int errno_to_libusb(int32_t s)
 {
@@ -42,9 +37,9 @@ static int errno_to_libusb(int32_t s)
 static int gm_key_word(uint16_t cmd)
 {
     switch (cmd) {
-    case GM_ALGO_PARAMS: case GM_READ_REG: return 0;
-    case GM_CMOS: return 1;
-    case GM_WRITE_REG: case GM_FIXED_PARAMS: return -1; /* no key */
+    case KIN_OP_ALGO_PARAMS: case KIN_OP_READ_REG: return 0;
+    case KIN_OP_CMOS: return 1;
+    case KIN_OP_WRITE_REG: case KIN_OP_FIXED_PARAMS: return -1; /* no key */
     default: return -2; /* exact payload only */
     }
 }
@@ -54,7 +49,7 @@ static int gm_same_key(const struct rp_gm *g, const uint8_t *pl, uint16_t plen, 
     if (kw == -1) return 1;
     if (kw < 0) return 0;
     uint16_t o = (uint16_t)(2 * kw);
-    return plen >= o + 2 && g->plen >= o + 2 && rp_le16(pl + o) == rp_le16(g->payload + o);
+    return plen >= o + 2 && g->plen >= o + 2 && avb_le16(pl + o) == avb_le16(g->payload + o);
 }
 
 static struct rp_gm *gm_find(struct libusb_device *d, uint16_t cmd, const uint8_t *pl, uint16_t plen)
@@ -73,12 +68,13 @@ static struct rp_gm *gm_find(struct libusb_device *d, uint16_t cmd, const uint8_
 
 static int answer_gm_out(struct libusb_device *d, const uint8_t *data, uint16_t len)
 {
-    uint16_t cmd = rp_le16(data + 4), tag = rp_le16(data + 6), plen = (uint16_t)(len - 8);
-    const uint8_t *pl = data + 8;
-    if (cmd == GM_WRITE_REG && plen >= 4) {
-        uint16_t reg = rp_le16(pl), val = rp_le16(pl + 2);
-        if (reg == REG_DEPTH) rp_stream_set(d, 0x82, val != 0);
-        if (reg == REG_VIDEO) rp_stream_set(d, 0x81, val != 0);
+    uint16_t cmd = avb_le16(data + KIN_CMD_OFF_CMD), tag = avb_le16(data + KIN_CMD_OFF_TAG);
+    uint16_t plen = (uint16_t)(len - KIN_CMD_HDR_BYTES);
+    const uint8_t *pl = data + KIN_CMD_HDR_BYTES;
+    if (cmd == KIN_OP_WRITE_REG && plen >= 4) {
+        uint16_t reg = avb_le16(pl), val = avb_le16(pl + 2);
+        if (reg == KIN_REG_DEPTH_CTL) rp_stream_set(d, KIN_EP_DEPTH, val != KIN_DEPTH_CTL_STOP);
+        if (reg == KIN_REG_VIDEO_CTL) rp_stream_set(d, KIN_EP_VIDEO, val != KIN_VIDEO_CTL_STOP);
     }
     struct rp_gm *g = gm_find(d, cmd, pl, plen);
     int borrowed = 0;
@@ -88,7 +84,7 @@ static int answer_gm_out(struct libusb_device *d, const uint8_t *data, uint16_t 
     if (!g) {
         rp.st.gm_unmatched++;
         LOG_W("replay", "%s: no recorded reply to camera command 0x%02x (first word 0x%04x, %u payload bytes)",
-              rp.path, cmd, plen >= 2 ? rp_le16(pl) : 0, plen);
+              rp.path, cmd, plen >= 2 ? avb_le16(pl) : 0, plen);
         d->reply_state = -1;
         return len;
     }
@@ -98,8 +94,10 @@ static int answer_gm_out(struct libusb_device *d, const uint8_t *data, uint16_t 
     if (g->in_status != 0) { d->reply_state = -1; return len; }
     memcpy(d->reply, g->reply, g->rlen);
     d->reply_len = g->rlen;
-    if (g->rlen >= 8) { d->reply[4] = (uint8_t)cmd; d->reply[5] = (uint8_t)(cmd >> 8);
-                        d->reply[6] = (uint8_t)tag; d->reply[7] = (uint8_t)(tag >> 8); }
+    if (g->rlen >= KIN_CMD_HDR_BYTES) {
+        avb_put_le16(d->reply + KIN_CMD_OFF_CMD, cmd);
+        avb_put_le16(d->reply + KIN_CMD_OFF_TAG, tag);
+    }
     d->reply_state = 1;
     return len;
 }
@@ -149,26 +147,29 @@ static int answer_descriptor(struct libusb_device *d, const uint8_t *s, uint8_t 
 static int answer_motor_default(struct libusb_device *d, const uint8_t *s, uint8_t *data, uint16_t len)
 {
     uint8_t rt = s[0], rq = s[1];
-    if (rt == 0x40 && rq == 0x06) { d->led = s[2]; return 0; }                  /* set LED (1.7) */
-    if (rt == 0x40 && rq == 0x31) { d->tilt_half_deg = (int16_t)rp_le16(s + 2); return 0; } /* tilt, 2 x deg */
-    if (rt == 0xC0 && rq == 0x32) {                                             /* 10-byte state */
-        uint8_t t[10] = { 0, 0, 0, 0, (uint8_t)(ACCEL_1G >> 8), (uint8_t)ACCEL_1G, 0, 0,
-                          (uint8_t)(int8_t)d->tilt_half_deg, 0 };
-        uint16_t n = len < 10 ? len : 10;
+    if (rt == KIN_MOTOR_RT_OUT && rq == KIN_MOTOR_SET_LED) { d->led = s[2]; return 0; }
+    if (rt == KIN_MOTOR_RT_OUT && rq == KIN_MOTOR_SET_TILT) { d->tilt_half_deg = (int16_t)avb_le16(s + 2); return 0; }
+    if (rt == KIN_MOTOR_RT_IN && rq == KIN_MOTOR_GET_STATE) {
+        uint8_t t[KIN_MOTOR_STATE_BYTES] = { 0 };
+        avb_put_be16(t + KIN_MOTOR_STATE_ACCEL + 2, ACCEL_1G); /* accel y, big-endian */
+        t[KIN_MOTOR_STATE_TILT] = (uint8_t)(int8_t)d->tilt_half_deg;
+        uint16_t n = len < KIN_MOTOR_STATE_BYTES ? len : KIN_MOTOR_STATE_BYTES;
         memcpy(data, t, n);
         return n;
     }
-    if (rt == 0xC0 && rq == 0x10 && len >= 1) { data[0] = 0x22; return 1; }   /* "ready" (WIKI) */
+    if (rt == KIN_MOTOR_RT_IN && rq == KIN_MOTOR_READY && len >= 1) { data[0] = KIN_MOTOR_READY_VAL; return 1; }
     return 1000000; /* not a motor request */
 }
 
 int rp_answer_control(struct libusb_device *d, const uint8_t s[8], uint8_t *data)
 {
-    uint16_t len = rp_le16(s + 6);
+    uint16_t len = avb_le16(s + 6);
     int in = s[0] & 0x80;
     if (d->gone) return LIBUSB_ERROR_NO_DEVICE;
-    if (s[0] == 0x40 && s[1] == 0 && len >= 8 && data[0] == 'G' && data[1] == 'M') return answer_gm_out(d, data, len);
-    if (s[0] == 0xC0 && s[1] == 0 && d->kind == RP_KIND_CAMERA) return answer_gm_in(d, data, len);
+    if (s[0] == KIN_CMD_RT_OUT && s[1] == KIN_CMD_REQ && len >= KIN_CMD_HDR_BYTES && data[0] == KIN_CMD_MAGIC0 &&
+        data[1] == KIN_CMD_MAGIC1)
+        return answer_gm_out(d, data, len);
+    if (s[0] == KIN_CMD_RT_IN && s[1] == KIN_CMD_REQ && d->kind == RP_KIND_CAMERA) return answer_gm_in(d, data, len);
     /* a recorded exchange with the same setup: the first unused, else the last one */
     struct rp_ctl *hit = NULL;
     for (uint32_t i = 0; i < d->n_ctl; i++) {
@@ -195,21 +196,14 @@ int rp_answer_control(struct libusb_device *d, const uint8_t s[8], uint8_t *data
     }
     rp.st.ctl_unmatched++;
     LOG_D("replay", "%s: no recorded answer to control %02x %02x %04x %04x len %u on bus %u addr %u", rp.path,
-          s[0], s[1], rp_le16(s + 2), rp_le16(s + 4), len, d->bus, d->addr);
+          s[0], s[1], avb_le16(s + 2), avb_le16(s + 4), len, d->bus, d->addr);
     return in ? LIBUSB_ERROR_PIPE : len;
 }
 
-/* The 1473/K4W motor protocol on the audio device (kinect-v1-protocol.md 1.8): a command of five
- * u32 LE words (magic, tag, arg1, cmd, arg2) on bulk OUT; the device answers on bulk IN with the
- * data of a state read (104 bytes) and then a 12-byte status (magic 0x0A6FE000, tag, 0). */
-#define ALT_CMD_MAGIC 0x06022009u
-#define ALT_REPLY_MAGIC 0x0A6FE000u
-#define ALT_LED 0x10
-#define ALT_TILT 0x803B
-#define ALT_STATE 0x8032
-
-static uint32_t le32(const uint8_t *p) { return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24; }
-static void put32(uint8_t *p, uint32_t v) { p[0] = (uint8_t)v; p[1] = (uint8_t)(v >> 8); p[2] = (uint8_t)(v >> 16); p[3] = (uint8_t)(v >> 24); }
+/* The 1473/K4W motor protocol on the audio device (docs/reference/kinect-v1-protocol.md
+ * #motor-over-the-audio-device): a command of five u32 LE words (magic, tag, arg1, cmd, arg2) on
+ * bulk OUT; the device answers on bulk IN with the data of a state read (104 bytes) and then a
+ * 12-byte status (magic, tag, 0). */
 
 static void bulk_queue(struct libusb_device *d, const uint8_t *b, uint16_t n)
 {
@@ -221,18 +215,23 @@ static void bulk_queue(struct libusb_device *d, const uint8_t *b, uint16_t n)
 
 static void alt_command(struct libusb_device *d, const uint8_t *c, int len)
 {
-    uint32_t tag = le32(c + 4), cmd = le32(c + 12), arg2 = len >= 20 ? le32(c + 16) : 0;
+    uint32_t tag = avb_le32(c + KIN_ALT_OFF_TAG), cmd = avb_le32(c + KIN_ALT_OFF_CMD);
+    uint32_t arg2 = len >= KIN_ALT_CMD_BYTES ? avb_le32(c + KIN_ALT_OFF_ARG2) : 0;
     uint8_t b[RP_BULK_REPLY];
     d->bulk_n = 0;
-    if (cmd == ALT_TILT) d->tilt_half_deg = (int16_t)(2 * (int32_t)arg2);
-    if (cmd == ALT_STATE) {
+    if (cmd == KIN_ALT_TILT) d->tilt_half_deg = (int16_t)(2 * (int32_t)arg2);
+    if (cmd == KIN_ALT_STATE) {
         memset(b, 0, sizeof b);
-        put32(b + 16, 0); put32(b + 20, ACCEL_1G); put32(b + 24, 0);   /* accel x, y, z */
-        put32(b + 28, (uint32_t)(int32_t)(d->tilt_half_deg / 2));       /* whole degrees */
+        avb_put_le32(b + KIN_ALT_STATE_ACCEL, 0);                  /* accel x, y, z */
+        avb_put_le32(b + KIN_ALT_STATE_ACCEL + 4, ACCEL_1G);
+        avb_put_le32(b + KIN_ALT_STATE_ACCEL + 8, 0);
+        avb_put_le32(b + KIN_ALT_STATE_TILT, (uint32_t)(int32_t)(d->tilt_half_deg / 2)); /* whole degrees */
         bulk_queue(d, b, RP_BULK_REPLY);
     }
-    put32(b, ALT_REPLY_MAGIC); put32(b + 4, tag); put32(b + 8, 0);
-    bulk_queue(d, b, 12);
+    avb_put_le32(b, KIN_ALT_RPL_MAGIC);
+    avb_put_le32(b + KIN_ALT_OFF_TAG, tag);
+    avb_put_le32(b + KIN_ALT_OFF_STATUS, 0);
+    bulk_queue(d, b, KIN_ALT_RPL_BYTES);
     d->reply_tag = tag;
 }
 
@@ -241,7 +240,7 @@ int rp_answer_bulk(struct libusb_device *d, uint8_t ep, uint8_t *data, int len, 
     *done = 0;
     if (d->gone) return LIBUSB_ERROR_NO_DEVICE;
     if (!(ep & 0x80)) { /* OUT: the device takes it */
-        if (len >= 16 && le32(data) == ALT_CMD_MAGIC) alt_command(d, data, len);
+        if (len >= KIN_ALT_STATE_CMD_BYTES && avb_le32(data) == KIN_ALT_CMD_MAGIC) alt_command(d, data, len);
         *done = len;
         return 0;
     }
@@ -254,7 +253,8 @@ int rp_answer_bulk(struct libusb_device *d, uint8_t ep, uint8_t *data, int len, 
         if (c->status) return errno_to_libusb(c->status);
         int n = (int)c->in_len < len ? (int)c->in_len : len;
         if (n > 0) memcpy(data, c->in, (size_t)n);
-        if (n >= 12 && le32(data) == ALT_REPLY_MAGIC) put32(data + 4, d->reply_tag); /* the request's tag */
+        if (n >= KIN_ALT_RPL_BYTES && avb_le32(data) == KIN_ALT_RPL_MAGIC)
+            avb_put_le32(data + KIN_ALT_OFF_TAG, d->reply_tag); /* the request's tag */
         *done = n;
         return 0;
     }

@@ -8,13 +8,10 @@
 #include "replay/replay.h"
 #include "core/log.h"
 
-#define VID_MS 0x045e        /* Microsoft (kinect-v1-protocol.md 1.1) */
-#define PID_CAMERA 0x02ae
-#define PID_CAMERA_K4W 0x02bf
-#define PID_MOTOR 0x02b0
-#define PID_AUDIO 0x02ad
-#define BCD_1414 0x010B      /* bcdDevice of a model 1414 camera */
+/* Kinect ids: kinect/kin_wire.h (docs/reference/kinect-v1-protocol.md#usb-devices-and-models). */
 #define VID_LINUX 0x1d6b     /* Linux Foundation root hubs */
+#define BCD_MOTOR 0x0105     /* bcdDevice of a synthesised motor (plausible, not read from a device) */
+#define BCD_AUDIO 0x0100     /* bcdDevice of a synthesised audio device (plausible) */
 
 /* Configuration descriptors used when the capture has none (layout as docs/capture-format.md 3.1). */
 static const uint8_t cfg_camera[] = {
@@ -29,7 +26,7 @@ static const uint8_t cfg_audio[] = {
     9, 4, 0, 0, 2, 0xFF, 0, 0, 0,
     7, 5, 0x01, 2, 0x00, 0x02, 0, 7, 5, 0x81, 2, 0x00, 0x02, 0, /* bulk 512 */
     9, 4, 1, 0, 2, 0xFF, 0, 0, 0,
-    7, 5, 0x82, 1, 0x0C, 0x02, 1, 7, 5, 0x02, 1, 0x4C, 0x00, 1, /* iso 524 IN, 76 OUT (1.8) */
+    7, 5, 0x82, 1, 0x0C, 0x02, 1, 7, 5, 0x02, 1, 0x4C, 0x00, 1, /* iso 524 IN, 76 OUT (audio blocks) */
 };
 static const uint8_t cfg_hub[] = {
     9, 2, 25, 0, 1, 1, 0, 0xE0, 0, 9, 4, 0, 0, 1, 9, 0, 0, 0, 7, 5, 0x81, 3, 4, 0, 12,
@@ -44,7 +41,7 @@ int rp_parse_config(struct libusb_device *d)
     memset(c, 0, sizeof *c);
     memset(d->ifs, 0, sizeof d->ifs);
     if (n < LIBUSB_DT_CONFIG_SIZE || p[1] != LIBUSB_DT_CONFIG) return -EINVAL;
-    c->bLength = p[0]; c->bDescriptorType = p[1]; c->wTotalLength = rp_le16(p + 2);
+    c->bLength = p[0]; c->bDescriptorType = p[1]; c->wTotalLength = avb_le16(p + 2);
     c->bNumInterfaces = p[4]; c->bConfigurationValue = p[5]; c->iConfiguration = p[6];
     c->bmAttributes = p[7]; c->MaxPower = p[8];
     c->interface = d->ifs;
@@ -71,7 +68,7 @@ int rp_parse_config(struct libusb_device *d)
                 &d->eps[cur->bInterfaceNumber][cur->bAlternateSetting][cur->bNumEndpoints++];
             memset(e, 0, sizeof *e);
             e->bLength = q[0]; e->bDescriptorType = q[1]; e->bEndpointAddress = q[2];
-            e->bmAttributes = q[3]; e->wMaxPacketSize = rp_le16(q + 4); e->bInterval = q[6];
+            e->bmAttributes = q[3]; e->wMaxPacketSize = avb_le16(q + 4); e->bInterval = q[6];
         }
     }
     if (ifn + 1 < c->bNumInterfaces) c->bNumInterfaces = (uint8_t)(ifn + 1);
@@ -84,7 +81,7 @@ static void set_desc(struct libusb_device *d, uint16_t vid, uint16_t pid, uint16
     struct libusb_device_descriptor *dd = &d->desc;
     *dd = (struct libusb_device_descriptor){ LIBUSB_DT_DEVICE_SIZE, LIBUSB_DT_DEVICE, 0x0200, cls, 0, 0,
                                              64, vid, pid, bcd, 1, 2, (uint8_t)(serial ? 3 : 0), 1 };
-    snprintf(d->str[1], RP_MAX_STRLEN, "%s", vid == VID_MS ? "Microsoft" : "Linux Foundation");
+    snprintf(d->str[1], RP_MAX_STRLEN, "%s", vid == KIN_VID ? "Microsoft" : "Linux Foundation");
     snprintf(d->str[2], RP_MAX_STRLEN, "%s", product);
     if (serial) snprintf(d->str[3], RP_MAX_STRLEN, "RPLY%04X%08X", d->bus, d->addr); /* 16 chars */
 }
@@ -113,18 +110,22 @@ static void infer(struct libusb_device *d)
     if (d->have_desc) {
         uint16_t v = d->desc.idVendor, p = d->desc.idProduct;
         if (d->desc.bDeviceClass == LIBUSB_CLASS_HUB) d->kind = RP_KIND_HUB;
-        else if (v == VID_MS && (p == PID_CAMERA || p == PID_CAMERA_K4W)) d->kind = RP_KIND_CAMERA;
-        else if (v == VID_MS && p == PID_MOTOR) d->kind = RP_KIND_MOTOR;
-        else if (v == VID_MS && (p == PID_AUDIO || p == 0x02be || p == 0x02c3 || p == 0x02bb)) d->kind = RP_KIND_AUDIO;
+        else if (v == KIN_VID && (p == KIN_PID_CAMERA || p == KIN_PID_CAMERA_K4W)) d->kind = RP_KIND_CAMERA;
+        else if (v == KIN_VID && p == KIN_PID_MOTOR) d->kind = RP_KIND_MOTOR;
+        else if (v == KIN_VID && (p == KIN_PID_AUDIO || p == KIN_PID_AUDIO_K4W_BOOT || p == KIN_PID_AUDIO_K4W ||
+                                  p == KIN_PID_AUDIO_K4W_BETA))
+            d->kind = RP_KIND_AUDIO;
         else d->kind = RP_KIND_OTHER;
     } else {
         if (d->n_streams || d->n_gm) d->kind = RP_KIND_CAMERA;
-        else if (has_vendor_req(d, 0x31) || has_vendor_req(d, 0x32) || has_vendor_req(d, 0x06)) d->kind = RP_KIND_MOTOR;
+        else if (has_vendor_req(d, KIN_MOTOR_SET_TILT) || has_vendor_req(d, KIN_MOTOR_GET_STATE) ||
+                 has_vendor_req(d, KIN_MOTOR_SET_LED))
+            d->kind = RP_KIND_MOTOR;
         else if (has_bulk(d)) d->kind = RP_KIND_AUDIO;
         else d->kind = RP_KIND_OTHER;
-        if (d->kind == RP_KIND_CAMERA) set_desc(d, VID_MS, PID_CAMERA, BCD_1414, 0, "Xbox NUI Camera", 1);
-        else if (d->kind == RP_KIND_MOTOR) set_desc(d, VID_MS, PID_MOTOR, 0x0105, 0, "Xbox NUI Motor", 0);
-        else if (d->kind == RP_KIND_AUDIO) set_desc(d, VID_MS, PID_AUDIO, 0x0100, 0, "Xbox NUI Audio", 1);
+        if (d->kind == RP_KIND_CAMERA) set_desc(d, KIN_VID, KIN_PID_CAMERA, KIN_BCD_1414, 0, "Xbox NUI Camera", 1);
+        else if (d->kind == RP_KIND_MOTOR) set_desc(d, KIN_VID, KIN_PID_MOTOR, BCD_MOTOR, 0, "Xbox NUI Motor", 0);
+        else if (d->kind == RP_KIND_AUDIO) set_desc(d, KIN_VID, KIN_PID_AUDIO, BCD_AUDIO, 0, "Xbox NUI Audio", 1);
         else set_desc(d, 0, 0, 0, 0, "unknown", 0);
         d->have_desc = 1;
     }
@@ -166,14 +167,14 @@ int rp_finalize_devices(void)
     for (int i = 0; i < n_rec; i++) infer(&rp.devs[i]);
     for (int i = 0; i < n_rec; i++) { /* a 1414 camera without a recorded motor gets one */
         struct libusb_device *c = &rp.devs[i];
-        if (c->kind != RP_KIND_CAMERA || c->desc.idProduct != PID_CAMERA || c->desc.bcdDevice != BCD_1414) continue;
+        if (c->kind != RP_KIND_CAMERA || c->desc.idProduct != KIN_PID_CAMERA || c->desc.bcdDevice != KIN_BCD_1414) continue;
         int found = 0;
         for (int k = 0; k < rp.n_devs; k++) found |= rp.devs[k].bus == c->bus && rp.devs[k].kind == RP_KIND_MOTOR;
         if (found) continue;
         struct libusb_device *m = add_synth(c->bus, c->addr - 2);
         if (!m) break;
         m->kind = RP_KIND_MOTOR;
-        set_desc(m, VID_MS, PID_MOTOR, 0x0105, 0, "Xbox NUI Motor", 0);
+        set_desc(m, KIN_VID, KIN_PID_MOTOR, BCD_MOTOR, 0, "Xbox NUI Motor", 0);
         set_config(m, cfg_motor, sizeof cfg_motor);
         m->have_desc = 1;
     }

@@ -45,8 +45,8 @@ static struct rp_stream *find_stream(struct libusb_device *d, uint8_t ep, int ad
 
 static int is_gm_out(const struct usb_event *ev)
 {
-    return ev->setup[0] == 0x40 && ev->setup[1] == 0 && ev->data && ev->data_len >= 8 &&
-           ev->data[0] == 'G' && ev->data[1] == 'M';
+    return ev->setup[0] == KIN_CMD_RT_OUT && ev->setup[1] == KIN_CMD_REQ && ev->data &&
+           ev->data_len >= KIN_CMD_HDR_BYTES && ev->data[0] == KIN_CMD_MAGIC0 && ev->data[1] == KIN_CMD_MAGIC1;
 }
 
 static void parse_string(struct libusb_device *d, uint8_t idx, const uint8_t *p, uint32_t n)
@@ -56,7 +56,7 @@ static void parse_string(struct libusb_device *d, uint8_t idx, const uint8_t *p,
     if (idx == 0 || idx >= RP_MAX_STRINGS) return;
     uint32_t o = 0;
     for (uint32_t i = 2; i + 1 < n && o + 1 < RP_MAX_STRLEN; i += 2) {
-        uint16_t c = rp_le16(p + i);
+        uint16_t c = avb_le16(p + i);
         d->str[idx][o++] = c < 0x80 ? (char)c : '?'; /* libusb's ascii conversion also uses '?' */
     }
     d->str[idx][o] = 0;
@@ -64,19 +64,19 @@ static void parse_string(struct libusb_device *d, uint8_t idx, const uint8_t *p,
 
 static void parse_descriptor(struct libusb_device *d, const struct rp_ctl *c)
 {
-    uint8_t type = (uint8_t)(rp_le16(c->setup + 2) >> 8), idx = c->setup[2];
+    uint8_t type = (uint8_t)(avb_le16(c->setup + 2) >> 8), idx = c->setup[2];
     if (c->status != 0 || !c->in) return;
     if (type == LIBUSB_DT_DEVICE && c->in_len >= LIBUSB_DT_DEVICE_SIZE) {
         const uint8_t *p = c->in;
         struct libusb_device_descriptor *dd = &d->desc;
-        dd->bLength = p[0]; dd->bDescriptorType = p[1]; dd->bcdUSB = rp_le16(p + 2);
+        dd->bLength = p[0]; dd->bDescriptorType = p[1]; dd->bcdUSB = avb_le16(p + 2);
         dd->bDeviceClass = p[4]; dd->bDeviceSubClass = p[5]; dd->bDeviceProtocol = p[6];
-        dd->bMaxPacketSize0 = p[7]; dd->idVendor = rp_le16(p + 8); dd->idProduct = rp_le16(p + 10);
-        dd->bcdDevice = rp_le16(p + 12); dd->iManufacturer = p[14]; dd->iProduct = p[15];
+        dd->bMaxPacketSize0 = p[7]; dd->idVendor = avb_le16(p + 8); dd->idProduct = avb_le16(p + 10);
+        dd->bcdDevice = avb_le16(p + 12); dd->iManufacturer = p[14]; dd->iProduct = p[15];
         dd->iSerialNumber = p[16]; dd->bNumConfigurations = p[17];
         d->have_desc = 1;
     } else if (type == LIBUSB_DT_CONFIG && c->in_len >= LIBUSB_DT_CONFIG_SIZE) {
-        uint16_t total = rp_le16(c->in + 2);
+        uint16_t total = avb_le16(c->in + 2);
         if (c->in_len >= total && total <= RP_MAX_CONFIG && total >= d->raw_config_len) {
             memcpy(d->raw_config, c->in, total);
             d->raw_config_len = total;
@@ -98,10 +98,10 @@ static void on_control(struct libusb_device *d, const struct usb_event *ev, int 
         int gmi = -1;
         if (is_gm_out(ev)) {
             struct rp_gm *g = &d->gm[gmi = (int)d->n_gm++];
-            g->cmd = rp_le16(ev->data + 4);
-            g->tag = rp_le16(ev->data + 6);
-            g->payload = ev->data + 8;
-            g->plen = (uint16_t)(ev->data_len - 8);
+            g->cmd = avb_le16(ev->data + KIN_CMD_OFF_CMD);
+            g->tag = avb_le16(ev->data + KIN_CMD_OFF_TAG);
+            g->payload = ev->data + KIN_CMD_HDR_BYTES;
+            g->plen = (uint16_t)(ev->data_len - KIN_CMD_HDR_BYTES);
             g->out_status = g->in_status = 1;
             c->is_gm = 1;
         }
@@ -124,15 +124,15 @@ static void on_control(struct libusb_device *d, const struct usb_event *ev, int 
     c->status = ev->status;
     if ((c->setup[0] & 0x80) && ev->data) { c->in = ev->data; c->in_len = ev->data_len; }
     if (p.gm >= 0) { d->gm[p.gm].out_status = ev->status; return; }
-    if (c->setup[0] == 0xC0 && c->setup[1] == 0) { /* a GM reply read */
+    if (c->setup[0] == KIN_CMD_RT_IN && c->setup[1] == KIN_CMD_REQ) { /* a GM reply read */
         c->is_gm = 1;
         if (ev->status == 0 && c->in_len == 0) return; /* "not ready yet": the reader polls again */
         for (int i = (int)d->n_gm - 1; i >= 0; i--) {
             struct rp_gm *g = &d->gm[i];
             if (g->has_reply) break;
             if (ev->status != 0) { g->in_status = ev->status; g->has_reply = 1; break; }
-            if (c->in_len >= 8 && c->in[0] == 'R' && c->in[1] == 'B' && rp_le16(c->in + 4) == g->cmd &&
-                rp_le16(c->in + 6) == g->tag) {
+            if (c->in_len >= KIN_CMD_HDR_BYTES && c->in[0] == KIN_RPL_MAGIC0 && c->in[1] == KIN_RPL_MAGIC1 &&
+                avb_le16(c->in + KIN_CMD_OFF_CMD) == g->cmd && avb_le16(c->in + KIN_CMD_OFF_TAG) == g->tag) {
                 g->reply = c->in;
                 g->rlen = (uint16_t)(c->in_len > RP_REPLY_MAX ? RP_REPLY_MAX : c->in_len);
                 g->in_status = 0;

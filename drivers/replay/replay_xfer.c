@@ -192,7 +192,8 @@ static void put_packet(struct rp_stream *s, struct rp_xfer *x, const struct rp_p
     if (p->urb_status == -EPIPE && !x->worst) x->worst = -EPIPE;
     s->st_packets++;
     s->st_bytes += n;
-    if (n >= 12 && p->data[0] == 'R' && p->data[1] == 'B' && (p->data[3] & 0x0f) == 5) s->st_frames++; /* end flag */
+    if (n >= KIN_PKT_HDR_BYTES && kin_pkt_magic_ok(p->data) && (p->data[KIN_PKT_OFF_FLAG] & KIN_PKT_POS_MASK) == KIN_PKT_POS_EOF)
+        s->st_frames++; /* end-of-frame flag */
 }
 
 static void stream_fill(struct libusb_device *d, struct rp_stream *s, uint64_t now, uint64_t *wake)
@@ -307,7 +308,7 @@ int libusb_submit_transfer(struct libusb_transfer *t)
             complete(x, LIBUSB_TRANSFER_COMPLETED);
         } else q_push(s ? &s->q : &rp.waiting, x);
     } else if (t->type == LIBUSB_TRANSFER_TYPE_CONTROL) {
-        if (t->length < 8 || t->length < 8 + (int)rp_le16(t->buffer + 6)) {
+        if (t->length < 8 || t->length < 8 + (int)avb_le16(t->buffer + 6)) {
             x->state = X_IDLE; r = LIBUSB_ERROR_INVALID_PARAM; goto out;
         }
         int n = rp_answer_control(d, t->buffer, t->buffer + 8);
