@@ -140,14 +140,14 @@ static const char *const xfer_names[] = { "LIBUSB_TRANSFER_COMPLETED", "LIBUSB_T
 
 const char *libusb_error_name(int code)
 {
-    for (size_t i = 0; i < sizeof errs / sizeof errs[0]; i++) if (errs[i].code == code) return errs[i].name;
+    for (size_t i = 0; i < AVB_COUNTOF(errs); i++) if (errs[i].code == code) return errs[i].name;
     if (code >= 0 && code <= LIBUSB_TRANSFER_OVERFLOW) return xfer_names[code];
     return "**UNKNOWN**";
 }
 
 const char *libusb_strerror(int code)
 {
-    for (size_t i = 0; i < sizeof errs / sizeof errs[0]; i++) if (errs[i].code == code) return errs[i].text;
+    for (size_t i = 0; i < AVB_COUNTOF(errs); i++) if (errs[i].code == code) return errs[i].text;
     return "Unknown error";
 }
 

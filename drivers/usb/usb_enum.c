@@ -1,6 +1,7 @@
 /* usb_enum.c — enumeration-style descriptor reads over EP0 (usb_record_descriptors, see usb.h). */
 #include <errno.h>
 
+#include "core/bytes.h"
 #include "core/log.h"
 #include "usb/usb.h"
 
@@ -23,7 +24,7 @@ int usb_record_descriptors(struct usb_dev *dev)
     uint8_t strings[3] = { buf[14], buf[15], buf[16] }; /* iManufacturer, iProduct, iSerialNumber */
     r = get_desc(dev, 2, 0, 0, buf, 9); /* configuration header */
     if (r < 9) return r < 0 ? r : -EPROTO;
-    uint16_t total = (uint16_t)(buf[2] | buf[3] << 8);
+    uint16_t total = avb_le16(buf + 2) /* wTotalLength */;
     if (total > sizeof buf) total = sizeof buf;
     r = get_desc(dev, 2, 0, 0, buf, total);
     if (r < 0) return r;

@@ -8,6 +8,7 @@
 #include <string.h>
 #include "basisgen/bg_lap.h"
 #include "blend/blend_basis.h"
+#include "core/bytes.h"
 #include "core/log.h"
 
 int bg_generate(const struct bg_mesh *m, struct bg_result *r)
@@ -24,8 +25,6 @@ int bg_generate(const struct bg_mesh *m, struct bg_result *r)
     return rc;
 }
 
-static void wr16(uint8_t *p, unsigned v) { p[0] = (uint8_t)v; p[1] = (uint8_t)(v >> 8); }
-static void wr32(uint8_t *p, uint32_t v) { wr16(p, v & 0xffff); wr16(p + 2, v >> 16); }
 
 int bg_blob_build(const struct bg_mesh *m, const struct bg_result *r, void **blob, size_t *len)
 {
@@ -43,10 +42,10 @@ int bg_blob_build(const struct bg_mesh *m, const struct bg_result *r, void **blo
     }
     for (int i = 0; i < nv; i++)
         for (int k = 0; k < 3; k++, q += 4)
-            wr32(q, (uint32_t)(int32_t)lrint(m->v[i][k] * 1024.0));
+            avb_put_le32(q, (uint32_t)(int32_t)lrint(m->v[i][k] * 1024.0));
     for (int t = 0; t < ntri; t++)
-        for (int k = 0; k < 3; k++, q += 2) wr16(q, (unsigned)m->tri[t][k]);
-    for (int k = 0; k < BG_NLM; k++, q += 2) wr16(q, (unsigned)m->lm[k]);
+        for (int k = 0; k < 3; k++, q += 2) avb_put_le16(q, (uint16_t)m->tri[t][k]);
+    for (int k = 0; k < BG_NLM; k++, q += 2) avb_put_le16(q, (uint16_t)m->lm[k]);
     q = p + (((size_t)(q - p) + 1) & ~(size_t)1);
     for (int t = 0; t < nt; t++)
         for (int i = 0; i < nv; i++)
@@ -58,19 +57,19 @@ int bg_blob_build(const struct bg_mesh *m, const struct bg_result *r, void **blo
                     free(p);
                     return -ERANGE;
                 }
-                wr16(q, (unsigned)(uint16_t)(int16_t)v);
+                avb_put_le16(q, (uint16_t)(int16_t)v);
             }
-    wr32(p, BLEND_MAGIC);
-    wr16(p + 4, BLEND_VERSION);
-    wr16(p + 6, BLEND_HEADER_SIZE);
-    wr16(p + 8, (unsigned)nv);
-    wr16(p + 10, (unsigned)nt);
-    wr16(p + 12, (unsigned)ntri);
+    avb_put_le32(p, BLEND_MAGIC);
+    avb_put_le16(p + 4, BLEND_VERSION);
+    avb_put_le16(p + 6, BLEND_HEADER_SIZE);
+    avb_put_le16(p + 8, (uint16_t)nv);
+    avb_put_le16(p + 10, (uint16_t)nt);
+    avb_put_le16(p + 12, (uint16_t)ntri);
     p[14] = BLEND_DELTA_FRAC_BITS;
     p[15] = BLEND_UNIT_MM;
-    wr16(p + 24, BG_NLM);
-    wr32(p + 16, (uint32_t)(n - BLEND_HEADER_SIZE));
-    wr32(p + 20, avb_crc32(0, p + BLEND_HEADER_SIZE, n - BLEND_HEADER_SIZE));
+    avb_put_le16(p + 24, BG_NLM);
+    avb_put_le32(p + 16, (uint32_t)(n - BLEND_HEADER_SIZE));
+    avb_put_le32(p + 20, avb_crc32(0, p + BLEND_HEADER_SIZE, n - BLEND_HEADER_SIZE));
     *blob = p;
     *len = n;
     return 0;

@@ -8,6 +8,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include "core/bytes.h"
 #include "core/log.h"
 
 #define GLB_MAGIC 0x46546C67u      /* "glTF" */
@@ -53,7 +54,8 @@ static void sb_printf(struct sbuf *s, const char *fmt, ...)
 
 static void put_u32(struct sbuf *s, uint32_t v)
 {
-    uint8_t b[4] = { (uint8_t)v, (uint8_t)(v >> 8), (uint8_t)(v >> 16), (uint8_t)(v >> 24) };
+    uint8_t b[4];
+    avb_put_le32(b, v);
     sb_put(s, b, 4);
 }
 

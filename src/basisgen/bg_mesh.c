@@ -6,6 +6,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include "core/bytes.h"
 #include "core/log.h"
 
 #define MP_DIR "@mediapipe/face_mesh/"
@@ -222,7 +223,7 @@ int bg_lm_mirror(int k)
         {36, 45}, {37, 44}, {38, 43}, {39, 42}, {40, 47}, {41, 46},
         {48, 54}, {49, 53}, {50, 52}, {55, 59}, {56, 58}, {60, 64}, {61, 63}, {65, 67},
     };
-    for (size_t i = 0; i < sizeof pair / sizeof pair[0]; i++) {
+    for (size_t i = 0; i < AVB_COUNTOF(pair); i++) {
         if (pair[i][0] == k) return pair[i][1];
         if (pair[i][1] == k) return pair[i][0];
     }

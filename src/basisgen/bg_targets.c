@@ -9,6 +9,7 @@
 #include <stdio.h>
 #include <string.h>
 #include "blend/blend_basis.h"
+#include "core/bytes.h"
 
 struct mv {
     signed char lm, to;      /* landmark; to >= 0: move towards landmark `to` by fraction f */
@@ -100,7 +101,7 @@ static const struct mv s_au23[] = { M(51, 0, -1, -0.8f), M(57, 0, 1, -0.8f), M(5
 static const struct mv s_au25[] = { M(57, 0, -3, 0), M(56, 0, -2.5f, 0), M(55, 0, -1.5f, 0), M(66, 0, -3, 0), M(65, 0, -2.5f, 0),
                                     M(51, 0, 1, 0), M(62, 0, 1, 0), M(63, 0, 0.8f, 0), M(52, 0, 0.8f, 0) };
 
-#define N(a) a, (int)(sizeof a / sizeof a[0])
+#define N(a) a, (int)AVB_COUNTOF(a)
 /* The ARKit shapes driven by the AU table (outputs-and-appliance.md section 3 and the crosswalk in
  * face-model-and-au.md 5.2); eyeLook*, mouthLeft/Right and tongueOut have no AU and are left out. */
 static const struct shape arkit[] = {
@@ -181,7 +182,7 @@ static void apply_bi(const struct bg_mesh *m, const struct mv *mv, int n, double
 
 static const struct shape *find_shape(const char *name)
 {
-    for (size_t i = 0; i < sizeof arkit / sizeof arkit[0]; i++)
+    for (size_t i = 0; i < AVB_COUNTOF(arkit); i++)
         if (!strcmp(arkit[i].name, name)) return &arkit[i];
     return NULL;
 }
@@ -195,7 +196,7 @@ static void add_shape(const struct bg_mesh *m, const struct shape *s, int side, 
 int bg_targets_build(const struct bg_mesh *m, struct bg_target *t)
 {
     int n = 0;
-    for (size_t i = 0; i < sizeof aus / sizeof aus[0] && n < BG_MAX_TARGETS; i++, n++) {
+    for (size_t i = 0; i < AVB_COUNTOF(aus) && n < BG_MAX_TARGETS; i++, n++) {
         struct bg_target *o = &t[n];
         memset(o, 0, sizeof *o);
         snprintf(o->name, sizeof o->name, "AU%d", aus[i].au);
@@ -217,7 +218,7 @@ int bg_targets_build(const struct bg_mesh *m, struct bg_target *t)
             apply_bi(m, aus[i].mv, aus[i].n, o->d);
         }
     }
-    for (size_t i = 0; i < sizeof arkit / sizeof arkit[0]; i++) {
+    for (size_t i = 0; i < AVB_COUNTOF(arkit); i++) {
         const struct shape *s = &arkit[i];
         int sides = s->kind == BI ? 1 : 2;
         for (int k = 0; k < sides && n < BG_MAX_TARGETS; k++, n++) {

@@ -5,6 +5,7 @@
 #include <string.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#include "core/bytes.h"
 #include "core/log.h"
 
 size_t blend_blob_size(int nv, int nt, int ntri, int nlm)
@@ -19,8 +20,6 @@ size_t blend_blob_size(int nv, int nt, int ntri, int nlm)
     return s;
 }
 
-static uint16_t rd16(const uint8_t *p) { return (uint16_t)(p[0] | p[1] << 8); }
-static uint32_t rd32(const uint8_t *p) { return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24; }
 
 int blend_basis_parse(const void *blob, size_t len, const char *what, struct blend_basis *b)
 {
@@ -34,19 +33,19 @@ int blend_basis_parse(const void *blob, size_t len, const char *what, struct ble
         LOG_E("blend", "%s: blob is not 4-byte aligned", what);
         return -EINVAL;
     }
-    if (rd32(p) != BLEND_MAGIC) {
-        LOG_E("blend", "%s: magic 0x%08x is not \"AVBS\" (not a basis file)", what, rd32(p));
+    if (avb_le32(p) != BLEND_MAGIC) {
+        LOG_E("blend", "%s: magic 0x%08x is not \"AVBS\" (not a basis file)", what, avb_le32(p));
         return -EINVAL;
     }
-    if (rd16(p + 4) != BLEND_VERSION) {
-        LOG_E("blend", "%s: version %u, this build reads version %d", what, rd16(p + 4), BLEND_VERSION);
+    if (avb_le16(p + 4) != BLEND_VERSION) {
+        LOG_E("blend", "%s: version %u, this build reads version %d", what, avb_le16(p + 4), BLEND_VERSION);
         return -EINVAL;
     }
-    if (rd16(p + 6) != BLEND_HEADER_SIZE) {
-        LOG_E("blend", "%s: header_size %u != %d", what, rd16(p + 6), BLEND_HEADER_SIZE);
+    if (avb_le16(p + 6) != BLEND_HEADER_SIZE) {
+        LOG_E("blend", "%s: header_size %u != %d", what, avb_le16(p + 6), BLEND_HEADER_SIZE);
         return -EINVAL;
     }
-    int nv = rd16(p + 8), nt = rd16(p + 10), ntri = rd16(p + 12), nlm = rd16(p + 24);
+    int nv = avb_le16(p + 8), nt = avb_le16(p + 10), ntri = avb_le16(p + 12), nlm = avb_le16(p + 24);
     if (nv < 3 || nv > BLEND_MAX_VERTICES || nt < 1 || nt > BLEND_MAX_TARGETS || ntri < 1) {
         LOG_E("blend", "%s: counts n_vertices %d (3..%d), n_targets %d (1..%d), n_triangles %d (>= 1) out of range",
               what, nv, BLEND_MAX_VERTICES, nt, BLEND_MAX_TARGETS, ntri);
@@ -62,7 +61,7 @@ int blend_basis_parse(const void *blob, size_t len, const char *what, struct ble
         return -EINVAL;
     }
     size_t want = blend_blob_size(nv, nt, ntri, nlm);
-    uint32_t payload = rd32(p + 16);
+    uint32_t payload = avb_le32(p + 16);
     if (payload != want - BLEND_HEADER_SIZE || len != want) {
         LOG_E("blend", "%s: payload_size %u and file size %zu, the counts (%d vertices, %d targets, %d triangles) need %zu",
               what, payload, len, nv, nt, ntri, want);
@@ -74,8 +73,8 @@ int blend_basis_parse(const void *blob, size_t len, const char *what, struct ble
             return -EINVAL;
         }
     uint32_t crc = avb_crc32(0, p + BLEND_HEADER_SIZE, payload);
-    if (crc != rd32(p + 20)) {
-        LOG_E("blend", "%s: CRC 0x%08x of the payload != 0x%08x in the header (file damaged)", what, crc, rd32(p + 20));
+    if (crc != avb_le32(p + 20)) {
+        LOG_E("blend", "%s: CRC 0x%08x of the payload != 0x%08x in the header (file damaged)", what, crc, avb_le32(p + 20));
         return -EINVAL;
     }
     const uint8_t *q = p + BLEND_HEADER_SIZE;

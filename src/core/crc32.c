@@ -1,4 +1,5 @@
 #include "core/crc32.h"
+#include "core/bytes.h"
 #include <pthread.h>
 
 static uint32_t crc_tab[8][256];
@@ -27,8 +28,7 @@ uint32_t avb_crc32(uint32_t crc, const void *p, size_t n)
         n--;
     }
     while (n >= 8) {
-        uint32_t lo = (uint32_t)b[0] | (uint32_t)b[1] << 8 | (uint32_t)b[2] << 16 | (uint32_t)b[3] << 24;
-        uint32_t hi = (uint32_t)b[4] | (uint32_t)b[5] << 8 | (uint32_t)b[6] << 16 | (uint32_t)b[7] << 24;
+        uint32_t lo = avb_le32(b), hi = avb_le32(b + 4);
         lo ^= crc;
         crc = crc_tab[7][lo & 0xFF] ^ crc_tab[6][(lo >> 8) & 0xFF] ^ crc_tab[5][(lo >> 16) & 0xFF] ^
               crc_tab[4][lo >> 24] ^ crc_tab[3][hi & 0xFF] ^ crc_tab[2][(hi >> 8) & 0xFF] ^

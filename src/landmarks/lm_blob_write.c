@@ -13,6 +13,7 @@
  *             of max 0.0009 gets s = 25 (step 3e-8 box units). The cascade-wide single scale lost
  *             ~6 bits on typical leaves and, through flipped pixel samples, cost 0.4% of the IOD. */
 #include "landmarks/lm_blob.h"
+#include "core/bytes.h"
 #include "core/log.h"
 #include <errno.h>
 #include <math.h>
@@ -25,12 +26,7 @@
 
 static size_t align_up(size_t v) { return (v + LM_BLOB_ALIGN - 1) / LM_BLOB_ALIGN * LM_BLOB_ALIGN; }
 
-static void put16(uint8_t *p, int v) { uint16_t u = (uint16_t)v; p[0] = (uint8_t)u; p[1] = (uint8_t)(u >> 8); }
-static void put32(uint8_t *p, uint32_t u)
-{
-    p[0] = (uint8_t)u; p[1] = (uint8_t)(u >> 8); p[2] = (uint8_t)(u >> 16); p[3] = (uint8_t)(u >> 24);
-}
-static void putf(uint8_t *p, float f) { uint32_t u; memcpy(&u, &f, 4); put32(p, u); }
+static void putf(uint8_t *p, float f) { uint32_t u; memcpy(&u, &f, 4); avb_put_le32(p, u); }
 
 static void progress_bar(void *stream, const char *what, size_t done, size_t total)
 {
@@ -104,7 +100,7 @@ int lm_blob_write(const char *path, const struct lm_blob_src *s, int with_float,
             LOG_E(MOD, "mean shape value %d = %g out of the Q24 range", i, (double)s->mean[i]);
             goto out;
         }
-        put32(b + h.offset[LM_SEC_MEAN_Q24] + 4 * i, (uint32_t)(int32_t)v);
+        avb_put_le32(b + h.offset[LM_SEC_MEAN_Q24] + 4 * i, (uint32_t)(int32_t)v);
         if (with_float)
             putf(b + h.offset[LM_SEC_MEAN_F] + 4 * i, s->mean[i]);
     }
@@ -122,7 +118,7 @@ int lm_blob_write(const char *path, const struct lm_blob_src *s, int with_float,
                       k ? 'y' : 'x', (double)d);
                 goto out;
             }
-            put32(b + h.offset[LM_SEC_DELTA_Q24] + 4 * (2 * i + k), (uint32_t)(int32_t)q);
+            avb_put_le32(b + h.offset[LM_SEC_DELTA_Q24] + 4 * (2 * i + k), (uint32_t)(int32_t)q);
             if (with_float)
                 putf(b + h.offset[LM_SEC_DELTA_F] + 4 * (2 * i + k), d);
         }
@@ -138,9 +134,9 @@ int lm_blob_write(const char *path, const struct lm_blob_src *s, int with_float,
         double ft = floor((double)t);
         ft = ft < -256 ? -256 : ft > 256 ? 256 : ft;
         uint8_t *p = b + h.offset[LM_SEC_SPLIT] + 6 * (size_t)i;
-        put16(p, (int)i1);
-        put16(p + 2, (int)i2);
-        put16(p + 4, (int)ft);
+        avb_put_le16(p, (uint16_t)i1);
+        avb_put_le16(p + 2, (uint16_t)i2);
+        avb_put_le16(p + 4, (uint16_t)ft);
     }
     size_t per_c = (size_t)T * L * P2;
     uint8_t lsh[LM_MAX_TREES * 16];
@@ -185,7 +181,7 @@ int lm_blob_write(const char *path, const struct lm_blob_src *s, int with_float,
             int sh = lsh[l] < q ? lsh[l] : q;
             b[h.offset[LM_SEC_LEAF_SHIFT] + (size_t)c * T * L + l] = (uint8_t)sh;
             for (int e = 0; e < P2; e++)
-                put16(q16 + 2 * ((size_t)l * P2 + e), (int)rint(ldexp((double)lf[(size_t)l * P2 + e], sh)));
+                avb_put_le16(q16 + 2 * ((size_t)l * P2 + e), (uint16_t)(int)rint(ldexp((double)lf[(size_t)l * P2 + e], sh)));
         }
         if (with_float) {
             uint8_t *fp = b + h.offset[LM_SEC_LEAF_F] + 4 * per_c * c;

@@ -6,6 +6,7 @@
 #include "basisgen/bg_lap.h"
 #include "blend/blend_eval.h"
 #include "blend_fixture.h"
+#include "core/bytes.h"
 
 /* Bound for vertices outside every area of influence (delta = 1): stated in docs/blendshapes.md. */
 #define OUTSIDE_BOUND_MM 0.5     /* measured 0.40 mm (browInnerUp: forehead past r = 30 mm) */
@@ -232,7 +233,6 @@ TEST(quantised_basis_close_to_double)
     CHECK(worst <= 0.01);
 }
 
-static uint32_t rd32(const uint8_t *p) { return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24; }
 
 struct membuf { uint8_t *p; size_t len, cap; };
 static int mem_write(void *ctx, const void *d, size_t n)
@@ -250,14 +250,14 @@ TEST(glb_layout)
     static uint8_t buf[1 << 20];
     struct membuf m = { buf, 0, sizeof buf };
     CHECK_EQ_INT(bg_glb_write(&fix_basis, mem_write, &m), 0);
-    CHECK_EQ_INT(rd32(buf), 0x46546C67);          /* "glTF" */
-    CHECK_EQ_INT(rd32(buf + 4), 2);
-    CHECK_EQ_INT(rd32(buf + 8), m.len);
-    uint32_t jl = rd32(buf + 12);
-    CHECK_EQ_INT(rd32(buf + 16), 0x4E4F534A);     /* "JSON" */
+    CHECK_EQ_INT(avb_le32(buf), 0x46546C67);          /* "glTF" */
+    CHECK_EQ_INT(avb_le32(buf + 4), 2);
+    CHECK_EQ_INT(avb_le32(buf + 8), m.len);
+    uint32_t jl = avb_le32(buf + 12);
+    CHECK_EQ_INT(avb_le32(buf + 16), 0x4E4F534A);     /* "JSON" */
     CHECK_EQ_INT(jl % 4, 0);
-    CHECK_EQ_INT(rd32(buf + 20 + jl + 4), 0x004E4942);
-    uint32_t bl = rd32(buf + 20 + jl);
+    CHECK_EQ_INT(avb_le32(buf + 20 + jl + 4), 0x004E4942);
+    uint32_t bl = avb_le32(buf + 20 + jl);
     CHECK_EQ_INT(bl % 4, 0);
     CHECK_EQ_INT(20 + jl + 8 + bl, m.len);
     /* BIN = positions + normals + padded indices + one delta block per target */

@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "capture/cap_pcap.h"
+#include "core/bytes.h"
 
 struct rx_ctl {
     uint8_t devnum, setup[8];
@@ -172,7 +173,7 @@ static int rx_reassemble(const struct rx_stream *s, int depth, uint8_t *buf, rx_
         memcpy(buf + (size_t)idx * payload, p + 12, n);
         want_seq++;
         if (++idx == ppf) {
-            uint32_t ts = (uint32_t)p[8] | (uint32_t)p[9] << 8 | (uint32_t)p[10] << 16 | (uint32_t)p[11] << 24;
+            uint32_t ts = avb_le32(p + 8);
             good++;
             if (fn) fn(ctx, ts, buf, fbytes);
             in_frame = 0;

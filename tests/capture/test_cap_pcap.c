@@ -8,6 +8,7 @@
 #include "../support/test.h"
 #include "cap_test_util.h"
 #include "capture/cap_pcap.h"
+#include "core/bytes.h"
 
 /* ---------------------------------------------------------------- a fixed set of events */
 static uint8_t out_data[18] = { 'G', 'M', 5, 0, 0x16, 0, 3, 0, 0x41, 0, 0, 0, 0, 0, 0, 0, 0, 0 };
@@ -251,7 +252,7 @@ TEST(truncated_files_name_record_and_offset)
         { 122 + 16 + 3, "record 1 at offset 122: truncated record: incl_len 64 but only 3 bytes left" },
         { n - 1, "record 6 at offset" },
     };
-    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+    for (size_t i = 0; i < AVB_COUNTOF(cases); i++) {
         char cmd[400];
         snprintf(cmd, sizeof cmd, "head -c %ld '%s' > '%s'", cases[i].cut, p, q);
         CHECK_EQ_INT(system(cmd), 0);

@@ -10,6 +10,7 @@
 #include "cap_rx.h"
 #include "capture/cap_frames.h"
 #include "capture/cap_synth.h"
+#include "core/bytes.h"
 
 /* ---------------------------------------------------------------- frame sources */
 static uint8_t pattern_byte(int s, uint32_t index, size_t i)
@@ -62,9 +63,6 @@ static void config(struct cap_synth_config *c, uint32_t frames)
     c->depth_frames = c->video_frames = frames;
 }
 
-static uint32_t be16(const uint8_t *p) { return (uint32_t)p[0] << 8 | p[1]; }
-static uint32_t le32(const uint8_t *p) { return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24; }
-static uint32_t le16(const uint8_t *p) { return (uint32_t)p[0] | (uint32_t)p[1] << 8; }
 
 /* ---------------------------------------------------------------- packetisation */
 TEST(packet_counts_and_sizes)
@@ -135,7 +133,7 @@ TEST(header_bytes_sequence_numbers_and_wraps)
             uint8_t want_flag = (uint8_t)(hi | (k == 0 ? 1 : k == ppf - 1 ? 5 : 2));
             bad += p[0] != 'R' || p[1] != 'B' || p[2] != 0 || p[3] != want_flag || p[4] != 0;
             bad += p[5] != (uint8_t)(c.seq0[s] + i);
-            bad += be16(p + 6) != st->p[i].len;
+            bad += avb_be16(p + 6) != st->p[i].len;
             if (i && p[5] == 0) wraps++;
             /* payload = the frame bytes in order */
             uint32_t payload = s ? 1908 : 1748;
@@ -152,9 +150,9 @@ TEST(header_bytes_sequence_numbers_and_wraps)
 
 static uint32_t frame_ts(const struct rx_stream *st, uint32_t ppf, uint32_t f, int *same)
 {
-    uint32_t ts = le32(rx_pkt_bytes(st, (size_t)f * ppf) + 8);
+    uint32_t ts = avb_le32(rx_pkt_bytes(st, (size_t)f * ppf) + 8);
     for (uint32_t k = 1; k < ppf; k++)
-        if (le32(rx_pkt_bytes(st, (size_t)f * ppf + k) + 8) != ts) *same = 0;
+        if (avb_le32(rx_pkt_bytes(st, (size_t)f * ppf + k) + 8) != ts) *same = 0;
     return ts;
 }
 
@@ -217,7 +215,7 @@ static const struct rx_ctl *find_desc(const struct rx *x, uint8_t dev, uint16_t 
 {
     for (size_t i = 0; i < x->nctl; i++)
         if (x->ctl[i].devnum == dev && x->ctl[i].setup[0] == 0x80 && x->ctl[i].setup[1] == 6 &&
-            le16(x->ctl[i].setup + 2) == wvalue && (wvalue != 0x0200 || le16(x->ctl[i].setup + 6) > 9))
+            avb_le16(x->ctl[i].setup + 2) == wvalue && (wvalue != 0x0200 || avb_le16(x->ctl[i].setup + 6) > 9))
             return &x->ctl[i];
     return NULL;
 }
@@ -234,9 +232,9 @@ static void check_device(const struct rx *x, uint8_t dev, uint16_t pid, int bcd_
     CHECK(d != NULL);
     if (!d) return;
     CHECK_EQ_INT(d->len, 18);
-    CHECK_EQ_INT(le16(d->data + 8), 0x045e);
-    CHECK_EQ_INT(le16(d->data + 10), pid);
-    if (bcd_1414 >= 0) CHECK_EQ_INT(le16(d->data + 12) == 0x010B, bcd_1414);
+    CHECK_EQ_INT(avb_le16(d->data + 8), 0x045e);
+    CHECK_EQ_INT(avb_le16(d->data + 10), pid);
+    if (bcd_1414 >= 0) CHECK_EQ_INT(avb_le16(d->data + 12) == 0x010B, bcd_1414);
     CHECK_EQ_INT(d->data[16] != 0, serial != NULL);
     if (serial) {
         char s[80];
@@ -245,7 +243,7 @@ static void check_device(const struct rx *x, uint8_t dev, uint16_t pid, int bcd_
         if (strcmp(s, serial)) NOTE("device %u serial '%s', expected '%s'", dev, s, serial);
     }
     const struct rx_ctl *cfg = find_desc(x, dev, 0x0200);
-    CHECK(cfg && cfg->len == le16(cfg->data + 2));
+    CHECK(cfg && cfg->len == avb_le16(cfg->data + 2));
     if (cfg) CHECK_EQ_INT(cfg->data[4], n_if);
 }
 
@@ -256,7 +254,7 @@ static int iso_endpoint(const struct rx_ctl *cfg, uint8_t ep, int *alt)
     for (uint32_t i = 0; cfg && i + 1 < cfg->len; i += cfg->data[i]) {
         if (!cfg->data[i]) break;
         if (cfg->data[i + 1] == 4) cur_alt = cfg->data[i + 3];
-        if (cfg->data[i + 1] == 5 && cfg->data[i + 2] == ep && cfg->data[i + 3] == 1 && le16(cfg->data + i + 4) == 0x0BC0) {
+        if (cfg->data[i + 1] == 5 && cfg->data[i + 2] == ep && cfg->data[i + 3] == 1 && avb_le16(cfg->data + i + 4) == 0x0BC0) {
             found++;
             *alt = cur_alt;
         }
@@ -331,14 +329,14 @@ static size_t gm_list(const struct rx *x, struct gm *out, size_t max)
         const struct rx_ctl *o = &x->ctl[i], *in = &x->ctl[i + 1];
         if (o->setup[0] != 0x40 || o->devnum != 5) continue;
         CHECK(o->len >= 8 && o->data[0] == 'G' && o->data[1] == 'M');
-        CHECK_EQ_INT(le16(o->data + 2) * 2, o->len - 8);
+        CHECK_EQ_INT(avb_le16(o->data + 2) * 2, o->len - 8);
         CHECK_EQ_INT(in->setup[0], 0xC0);
-        CHECK_EQ_INT(le16(in->setup + 6), 512);
+        CHECK_EQ_INT(avb_le16(in->setup + 6), 512);
         CHECK(in->len >= 8 && in->data[0] == 'R' && in->data[1] == 'B');
-        CHECK_EQ_INT(le16(in->data + 4), le16(o->data + 4));
-        CHECK_EQ_INT(le16(in->data + 6), le16(o->data + 6));
-        CHECK_EQ_INT(le16(in->data + 2) * 2, in->len - 8);
-        out[n++] = (struct gm){ (uint16_t)le16(o->data + 4), (uint16_t)le16(o->data + 6), o->data + 8, o->len - 8,
+        CHECK_EQ_INT(avb_le16(in->data + 4), avb_le16(o->data + 4));
+        CHECK_EQ_INT(avb_le16(in->data + 6), avb_le16(o->data + 6));
+        CHECK_EQ_INT(avb_le16(in->data + 2) * 2, in->len - 8);
+        out[n++] = (struct gm){ (uint16_t)avb_le16(o->data + 4), (uint16_t)avb_le16(o->data + 6), o->data + 8, o->len - 8,
                                 in->data + 8, in->len - 8, o->rec_s };
     }
     return n;
@@ -358,11 +356,11 @@ static void check_commands(enum cap_model model)
     if (n < 18) { rx_free(&x); return; }
     for (size_t i = 0; i < n; i++) CHECK_EQ_INT(g[i].tag, i);
     /* open sequence */
-    CHECK(g[0].cmd == 0x16 && le16(g[0].req) == 0x41 && g[0].rep_len == 8);
+    CHECK(g[0].cmd == 0x16 && avb_le16(g[0].req) == 0x41 && g[0].rep_len == 8);
     CHECK(g[1].cmd == 0x04 && g[1].req_len == 10);
     CHECK_EQ_INT(g[1].rep_len, model == CAP_MODEL_1414 ? 322 : 334);
-    CHECK(g[2].cmd == 0x16 && le16(g[2].req) == 0x40 && g[2].rep_len == 118);
-    CHECK(g[3].cmd == 0x16 && le16(g[3].req) == 0x00 && g[3].rep_len == 4);
+    CHECK(g[2].cmd == 0x16 && avb_le16(g[2].req) == 0x40 && g[2].rep_len == 118);
+    CHECK(g[3].cmd == 0x16 && avb_le16(g[3].req) == 0x00 && g[3].rep_len == 4);
     const struct cap_kinect_calib *k = &cap_kinect_1414_calib;
     float zp[4];
     memcpy(zp, g[1].rep + 94, sizeof zp);
@@ -371,18 +369,18 @@ static void check_commands(enum cap_model model)
     CHECK_NEAR(zp[2], 120.0, 1e-6);
     CHECK_NEAR(zp[3], 0.1042, 1e-7);
     int bad = 0;
-    for (int i = 0; i < 29; i++) bad += (int32_t)le32(g[2].rep + 2 + 4 * i) != k->reg[i];
+    for (int i = 0; i < 29; i++) bad += (int32_t)avb_le32(g[2].rep + 2 + 4 * i) != k->reg[i];
     CHECK_EQ_INT(bad, 0);
-    CHECK_EQ_INT(le32(g[2].rep + 2 + 4 * 5), 6161); /* dx_start of the recorded device */
-    CHECK_EQ_INT(le16(g[3].rep + 2), 200);          /* const shift */
+    CHECK_EQ_INT(avb_le32(g[2].rep + 2 + 4 * 5), 6161); /* dx_start of the recorded device */
+    CHECK_EQ_INT(avb_le16(g[3].rep + 2), 200);          /* const shift */
     /* stream starts and stops: register writes with 2-byte zero replies */
     static const uint16_t want[14][2] = { { 0x105, 0 }, { 0x06, 0 }, { 0x12, 3 }, { 0x13, 1 }, { 0x14, 0x1E },
         { 0x06, 2 }, { 0x17, 0 }, { 0x0C, 0 }, { 0x0D, 1 }, { 0x0E, 0x1E }, { 0x05, 1 }, { 0x47, 0 }, { 0x06, 0 }, { 0x05, 0 } };
     for (int i = 0; i < 14; i++) {
         const struct gm *w = &g[4 + i];
-        CHECK(w->cmd == 0x03 && w->req_len == 4 && w->rep_len == 2 && le16(w->rep) == 0);
-        CHECK_EQ_INT(le16(w->req), want[i][0]);
-        CHECK_EQ_INT(le16(w->req + 2), want[i][1]);
+        CHECK(w->cmd == 0x03 && w->req_len == 4 && w->rep_len == 2 && avb_le16(w->rep) == 0);
+        CHECK_EQ_INT(avb_le16(w->req), want[i][0]);
+        CHECK_EQ_INT(avb_le16(w->req + 2), want[i][1]);
     }
     /* the 16 depth submits precede the first depth register write; data only after 0x06<-2 */
     struct cap_reader *r;
@@ -591,9 +589,9 @@ TEST(fault_bad_magic_flag_truncate_seq_jump)
             const uint8_t *p = rx_pkt_bytes(st, i);
             magic += p[0] == 'R' && p[1] == 'X';
             flag += (p[3] & 0x0F) == 3;
-            if (st->p[i].len < be16(p + 6)) {
+            if (st->p[i].len < avb_be16(p + 6)) {
                 trunc++;
-                CHECK_EQ_INT(st->p[i].len, (be16(p + 6) / 2) & ~1u);
+                CHECK_EQ_INT(st->p[i].len, (avb_be16(p + 6) / 2) & ~1u);
             }
         }
         unsigned g;
@@ -630,7 +628,7 @@ TEST(fault_explicit_jump_and_truncate_sizes)
     CHECK_EQ_INT(g, 1);
     CHECK_EQ_INT((uint8_t)(rx_pkt_bytes(&x.s[0], 50)[5] - rx_pkt_bytes(&x.s[0], 49)[5]), 8);
     CHECK_EQ_INT(x.s[1].p[162 + 20].len, 100);
-    CHECK_EQ_INT(be16(rx_pkt_bytes(&x.s[1], 162 + 20) + 6), 1920);
+    CHECK_EQ_INT(avb_be16(rx_pkt_bytes(&x.s[1], 162 + 20) + 6), 1920);
     CHECK_EQ_INT(count_events(CAP_FAULT_SEQ_JUMP), 1);
     CHECK_EQ_INT(events[0].detail, 7);
     CHECK_EQ_INT(rep.s[0].frames_clean, 1);

@@ -6,6 +6,7 @@
 #include "core/log.h"
 #include "../support/test.h"
 #include <errno.h>
+#include "core/bytes.h"
 
 #define MODEL "build/models/face_cascade.bin"
 
@@ -258,7 +259,7 @@ TEST(group_rectangles)
         { 130, 130, 30, 30 }, { 131, 130, 30, 30 }, { 130, 131, 30, 30 }, { 131, 131, 30, 30 },
     };
     memcpy(d->cand, c, sizeof c);
-    d->n_cand = sizeof c / sizeof c[0];
+    d->n_cand = AVB_COUNTOF(c);
     struct avb_det_box out[8];
     int k = det_group(d, 3, out, 8);
     CHECK_EQ_INT(k, 1); /* the small group (4 hits, inside a 5-hit group) is dropped: 5 > max(3, 4) */
@@ -267,11 +268,11 @@ TEST(group_rectangles)
     CHECK_EQ_INT(out[0].w, 100); /* 500 / 5 */
     CHECK_EQ_INT(out[0].neighbors, 5);
     memcpy(d->cand, c, sizeof c);
-    d->n_cand = sizeof c / sizeof c[0];
+    d->n_cand = AVB_COUNTOF(c);
     k = det_group(d, 4, out, 8); /* groups need > 4 hits: the small one (4) is gone anyway */
     CHECK_EQ_INT(k, 1);
     memcpy(d->cand, c, sizeof c);
-    d->n_cand = sizeof c / sizeof c[0];
+    d->n_cand = AVB_COUNTOF(c);
     k = det_group(d, 5, out, 8);
     CHECK_EQ_INT(k, 0);
     /* Transitivity: a chain of boxes each similar to the next forms one group. */

@@ -6,6 +6,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/bytes.h"
+
 #define MAX_DEVS 16
 #define QCAP 8192
 #define PKT_MAX 2048
@@ -135,8 +137,8 @@ int fake_reg_writes(uint16_t (*pairs)[2], int max)
     int n = 0;
     for (int i = 0; i < fake_cmds_n && n < max; i++)
         if (fake_cmds[i].cmd == 0x03) {
-            pairs[n][0] = (uint16_t)(fake_cmds[i].payload[0] | fake_cmds[i].payload[1] << 8);
-            pairs[n][1] = (uint16_t)(fake_cmds[i].payload[2] | fake_cmds[i].payload[3] << 8);
+            pairs[n][0] = avb_le16(fake_cmds[i].payload);
+            pairs[n][1] = avb_le16(fake_cmds[i].payload + 2);
             n++;
         }
     return n;
@@ -182,13 +184,11 @@ int usb_attach_kernel(struct usb_dev *dev, int iface) { op("attach:%d.%d ", dev-
 int usb_reset(struct usb_dev *dev) { op("reset:%d%.0d ", dev->id, 0); return 0; }
 int usb_max_iso_packet(struct usb_dev *dev, uint8_t ep) { (void)dev; (void)ep; return fake_max_iso > 0 ? fake_max_iso : -EIO; }
 
-static void put16(uint8_t *p, uint16_t v) { p[0] = (uint8_t)v; p[1] = (uint8_t)(v >> 8); }
-static uint16_t get16(const uint8_t *p) { return (uint16_t)(p[0] | p[1] << 8); }
 
 /* The camera's answer to one 'GM' command. */
 static void camera_command(const uint8_t *d, int len)
 {
-    uint16_t words = get16(d + 2), cmd = get16(d + 4), tag = get16(d + 6);
+    uint16_t words = avb_le16(d + 2), cmd = avb_le16(d + 4), tag = avb_le16(d + 6);
     const uint8_t *p = d + 8;
     struct fake_cmd *fc = &fake_cmds[fake_cmds_n < FAKE_MAX_LOG ? fake_cmds_n++ : FAKE_MAX_LOG - 1];
     fc->cmd = cmd; fc->tag = tag; fc->plen = (uint16_t)(len - 8);
@@ -198,36 +198,36 @@ static void camera_command(const uint8_t *d, int len)
     int n = 0;
     memset(reply, 0, sizeof reply);
     switch (cmd) {
-    case 0x02: put16(o, 0); put16(o + 2, fake_cam.regs[get16(p) & 0x3FF]); n = 4; break;
-    case 0x03: fake_cam.regs[get16(p) & 0x3FF] = get16(p + 2); put16(o, fake_cam.write_status); n = 2; break;
+    case 0x02: avb_put_le16(o, 0); avb_put_le16(o + 2, fake_cam.regs[avb_le16(p) & 0x3FF]); n = 4; break;
+    case 0x03: fake_cam.regs[avb_le16(p) & 0x3FF] = avb_le16(p + 2); avb_put_le16(o, fake_cam.write_status); n = 2; break;
     case 0x04:
         n = fake_cam.fixed_len;
         for (int i = 0; i < 4; i++) for (int b = 0; b < 4; b++) o[94 + 4 * i + b] = (uint8_t)(fake_cam.zp[i] >> (8 * b));
         break;
     case 0x16:
-        switch (get16(p)) {
-        case 0x41: put16(o + 2, fake_cam.pad[0]); put16(o + 4, fake_cam.pad[1]); put16(o + 6, fake_cam.pad[2]); n = 8; break;
+        switch (avb_le16(p)) {
+        case 0x41: avb_put_le16(o + 2, fake_cam.pad[0]); avb_put_le16(o + 4, fake_cam.pad[1]); avb_put_le16(o + 6, fake_cam.pad[2]); n = 8; break;
         case 0x40:
             for (int i = 0; i < 29; i++) for (int b = 0; b < 4; b++) o[2 + 4 * i + b] = (uint8_t)((uint32_t)fake_cam.reg_params[i] >> (8 * b));
             n = 118;
             break;
-        case 0x00: put16(o + 2, fake_cam.const_shift); n = 4; break;
+        case 0x00: avb_put_le16(o + 2, fake_cam.const_shift); n = 4; break;
         default: n = 0;
         }
         break;
     case 0x95: {
-        uint16_t reg = get16(p + 2);
-        if (reg & 0x8000) fake_cam.cmos[reg & 0x3FF] = get16(p + 4);
-        put16(o, 1); put16(o + 2, reg); put16(o + 4, fake_cam.cmos[reg & 0x3FF]);
+        uint16_t reg = avb_le16(p + 2);
+        if (reg & 0x8000) fake_cam.cmos[reg & 0x3FF] = avb_le16(p + 4);
+        avb_put_le16(o, 1); avb_put_le16(o + 2, reg); avb_put_le16(o + 4, fake_cam.cmos[reg & 0x3FF]);
         n = 6;
         break;
     }
     default: n = 0;
     }
     reply[0] = 'R'; reply[1] = 'B';
-    put16(reply + 2, (uint16_t)(n / 2));
-    put16(reply + 4, cmd);
-    put16(reply + 6, tag);
+    avb_put_le16(reply + 2, (uint16_t)(n / 2));
+    avb_put_le16(reply + 4, cmd);
+    avb_put_le16(reply + 6, tag);
     reply_len = 8 + n;
 }
 
@@ -255,10 +255,10 @@ int usb_control(struct usb_dev *dev, uint8_t rt, uint8_t req, uint16_t value, ui
             uint8_t r[600];
             memcpy(r, reply, sizeof r);
             int n = reply_len;
-            if (fake_fault.wrong_tag) { fake_fault.wrong_tag--; put16(r + 6, (uint16_t)(get16(r + 6) + 1)); }
-            if (fake_fault.wrong_cmd) { fake_fault.wrong_cmd--; put16(r + 4, (uint16_t)(get16(r + 4) ^ 0x80)); }
+            if (fake_fault.wrong_tag) { fake_fault.wrong_tag--; avb_put_le16(r + 6, (uint16_t)(avb_le16(r + 6) + 1)); }
+            if (fake_fault.wrong_cmd) { fake_fault.wrong_cmd--; avb_put_le16(r + 4, (uint16_t)(avb_le16(r + 4) ^ 0x80)); }
             if (fake_fault.bad_magic) { fake_fault.bad_magic--; r[0] = 'G'; }
-            if (fake_fault.bad_len) { fake_fault.bad_len--; put16(r + 2, (uint16_t)(get16(r + 2) + 1)); }
+            if (fake_fault.bad_len) { fake_fault.bad_len--; avb_put_le16(r + 2, (uint16_t)(avb_le16(r + 2) + 1)); }
             if (fake_fault.short_reply) { n = fake_fault.short_reply; fake_fault.short_reply = 0; }
             if (n > len) n = len;
             memcpy(data, r, (size_t)n);

@@ -22,8 +22,8 @@ static inline uint32_t synth_packet(const struct kin_mode *m, const uint8_t *dat
     out[0] = 'R'; out[1] = 'B';
     out[3] = (uint8_t)(base | (i == 0 ? 1 : i == n - 1 ? 5 : 2));
     out[5] = seq;
-    out[6] = (uint8_t)((len + 12) >> 8); out[7] = (uint8_t)(len + 12);
-    out[8] = (uint8_t)ts; out[9] = (uint8_t)(ts >> 8); out[10] = (uint8_t)(ts >> 16); out[11] = (uint8_t)(ts >> 24);
+    avb_put_be16(out + 6, (uint16_t)(len + 12)); /* big-endian total length */
+    avb_put_le32(out + 8, ts);
     for (uint32_t j = 0; j < len; j++) out[12 + j] = data ? data[i * m->pkt_data + j] : synth_byte(f, i, j);
     return len + 12;
 }

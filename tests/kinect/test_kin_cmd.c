@@ -238,12 +238,10 @@ TEST(motor_1414)
     kin_close(dev);
 }
 
-static void put32(uint8_t *p, uint32_t v) { for (int i = 0; i < 4; i++) p[i] = (uint8_t)(v >> (8 * i)); }
-static uint32_t get32(const uint8_t *p) { return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24; }
 static void queue_status(uint32_t magic, uint32_t tag, uint32_t status)
 {
     uint8_t r[12];
-    put32(r, magic); put32(r + 4, tag); put32(r + 8, status);
+    avb_put_le32(r, magic); avb_put_le32(r + 4, tag); avb_put_le32(r + 8, status);
     fake_bulk_queue(r, 12);
 }
 
@@ -267,26 +265,26 @@ TEST(motor_1473_via_audio_bulk)
     CHECK_EQ_INT(kin_set_led(dev, KIN_LED_RED), 0);
     CHECK_EQ_INT(fake_bulk_out_len[0], 20);
     const uint8_t *o = fake_bulk_out[0];
-    CHECK(get32(o) == 0x06022009 && get32(o + 4) == 0 && get32(o + 12) == 0x10 && get32(o + 16) == 4);
+    CHECK(avb_le32(o) == 0x06022009 && avb_le32(o + 4) == 0 && avb_le32(o + 12) == 0x10 && avb_le32(o + 16) == 4);
     queue_status(0x0A6FE000, 1, 0);
     CHECK_EQ_INT(kin_set_tilt(dev, -20), 0);
-    CHECK(get32(fake_bulk_out[1] + 12) == 0x803B && (int32_t)get32(fake_bulk_out[1] + 16) == -20);
+    CHECK(avb_le32(fake_bulk_out[1] + 12) == 0x803B && (int32_t)avb_le32(fake_bulk_out[1] + 16) == -20);
     CHECK_EQ_INT(kin_set_tilt(dev, 40), -EINVAL);
     uint8_t state[104] = { 0 };
-    put32(state + 16, 12); put32(state + 20, (uint32_t)-800); put32(state + 24, 30); put32(state + 28, 5);
+    avb_put_le32(state + 16, 12); avb_put_le32(state + 20, (uint32_t)-800); avb_put_le32(state + 24, 30); avb_put_le32(state + 28, 5);
     fake_bulk_queue(state, 104);
     queue_status(0x0A6FE000, 2, 0);
     struct kin_motor_state st;
     CHECK_EQ_INT(kin_motor_state(dev, &st), 0);
     CHECK_EQ_INT(fake_bulk_out_len[2], 16);
-    CHECK(get32(fake_bulk_out[2] + 8) == 0x68 && get32(fake_bulk_out[2] + 12) == 0x8032);
+    CHECK(avb_le32(fake_bulk_out[2] + 8) == 0x68 && avb_le32(fake_bulk_out[2] + 12) == 0x8032);
     CHECK(st.accel[0] == 12 && st.accel[1] == -800 && st.accel[2] == 30 && st.tilt_half_deg == 10);
     queue_status(0x12345678, 3, 0);
     CHECK_EQ_INT(kin_set_led(dev, KIN_LED_OFF), -EPROTO);
-    CHECK_EQ_INT(get32(fake_bulk_out[3] + 16), 1); /* off */
+    CHECK_EQ_INT(avb_le32(fake_bulk_out[3] + 16), 1); /* off */
     queue_status(0x0A6FE000, 4, 7);
     CHECK_EQ_INT(kin_set_led(dev, KIN_LED_YELLOW), -EIO);
-    CHECK_EQ_INT(get32(fake_bulk_out[4] + 16), 3); /* yellow -> green, as libfreenect */
+    CHECK_EQ_INT(avb_le32(fake_bulk_out[4] + 16), 3); /* yellow -> green, as libfreenect */
     CHECK_EQ_INT(kin_set_led(dev, KIN_LED_GREEN), -ETIMEDOUT); /* no reply at all */
     kin_close(dev);
 }

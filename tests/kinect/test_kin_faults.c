@@ -17,6 +17,7 @@
 #include "capture/cap_synth.h"
 #include "core/log.h"
 #include "kinect/kinect.h"
+#include "core/bytes.h"
 
 #define NF 30
 static const char *skip_reason;
@@ -54,7 +55,7 @@ TEST(damage_accounting_matches_ground_truth)
         { CAP_FAULT_TRUNCATE, CAP_STREAM_DEPTH, 16, 30, 800 },
         { CAP_FAULT_STALL, CAP_STREAM_DEPTH, 20, 0, 2 },
     };
-    c.n_faults = sizeof fs / sizeof fs[0];
+    c.n_faults = AVB_COUNTOF(fs);
     memcpy(c.faults, fs, sizeof fs);
     struct cap_writer *w;
     struct cap_synth_report rep;

@@ -8,6 +8,7 @@
 #include "core/log.h"
 #include "kinect/kin_reg.h"
 #include "kinect/kin_unpack.h"
+#include "core/bytes.h"
 
 static uint32_t fbits(float f) { uint32_t u; memcpy(&u, &f, 4); return u; }
 static float bitsf(uint32_t u) { float f; memcpy(&f, &u, 4); return f; }
@@ -85,7 +86,7 @@ static void ref_pixels(const int32_t *pr, int32_t *xq8, int32_t *yv)
 TEST(float_bits_to_q40_exact)
 {
     static const float vals[] = { 7.5f, 2.4f, 120.0f, 0.1042f, 2.3f, 1e-3f, 100000.0f };
-    for (unsigned i = 0; i < sizeof vals / sizeof vals[0]; i++) {
+    for (unsigned i = 0; i < AVB_COUNTOF(vals); i++) {
         int64_t q;
         CHECK_EQ_INT(kin_f32_to_q40(fbits(vals[i]), &q, "t"), 0);
         CHECK(ldexp((double)q, -40) == (double)vals[i]);

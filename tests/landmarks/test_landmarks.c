@@ -8,6 +8,7 @@
 #include <errno.h>
 #include <pthread.h>
 #include <unistd.h>
+#include "core/bytes.h"
 
 /* Per-process scratch directory: concurrent `make test` runs in one tree do not share files. */
 static char syn_dir[200];
@@ -446,7 +447,7 @@ TEST(converter_rejects_bad_input)
         { 0, 0, "truncated after 64 KiB" }, { 1, 0x02, "version 2" }, { 0, 0x71, "control byte 0x71" },
         { 2, 0x05, "initial_shape rows not negative" },
     };
-    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+    for (size_t i = 0; i < AVB_COUNTOF(cases); i++) {
         static uint8_t buf[65536];
         memcpy(buf, head, sizeof buf);
         if (i)

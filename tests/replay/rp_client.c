@@ -5,6 +5,7 @@
 #include <string.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#include "core/bytes.h"
 #include "core/clock.h"
 
 char rp_dir[256], cap[320], stats[320];
@@ -59,8 +60,9 @@ int gm_cmd(libusb_device_handle *h, uint16_t cmd, uint16_t tag, const uint16_t *
 {
     uint8_t out[64];
     out[0] = 'G'; out[1] = 'M'; out[2] = (uint8_t)nw; out[3] = 0;
-    out[4] = (uint8_t)cmd; out[5] = (uint8_t)(cmd >> 8); out[6] = (uint8_t)tag; out[7] = (uint8_t)(tag >> 8);
-    for (int i = 0; i < nw; i++) { out[8 + 2 * i] = (uint8_t)pl[i]; out[9 + 2 * i] = (uint8_t)(pl[i] >> 8); }
+    avb_put_le16(out + 4, cmd);
+    avb_put_le16(out + 6, tag);
+    for (int i = 0; i < nw; i++) avb_put_le16(out + 8 + 2 * i, pl[i]);
     int r = libusb_control_transfer(h, 0x40, 0, 0, 0, out, (uint16_t)(8 + 2 * nw), 0);
     if (r != 8 + 2 * nw) return r < 0 ? r : -1000;
     return libusb_control_transfer(h, 0xC0, 0, 0, 0, rep, 512, 0);

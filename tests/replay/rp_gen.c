@@ -3,6 +3,7 @@
 #include <errno.h>
 #include <string.h>
 #include "capture/cap_pcap.h"
+#include "core/bytes.h"
 
 struct gen { struct cap_writer *w; int64_t t_us; uint64_t urb; int err; };
 
@@ -49,8 +50,9 @@ static void gm(struct gen *g, uint16_t cmd, uint16_t tag, const uint16_t *pl, in
 {
     uint8_t out[64], in[512];
     out[0] = 'G'; out[1] = 'M'; out[2] = (uint8_t)nw; out[3] = 0;
-    out[4] = (uint8_t)cmd; out[5] = (uint8_t)(cmd >> 8); out[6] = (uint8_t)tag; out[7] = (uint8_t)(tag >> 8);
-    for (int i = 0; i < nw; i++) { out[8 + 2 * i] = (uint8_t)pl[i]; out[9 + 2 * i] = (uint8_t)(pl[i] >> 8); }
+    avb_put_le16(out + 4, cmd);
+    avb_put_le16(out + 6, tag);
+    for (int i = 0; i < nw; i++) avb_put_le16(out + 8 + 2 * i, pl[i]);
     control(g, RPG_CAM, 0x40, 0, 0, 0, (uint16_t)(8 + 2 * nw), out, NULL, 0, 0);
     control(g, RPG_CAM, 0xC0, 0, 0, 0, 512, NULL, in, 0, 0); /* not ready yet */
     in[0] = 'R'; in[1] = 'B'; in[2] = (uint8_t)(rlen / 2); in[3] = 0;
@@ -92,8 +94,8 @@ static void fill_pkt(uint8_t ep, uint32_t g, uint8_t *p)
     uint8_t stream = ep == 0x82 ? 0x70 : 0x80;
     uint8_t pos = g % 8 == 0 ? 1 : g % 8 == 7 ? 5 : 2;
     p[0] = 'R'; p[1] = 'B'; p[2] = 0; p[3] = stream | pos; p[4] = 0; p[5] = (uint8_t)g;
-    p[6] = (uint8_t)(len >> 8); p[7] = (uint8_t)len;
-    p[8] = (uint8_t)g; p[9] = (uint8_t)(g >> 8); p[10] = (uint8_t)(g >> 16); p[11] = (uint8_t)(g >> 24);
+    avb_put_be16(p + 6, (uint16_t)len); /* big-endian total length */
+    avb_put_le32(p + 8, (uint32_t)g);
     for (uint32_t j = 12; j < len; j++) p[j] = (uint8_t)(g * 7 + j + ep);
 }
 

@@ -7,6 +7,7 @@
 #include <errno.h>
 #include <stdbool.h>
 #include <unistd.h>
+#include "core/bytes.h"
 
 struct net { int port; double gain; bool on; char name[8]; int mode; int led; };
 struct misc { int count; };
@@ -40,7 +41,7 @@ static const struct avb_cfg_section sections[] = {
     { "misc", misc_keys, offsetof(struct all, misc), "misc section", misc_validate },
     { "net", net_keys, offsetof(struct all, net), "network section", NULL },
 };
-#define NSEC (sizeof sections / sizeof sections[0])
+#define NSEC AVB_COUNTOF(sections)
 
 /* Log capture: every message line appended to one buffer. */
 static char logbuf[16384];
@@ -150,8 +151,8 @@ TEST(every_bad_line_is_reported_with_file_and_line)
     int r = avb_config_load(p, sections, NSEC, &a);
     capture_stop();
     CHECK_EQ_INT(r, -EINVAL);
-    CHECK_EQ_INT(nlog, (int)(sizeof bad_lines / sizeof bad_lines[0]));
-    for (size_t i = 0; i < sizeof bad_lines / sizeof bad_lines[0]; i++) {
+    CHECK_EQ_INT(nlog, (int)AVB_COUNTOF(bad_lines));
+    for (size_t i = 0; i < AVB_COUNTOF(bad_lines); i++) {
         char want[96];
         snprintf(want, sizeof want, "%s:%d: ", p, bad_lines[i]);
         if (!strstr(logbuf, want)) { CHECK(!"a bad line was not reported"); NOTE("missing %s", want); }
@@ -166,7 +167,7 @@ TEST(every_bad_line_is_reported_with_file_and_line)
     CHECK_EQ_INT(a.net.port, 9000); /* bad values leave the default */
     CHECK_EQ_INT(a.misc.count, 3);
     CHECK(!strcmp(a.net.name, "box")); /* bad value left the default */
-    if (nlog != (int)(sizeof bad_lines / sizeof bad_lines[0])) NOTE("log:\n%s", logbuf);
+    if (nlog != (int)AVB_COUNTOF(bad_lines)) NOTE("log:\n%s", logbuf);
     unlink(p);
 }
 
