@@ -1,7 +1,7 @@
 /* cap_frames.h — frames for the capture synthesiser: 11-bit depth packing, RGB re-mosaicking at
  * GRBG sites, and sequences of frame files (what `avatarbox synth --depth/--bayer/--rgb` reads).
  *
- * File formats, recognised by content (../shared/reference/kinect-v1-protocol.md 1.6, 3.1):
+ * File formats, recognised by content (docs/reference/kinect-v1-protocol.md#pixel-formats, #fakenect-recordings):
  *   depth: raw packed 11-bit (422400 bytes, webnect layout); raw 16-bit host-endian (614400);
  *          fakenect PGM "P5 640 480 65535" + 614400 bytes host-endian uint16 (values <= 2047).
  *   bayer: raw GRBG 640x480 (307200 bytes); PGM "P5 640 480 255".

@@ -1,5 +1,5 @@
 /* cap_pcap.c — classic pcap files of usbmon records (link type 220): mmap reader and buffered
- * writer. Layout: docs/capture-format.md and ../shared/reference/outputs-and-appliance.md 7.3-7.4. */
+ * writer. Layout: docs/capture-format.md and docs/reference/usbmon-pcap.md. */
 #include "capture/cap_pcap.h"
 
 #include <errno.h>

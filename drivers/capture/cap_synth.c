@@ -176,7 +176,7 @@ static void init_stream(struct synth *y, int s, uint32_t nframes, uint8_t *frame
     g->s = s;
     g->used = nframes > 0;
     g->ep = s == CAP_STREAM_DEPTH ? CAP_EP_DEPTH : CAP_EP_VIDEO;
-    g->flag_hi = s == CAP_STREAM_DEPTH ? 0x70 : 0x80; /* stream nibble (reference 1.4) */
+    g->flag_hi = s == CAP_STREAM_DEPTH ? 0x70 : 0x80; /* stream nibble (docs/reference/kinect-v1-protocol.md#iso-packet-header) */
     g->ppf = cap_pkts_per_frame((enum cap_stream)s);
     g->payload = cap_pkt_payload((enum cap_stream)s);
     g->fbytes = cap_frame_bytes((enum cap_stream)s);

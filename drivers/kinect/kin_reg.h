@@ -1,5 +1,5 @@
 /* kin_reg.h — depth raw -> millimetres and depth -> RGB registration from the device calibration
- * (zero plane, const_shift, 29 registration params, pad info; ref 1.9), bit-identical in intent to
+ * (zero plane, const_shift, 29 registration params, pad info; docs/reference/kinect-v1-protocol.md#calibration-data), bit-identical in intent to
  * libfreenect's FREENECT_DEPTH_MM / FREENECT_DEPTH_REGISTERED on x86-64 / arm64.
  *
  * All tables are computed in integers: every IEEE single from the device is decoded exactly to Q40

@@ -1,4 +1,5 @@
-/* kin_unpack.h — pure pixel unpackers for the Kinect v1 wire formats (ref 1.6). No allocation.
+/* kin_unpack.h — pure pixel unpackers for the Kinect v1 wire formats
+ * (docs/reference/kinect-v1-protocol.md#pixel-formats). No allocation.
  *
  * Packed depth/IR is one MSB-first bit stream: 11-bit = 8 pixels per 11 bytes (pixel 0 = byte 0 as
  * its high 8 bits + the top 3 bits of byte 1), 10-bit = 4 pixels per 5 bytes (V4L2 Y10BPACK).

@@ -3,7 +3,7 @@
  * capture writer and reader (drivers/capture) and the replay shim (drivers/replay).
  *
  * Field meanings follow the 64-byte usbmon "mmapped" header (LINKTYPE_USB_LINUX_MMAPPED, 220):
- * see ../shared/reference/outputs-and-appliance.md 7.4 and docs/capture-format.md. */
+ * see docs/reference/usbmon-pcap.md#the-64-byte-usbmon-header and docs/capture-format.md. */
 #ifndef AVB_USB_EVENT_H
 #define AVB_USB_EVENT_H
 #include <stdint.h>

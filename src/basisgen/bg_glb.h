@@ -4,7 +4,7 @@
  * (mode 4, triangles), one target per blendshape with a POSITION delta accessor (float VEC3, min
  * and max set, accessor name = target name), mesh.weights all 0 and mesh.extras.targetNames.
  * Units: glTF says metres, so the mm of the basis are divided by 1000.
- * Container (reference B.5): 12-byte header "glTF", 2, total length; JSON chunk padded with
+ * Container (the glTF 2.0 specification, binary glTF): 12-byte header "glTF", 2, total length; JSON chunk padded with
  * spaces to 4 bytes; BIN chunk padded with zeros. Output goes through a write callback (stb
  * style), so tests write to memory and the tool to a file. */
 #ifndef AVB_BG_GLB_H

@@ -1,6 +1,6 @@
 /* bg_mesh.h — the neutral face, decoded at build time from the pinned npm packages (host tool).
  *
- * Sources (reference mesh-blendshapes-and-style.md A.2), all read by our own parsers:
+ * Sources (docs/blendshapes.md section 1), all read by our own parsers:
  *  - @mediapipe/face_mesh 0.4.1657299874 (Apache-2.0): face_mesh_solution_packed_assets_loader.js
  *    names the byte range of geometry_pipeline_metadata_landmarks.binarypb inside
  *    face_mesh_solution_packed_assets.data; that protobuf holds the canonical mesh (468 x

@@ -22,7 +22,7 @@ enum { UNI, BI };   /* UNI: written for the left side, mirrored for the right; B
 
 struct shape {
     const char *name;        /* ARKit base name ("mouthSmile" + Left/Right for UNI) */
-    int kind, au;            /* au: the FACS unit it realises (outputs-and-appliance.md section 3) */
+    int kind, au;            /* au: the FACS unit it realises (FACS numbering) */
     float r_mm;
     const struct mv *mv;
     int n;
@@ -102,8 +102,9 @@ static const struct mv s_au25[] = { M(57, 0, -3, 0), M(56, 0, -2.5f, 0), M(55, 0
                                     M(51, 0, 1, 0), M(62, 0, 1, 0), M(63, 0, 0.8f, 0), M(52, 0, 0.8f, 0) };
 
 #define N(a) a, (int)AVB_COUNTOF(a)
-/* The ARKit shapes driven by the AU table (outputs-and-appliance.md section 3 and the crosswalk in
- * face-model-and-au.md 5.2); eyeLook*, mouthLeft/Right and tongueOut have no AU and are left out. */
+/* The ARKit shapes driven by the AU table (Apple's ARKit blendshape names and their usual FACS
+ * correspondence, docs/blendshapes.md section 2); eyeLook*, mouthLeft/Right and tongueOut have no
+ * AU and are left out. */
 static const struct shape arkit[] = {
     { "browInnerUp", BI, 1, 30, N(s_brow_inner_up) },
     { "browOuterUp", UNI, 2, 30, N(s_brow_outer_up) },
@@ -133,7 +134,7 @@ static const struct shape arkit[] = {
     { "eyeBlink", UNI, 45, 12, N(s_eye_blink) },
 };
 
-/* The FACS AU set: OpenFace 2.0's 17 intensity units (face-model-and-au.md 5.1), so the basis
+/* The FACS AU set: OpenFace 2.0's 17 intensity units (the AU list OpenFace 2.0 publishes), so the basis
  * covers what an AU estimator of that kind outputs. Each is the sum of its ARKit shapes. */
 static const struct au_def {
     int au;

@@ -97,8 +97,8 @@ int det_group(struct avb_det *d, int min_neighbors, struct avb_det_box *out, int
 
 /* dlib's HOG box relative to our (OpenCV alt2) box, medians over the 40 faces of the shared photos
  * that both find (tests/detect/test_detect_dlib.cpp prints them): left +0.035 w, top +0.139 h,
- * side 0.926 w. The centre shift (-0.002 w, +0.102 h) agrees with shared/reference/
- * face-model-and-au.md 2.1 (+0.007, +0.105); its scale 0.898 (84-88 faces, other tooling) is 3%
+ * side 0.926 w. The centre shift (-0.002 w, +0.102 h) agrees with docs/reference/
+ * dlib-model-format.md#box-convention (+0.007, +0.105); its scale 0.898 (84-88 faces, other tooling) is 3%
  * smaller than ours, within the 1.2x size steps of dlib's HOG pyramid. In Q16. The LBP line is
  * measured the same way with lbpcascade_frontalface_improved (35 faces). */
 struct hog_map { int32_t dx_q16, dy_q16, side_q16; };

@@ -4,7 +4,7 @@
 #include <string.h>
 #include "core/log.h"
 
-/* Mean-shape extent of dlib's 68-point model in box units (shared reference section 1.3 / 2.1). */
+/* Mean-shape extent of dlib's 68-point model in box units (docs/reference/dlib-model-format.md#what-the-real-file-holds). */
 #define EXT_X_Q16 61678  /* 0.970579 - 0.029446 = 0.941133 */
 #define EXT_Y_Q16 59440  /* 1.069708 - 0.162732 = 0.906976 */
 #define MID_Y_Q16 40384  /* (0.162732 + 1.069708) / 2 = 0.616220 */

@@ -22,7 +22,7 @@
  *
  * Box rule (trk_box_from_shape): the bounding box of the 68 points, turned into the square dlib
  * box the landmark model expects using the mean shape's extent in box units (x 0.029446..0.970579,
- * y 0.162732..1.069708, docs/landmarks.md / shared reference 2.1): side = mean of the two extents
+ * y 0.162732..1.069708, docs/reference/dlib-model-format.md#what-the-real-file-holds): side = mean of the two extents
  * divided by 0.941133 and 0.906976, centre x = bbox centre, top = bbox y centre - 0.616220 side;
  * then shifted by the face's smoothed per-frame velocity (constant-velocity prediction).
  *

@@ -18,7 +18,7 @@ TEST(decode_counts)
     CHECK_EQ_INT(fix_mesh.nv, 468);
     CHECK_EQ_INT(fix_mesh.ntri, 852);
     CHECK_EQ_INT(fix_mesh.ntri_closed, 898);
-    /* reference A.1: bounding box x +/-7.74, y -9.40..8.26, z -2.44..7.59 cm */
+    /* the canonical face mesh as published: bounding box x +/-7.74, y -9.40..8.26, z -2.44..7.59 cm */
     double mn[3] = { 1e9, 1e9, 1e9 }, mx[3] = { -1e9, -1e9, -1e9 };
     for (int i = 0; i < 468; i++)
         for (int k = 0; k < 3; k++) { mn[k] = fmin(mn[k], fix_mesh.v[i][k]); mx[k] = fmax(mx[k], fix_mesh.v[i][k]); }

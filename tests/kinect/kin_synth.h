@@ -1,4 +1,5 @@
-/* kin_synth.h — test helper: cuts a frame into Kinect iso packets (12-byte 'RB' header, ref 1.4). */
+/* kin_synth.h — test helper: cuts a frame into Kinect iso packets (12-byte 'RB' header,
+ * docs/reference/kinect-v1-protocol.md#iso-packet-header). */
 #ifndef KIN_SYNTH_H
 #define KIN_SYNTH_H
 #include <stdint.h>

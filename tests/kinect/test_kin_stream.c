@@ -60,7 +60,7 @@ static void feed(uint32_t f, uint32_t from, uint32_t to, int skip_a, int skip_b)
         uint32_t len = synth_packet(M, NULL, f, i, seq, ts, pkt);
         if (!((int)i >= skip_a && (int)i < skip_b)) kin_sm_packet(&sm, pkt, len, 0);
         seq++;
-        ts += 8262; /* 2,002,155 ticks per frame / 242 (ref 1.4) */
+        ts += 8262; /* 2,002,155 ticks per frame / 242 (docs/reference/kinect-v1-protocol.md#timestamps) */
     }
 }
 static void feed_frame(uint32_t f) { feed(f, 0, synth_n_pkts(M), -1, -1); }

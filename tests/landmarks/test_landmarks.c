@@ -409,7 +409,7 @@ TEST(real_blob_loads_fast)
         CHECK_EQ_INT(in.trees, 500);
         CHECK_EQ_INT(in.depth, 4);
         CHECK_EQ_INT(in.pool, 500);
-        /* mean shape facts from the reference: point 0 x = 0.029446, chin 8 y = 1.0697 */
+        /* mean shape facts (docs/reference/dlib-model-format.md#what-the-real-file-holds): point 0 x = 0.029446, chin 8 y = 1.0697 */
         CHECK_NEAR(m->mean_q24[0] / 16777216.0, 0.029446, 1e-5);
         CHECK_NEAR(m->mean_q24[17] / 16777216.0, 1.069708, 1e-5);
         for (int c = 0; c < 15; c++)

@@ -95,7 +95,7 @@ int sim_fit(struct sim_scene *s, const struct lm_box *box, struct lm_shape *out)
     /* background: the mean shape placed in the box (what the ERT does without a face) */
     struct sim_face g = { 1, 0, 0, 0, 0 };
     double side = box->right - box->left;
-    g.iod_px = side * 0.572; /* outer IOD of the mean shape in box units (reference 1.3) */
+    g.iod_px = side * 0.572; /* outer IOD of the mean shape in box units (docs/reference/dlib-model-format.md#what-the-real-file-holds) */
     struct lm_box unit;
     g.cx = 0; g.cy = 0;
     sim_true_box(&g, &unit);
