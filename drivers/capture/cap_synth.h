@@ -1,4 +1,4 @@
-/* cap_synth.h — synthesises a usbmon pcap capture of a Kinect v1 session from frames: enumeration
+/* cap_synth.h — synthesises a usbmon pcap capture of a Kinect v1 from frames: enumeration
  * descriptors, the camera open commands (with a real 1414's calibration), the depth and Bayer stream
  * starts and the isochronous traffic exactly as the device packetises it, plus seeded faults.
  * What the file contains, record by record: docs/capture-format.md.
@@ -125,7 +125,7 @@ struct cap_kinect_calib {
 extern const struct cap_kinect_calib cap_kinect_1414_calib;
 
 void cap_synth_defaults(struct cap_synth_config *c);
-/* Runs the whole session into w. on_fault may be NULL. Returns 0 or -errno (-EINVAL: bad config,
+/* Writes the whole capture into w. on_fault may be NULL. Returns 0 or -errno (-EINVAL: bad config,
  * logged with the field). */
 int cap_synth_run(const struct cap_synth_config *cfg, cap_frame_fn frames, void *frames_ctx,
                   struct cap_writer *w, cap_fault_fn on_fault, void *fault_ctx,

@@ -1,4 +1,4 @@
-/* cap_synth_ctl.c — the control side of a synthetic Kinect session: USB descriptors of the camera,
+/* cap_synth_ctl.c — the control side of a synthetic Kinect capture: USB descriptors of the camera,
  * motor and audio devices, the camera's GM/RB command exchanges at open time, and the register
  * writes that start and stop the streams. Order and contents: docs/capture-format.md section 3;
  * protocol facts: docs/reference/kinect-v1-protocol.md. The numbers here are the synthesiser's own

@@ -1,4 +1,4 @@
-/* kin_record.c — helpers for recording a session through the USB tap (`avatarbox record`). Kept in
+/* kin_record.c — helpers for recording through the USB tap (`avatarbox record`). Kept in
  * its own file so that programs not recording do not pull usb_record_descriptors in. */
 #include "core/log.h"
 #include "kinect/kin_priv.h"

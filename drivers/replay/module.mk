@@ -20,7 +20,7 @@ test_replay_iso_MODS :=
 tests_replay_CFLAGS += $(shell pkg-config --cflags libusb-1.0)
 
 # The libfreenect peer and the checker of its output, used by tests/replay/test_fn_peer.sh (and by
-# the lead's differential test). fn_peer links Debian's libfreenect, never our code.
+# the differential tests in tests/diff). fn_peer links Debian's libfreenect, never our code.
 $(B)/tests/replay/fn_peer: tests/replay/fn_peer.c
 	@mkdir -p $(@D)
 	$(CC) -std=c11 $(OPT) -g $(CWARN) -D_GNU_SOURCE -o $@ $< -lfreenect

@@ -1,4 +1,4 @@
-/* cmd_record.c — `avatarbox record OUT.pcap`: records a Kinect session through our own driver into
+/* cmd_record.c — `avatarbox record OUT.pcap`: records a Kinect through our own driver into
  * a classic pcap of usbmon records (LINKTYPE_USB_LINUX_MMAPPED), the format dumpcap/tshark write
  * from usbmon, so `avatarbox run --capture`, `dump` and tshark all read it.
  * Every control, bulk and isochronous transfer our driver makes is teed to the file by the USB

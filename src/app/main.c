@@ -1,4 +1,4 @@
-/* main.c — build/avatarbox: one binary, one subcommand per task (see commands.def). */
+/* main.c — build/avatarbox: one binary, one subcommand per job (see commands.def). */
 #include <stdio.h>
 #include <string.h>
 #include "app/commands.h"

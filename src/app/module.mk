@@ -11,7 +11,7 @@ avatarbox_MODS += app core
 avatarbox_MODS += capture
 avatarbox_MODS += detect landmarks pose posecanon
 
-# `make run`, after the loop: the avatar preview video (issue 4; a scripted weight schedule until
+# `make run`, after the loop: the avatar preview video (a scripted weight schedule until
 # the AU engine drives it) — build/demo.avi and PNG frames in build/demo_png/.
 .PHONY: run-demo
 run-demo:

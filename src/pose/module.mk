@@ -4,7 +4,7 @@ MODULES += pose
 pose_SRCS := src/pose/pose.c src/pose/pose_la.c src/pose/pose_kabsch.c src/pose/pose_pnp.c
 pose_LDLIBS :=
 
-# posecanon: the canonical 3D face (pose_canon68), generated from the blendshape engineer's decoded
+# posecanon: the canonical 3D face (pose_canon68), generated from the blendshape stage's decoded
 # MediaPipe mesh (build/mesh/face468.obj + vtx68.txt, written by the basis rule of
 # src/basisgen/module.mk) into build/pose/canon68.c. Link it next to pose.
 PROGS += pose_canongen

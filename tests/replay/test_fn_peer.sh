@@ -4,7 +4,7 @@
 # compared with the frames the capture was made from (tests/replay/rp_tool check).
 # Prints one ok/not ok/skip line per case (tests/run.sh counts them).
 B=${B:-build}
-T=$B/tests/replay-sh.$$   # per run: other engineers may run the suite at the same time
+T=$B/tests/replay-sh.$$   # per run: several runs of the suite may share the build tree
 SHIM=$B/libusb-replay.so
 PEER=$B/tests/replay/fn_peer
 TOOL=$B/tests/replay/rp_tool
