@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "capture/cap_synth_int.h"
+#include "core/bytes.h"
 #include "core/log.h"
 
 #define XFER_FLAGS_DIR_IN 0x200u
@@ -121,7 +122,7 @@ static void emit_ctl(struct synth *y)
     y->ctl_t = t;
     switch (st->kind) {
     case CTL_XFER: {
-        uint16_t wlength = (uint16_t)(st->setup[6] | st->setup[7] << 8);
+        uint16_t wlength = avb_le16(st->setup + 6);
         struct usb_event ev = { .urb_id = id, .type = 'S', .xfer_type = USB_XFER_CONTROL,
                                 .endpoint = in ? 0x80 : 0x00, .devnum = st->devnum, .status = STATUS_INPROGRESS,
                                 .length = wlength, .has_setup = 1, .data = in ? NULL : st->data,
@@ -175,7 +176,7 @@ static void init_stream(struct synth *y, int s, uint32_t nframes, uint8_t *frame
     g->s = s;
     g->used = nframes > 0;
     g->ep = s == CAP_STREAM_DEPTH ? CAP_EP_DEPTH : CAP_EP_VIDEO;
-    g->flag_hi = s == CAP_STREAM_DEPTH ? 0x70 : 0x80; /* stream nibble (reference 1.4) */
+    g->flag_hi = s == CAP_STREAM_DEPTH ? 0x70 : 0x80; /* stream nibble (docs/reference/kinect-v1-protocol.md#iso-packet-header) */
     g->ppf = cap_pkts_per_frame((enum cap_stream)s);
     g->payload = cap_pkt_payload((enum cap_stream)s);
     g->fbytes = cap_frame_bytes((enum cap_stream)s);

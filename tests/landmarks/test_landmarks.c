@@ -8,6 +8,7 @@
 #include <errno.h>
 #include <pthread.h>
 #include <unistd.h>
+#include "core/bytes.h"
 
 /* Per-process scratch directory: concurrent `make test` runs in one tree do not share files. */
 static char syn_dir[200];
@@ -408,7 +409,7 @@ TEST(real_blob_loads_fast)
         CHECK_EQ_INT(in.trees, 500);
         CHECK_EQ_INT(in.depth, 4);
         CHECK_EQ_INT(in.pool, 500);
-        /* mean shape facts from the reference: point 0 x = 0.029446, chin 8 y = 1.0697 */
+        /* mean shape facts (docs/reference/dlib-model-format.md#what-the-real-file-holds): point 0 x = 0.029446, chin 8 y = 1.0697 */
         CHECK_NEAR(m->mean_q24[0] / 16777216.0, 0.029446, 1e-5);
         CHECK_NEAR(m->mean_q24[17] / 16777216.0, 1.069708, 1e-5);
         for (int c = 0; c < 15; c++)
@@ -446,7 +447,7 @@ TEST(converter_rejects_bad_input)
         { 0, 0, "truncated after 64 KiB" }, { 1, 0x02, "version 2" }, { 0, 0x71, "control byte 0x71" },
         { 2, 0x05, "initial_shape rows not negative" },
     };
-    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+    for (size_t i = 0; i < AVB_COUNTOF(cases); i++) {
         static uint8_t buf[65536];
         memcpy(buf, head, sizeof buf);
         if (i)
