@@ -17,6 +17,7 @@
 #include "app/commands.h"
 #include "app/replay_exec.h"
 #include "capture/cap_pcap.h"
+#include "core/bytes.h"
 #include "core/log.h"
 #include "core/sig.h"
 
@@ -78,7 +79,7 @@ int cmd_record(int argc, char **argv)
         case 'p': capture = optarg; break;
         case 'c': config = optarg; break;
         case 's':
-            if (nsets == (int)(sizeof sets / sizeof sets[0])) { fprintf(stderr, "avatarbox record: too many --set\n"); return 2; }
+            if (nsets == (int)AVB_COUNTOF(sets)) { fprintf(stderr, "avatarbox record: too many --set\n"); return 2; }
             sets[nsets++] = optarg;
             break;
         case 'h': usage(stdout); return 0;

@@ -10,6 +10,7 @@
 #include "app/commands.h"
 #include "app/replay_exec.h"
 #include "app/settings.h"
+#include "core/bytes.h"
 #include "core/log.h"
 #include "core/sig.h"
 #include "preview/pv_io.h"
@@ -65,7 +66,7 @@ int cmd_run(int argc, char **argv)
         switch (opt) {
         case 'c': config = optarg; break;
         case 's':
-            if (nsets == (int)(sizeof sets / sizeof sets[0])) { fprintf(stderr, "avatarbox run: too many --set\n"); return 2; }
+            if (nsets == (int)AVB_COUNTOF(sets)) { fprintf(stderr, "avatarbox run: too many --set\n"); return 2; }
             sets[nsets++] = optarg;
             break;
         case 'p': snprintf(capture_set, sizeof capture_set, "run.capture=%s", optarg); source = AVB_SOURCE_REPLAY; break;

@@ -1,5 +1,6 @@
 /* settings.c — the schema of [log], [kinect] and [run], and the section list of settings.def. */
 #include "app/settings.h"
+#include "core/bytes.h"
 #include "core/log.h"
 #include <errno.h>
 #include <limits.h>
@@ -28,7 +29,7 @@ const struct avb_cfg_key avb_kinect_cfg_keys[] = {
     AVB_CFG_INT(KS, transfers, 1, 64, "16", "isochronous transfers kept in flight per stream"),
     AVB_CFG_INT(KS, packets_per_transfer, 8, 256, "16", "iso packets per transfer, a multiple of 8; transfers x packets <= 1000"),
     AVB_CFG_INT(KS, frame_slots, 2, 16, "4", "frame buffers per stream, carved from the arena at start"),
-    AVB_CFG_ENUM(KS, damaged_frames, damaged_modes, NULL, "drop", "frames with lost packets: drop them, or mark them damaged and deliver"),
+    AVB_CFG_ENUM(KS, damaged_frames, damaged_modes, NULL, "mark", "frames with lost packets: deliver them with the lost rows marked \"no reading\" (mark), or drop them"),
     AVB_CFG_ENUM(KS, led, led_names, led_codes, "green", "LED state while running (keep = do not touch it)"),
     { 0 },
 };
@@ -70,7 +71,7 @@ const struct avb_cfg_section avb_settings_sections[] = {
 #include "app/settings.def"
 #undef AVB_SECTION
 };
-const size_t avb_settings_nsections = sizeof avb_settings_sections / sizeof avb_settings_sections[0];
+const size_t avb_settings_nsections = AVB_COUNTOF(avb_settings_sections);
 
 const char *avb_settings_default_path(void)
 {

@@ -34,7 +34,7 @@ TEST(schema_and_documented_defaults)
     CHECK_EQ_INT(s.kinect.transfers, 16);
     CHECK_EQ_INT(s.kinect.packets_per_transfer, 16);
     CHECK_EQ_INT(s.kinect.frame_slots, 4);
-    CHECK_EQ_INT(s.kinect.damaged_frames, AVB_DAMAGED_DROP);
+    CHECK_EQ_INT(s.kinect.damaged_frames, AVB_DAMAGED_MARK);
     CHECK_EQ_INT(s.kinect.led, 1);
     CHECK(!strcmp(s.run.capture, "build/default-capture.pcap"));
     CHECK_EQ_INT(s.run.stats_interval_ms, 1000);
