@@ -1,6 +1,6 @@
-# capture: usbmon pcap reader/writer and the Kinect capture synthesiser (docs/capture-format.md).
-# Depends on core (log). Provides `avatarbox synth` (src/app/cmd_synth.c).
+# capture: the usbmon pcap reader/writer (docs/capture-format.md): what `avatarbox record` writes
+# and the replay shim reads. The synthesiser of captures is host-only: src/host/capture (capsynth).
 MODULES += capture
 capture_SRCS := $(wildcard drivers/capture/*.c)
+capture_DEPS := core
 capture_LDLIBS :=
-avatarbox_MODS += capture

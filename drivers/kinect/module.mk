@@ -2,4 +2,5 @@
 # module usb (libusb), tests link tests/kinect/fake_usb.c instead.
 MODULES += kinect
 kinect_SRCS := $(wildcard drivers/kinect/*.c)
+kinect_DEPS := core
 kinect_LDLIBS :=

@@ -2,4 +2,5 @@
 # includes libusb.h); tests link their own backend instead of this module (tests/kinect/fake_usb.c).
 MODULES += usb
 usb_SRCS := drivers/usb/usb_libusb.c drivers/usb/usb_enum.c
+usb_DEPS := core
 usb_LDLIBS := $(shell pkg-config --libs libusb-1.0 2>/dev/null || echo -lusb-1.0)

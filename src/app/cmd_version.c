@@ -10,7 +10,7 @@
 int cmd_version(int argc, char **argv)
 {
     (void)argc; (void)argv;
-    printf("avatarbox %s (board %s, %s, built %s)\n", AVB_VERSION, BOARD_NAME,
+    printf("avatarbox %s (board %s, %s build, %s, built %s)\n", AVB_VERSION, BOARD_NAME, AVB_BUILD_KIND,
 #ifdef __aarch64__
            "aarch64",
 #elif defined(__x86_64__)

@@ -1,21 +1,25 @@
-# app: build/avatarbox, one binary with subcommands (src/app/commands.def). Modules that provide
-# a subcommand add themselves with `avatarbox_MODS += name` in their own module.mk.
-# Module `app` is the part tests link too: the appliance loop, settings and the replay re-exec.
+# app: build/avatarbox, one binary with subcommands (src/app/commands.def: each command is kiosk or
+# host-only). The kiosk commands (run, record, config, version) live here; the host-only ones in
+# src/host/cmd/ (module hostcmd, blendcmd), which a kiosk build (KIOSK := 1) leaves out.
+# settings: the settings schema and loader and `avatarbox config` (tests check it on its own).
+MODULES += settings
+settings_SRCS := src/app/settings.c src/app/cmd_config.c
+settings_DEPS := faces blend core
+# app: the appliance loop and the replay re-exec (the part tests link).
 MODULES += app
-app_SRCS := src/app/appliance.c src/app/replay_exec.c src/app/settings.c src/app/run_input.c
-# Everything a program or test that links `app` needs, in one list.
-APP_MODS := app blend faces track detect landmarks pose posecanon preprocess preview input kinect usb core
-PROGS += avatarbox
-avatarbox_SRCS := $(filter-out $(app_SRCS),$(wildcard src/app/*.c))
-avatarbox_MODS += app core
-avatarbox_MODS += capture
-avatarbox_MODS += detect landmarks pose posecanon
+app_SRCS := src/app/appliance.c src/app/replay_exec.c
+app_DEPS := settings preprocess faces blend kinect usb core
+# appcmd: the kiosk commands but config.
+MODULES += appcmd
+appcmd_SRCS := src/app/cmd_run.c src/app/cmd_record.c src/app/cmd_version.c
+appcmd_DEPS := app capture preview core
 
-# `make run`, after the loop: the avatar preview video (issue 4; a scripted weight schedule until
-# the AU engine drives it) — build/demo.avi and PNG frames in build/demo_png/.
-.PHONY: run-demo
-run-demo:
-	$(B)/avatarbox preview --demo --out $(B)/demo.avi
-RUN_AFTER += run-demo
-avatarbox_MODS += preview
-avatarbox_MODS += blend
+PROGS += avatarbox
+avatarbox_SRCS := src/app/main.c
+ifeq ($(KIOSK),1)
+# `run --input` is host-only (src/host/cmd/run_input.c): the kiosk answers it with run_input_none.c.
+avatarbox_SRCS += src/app/run_input_none.c
+avatarbox_DEPS := appcmd settings
+else
+avatarbox_DEPS := appcmd settings hostcmd blendcmd
+endif

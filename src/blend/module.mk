@@ -2,8 +2,8 @@
 # to 4 faces, and the scripted weight schedule. Loop code: no allocation after init, no stdio.
 MODULES += blend
 blend_SRCS := $(wildcard src/blend/*.c)
+blend_DEPS := core
 blend_LDLIBS :=
-avatarbox_MODS += blend
 # The delta sum is a plain int16 x int32 multiply-add loop; -O3 lets GCC vectorise it (NEON on the
 # Pi, SSE2/AVX2 on the PC) without intrinsics.
 src_blend_CFLAGS += -O3

@@ -1,4 +1,5 @@
 # core: arena, log, rings, fixed point, config, clock, signals. No dependencies but libc.
 MODULES += core
 core_SRCS := $(wildcard src/core/*.c)
+core_DEPS :=
 core_LDLIBS :=

@@ -1,5 +1,5 @@
 /* det_blob.h — the fixed-point face-cascade blob (build/models/face_cascade.bin), shared by the
- * build-time converter (src/tools/cascade_convert.c) and the loader (det_model.c).
+ * build-time converter (src/host/tools/cascade_convert.c) and the loader (det_model.c).
  *
  * Layout, all little-endian 32-bit words (4-byte aligned, read with memcpy, never cast):
  *   header (DET_BLOB_HDR_BYTES = 64):

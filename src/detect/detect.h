@@ -2,7 +2,7 @@
  * with depth gating.
  *
  * Model: build/models/face_cascade.bin, converted at build time from OpenCV's
- * haarcascade_frontalface_alt2.xml by src/tools/cascade_convert (format: detect/det_blob.h), or
+ * haarcascade_frontalface_alt2.xml by src/host/tools/cascade_convert (format: detect/det_blob.h), or
  * build/models/face_cascade_lbp.bin from lbpcascade_frontalface_improved.xml (multi-block LBP,
  * categorical splits, no variance normalisation; ~3-4x less work, misses faces below 45 px).
  * Loaded once with a CRC and structural check; every error is logged with the field at fault.

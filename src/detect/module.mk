@@ -1,25 +1,7 @@
 # detect: fixed-point Haar-cascade face detector with depth gating (src/detect/detect.h).
-# The model is converted at build time from Debian's opencv-data (never committed).
+# The model is converted at build time from Debian's opencv-data (never committed) by
+# src/host/tools/cascade_convert.c (rules in src/host/tools/module.mk).
 MODULES += detect
 detect_SRCS := $(wildcard src/detect/*.c)
+detect_DEPS := core
 detect_LDLIBS :=
-
-# Build-time converter OpenCV cascade XML -> fixed-point blob (plain C, no OpenCV).
-PROGS += cascade_convert
-cascade_convert_SRCS := src/tools/cascade_convert.c
-cascade_convert_MODS := detect core
-
-DET_CASCADE_XML ?= /usr/share/opencv4/haarcascades/haarcascade_frontalface_alt2.xml
-$(B)/models/face_cascade.bin: $(B)/cascade_convert $(DET_CASCADE_XML)
-	@mkdir -p $(@D)
-	@echo "  CASCADE $(DET_CASCADE_XML) -> $@"
-	@$(B)/cascade_convert $(DET_CASCADE_XML) $@
-EXTRA_ALL += $(B)/models/face_cascade.bin
-
-# The LBP alternative (about 4x less work per frame than alt2 in OpenCV; same evaluator API).
-DET_CASCADE_LBP_XML ?= /usr/share/opencv4/lbpcascades/lbpcascade_frontalface_improved.xml
-$(B)/models/face_cascade_lbp.bin: $(B)/cascade_convert $(DET_CASCADE_LBP_XML)
-	@mkdir -p $(@D)
-	@echo "  CASCADE $(DET_CASCADE_LBP_XML) -> $@"
-	@$(B)/cascade_convert $(DET_CASCADE_LBP_XML) $@
-EXTRA_ALL += $(B)/models/face_cascade_lbp.bin

@@ -1,4 +1,4 @@
 # faces: the face stages wired for the loop (detect -> landmarks -> track -> pose), src/faces/faces.h.
 MODULES += faces
 faces_SRCS := $(wildcard src/faces/*.c)
-avatarbox_MODS += faces track
+faces_DEPS := track detect landmarks pose posecanon core

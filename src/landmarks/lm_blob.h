@@ -1,5 +1,5 @@
 /* lm_blob.h — the on-disk layout of the converted landmark model (build/models/lm68*.bin), shared by
- * the converter (src/tools/lm_convert.c), the loader (lm_model.c) and the tests. Internal to the
+ * the converter (src/host/tools/lm_convert.c), the loader (lm_model.c) and the tests. Internal to the
  * landmarks stage; the public contract is landmarks.h.
  *
  * Little-endian, one 128-byte header then sections at 64-byte aligned offsets (cache lines):

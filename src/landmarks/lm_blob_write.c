@@ -1,5 +1,5 @@
 /* lm_blob_write.c — quantises a float ERT model into the blob of lm_blob.h (build time only:
- * used by src/tools/lm_convert.c and by the tests that build small synthetic models).
+ * used by src/host/tools/lm_convert.c and by the tests that build small synthetic models).
  * Quantisation (documented in docs/landmarks.md):
  *   mean   -> Q24 int32, round to nearest (|mean| < 2 box units, checked at load).
  *   delta  -> Q24 int32, round to nearest; |delta| must be < 1 box unit (sample positions need

@@ -1,7 +1,7 @@
-# preview: software rasteriser (z-buffer, flat/Gouraud), framebuffer backend, PNG/MJPG-AVI writing
-# through OpenCV (the only OpenCV use: writing files). Outside the real-time loop.
+# preview: software rasteriser (z-buffer, flat/Gouraud), framebuffer backend, the face overlay and
+# PNG writing (pv_png.c) and PPM reading, all plain C, outside the real-time loop. The video writer
+# (OpenCV) is host-only: src/host/preview (pvvideo).
 MODULES += preview
-preview_SRCS := $(wildcard src/preview/*.c src/preview/*.cpp)
-src_preview_CXXFLAGS += $(shell pkg-config --cflags opencv4)
-preview_LDLIBS := -lopencv_videoio -lopencv_imgcodecs -lopencv_imgproc -lopencv_core
-avatarbox_MODS += preview
+preview_SRCS := $(wildcard src/preview/*.c)
+preview_DEPS := pose core
+preview_LDLIBS :=

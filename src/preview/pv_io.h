@@ -1,9 +1,11 @@
-/* pv_io.h — image and video files for the preview (OpenCV at the edge, for writing only).
+/* pv_io.h — image files for the preview and the overlay, plain C (kiosk and host builds).
  *
- * PNG through cv::imwrite, video through cv::VideoWriter with the MJPG fourcc in an .avi
- * container (every OpenCV build has its own MJPEG encoder, no external codec needed). Images
- * are RGB888 (converted to OpenCV's BGR here). pv_ppm_read is our own binary PPM (P6) reader for
- * the camera image shown beside the avatar. */
+ * pv_png_write: our own PNG writer (pv_png.c): RGB888, adaptive row filters, one zlib stream of
+ * fixed-Huffman deflate with LZ77 matches; a 640x480 camera frame takes about 0.1 s and a few
+ * hundred KB. It takes two work buffers from the heap for the call (outside the real-time loop)
+ * and returns 0, -EINVAL (bad image), -ENOMEM or -EIO, logged with the path.
+ * pv_ppm_read: binary PPM (P6, maxval 255) reader for the camera image shown beside the avatar.
+ * Video (MJPG/AVI) is host-only: src/host/preview/pv_video.h. */
 #ifndef AVB_PV_IO_H
 #define AVB_PV_IO_H
 #include "core/arena.h"
@@ -13,12 +15,6 @@ extern "C" {
 #endif
 
 int pv_png_write(const char *path, const struct pv_image *im);
-
-struct pv_video;
-/* Returns NULL (logged) when the writer cannot be opened. */
-struct pv_video *pv_video_open(const char *path, double fps, int w, int h);
-int pv_video_write(struct pv_video *v, const struct pv_image *im);
-int pv_video_close(struct pv_video *v);
 
 /* Reads a P6 PPM (maxval 255) into arena memory. Errors name the file and the field. */
 int pv_ppm_read(const char *path, struct avb_arena *a, struct pv_image *im);

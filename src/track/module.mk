@@ -2,4 +2,5 @@
 # (src/track/track.h). No state outside struct trk, no allocation.
 MODULES += track
 track_SRCS := $(wildcard src/track/*.c)
+track_DEPS := landmarks core
 track_LDLIBS :=

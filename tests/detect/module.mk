@@ -6,22 +6,22 @@ tests_detect_CXXFLAGS += $(DET_CV_CFLAGS) -I.
 
 TESTS += test_detect
 test_detect_SRCS := tests/detect/test_detect.c
-test_detect_MODS := detect core
+test_detect_DEPS := detect core
 
 TESTS += test_detect_cv
 test_detect_cv_SRCS := tests/detect/test_detect_cv.cpp
-test_detect_cv_MODS := detect core
+test_detect_cv_DEPS := detect core
 test_detect_cv_LDLIBS := $(DET_CV_LIBS)
 
 BENCHES += bench_detect
 bench_detect_SRCS := tests/detect/bench_detect.cpp
-bench_detect_MODS := detect core
+bench_detect_DEPS := detect core
 bench_detect_LDLIBS := $(DET_CV_LIBS)
 
 # dlib's HOG detector as the oracle of the box convention the landmark model was trained on.
 TESTS += test_detect_dlib
 test_detect_dlib_SRCS := tests/detect/test_detect_dlib.cpp
-test_detect_dlib_MODS := detect core
+test_detect_dlib_DEPS := detect core
 test_detect_dlib_LDLIBS := $(DET_CV_LIBS) $(shell pkg-config --libs dlib-1 2>/dev/null)
 
 # A stump cascade (haarcascade_frontalface_default, one-node trees) exercises the generic Haar

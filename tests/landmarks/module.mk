@@ -11,12 +11,12 @@ $(LM_ORACLE): tests/landmarks/lm_oracle.cpp
 
 TESTS += test_landmarks
 test_landmarks_SRCS := tests/landmarks/test_landmarks.c tests/landmarks/lm_testdata.c
-test_landmarks_MODS := landmarks core
+test_landmarks_DEPS := landmarks core
 
 TESTS += test_landmarks_dlib
 test_landmarks_dlib_SRCS := tests/landmarks/test_landmarks_dlib.c tests/landmarks/lm_testdata.c
-test_landmarks_dlib_MODS := landmarks core
+test_landmarks_dlib_DEPS := landmarks core
 
 BENCHES += bench_landmarks
 bench_landmarks_SRCS := tests/landmarks/bench_landmarks.c tests/landmarks/lm_testdata.c
-bench_landmarks_MODS := landmarks core
+bench_landmarks_DEPS := landmarks core

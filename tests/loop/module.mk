@@ -1,7 +1,7 @@
 # The appliance loop as a whole (tests/loop/): zero heap allocations in the steady state.
 TESTS += test_loop_alloc
 test_loop_alloc_SRCS := tests/loop/test_loop_alloc.c tests/support/alloc_count.c
-test_loop_alloc_MODS := $(APP_MODS)
+test_loop_alloc_DEPS := app
 # Written to a temporary name and renamed: a reader that has the old file mapped keeps it intact.
 $(B)/test-data/loop-310.pcap: $(B)/default-scene/INDEX.txt | $(B)/avatarbox
 	@mkdir -p $(@D)
@@ -19,4 +19,4 @@ $(B)/test-data/loop4-150.pcap: $(B)/test-data/scene4/INDEX.txt | $(B)/avatarbox
 EXTRA_TEST += $(B)/test-data/loop4-150.pcap
 TESTS += test_loop_alloc4
 test_loop_alloc4_SRCS := tests/loop/test_loop_alloc4.c tests/support/alloc_count.c
-test_loop_alloc4_MODS := $(APP_MODS)
+test_loop_alloc4_DEPS := app

@@ -4,8 +4,8 @@ tests_pose_CFLAGS += -DPOSE_BUILD_DIR='"$(B)"'
 
 TESTS += test_pose
 test_pose_SRCS := tests/pose/test_pose.c tests/pose/ref_pose.c tests/pose/synth.c tests/support/alloc_count.c
-test_pose_MODS := pose posecanon core
+test_pose_DEPS := pose posecanon
 
 BENCHES += bench_pose
 bench_pose_SRCS := tests/pose/bench_pose.c tests/pose/ref_pose.c tests/pose/synth.c
-bench_pose_MODS := pose posecanon core
+bench_pose_DEPS := pose posecanon

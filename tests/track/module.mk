@@ -3,7 +3,7 @@
 # budget logic, loss rules and the no-allocation contract.
 TESTS += test_track
 test_track_SRCS := tests/track/test_track.c tests/track/sim_faces.c tests/pose/synth.c tests/support/alloc_count.c
-test_track_MODS := track posecanon core
+test_track_DEPS := track posecanon core
 
 # The real clip: decoded once by an OpenCV test tool (never in the loop), then detector + ERT +
 # tracker over it.
@@ -16,4 +16,4 @@ $(TRK_VIDEO_DECODE): tests/track/trk_video_decode.cpp
 tests_track_CFLAGS += -DTRK_BUILD_DIR='"$(B)"'
 TESTS += test_track_video
 test_track_video_SRCS := tests/track/test_track_video.c tests/support/alloc_count.c
-test_track_video_MODS := track pose posecanon detect landmarks core
+test_track_video_DEPS := track pose posecanon detect

@@ -6,10 +6,10 @@ tests_tsan_CFLAGS += -fsanitize=thread
 
 TESTS += test_tsan_ring
 test_tsan_ring_SRCS := tests/tsan/test_tsan_ring.c
-test_tsan_ring_MODS :=
+test_tsan_ring_DEPS :=
 test_tsan_ring_LDLIBS := -fsanitize=thread
 
 TESTS += test_tsan_tbuf
 test_tsan_tbuf_SRCS := tests/tsan/test_tsan_tbuf.c
-test_tsan_tbuf_MODS :=
+test_tsan_tbuf_DEPS :=
 test_tsan_tbuf_LDLIBS := -fsanitize=thread

@@ -1,7 +1,6 @@
-// pv_io.cpp — PNG and MJPG/AVI writing through OpenCV (see pv_io.h). Edge code, not the loop.
-#include "preview/pv_io.h"
+// pv_video.cpp — MJPG/AVI writing through OpenCV (see pv_video.h). Host-only edge code, not the loop.
+#include "preview/pv_video.h"
 #include <cerrno>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 extern "C" {
@@ -18,20 +17,6 @@ static cv::Mat to_bgr(const struct pv_image *im)
     cv::Mat rgb(im->h, im->w, CV_8UC3, im->rgb, (size_t)im->stride), bgr;
     cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
     return bgr;
-}
-
-extern "C" int pv_png_write(const char *path, const struct pv_image *im)
-{
-    try {
-        if (!cv::imwrite(path, to_bgr(im), { cv::IMWRITE_PNG_COMPRESSION, 9 })) {   // smallest files
-            LOG_E("preview", "%s: PNG write failed", path);
-            return -EIO;
-        }
-    } catch (const cv::Exception &e) {
-        LOG_E("preview", "%s: %s", path, e.what());
-        return -EIO;
-    }
-    return 0;
 }
 
 extern "C" struct pv_video *pv_video_open(const char *path, double fps, int w, int h)

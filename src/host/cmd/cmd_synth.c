@@ -1,5 +1,5 @@
 /* cmd_synth.c — `avatarbox synth OUT.pcap --depth FILE --bayer FILE|--rgb FILE [options]`: writes a
- * usbmon capture of a Kinect v1 session built from frames (drivers/capture/cap_synth.h), and the
+ * usbmon capture of a Kinect v1 session built from frames (src/host/capture/cap_synth.h), and the
  * faults it injected to OUT.pcap.faults. Format: docs/capture-format.md. */
 #include <errno.h>
 #include <getopt.h>

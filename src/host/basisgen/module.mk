@@ -2,15 +2,16 @@
 # from the pinned npm packages (config/npm), solves the AOI-constrained Laplacian per target, writes
 # the fixed-point blob, a glTF .glb and preview PNGs. Build products go under build/ (never committed).
 MODULES += basisgen
-basisgen_SRCS := $(wildcard src/basisgen/*.c)
+basisgen_SRCS := $(wildcard src/host/basisgen/*.c)
+basisgen_DEPS := blend core
 basisgen_LDLIBS :=
-avatarbox_MODS += basisgen
 
-# build/blendtool: the same `basis` and `preview` commands as build/avatarbox, linked only with
-# the modules they need, so the build products below do not wait for every stage to compile.
+# build/blendtool: the same `basis` and `preview` commands as build/avatarbox (module blendcmd),
+# linked only with the modules they need, so the build products below do not wait for every stage
+# to compile.
 PROGS += blendtool
-blendtool_SRCS := src/basisgen/tool/main.c src/app/cmd_basis.c src/app/cmd_preview.c
-blendtool_MODS := basisgen blend preview core
+blendtool_SRCS := src/host/basisgen/tool/main.c
+blendtool_DEPS := blendcmd
 
 NPM_DIR    := $(B)/npm
 NPM_STAMP  := $(NPM_DIR)/.stamp

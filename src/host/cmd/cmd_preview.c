@@ -13,6 +13,7 @@
 #include "core/arena.h"
 #include "preview/pv_fb.h"
 #include "preview/pv_io.h"
+#include "preview/pv_video.h"
 #include "preview/pv_raster.h"
 
 static int usage(FILE *f)

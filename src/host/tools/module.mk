@@ -1,0 +1,62 @@
+# SPDX-License-Identifier: Apache-2.0
+# Build-time converters (host tools, plain C): Debian's model files -> our blobs in build/models,
+# and the decoded canonical face mesh -> the pose table build/pose/canon68.c. A kiosk build reads
+# these products from the host build (board/host-kiosk/board.mk).
+
+# OpenCV cascade XML -> fixed-point detector blob (no OpenCV: the XML is parsed here).
+PROGS += cascade_convert
+cascade_convert_SRCS := src/host/tools/cascade_convert.c
+cascade_convert_DEPS := detect core
+
+DET_CASCADE_XML ?= /usr/share/opencv4/haarcascades/haarcascade_frontalface_alt2.xml
+$(B)/models/face_cascade.bin: $(B)/cascade_convert $(DET_CASCADE_XML)
+	@mkdir -p $(@D)
+	@echo "  CASCADE $(DET_CASCADE_XML) -> $@"
+	@$(B)/cascade_convert $(DET_CASCADE_XML) $@
+EXTRA_ALL += $(B)/models/face_cascade.bin
+
+# The LBP alternative (about 4x less work per frame than alt2 in OpenCV; same evaluator API).
+DET_CASCADE_LBP_XML ?= /usr/share/opencv4/lbpcascades/lbpcascade_frontalface_improved.xml
+$(B)/models/face_cascade_lbp.bin: $(B)/cascade_convert $(DET_CASCADE_LBP_XML)
+	@mkdir -p $(@D)
+	@echo "  CASCADE $(DET_CASCADE_LBP_XML) -> $@"
+	@$(B)/cascade_convert $(DET_CASCADE_LBP_XML) $@
+EXTRA_ALL += $(B)/models/face_cascade_lbp.bin
+
+# dlib's 68-point model -> build/models/lm68.bin (compact, product) and lm68_ref.bin (+ float
+# section, for the reference path in tests and benchmarks).
+PROGS += lm_convert
+lm_convert_SRCS := src/host/tools/lm_convert.c
+lm_convert_DEPS := landmarks core
+
+LM_DAT ?= /usr/share/dlib/shape_predictor_68_face_landmarks.dat
+EXTRA_ALL += $(B)/models/lm68.bin
+EXTRA_ALL += $(B)/models/lm68_ref.bin   # `avatarbox faces` prints the float path too
+
+$(B)/models/lm68.bin: $(LM_DAT) $(B)/lm_convert
+	@mkdir -p $(@D)
+	$(B)/lm_convert $(LM_DAT) $@.tmp && mv $@.tmp $@
+
+$(B)/models/lm68_ref.bin: $(LM_DAT) $(B)/lm_convert
+	@mkdir -p $(@D)
+	$(B)/lm_convert --float $(LM_DAT) $@.tmp && mv $@.tmp $@
+
+# The canonical 3D face (pose_canon68, module posecanon of src/pose/module.mk), generated from the
+# decoded MediaPipe mesh (build/mesh/face468.obj + vtx68.txt, written by the basis rule of
+# src/host/basisgen/module.mk).
+PROGS += pose_canongen
+pose_canongen_SRCS := src/host/tools/pose_canongen.c
+pose_canongen_DEPS :=
+
+# When the decoded mesh is there, the table depends on it alone (a relinked blendtool does not
+# regenerate the basis on our behalf); otherwise the basis rule is run first to write it.
+POSE_BASIS_BLOB := $(or $(BASIS_BLOB),$(B)/basis/face.avbs)
+POSE_MESH := $(B)/mesh/face468.obj $(B)/mesh/vtx68.txt
+ifeq ($(wildcard $(POSE_MESH)),$(POSE_MESH))
+$(B)/pose/canon68.c: $(B)/pose_canongen $(POSE_MESH)
+else
+$(B)/pose/canon68.c: $(B)/pose_canongen | $(POSE_BASIS_BLOB)
+endif
+$(B)/pose/canon68.c:
+	@mkdir -p $(@D)
+	$(B)/pose_canongen $(B)/mesh/face468.obj $(B)/mesh/vtx68.txt $@
