@@ -1,9 +1,11 @@
 /* pv_io.h — image files for the preview and the overlay, plain C (kiosk and host builds).
  *
  * pv_png_write: our own PNG writer (pv_png.c): RGB888, adaptive row filters, one zlib stream of
- * fixed-Huffman deflate with LZ77 matches; a 640x480 camera frame takes about 0.1 s and a few
- * hundred KB. It takes two work buffers from the heap for the call (outside the real-time loop)
- * and returns 0, -EINVAL (bad image), -ENOMEM or -EIO, logged with the path.
+ * fixed-Huffman deflate with LZ77 matches (checked against OpenCV's decoder in
+ * tests/blend/test_pv_png.cpp). A 640x480 camera frame with the overlay: about 0.2 s on a PC and
+ * 450-700 KB (libpng at level 9 makes smaller files, slower). It takes two work buffers (1.2 MB
+ * and 0.25 MB for 640x480) from the heap for the call (outside the real-time loop) and returns 0,
+ * -EINVAL (bad image), -ENOMEM or -EIO, logged with the path.
  * pv_ppm_read: binary PPM (P6, maxval 255) reader for the camera image shown beside the avatar.
  * Video (MJPG/AVI) is host-only: src/host/preview/pv_video.h. */
 #ifndef AVB_PV_IO_H

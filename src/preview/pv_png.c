@@ -1,7 +1,7 @@
 /* SPDX-License-Identifier: Apache-2.0 */
 /* pv_png.c — PNG writer in plain C (see pv_io.h): RGB888, 8 bits per channel, no interlace.
  *
- * Each row gets the PNG filter (None, Sub, Up, Paeth) with the smallest sum of |signed bytes|
+ * Each row gets the PNG filter (None, Sub, Up, Average, Paeth) with the smallest sum of |signed bytes|
  * (the heuristic of the PNG specification, 12.8); the filtered rows are compressed as one zlib
  * stream (RFC 1950) holding one deflate block with the fixed Huffman codes (RFC 1951 3.2.6) and
  * LZ77 matches found through hash chains over 3-byte prefixes (window 32 KiB, lengths 3..258).
@@ -140,7 +140,8 @@ static int paeth(int a, int b, int c)
 
 static int predict(int f, int a, int b, int c)
 {
-    return f == 0 ? 0 : f == 1 ? a : f == 2 ? b : paeth(a, b, c);
+    /* PNG filter types: 0 None, 1 Sub, 2 Up, 3 Average, 4 Paeth */
+    return f == 0 ? 0 : f == 1 ? a : f == 2 ? b : f == 3 ? (a + b) >> 1 : paeth(a, b, c);
 }
 
 /* Filters row y of im into out (1 + 3w bytes: the filter type, then the bytes). The neighbours:
@@ -152,7 +153,7 @@ static void filter_row(const struct pv_image *im, int y, uint8_t *out)
     const uint8_t *up = y ? cur - im->stride : NULL;
     unsigned long best_sum = ~0ul;
     int best = 0;
-    for (int f = 0; f < 4; f++) {
+    for (int f = 0; f < 5; f++) {
         unsigned long sum = 0;
         for (size_t x = 0; x < n; x++) {
             int a = x >= 3 ? cur[x - 3] : 0, b = up ? up[x] : 0, c = up && x >= 3 ? up[x - 3] : 0;
