@@ -1,5 +1,5 @@
 /* rp_gen.h — small trap captures for the replay shim tests, written with the cap_pcap writer API.
- * Not a Kinect synthesiser (that is drivers/capture/cap_synth): the iso packets here carry a
+ * Not a Kinect synthesiser (that is src/host/capture/cap_synth): the iso packets here carry a
  * checkable pattern instead of frames, so every byte the shim delivers can be verified.
  *
  * Layout: bus 1, motor at address 3 (opt), camera at 5. Optional GET_DESCRIPTOR enumeration; the
