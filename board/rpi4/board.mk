@@ -1,6 +1,9 @@
 # Board rpi4: Raspberry Pi 4/5 class, arm64 Debian/Raspberry Pi OS, built as the kiosk (the same
-# configuration as board/host-kiosk, for aarch64). Cross-build: make BOARD=rpi4 (gcc-aarch64-linux-gnu,
-# libusb-1.0-0-dev:arm64; pkg-config answers for arm64 through PKG_CONFIG_LIBDIR). The canonical face
+# configuration as board/host-kiosk, for aarch64) in build/rpi4. Cross-build on Debian 12:
+#   dpkg --add-architecture arm64 && apt-get update
+#   apt-get install --no-install-recommends gcc-aarch64-linux-gnu libc6-dev-arm64-cross libusb-1.0-0-dev:arm64
+#   make BOARD=rpi4          (tests/build/test_kiosk_ldd.sh checks its libraries and symbols)
+# pkg-config answers for arm64 through PKG_CONFIG_LIBDIR. The canonical face
 # table comes from the host build (build/pose/canon68.c, made by a plain `make` on the build machine).
 BOARD_NAME := rpi4
 KIOSK := 1

@@ -1,4 +1,4 @@
-// SPDX-License-Identifier: Apache-2.0
+/* SPDX-License-Identifier: Apache-2.0 */
 // test_pv_png.cpp — our PNG writer (src/preview/pv_png.c) read back by OpenCV's decoder (libpng):
 // every pixel equal on flat, gradient, noise and photographic-like content, with a row stride
 // larger than the row, sizes 1x1 to 640x480; the files are compressed; bad images are refused.

@@ -5,7 +5,7 @@
 # what libusb itself needs) and libgpiod; (b) no OpenCV, basis generator (bg_*) or capture
 # synthesiser (cap_synth*) symbols; (c) it replays the default capture through the host build's shim;
 # (d) host-only commands and run --input are answered with a message and exit 2; the help lists the
-# kiosk commands only. The host build (build/) must have made the shim, the models, the basis and
+# kiosk commands only; with a cross compiler, the rpi4 build's libraries and symbols. The host build (build/) must have made the shim, the models, the basis and
 # the default capture (make test does). Prints ok/not ok/skip lines.
 host=${B:-build}
 kb=$host/host-kiosk
@@ -115,4 +115,27 @@ if [ "$hl" = "basis config dump faces preview record run synth version " ]; then
 else fail "host_help_lists_every_command" "listed: $hl"; fi
 if "$bin" version | grep -q '(board host-kiosk, kiosk build'; then pass "kiosk_version_names_the_build"
 else fail "kiosk_version_names_the_build" "$("$bin" version 2>&1)"; fi
+
+# The same kiosk configuration for the Pi (board/rpi4), when the cross compiler and arm64 libusb are
+# installed: direct libraries and symbols (it cannot run here).
+if command -v aarch64-linux-gnu-gcc >/dev/null 2>&1 && [ -f /usr/lib/aarch64-linux-gnu/pkgconfig/libusb-1.0.pc ]; then
+    rb=$host/rpi4
+    if env -u MAKEFLAGS -u MFLAGS -u MAKELEVEL nice make --no-print-directory -j2 BOARD=rpi4 HOST_B="$host" \
+            B="$rb" >"$tmp/rpi4.log" 2>&1 && [ -x "$rb/avatarbox" ]; then
+        rn=$(aarch64-linux-gnu-readelf -d "$rb/avatarbox" | sed -n 's/.*(NEEDED).*\[\(.*\)\]/\1/p')
+        bad=""
+        for l in $rn; do is_allowed "$l" || bad="$bad $l"; done
+        arch=$(aarch64-linux-gnu-readelf -h "$rb/avatarbox" | sed -n 's/^ *Machine: *//p')
+        hs=$(aarch64-linux-gnu-nm "$rb/avatarbox" | grep -c ' [A-Za-z] bg_\| [A-Za-z] cap_synth\|_ZN2cv\|_ZNK2cv')
+        if [ -z "$bad" ] && [ "$hs" -eq 0 ] && [ "$arch" = "AArch64" ]; then
+            pass "rpi4_kiosk_cross_build ($arch: $(echo $rn))"
+        else
+            fail "rpi4_kiosk_cross_build" "machine $arch, DT_NEEDED $(echo $rn), not allowed:$bad, host symbols $hs"
+        fi
+    else
+        fail "rpi4_kiosk_cross_build" "$(tail -20 "$tmp/rpi4.log")"
+    fi
+else
+    echo "skip - rpi4_kiosk_cross_build: no aarch64-linux-gnu-gcc with arm64 libusb-1.0 (board/rpi4/board.mk)"
+fi
 exit 0
