@@ -66,7 +66,7 @@ deps_closure = $(if $(filter-out $(sort $(1)),$(call deps_step,$(1))),$(call dep
 # this build: in a kiosk build a missing one is a host-only module that kiosk code must not use.
 mods_of = $(call check_mods,$(1),$(call deps_closure,$($(1)_DEPS)))
 check_mods = $(if $(filter-out $(MODULES),$(2)),$(error $(1) needs module(s) $(filter-out $(MODULES),$(2)) \
-    ($(foreach m,$(filter-out $(MODULES),$(2)),$(m) via $(foreach d,$(call deps_closure,$($(1)_DEPS)),$(if $(filter $(m),$($(d)_DEPS)),$(d))))), \
+    ($(strip $(foreach m,$(filter-out $(MODULES),$(2)),$(m) via $(strip $(foreach d,$(1) $(call deps_closure,$($(1)_DEPS)),$(if $(filter $(m),$($(d)_DEPS)),$(d))))))), \
     not part of this build$(if $(filter 1,$(KIOSK)), (board $(BOARD) is a kiosk build: src/host/ is left out))),$(2))
 
 objs_of = $(patsubst %.c,$(B)/obj/%.o,$(filter %.c,$(1))) $(patsubst %.cpp,$(B)/obj/%.o,$(filter %.cpp,$(1)))
