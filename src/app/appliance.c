@@ -69,6 +69,8 @@ int avb_app_open(struct avb_app *app, const struct avb_settings *s, const struct
     }
     rc.reg = kin_registration(app->dev);
     if ((r = rn_open(&rc, &app->arena, &app->rn)) != 0) return r;
+    struct out_settings os = { &s->serial, &s->gpio, &s->udp, s->faces.max_faces, s->faces.enabled };
+    if ((r = out_open(&os, &app->arena, &app->out)) != 0) return r;
     LOG_D(M, "arena: %zu of %zu bytes used at init", app->arena.used, app->arena_bytes);
     return 0;
 }
@@ -165,6 +167,7 @@ int avb_app_run(struct avb_app *app, const struct avb_app_hooks *hooks, int prin
     int r = kin_start_streams(app->dev);
     if (r) return r;
     avb_arena_seal(&app->arena); /* from here on nothing may be carved */
+    if ((r = out_start(app->out, app->rn)) != 0) { kin_stop_streams(app->dev); return r; }
     struct event_thread et = { .app = app };
     pthread_t th;
     if (!app->fifo && (r = pthread_create(&th, NULL, event_main, &et)) != 0) {
@@ -210,6 +213,8 @@ int avb_app_run(struct avb_app *app, const struct avb_app_hooks *hooks, int prin
         if (interval && now >= t_next_stats) {
             kin_stats(app->dev, 0, &st->kin[0]);
             kin_stats(app->dev, 1, &st->kin[1]);
+            out_note_sensor(app->out, st->video_frames, st->kin[0].frames_dropped + st->kin[1].frames_dropped +
+                            st->kin[0].frames_no_slot + st->kin[1].frames_no_slot + st->kin[0].frames_stale + st->kin[1].frames_stale);
             if (print_stats) {
                 char line[320];
                 avb_app_format_stats(st, &prev, (now - t_start) / 1e9, interval / 1e9, line, sizeof line);
@@ -243,6 +248,7 @@ int avb_app_run(struct avb_app *app, const struct avb_app_hooks *hooks, int prin
     }
     atomic_store_explicit(&et.stop, 1, memory_order_release);
     if (!app->fifo) pthread_join(th, NULL);
+    out_stop(app->out);
     if (!kin_dev_gone(app->dev)) kin_stop_streams(app->dev);
     kin_stats(app->dev, 0, &st->kin[0]);
     kin_stats(app->dev, 1, &st->kin[1]);
@@ -256,6 +262,7 @@ int avb_app_run(struct avb_app *app, const struct avb_app_hooks *hooks, int prin
 
 void avb_app_close(struct avb_app *app)
 {
+    out_stop(app->out);
     if (app->dev) kin_close(app->dev);
     if (app->usb) usb_exit(app->usb);
     if (app->arena_mem) munmap(app->arena_mem, app->arena_bytes);

@@ -17,6 +17,7 @@
 #include "faces/faces.h"
 #include "preprocess/preprocess.h"
 #include "runner/runner.h"
+#include "out/out.h"
 #include "usb/usb.h"
 
 /* The arena: this much for the driver (iso buffers, frame slots, rings, registration tables), plus
@@ -54,6 +55,7 @@ struct avb_app {
     void *arena_mem;
     size_t arena_bytes;
     struct rn *rn;                           /* the stage runner */
+    struct out *out;                         /* the outputs (serial, GPIO, UDP) on their own thread */
     const struct rn_result *last;            /* the newest result (processing thread), or NULL */
     uint64_t t_start_ns;
     struct avb_app_stats stats;

@@ -28,6 +28,9 @@ static void usage(FILE *f)
         "                  (RGB only: full detector search, pose by PnP)\n"
         "  --frames N      stop after N depth frames (run.max_frames)\n"
         "  --overlay F.png at the end, the last camera frame with each face's box, 68 points and pose axes\n"
+        "  --serial DEV    display controller line (serial.port; docs/protocol.md), e.g. /dev/ttyUSB0\n"
+        "  --vmc HOST[:PORT]  VMC (OSC/UDP) to an avatar app (udp.vmc; port 39539 by default)\n"
+        "  --ifm HOST[:PORT]  iFacialMocap UDP text to an avatar app (udp.ifm; port 49983 by default)\n"
         "Prints one statistics line per run.stats_interval_ms; stops on SIGINT/SIGTERM, at the end of\n"
         "a replay (run.idle_timeout_ms without a frame) or when the Kinect leaves.\n");
 }
@@ -54,6 +57,7 @@ int cmd_run(int argc, char **argv)
         { "capture", required_argument, NULL, 'p' }, { "kinect", no_argument, NULL, 'k' },
         { "frames", required_argument, NULL, 'n' }, { "overlay", required_argument, NULL, 'o' },
         { "input", required_argument, NULL, 'i' },
+        { "serial", required_argument, NULL, 'S' }, { "vmc", required_argument, NULL, 'V' }, { "ifm", required_argument, NULL, 'F' },
         { "help", no_argument, NULL, 'h' }, { 0 } };
     const char *config = avb_settings_default_path(), *overlay = NULL, *input = NULL;
     const char *sets[32];
@@ -73,6 +77,14 @@ int cmd_run(int argc, char **argv)
         case 'n': snprintf(frames_set, sizeof frames_set, "run.max_frames=%s", optarg); break;
         case 'o': overlay = optarg; break;
         case 'i': input = optarg; break;
+        case 'S': case 'V': case 'F': {   /* output options are settings overrides */
+            static char out_sets[3][320];
+            int k = opt == 'S' ? 0 : opt == 'V' ? 1 : 2;
+            snprintf(out_sets[k], sizeof out_sets[k], "%s=%s", k == 0 ? "serial.port" : k == 1 ? "udp.vmc" : "udp.ifm", optarg);
+            if (nsets == (int)(sizeof sets / sizeof sets[0])) { fprintf(stderr, "avatarbox run: too many --set\n"); return 2; }
+            sets[nsets++] = out_sets[k];
+            break;
+        }
         case 'h': usage(stdout); return 0;
         default: usage(stderr); return 2;
         }

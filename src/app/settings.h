@@ -14,6 +14,7 @@
 #include "core/config.h"
 #include "blend/blend_cfg.h"
 #include "faces/faces.h"
+#include "out/out_cfg.h"
 
 /* [log] */
 struct avb_log_settings {

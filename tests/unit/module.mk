@@ -21,7 +21,7 @@ test_core_config_MODS := core
 # by another module while this still has to be checked).
 TESTS += test_app_settings
 test_app_settings_SRCS := tests/unit/test_app_settings.c src/app/settings.c src/app/cmd_config.c
-test_app_settings_MODS := faces blend core
+test_app_settings_MODS := faces blend out outdrv core
 
 TESTS += test_core_sig
 test_core_sig_SRCS := tests/unit/test_core_sig.c
