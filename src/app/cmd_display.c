@@ -220,9 +220,11 @@ int cmd_display(int argc, char **argv)
         uint64_t now = avb_now_ns();
         if (pr > 0 && (p[0].revents & (POLLIN | POLLHUP | POLLERR))) {
             ssize_t n = read(s.fd, buf, sizeof buf);
-            if (n < 0 && errno != EAGAIN && errno != EINTR) {
-                LOG_W(M, "%s: %s; reopening when it is back", o.port, strerror(errno));
+            if ((n < 0 && errno != EAGAIN && errno != EINTR) || (n == 0 && (p[0].revents & POLLHUP))) {
+                int e = n < 0 ? errno : EIO;
+                LOG_W(M, "%s: %s; reopening when it is back", o.port, n < 0 ? strerror(e) : "hung up");
                 ser_close(&s);
+                s.last_err = e;
                 continue;
             }
             for (ssize_t i = 0; i < n; i++) {

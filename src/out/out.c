@@ -247,7 +247,7 @@ static void on_result(struct out *o, const struct rn_result *res, uint64_t now)
         gpio_put(o, L_FACE, o->cur.n > 0);
         gpio_put(o, L_STROBE, 1);
         o->strobe_high = 1;
-        o->strobe_off_ns = now + (uint64_t)o->gpio.strobe_us * 1000u;
+        o->strobe_off_ns = avb_now_ns() + (uint64_t)o->gpio.strobe_us * 1000u;   /* after the edge: >= strobe_us */
         o->c.strobes++;
     }
     if (o->vmc_on || o->ifm_on) send_udp(o);
