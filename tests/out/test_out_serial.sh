@@ -79,7 +79,9 @@ $AB display --port "$T/disp" --until-end --idle-ms 9000 --no-render >"$T/d3.out"
 D3=$!; PIDS="$PIDS $D3"
 $AB run --capture "$LONG" --serial "$T/box" >"$T/r3.log" 2>&1 &
 R3=$!; PIDS="$PIDS $R3"
-sleep 3; kill "$P4"; sleep 2
+# unplug two seconds into the stream (start-up takes longer on a loaded machine)
+i=0; while ! grep -q "run: t=[2-9]\.[0-9]s" "$T/r3.log" 2>/dev/null && [ $i -lt 300 ]; do sleep 0.1; i=$((i + 1)); done
+kill "$P4"; sleep 2
 P5=$(pair box disp); PIDS="$PIDS $P5"
 wait $R3; wait $D3
 echo "# box: $(grep 'faces frames and' "$T/r3.log" | sed 's/^I //')"
