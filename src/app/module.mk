@@ -4,11 +4,11 @@
 # settings: the settings schema and loader and `avatarbox config` (tests check it on its own).
 MODULES += settings
 settings_SRCS := src/app/settings.c src/app/cmd_config.c
-settings_DEPS := faces blend core
+settings_DEPS := faces blend out core
 # app: the appliance loop and the replay re-exec (the part tests link).
 MODULES += app
 app_SRCS := src/app/appliance.c src/app/replay_exec.c src/app/csv_sink.c
-app_DEPS := settings runner preprocess faces blend kinect usb core
+app_DEPS := settings runner out preprocess faces blend kinect usb core
 # appcmd: the kiosk commands but config.
 MODULES += appcmd
 appcmd_SRCS := src/app/cmd_run.c src/app/cmd_record.c src/app/cmd_version.c

@@ -29,7 +29,9 @@ struct loop_probe {
     uint32_t face_frames, max_faces; /* frames with at least one tracked face; most faces at once */
     int mesh_checked, mesh_active;   /* the blend stage's mesh, checked once against the double reference */
     double mesh_err_mm;
-    uint32_t arm_at, disarm_at;
+    uint32_t arm_at, disarm_at;      /* the counted window, in the depth stream's frame numbers */
+    int armed, disarmed;
+    uint32_t window_depth;           /* depth frames processed inside the window */
     int leak_once;           /* control: allocate inside the loop */
     struct alloc_counts counts;
     long allocations;
@@ -38,17 +40,24 @@ struct loop_probe {
 static void on_depth(void *ctx, const struct kin_frame *f, const struct pre_depth *d)
 {
     struct loop_probe *p = ctx;
-    (void)f; (void)d;
+    (void)d;
     p->depth++;
-    if (p->depth == p->arm_at) alloc_count_arm();
-    if (p->leak_once && p->depth == p->arm_at + 2) {
-        FILE *x = fopen("/proc/self/stat", "r");   /* stdio allocates its FILE and buffer */
-        if (x) fclose(x);
-    }
-    if (p->depth == p->disarm_at) {
-        alloc_count_disarm();
-        alloc_count_get(&p->counts);
-        p->allocations = alloc_count_allocations();
+    /* The window is set in the device's frame numbers, not in frames processed: on a loaded
+     * machine the loop skips frames (counted "skipped behind") and the window still closes. */
+    uint32_t seq = f->info->frame_seq;
+    if (!p->armed && seq >= p->arm_at) { alloc_count_arm(); p->armed = 1; }
+    if (p->armed && !p->disarmed) {
+        p->window_depth++;
+        if (p->leak_once && p->window_depth == 3) {
+            FILE *x = fopen("/proc/self/stat", "r");   /* stdio allocates its FILE and buffer */
+            if (x) fclose(x);
+        }
+        if (seq >= p->disarm_at) {
+            alloc_count_disarm();
+            alloc_count_get(&p->counts);
+            p->allocations = alloc_count_allocations();
+            p->disarmed = 1;
+        }
     }
 }
 
@@ -70,7 +79,7 @@ static void on_result(void *ctx, const struct rn_result *res)
     /* once, outside the counted window: the loop's fixed-point avatar mesh of face 0 against the
      * double reference with the same weights */
     const struct blend_basis *b = rn_blend_basis(app.rn);
-    if (b && res->meshes > 0 && p->depth > p->disarm_at && !p->mesh_checked) {
+    if (b && res->meshes > 0 && p->disarmed && !p->mesh_checked) {
         static double w[BLEND_MAX_TARGETS], ref[BLEND_MAX_VERTICES * 3];
         const int16_t *wq = rn_blend_weights(app.rn, 0);
         int active = 0;
@@ -110,13 +119,13 @@ TEST(loop_frames_allocate_nothing)
     struct loop_probe p = { 0 };
     int r = run_loop(&p, FRAMES);
     CHECK_EQ_INT(r, 0);
-    CHECK(p.depth >= FRAMES + 2);
-    CHECK(p.video >= FRAMES);
-    NOTE("%u depth and %u video frames; while armed: malloc %ld calloc %ld realloc %ld posix_memalign %ld "
-         "aligned_alloc %ld memalign %ld free %ld", p.depth, p.video, p.counts.malloc, p.counts.calloc,
+    CHECK(p.disarmed);
+    CHECK(p.window_depth >= FRAMES / 2);  /* most of the window processed, even on a loaded machine */
+    NOTE("%u depth and %u video frames, %u depth frames of %d in the counted window; while armed: malloc %ld calloc %ld realloc %ld posix_memalign %ld "
+         "aligned_alloc %ld memalign %ld free %ld", p.depth, p.video, p.window_depth, FRAMES, p.counts.malloc, p.counts.calloc,
          p.counts.realloc, p.counts.posix_memalign, p.counts.aligned_alloc, p.counts.memalign, p.counts.free);
     NOTE("face stages: a face tracked in %u video frames, at most %u at once", p.face_frames, p.max_faces);
-    CHECK(p.face_frames >= FRAMES - 10);   /* the astronaut's face(s), tracked all along */
+    CHECK(p.face_frames + 10 >= p.video);   /* the astronaut's face(s), tracked all along */
     CHECK_EQ_INT(p.max_faces, FACES);
     NOTE("blend stage: face 0's mesh vs the double reference: %.5f mm worst (%d targets active)", p.mesh_err_mm, p.mesh_active);
     CHECK(p.mesh_checked);
