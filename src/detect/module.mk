@@ -23,3 +23,20 @@ $(B)/models/face_cascade_lbp.bin: $(B)/cascade_convert $(DET_CASCADE_LBP_XML)
 	@echo "  CASCADE $(DET_CASCADE_LBP_XML) -> $@"
 	@$(B)/cascade_convert $(DET_CASCADE_LBP_XML) $@
 EXTRA_ALL += $(B)/models/face_cascade_lbp.bin
+
+# HOG detector (hog.h): dlib's own frontal face detector, converted at build time by a host tool
+# that links dlib (only on the host board; a cross-build copies build/models/face_hog.bin over).
+# Float path to the bit of dlib's float arithmetic: no contraction of a*b+c into fused multiply-adds.
+src_detect_CFLAGS += -ffp-contract=off
+ifeq ($(BOARD_NAME),linux-pc)
+PROGS += hog_convert
+hog_convert_SRCS := src/tools/hog_convert.cpp
+hog_convert_MODS := core
+hog_convert_LDLIBS := $(shell pkg-config --libs dlib-1 2>/dev/null)
+
+$(B)/models/face_hog.bin: $(B)/hog_convert
+	@mkdir -p $(@D)
+	@echo "  HOG dlib get_frontal_face_detector -> $@"
+	@$(B)/hog_convert $@.tmp && mv $@.tmp $@
+EXTRA_ALL += $(B)/models/face_hog.bin
+endif

@@ -31,3 +31,10 @@ $(B)/test-data/face_cascade_default.bin: $(B)/cascade_convert $(DET_CASCADE_DEFA
 	@mkdir -p $(@D)
 	@$(B)/cascade_convert $(DET_CASCADE_DEFAULT_XML) $@ 2>/dev/null
 EXTRA_TEST += $(B)/test-data/face_cascade_default.bin
+
+# HOG detector (src/detect/hog.h) against dlib's own frontal face detector: exact boxes on the
+# float path, agreement of the fixed path, recall against the labelled photos vs our Haar.
+TESTS += test_hog_dlib
+test_hog_dlib_SRCS := tests/detect/test_hog_dlib.cpp
+test_hog_dlib_MODS := detect core
+test_hog_dlib_LDLIBS := $(DET_CV_LIBS) $(shell pkg-config --libs dlib-1 2>/dev/null)

@@ -1,0 +1,369 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* hog_scan.c — init, the pyramid sweep, filter scans (float: dlib's separable filtering; fixed:
+ * int16 dot products), mapping of hits to image rectangles and non-maximum suppression.
+ *
+ * Facts from dlib 19.24 (scan_fhog_pyramid.h, spatial_filtering.h, object_detector.h,
+ * image_pyramid.h, fhog.h, box_overlap_testing.h; read, not copied):
+ *  - levels: the image rectangle is shrunk with pyramid_down<N>::rect_down ((p - 0.3) (N-1)/N,
+ *    rounded) until it is below the minimum layer size; each layer is resized to
+ *    (N-1) size / N (integer division) from the previous one.
+ *  - float_spatially_filter_image_separable: a row pass over every row, then a column pass, both
+ *    over [len/2, size - (len-1)/2); columns in blocks of 8 while c < last - 7 sum their taps in
+ *    three accumulators (taps 0,3,6,.. / 1,4,7,.. / 2,5,8,..; then a + (b + c)), the other
+ *    columns in tap order; every rank-1 term of every plane adds onto the saliency image.
+ *  - a hit: saliency >= threshold + adjust; its rectangle: the filter-sized rectangle centred on
+ *    the hit (centered_rect), fhog_to_image ((p + 1 - (len-1)/2) cell + 1 +- cell/2), then
+ *    rect_up per level (p (N/(N-1)) + 0.3), rounded (floor(v + 0.5)).
+ *  - confidence = score - threshold; all filters' hits sorted by confidence (descending), then
+ *    greedily kept unless they overlap a kept box: intersection / bounding-box area > iou_thresh
+ *    or intersection / either area > covered_thresh (inclusive integer rectangles). */
+#include "detect/hog_internal.h"
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include "core/log.h"
+
+#define MOD "hog"
+
+void avb_hog_params_default(struct avb_hog_params *p)
+{
+    p->path = AVB_HOG_FIXED;
+    p->upsample = 0;
+    p->adjust = 0;
+}
+
+static void up_size(int w, int h, int *uw, int *uh)
+{
+    /* pyramid_down<2>::rect_up of (0, 0, w-1, h-1): ((p + (1.25, 0.75)) * 2), rounded. */
+    *uw = (int)floor(((double)(w - 1) + 1.25) * 2 + 0.5) + 1;
+    *uh = (int)floor(((double)(h - 1) + 0.75) * 2 + 0.5) + 1;
+}
+
+struct hog_sizes { size_t img, cells_h, norm, plane; };
+
+static void sizes_for(const struct avb_hog_model *m, int max_w, int max_h, int max_up, struct hog_sizes *s)
+{
+    int w = max_w, h = max_h;
+    if (max_up) up_size(max_w, max_h, &w, &h);
+    struct hog_map map;
+    hog_map_size(m, w, h, &map);
+    const size_t cnr = (size_t)map.hog_nr + 2, cnc = (size_t)map.hog_nc + 2;
+    s->img = (size_t)w * (size_t)h;
+    s->cells_h = (cnr + 2) * (cnc + 2) * 18;
+    s->norm = cnr * cnc;
+    s->plane = (size_t)(map.ph ? map.ph : 1) * (size_t)(map.pw ? map.pw : 1);
+}
+
+size_t avb_hog_arena_bytes(const struct avb_hog_model *m, int max_w, int max_h, int max_upsample)
+{
+    struct hog_sizes s;
+    sizes_for(m, max_w, max_h, max_upsample, &s);
+    size_t b = sizeof(struct avb_hog) + 64 * 16;
+    b += (max_upsample ? s.img : 0) + 2 * s.img;
+    b += s.cells_h * 8 + s.norm * 12;
+    b += s.plane * 4 * (HOG_PLANES + 2) + s.plane * 2 * HOG_PLANES_PAD;
+    b += sizeof(struct hog_cand) * AVB_HOG_MAX_CANDIDATES + sizeof(struct avb_hog_box) * AVB_HOG_MAX_KEPT;
+    return b;
+}
+
+int avb_hog_init(struct avb_hog **out, const struct avb_hog_model *m, struct avb_arena *a, int max_w, int max_h,
+                 int max_upsample)
+{
+    *out = NULL;
+    if (!m || max_w < 1 || max_h < 1 || max_w > 8192 || max_h > 8192 || max_upsample < 0 || max_upsample > 1) {
+        LOG_E(MOD, "init: bad limits %dx%d, upsample %d (1..8192 px, upsample 0/1)", max_w, max_h, max_upsample);
+        return -EINVAL;
+    }
+    struct hog_sizes s;
+    sizes_for(m, max_w, max_h, max_upsample, &s);
+    struct avb_hog *d = AVB_ARENA_NEW(a, struct avb_hog, 1, "hog");
+    if (!d) return -ENOMEM;
+    d->m = m;
+    d->max_w = max_w;
+    d->max_h = max_h;
+    d->max_up = max_upsample;
+    d->img_bytes = s.img;
+    d->plane_floats = s.plane;
+    d->up = max_upsample ? avb_arena_alloc(a, s.img, 64, "hog upsampled") : NULL;
+    d->lay[0] = avb_arena_alloc(a, s.img, 64, "hog layer");
+    d->lay[1] = avb_arena_alloc(a, s.img, 64, "hog layer");
+    d->hist = avb_arena_alloc(a, s.cells_h * 4, 64, "hog hist");
+    d->norm = avb_arena_alloc(a, s.norm * 4, 64, "hog norm");
+    d->feat = avb_arena_alloc(a, s.plane * 4 * HOG_PLANES, 64, "hog planes");
+    d->scratch = avb_arena_alloc(a, s.plane * 4, 64, "hog scratch");
+    d->sal = avb_arena_alloc(a, s.plane * 4, 64, "hog saliency");
+    d->hist_q = avb_arena_alloc(a, s.cells_h * 4, 64, "hog hist q");
+    d->norm_q = avb_arena_alloc(a, s.norm * 8, 64, "hog norm q");
+    d->feat_q = avb_arena_alloc(a, s.plane * 2 * HOG_PLANES_PAD, 64, "hog cells q");
+    d->cand = AVB_ARENA_NEW(a, struct hog_cand, AVB_HOG_MAX_CANDIDATES, "hog candidates");
+    d->kept = AVB_ARENA_NEW(a, struct avb_hog_box, AVB_HOG_MAX_KEPT, "hog kept");
+    if ((max_upsample && !d->up) || !d->lay[0] || !d->lay[1] || !d->hist || !d->norm || !d->feat || !d->scratch ||
+        !d->sal || !d->hist_q || !d->norm_q || !d->feat_q || !d->cand || !d->kept)
+        return -ENOMEM;
+    *out = d;
+    return 0;
+}
+
+static void add_cand(struct avb_hog *d, int filter, int level, int r, int c, float score, double conf)
+{
+    if (d->n_cand >= AVB_HOG_MAX_CANDIDATES) {
+        d->n_dropped++;
+        return;
+    }
+    struct hog_cand *k = &d->cand[d->n_cand++];
+    k->conf = conf;
+    k->score = score;
+    k->filter = filter;
+    k->level = level;
+    k->r = r;
+    k->c = c;
+}
+
+/* One rank-1 term: out (+)= col (x) row correlated with in, dlib's summation order. */
+static void sep_term(const float *in, int ph, int pw, const float *rowf, int nk, const float *colf, int nm,
+                     float *scratch, float *out, int add_to)
+{
+    const int first_row = nm / 2, first_col = nk / 2;
+    const int last_row = ph - (nm - 1) / 2, last_col = pw - (nk - 1) / 2;
+    int blk_end = first_col;
+    while (blk_end < last_col - 7) blk_end += 8;
+    for (int r = 0; r < ph; r++) {
+        const float *src = in + (size_t)r * (size_t)pw - first_col;
+        float *dst = scratch + (size_t)r * (size_t)pw;
+        int c = first_col;
+        for (; c < blk_end; c++) {
+            float t1 = 0, t2 = 0, t3 = 0;
+            int n = 0;
+            for (; n < nk - 2; n += 3) {
+                t1 += src[c + n] * rowf[n];
+                t2 += src[c + n + 1] * rowf[n + 1];
+                t3 += src[c + n + 2] * rowf[n + 2];
+            }
+            for (; n < nk; n++) t1 += src[c + n] * rowf[n];
+            dst[c] = t1 + (t2 + t3);
+        }
+        for (; c < last_col; c++) {
+            float t = 0;
+            for (int n = 0; n < nk; n++) t += src[c + n] * rowf[n];
+            dst[c] = t;
+        }
+    }
+    for (int r = first_row; r < last_row; r++) {
+        const float *src = scratch + (size_t)(r - first_row) * (size_t)pw;
+        float *dst = out + (size_t)r * (size_t)pw;
+        int c = first_col;
+        for (; c < blk_end; c++) {
+            float t1 = 0, t2 = 0, t3 = 0;
+            int n = 0;
+            for (; n < nm - 2; n += 3) {
+                t1 += src[(size_t)n * (size_t)pw + (size_t)c] * colf[n];
+                t2 += src[(size_t)(n + 1) * (size_t)pw + (size_t)c] * colf[n + 1];
+                t3 += src[(size_t)(n + 2) * (size_t)pw + (size_t)c] * colf[n + 2];
+            }
+            for (; n < nm; n++) t1 += src[(size_t)n * (size_t)pw + (size_t)c] * colf[n];
+            const float t = t1 + (t2 + t3);
+            dst[c] = add_to ? t + dst[c] : t;
+        }
+        for (; c < last_col; c++) {
+            float t = 0;
+            for (int n = 0; n < nm; n++) t += src[(size_t)n * (size_t)pw + (size_t)c] * colf[n];
+            if (add_to) dst[c] += t;
+            else dst[c] = t;
+        }
+    }
+}
+
+void hog_scan_float(struct avb_hog *d, const struct hog_map *map, int level, double adjust, uint32_t *positions)
+{
+    const struct avb_hog_model *m = d->m;
+    if (!map->ph) return;
+    const int first_row = m->rows / 2, first_col = m->cols / 2;
+    const int last_row = map->ph - (m->rows - 1) / 2, last_col = map->pw - (m->cols - 1) / 2;
+    for (int i = 0; i < m->n_filters; i++) {
+        const struct hog_filter *f = &m->f[i];
+        if (!f->n_terms) continue; /* dlib: an empty area, no hits */
+        for (int j = 0; j < f->n_terms; j++) {
+            const struct hog_term *t = &f->terms[j];
+            sep_term(d->feat + (size_t)t->plane * d->plane_floats, map->ph, map->pw, t->row, m->cols, t->col, m->rows,
+                     d->scratch, d->sal, j > 0);
+        }
+        const double thr = f->thresh + adjust;
+        for (int r = first_row; r < last_row; r++)
+            for (int c = first_col; c < last_col; c++) {
+                const float v = d->sal[(size_t)r * (size_t)map->pw + (size_t)c];
+                if ((double)v >= thr) add_cand(d, i, level, r, c, v, (double)v - f->thresh);
+            }
+        *positions += (uint32_t)((last_row - first_row) * (last_col - first_col));
+    }
+}
+
+/* 32 int16 features of one cell times 32 weights: a fixed trip count the compiler vectorises. */
+static inline int32_t dot_cell(const int16_t *a, const int16_t *b)
+{
+    int32_t s = 0;
+    for (int p = 0; p < HOG_PLANES_PAD; p++) s += (int32_t)a[p] * (int32_t)b[p];
+    return s;
+}
+
+void hog_scan_fixed(struct avb_hog *d, const struct hog_map *map, int level, double adjust, uint32_t *positions)
+{
+    const struct avb_hog_model *m = d->m;
+    if (!map->ph) return;
+    const int first_row = m->rows / 2, first_col = m->cols / 2;
+    const int last_row = map->ph - (m->rows - 1) / 2, last_col = map->pw - (m->cols - 1) / 2;
+    const double scale = ldexp(1.0, HOG_FEAT_FRAC + m->w_frac);
+    const size_t rstride = (size_t)map->pw * HOG_PLANES_PAD;
+    for (int i = 0; i < m->n_filters; i++) {
+        const struct hog_filter *f = &m->f[i];
+        if (!f->n_terms) continue;
+        const double thr_d = ceil((f->thresh + adjust) * scale);
+        const int32_t thr_q = thr_d > 2147483647.0 ? INT32_MAX : thr_d < -2147483647.0 ? -INT32_MAX : (int32_t)thr_d;
+        for (int r = first_row; r < last_row; r++)
+            for (int c = first_col; c < last_col; c++) {
+                const int16_t *win = d->feat_q + (size_t)(r - first_row) * rstride + (size_t)(c - first_col) * HOG_PLANES_PAD;
+                int32_t s = 0;
+                for (int y = 0; y < m->rows; y++) {
+                    const int16_t *a = win + (size_t)y * rstride, *w = f->w_q + (size_t)y * (size_t)m->cols * HOG_PLANES_PAD;
+                    for (int x = 0; x < m->cols; x++) s += dot_cell(a + x * HOG_PLANES_PAD, w + x * HOG_PLANES_PAD);
+                }
+                if (s >= thr_q) add_cand(d, i, level, r, c, (float)(s / scale), s / scale - f->thresh);
+            }
+        *positions += (uint32_t)((last_row - first_row) * (last_col - first_col));
+    }
+}
+
+static int cand_cmp(const void *pa, const void *pb)
+{
+    const struct hog_cand *a = pa, *b = pb;
+    if (a->conf != b->conf) return a->conf > b->conf ? -1 : 1;
+    if (a->filter != b->filter) return a->filter - b->filter;
+    if (a->level != b->level) return a->level - b->level;
+    if (a->r != b->r) return a->r - b->r;
+    return a->c - b->c;
+}
+
+static long fhog_to_image_1(long p, int len, int cell)
+{
+    long v = (p + 1 - (len - 1) / 2) * cell + 1;
+    return v + (v >= 0 ? cell / 2 : -(cell / 2));
+}
+
+static long round_half_up(double v) { return (long)floor(v + 0.5); }
+
+static void cand_rect(const struct avb_hog_model *m, const struct hog_cand *k, int upsample, struct avb_hog_box *b)
+{
+    const long dw = m->cols - 2 * m->padding, dh = m->rows - 2 * m->padding;
+    const long l = k->c - dw / 2, t = k->r - dh / 2, r = l + dw - 1, bt = t + dh - 1;
+    double x0 = (double)fhog_to_image_1(l, m->cols, m->cell), y0 = (double)fhog_to_image_1(t, m->rows, m->cell);
+    double x1 = (double)fhog_to_image_1(r, m->cols, m->cell), y1 = (double)fhog_to_image_1(bt, m->rows, m->cell);
+    const double ratio = m->pyr_n / (m->pyr_n - 1.0);
+    for (int i = 0; i < k->level; i++) {
+        x0 = x0 * ratio + 0.3;
+        y0 = y0 * ratio + 0.3;
+        x1 = x1 * ratio + 0.3;
+        y1 = y1 * ratio + 0.3;
+    }
+    long L = round_half_up(x0), T = round_half_up(y0), R = round_half_up(x1), B = round_half_up(y1);
+    if (upsample) { /* pyramid_down<2>::rect_down: p / 2 - (1.25, 0.75) */
+        L = round_half_up((double)L / 2.0 - 1.25);
+        R = round_half_up((double)R / 2.0 - 1.25);
+        T = round_half_up((double)T / 2.0 - 0.75);
+        B = round_half_up((double)B / 2.0 - 0.75);
+    }
+    b->left = (int32_t)L;
+    b->top = (int32_t)T;
+    b->right = (int32_t)R;
+    b->bottom = (int32_t)B;
+    b->confidence = k->conf;
+    b->filter = k->filter;
+    b->level = k->level;
+}
+
+static double rect_area(long l, long t, long r, long b) { return (r < l || b < t) ? 0.0 : (double)(r - l + 1) * (double)(b - t + 1); }
+
+static int overlaps(const struct avb_hog_model *m, const struct avb_hog_box *a, const struct avb_hog_box *b)
+{
+    const long il = a->left > b->left ? a->left : b->left, ir = a->right < b->right ? a->right : b->right;
+    const long it = a->top > b->top ? a->top : b->top, ib = a->bottom < b->bottom ? a->bottom : b->bottom;
+    const double inner = rect_area(il, it, ir, ib);
+    if (inner == 0) return 0;
+    const long ul = a->left < b->left ? a->left : b->left, ur = a->right > b->right ? a->right : b->right;
+    const long ut = a->top < b->top ? a->top : b->top, ub = a->bottom > b->bottom ? a->bottom : b->bottom;
+    const double outer = rect_area(ul, ut, ur, ub);
+    return inner / outer > m->iou_thresh || inner / rect_area(a->left, a->top, a->right, a->bottom) > m->cov_thresh ||
+           inner / rect_area(b->left, b->top, b->right, b->bottom) > m->cov_thresh;
+}
+
+int avb_hog_detect(struct avb_hog *d, const struct avb_grey *img, const struct avb_hog_params *p,
+                   struct avb_hog_box *out, int max_out, struct avb_hog_stats *stats)
+{
+    struct avb_hog_stats st = { 0, 0, 0, 0 };
+    if (!d || !img || !img->px || !p || (max_out > 0 && !out) || max_out < 0 || img->w < 1 || img->h < 1 ||
+        img->stride < img->w || img->w > d->max_w || img->h > d->max_h || p->upsample < 0 || p->upsample > d->max_up ||
+        (p->path != AVB_HOG_FLOAT && p->path != AVB_HOG_FIXED) || !isfinite(p->adjust)) {
+        if (stats) *stats = st;
+        return -EINVAL;
+    }
+    const struct avb_hog_model *m = d->m;
+    const int fixed = p->path == AVB_HOG_FIXED;
+    struct avb_grey cur = *img;
+    if (p->upsample) {
+        int uw, uh;
+        up_size(img->w, img->h, &uw, &uh);
+        (fixed ? hog_resize_fixed : hog_resize_float)(img, d->up, uw, uh);
+        cur = (struct avb_grey){ d->up, uw, uh, uw };
+    }
+    /* Level count: dlib's rect_down loop on the image rectangle. */
+    uint32_t levels = 0;
+    {
+        const double ratio = (m->pyr_n - 1.0) / m->pyr_n;
+        long l = 0, t = 0, r = cur.w - 1, b = cur.h - 1;
+        do {
+            l = round_half_up(((double)l - 0.3) * ratio);
+            t = round_half_up(((double)t - 0.3) * ratio);
+            r = round_half_up(((double)r - 0.3) * ratio);
+            b = round_half_up(((double)b - 0.3) * ratio);
+            levels++;
+        } while ((r >= l ? r - l + 1 : 0) >= m->min_w && (b >= t ? b - t + 1 : 0) >= m->min_h && levels < m->max_levels);
+    }
+    d->n_cand = d->n_dropped = 0;
+    for (uint32_t lv = 0; lv < levels; lv++) {
+        if (lv > 0) {
+            const int ow = (int)(((long)(m->pyr_n - 1) * cur.w) / m->pyr_n), oh = (int)(((long)(m->pyr_n - 1) * cur.h) / m->pyr_n);
+            if (ow < 1 || oh < 1) break;
+            uint8_t *dst = d->lay[lv & 1];
+            (fixed ? hog_resize_fixed : hog_resize_float)(&cur, dst, ow, oh);
+            cur = (struct avb_grey){ dst, ow, oh, ow };
+        }
+        struct hog_map map;
+        hog_map_size(m, cur.w, cur.h, &map);
+        st.levels++;
+        if (!map.ph) continue;
+        if (fixed) {
+            memset(d->feat_q, 0, (size_t)map.ph * (size_t)map.pw * HOG_PLANES_PAD * sizeof(int16_t));
+            hog_fhog_fixed(d, &cur, &map);
+            hog_scan_fixed(d, &map, (int)lv, p->adjust, &st.positions);
+        } else {
+            for (int k = 0; k < HOG_PLANES; k++)
+                memset(d->feat + (size_t)k * d->plane_floats, 0, (size_t)map.ph * (size_t)map.pw * sizeof(float));
+            hog_fhog_float(d, &cur, &map);
+            hog_scan_float(d, &map, (int)lv, p->adjust, &st.positions);
+        }
+    }
+    st.candidates = d->n_cand;
+    st.dropped = d->n_dropped;
+    qsort(d->cand, d->n_cand, sizeof d->cand[0], cand_cmp);
+    int n_kept = 0;
+    for (uint32_t i = 0; i < d->n_cand && n_kept < AVB_HOG_MAX_KEPT; i++) {
+        struct avb_hog_box b;
+        cand_rect(m, &d->cand[i], p->upsample, &b);
+        int hit = 0;
+        for (int k = 0; k < n_kept && !hit; k++) hit = overlaps(m, &d->kept[k], &b);
+        if (!hit) d->kept[n_kept++] = b;
+    }
+    const int n = n_kept < max_out ? n_kept : max_out;
+    if (n > 0) memcpy(out, d->kept, sizeof(*out) * (size_t)n);
+    if (stats) *stats = st;
+    return n;
+}
