@@ -7,8 +7,10 @@
  *          fHOG (dlib's summation orders), the same separable filtering (its three-accumulator
  *          order), the same thresholds, rectangles and NMS: detector(img) gives the same boxes
  *          (tests/detect/test_hog_dlib.cpp; ties in score broken by filter, level, row, column).
- *   fixed  (AVB_HOG_FIXED): integer-only per pixel, for the loop. Layers: bilinear resize with
- *          Q16 source positions and Q8 weights. Gradient magnitude Q6 (isqrt of (gx^2+gy^2) << 12),
+ *   fixed  (AVB_HOG_FIXED): integer-only per pixel, for the loop. Layers: bilinear blend in
+ *          integers (Q16 fractions, Q32 sums) at dlib's source positions (a per-layer column table
+ *          made with dlib's float position arithmetic, O(w + h)), so the layers match dlib's to a
+ *          few pixels in a million (chained over ~10 levels, anything coarser drifts). Gradient magnitude Q6 (isqrt of (gx^2+gy^2) << 12),
  *          orientation by Q14 direction dot products, cell votes with exact Q4 x Q4 bilinear weights
  *          (cell 8: the fractions are odd sixteenths), histograms Q14 (int32), block energies Q28
  *          (int64), normaliser nn Q14, features Q14 int16 (0.1 -> 1638), 32 per cell (plane 31 0);

@@ -79,24 +79,61 @@ void hog_resize_float(const struct avb_grey *in, uint8_t *out, int ow, int oh)
     }
 }
 
-/* Bilinear in integers: source position Q16 (c * step), weights Q8, rounded. */
-void hog_resize_fixed(const struct avb_grey *in, uint8_t *out, int ow, int oh)
+/* Bilinear in integers per pixel. The source positions and fractions are dlib's (the same float
+ * accumulation as hog_resize_float, O(w + h) per layer, into d's column table); the fractions are
+ * held in Q16, the four-pixel blend is exact in 64 bits (Q32) and rounded like dlib (its scalar tail
+ * columns truncate). Pixels differ from the float layer only where dlib's value lies within
+ * ~1e-5 of a rounding boundary. */
+void hog_resize_fixed(struct avb_hog *d, const struct avb_grey *in, uint8_t *out, int ow, int oh)
 {
-    const int iw = in->w, ih = in->h;
-    const uint32_t xs_q16 = (uint32_t)(((uint64_t)(iw - 1) << 16) / (uint32_t)(ow - 1 > 1 ? ow - 1 : 1));
-    const uint32_t ys_q16 = (uint32_t)(((uint64_t)(ih - 1) << 16) / (uint32_t)(oh - 1 > 1 ? oh - 1 : 1));
+    const long iw = in->w, ih = in->h;
+    const double xs = (double)(iw - 1) / (double)(ow - 1 > 1 ? ow - 1 : 1);
+    const double ys = (double)(ih - 1) / (double)(oh - 1 > 1 ? oh - 1 : 1);
+    int32_t *xl = d->xl;
+    uint32_t *xw = d->xw;
+    uint8_t *xr = d->xr;
+    { /* column table, dlib's float positions */
+        const float fxs4 = (float)(4 * xs);
+        const double x0 = -4 * xs;
+        float vx[4] = { (float)x0, (float)(x0 + xs), (float)(x0 + 2 * xs), (float)(x0 + 3 * xs) };
+        long c = 0;
+        for (;; c += 4) {
+            int32_t left[4];
+            for (int k = 0; k < 4; k++) {
+                vx[k] += fxs4;
+                left[k] = (int32_t)vx[k];
+            }
+            if (left[3] + 1 >= iw) break;
+            for (int k = 0; k < 4; k++) {
+                xl[c + k] = left[k];
+                xw[c + k] = (uint32_t)lrint((double)(vx[k] - (float)left[k]) * 65536.0);
+                xr[c + k] = 1;
+            }
+        }
+        double x = -xs + (double)c * xs;
+        for (; c < ow; c++) {
+            x += xs;
+            const long left = (long)floor(x);
+            xl[c] = (int32_t)left;
+            xw[c] = left + 1 < iw ? (uint32_t)lrint((double)(float)(x - (double)left) * 65536.0) : 0;
+            xr[c] = 0;
+        }
+    }
+    double y = -ys;
     for (int r = 0; r < oh; r++) {
-        const uint32_t yq = (uint32_t)r * ys_q16;
-        const int top = (int)(yq >> 16), bottom = top + 1 < ih - 1 ? top + 1 : ih - 1;
-        const uint32_t fy = (yq >> 8) & 255;
+        y += ys;
+        const long top = (long)floor(y);
+        const long bottom = top + 1 < ih - 1 ? top + 1 : ih - 1;
+        const uint64_t fy = (uint64_t)lrint((y - (double)top) * 65536.0);
         const uint8_t *t = in->px + (size_t)top * (size_t)in->stride, *b = in->px + (size_t)bottom * (size_t)in->stride;
         uint8_t *o = out + (size_t)r * (size_t)ow;
         for (int c = 0; c < ow; c++) {
-            const uint32_t xq = (uint32_t)c * xs_q16;
-            const int left = (int)(xq >> 16), right = left + 1 < iw - 1 ? left + 1 : iw - 1;
-            const uint32_t fx = (xq >> 8) & 255;
-            const uint32_t top_v = t[left] * (256 - fx) + t[right] * fx, bot_v = b[left] * (256 - fx) + b[right] * fx;
-            o[c] = (uint8_t)((top_v * (256 - fy) + bot_v * fy + 32768) >> 16);
+            const int32_t l = xl[c], rr = l + 1 < iw ? l + 1 : l;
+            const uint32_t fx = xw[c];
+            const uint64_t tv = (uint64_t)(t[l] * (65536u - fx) + t[rr] * fx);
+            const uint64_t bv = (uint64_t)(b[l] * (65536u - fx) + b[rr] * fx);
+            const uint64_t v = tv * (65536u - fy) + bv * fy; /* Q32 */
+            o[c] = (uint8_t)((v + (xr[c] ? (1ull << 31) : 0)) >> 32);
         }
     }
 }

@@ -37,6 +37,9 @@ struct avb_hog {
     int32_t *hist_q;                /* fixed: as hist, Q14 */
     int64_t *norm_q;                /* fixed: Q28 */
     int16_t *feat_q;                /* fixed: ph x pw x 32, Q14 */
+    int32_t *xl;                    /* fixed resize: source column, Q16 fraction, rounds (1) or truncates (0) */
+    uint32_t *xw;
+    uint8_t *xr;
     struct hog_cand *cand;
     uint32_t n_cand, n_dropped;
     struct avb_hog_box *kept;
@@ -44,7 +47,7 @@ struct avb_hog {
 
 /* hog_feat.c */
 void hog_resize_float(const struct avb_grey *in, uint8_t *out, int ow, int oh);
-void hog_resize_fixed(const struct avb_grey *in, uint8_t *out, int ow, int oh);
+void hog_resize_fixed(struct avb_hog *d, const struct avb_grey *in, uint8_t *out, int ow, int oh);
 void hog_map_size(const struct avb_hog_model *m, int w, int h, struct hog_map *map);
 void hog_fhog_float(struct avb_hog *d, const struct avb_grey *img, const struct hog_map *map);
 void hog_fhog_fixed(struct avb_hog *d, const struct avb_grey *img, const struct hog_map *map);

@@ -63,6 +63,7 @@ size_t avb_hog_arena_bytes(const struct avb_hog_model *m, int max_w, int max_h, 
     b += (max_upsample ? s.img : 0) + 2 * s.img;
     b += s.cells_h * 8 + s.norm * 12;
     b += s.plane * 4 * (HOG_PLANES + 2) + s.plane * 2 * HOG_PLANES_PAD;
+    b += ((size_t)(max_upsample ? 2 * max_w + 2 : max_w) + 8) * 9 + 3 * 64;
     b += sizeof(struct hog_cand) * AVB_HOG_MAX_CANDIDATES + sizeof(struct avb_hog_box) * AVB_HOG_MAX_KEPT;
     return b;
 }
@@ -96,10 +97,14 @@ int avb_hog_init(struct avb_hog **out, const struct avb_hog_model *m, struct avb
     d->hist_q = avb_arena_alloc(a, s.cells_h * 4, 64, "hog hist q");
     d->norm_q = avb_arena_alloc(a, s.norm * 8, 64, "hog norm q");
     d->feat_q = avb_arena_alloc(a, s.plane * 2 * HOG_PLANES_PAD, 64, "hog cells q");
+    const size_t maxcols = (size_t)(max_upsample ? 2 * max_w + 2 : max_w) + 8;
+    d->xl = AVB_ARENA_NEW(a, int32_t, maxcols, "hog resize cols");
+    d->xw = AVB_ARENA_NEW(a, uint32_t, maxcols, "hog resize weights");
+    d->xr = AVB_ARENA_NEW(a, uint8_t, maxcols, "hog resize rounding");
     d->cand = AVB_ARENA_NEW(a, struct hog_cand, AVB_HOG_MAX_CANDIDATES, "hog candidates");
     d->kept = AVB_ARENA_NEW(a, struct avb_hog_box, AVB_HOG_MAX_KEPT, "hog kept");
     if ((max_upsample && !d->up) || !d->lay[0] || !d->lay[1] || !d->hist || !d->norm || !d->feat || !d->scratch ||
-        !d->sal || !d->hist_q || !d->norm_q || !d->feat_q || !d->cand || !d->kept)
+        !d->sal || !d->hist_q || !d->norm_q || !d->feat_q || !d->xl || !d->xw || !d->xr || !d->cand || !d->kept)
         return -ENOMEM;
     *out = d;
     return 0;
@@ -311,7 +316,8 @@ int avb_hog_detect(struct avb_hog *d, const struct avb_grey *img, const struct a
     if (p->upsample) {
         int uw, uh;
         up_size(img->w, img->h, &uw, &uh);
-        (fixed ? hog_resize_fixed : hog_resize_float)(img, d->up, uw, uh);
+        if (fixed) hog_resize_fixed(d, img, d->up, uw, uh);
+        else hog_resize_float(img, d->up, uw, uh);
         cur = (struct avb_grey){ d->up, uw, uh, uw };
     }
     /* Level count: dlib's rect_down loop on the image rectangle. */
@@ -333,7 +339,8 @@ int avb_hog_detect(struct avb_hog *d, const struct avb_grey *img, const struct a
             const int ow = (int)(((long)(m->pyr_n - 1) * cur.w) / m->pyr_n), oh = (int)(((long)(m->pyr_n - 1) * cur.h) / m->pyr_n);
             if (ow < 1 || oh < 1) break;
             uint8_t *dst = d->lay[lv & 1];
-            (fixed ? hog_resize_fixed : hog_resize_float)(&cur, dst, ow, oh);
+            if (fixed) hog_resize_fixed(d, &cur, dst, ow, oh);
+            else hog_resize_float(&cur, dst, ow, oh);
             cur = (struct avb_grey){ dst, ow, oh, ow };
         }
         struct hog_map map;
