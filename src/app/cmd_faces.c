@@ -1,7 +1,8 @@
 /* cmd_faces.c — `avatarbox faces IMAGE... [--depth MM.pgm]`: one JSON line per face found.
  *
- * For each image: our fixed-point cascade detector (full search), the box converted to the dlib
- * convention, the 68 landmarks from both paths (fixed point, the product; float, dlib's own
+ * For each image: the detector (--detector hog, the default: dlib's HOG detector, fixed path, its
+ * box is the landmark box, --upsample 1 finds faces down to ~40 px; --detector haar: our
+ * fixed-point cascade, full search, the box converted to the dlib convention), the 68 landmarks from both paths (fixed point, the product; float, dlib's own
  * arithmetic, when build/models/lm68_ref.bin exists), and the head pose (PnP against the canonical
  * face; with --depth, a 16-bit host-endian PGM of millimetres registered to the image, the 3D
  * lift, per-point occlusion and the weighted Kabsch fit). Fields:
@@ -20,6 +21,7 @@
 #include "core/arena.h"
 #include "core/log.h"
 #include "detect/detect.h"
+#include "detect/hog.h"
 #include "input/input.h"
 #include "landmarks/landmarks.h"
 #include "pose/pose.h"
@@ -29,7 +31,8 @@
 
 static void usage(FILE *f)
 {
-    fprintf(f, "usage: avatarbox faces IMAGE... [--depth MM.pgm] [--models DIR] [--min-size PX]\n"
+    fprintf(f, "usage: avatarbox faces IMAGE... [--depth MM.pgm] [--models DIR] [--detector hog|haar] [--upsample 0|1]\n"
+               "                 [--min-size PX]   (--min-size: Haar only)\n"
                "  prints one JSON line per face: box, 68 points (fixed and float paths), pose, occlusion\n");
 }
 
@@ -63,6 +66,29 @@ static int load_depth(const char *path, int w, int h, uint16_t **out)
     return 0;
 }
 
+/* HOG detection on one grey image into boxes (x, y, w, h = the dlib box). Memory: heap, per image. */
+static int hog_boxes(const struct avb_hog_model *hm, const uint8_t *luma, int w, int h, int upsample,
+                     struct avb_det_box *boxes, int max)
+{
+    struct avb_arena ha;
+    void *mem = arena_block(&ha, "faces hog", avb_hog_arena_bytes(hm, w, h, upsample) + 4096);
+    struct avb_hog *hog;
+    struct avb_hog_box hb[MAX_FACES];
+    int n = -ENOMEM;
+    if (mem && (n = avb_hog_init(&hog, hm, &ha, w, h, upsample)) == 0) {
+        struct avb_hog_params hp;
+        avb_hog_params_default(&hp);
+        hp.upsample = upsample;
+        const struct avb_grey g = { luma, w, h, w };
+        n = avb_hog_detect(hog, &g, &hp, hb, max < MAX_FACES ? max : MAX_FACES, NULL);
+        for (int i = 0; i < n; i++)
+            boxes[i] = (struct avb_det_box){ hb[i].left, hb[i].top, hb[i].right - hb[i].left + 1,
+                                             hb[i].bottom - hb[i].top + 1, 0, 0 };
+    }
+    free(mem);
+    return n;
+}
+
 static void print_points(const struct lm_shape *s, int fixed)
 {
     printf("[");
@@ -77,15 +103,24 @@ int cmd_faces(int argc, char **argv)
 {
     static const struct option opts[] = {
         { "depth", required_argument, NULL, 'd' }, { "models", required_argument, NULL, 'm' },
-        { "min-size", required_argument, NULL, 's' }, { "help", no_argument, NULL, 'h' }, { 0 } };
+        { "min-size", required_argument, NULL, 's' }, { "help", no_argument, NULL, 'h' },
+        { "detector", required_argument, NULL, 'D' }, { "upsample", required_argument, NULL, 'u' }, { 0 } };
     const char *depth_path = NULL, *models = "build/models";
-    int min_size = 0, opt;
+    int min_size = 0, opt, use_hog = 1, upsample = 0;
     optind = 1;
     while ((opt = getopt_long(argc, argv, "d:m:s:h", opts, NULL)) != -1) {
         switch (opt) {
         case 'd': depth_path = optarg; break;
         case 'm': models = optarg; break;
         case 's': min_size = atoi(optarg); break;
+        case 'D':
+            if (!strcmp(optarg, "hog") || !strcmp(optarg, "haar")) { use_hog = !strcmp(optarg, "hog"); break; }
+            fprintf(stderr, "avatarbox faces: --detector %s: one of hog|haar\n", optarg);
+            return 2;
+        case 'u':
+            if (!strcmp(optarg, "0") || !strcmp(optarg, "1")) { upsample = optarg[0] - '0'; break; }
+            fprintf(stderr, "avatarbox faces: --upsample %s: 0 or 1\n", optarg);
+            return 2;
         case 'h': usage(stdout); return 0;
         default: usage(stderr); return 2;
         }
@@ -108,6 +143,9 @@ int cmd_faces(int argc, char **argv)
     if (lm_model_load(path, &ma, &lm)) return 1;
     snprintf(path, sizeof path, "%s/face_cascade.bin", models);
     if (avb_det_model_load_file(&dm, path, &ma)) return 1;
+    struct avb_hog_model *hm = NULL;
+    snprintf(path, sizeof path, "%s/face_hog.bin", models);
+    if (use_hog && avb_hog_model_load_file(&hm, path, &ma)) return 1;
     if (have_ref && arena_block(&ra, "faces ref", need_ref + 4096) && lm_model_load(ref_path, &ra, &lm_ref))
         lm_ref = NULL;
     struct avb_det_params dp;
@@ -138,11 +176,12 @@ int cmd_faces(int argc, char **argv)
         pre_rgb_to_avg(rgb, avg, n);
         struct avb_det_box boxes[MAX_FACES];
         struct avb_det_stats ds;
-        int nb = avb_det_detect(det, luma, w, h, w, NULL, &dp, boxes, MAX_FACES, &ds);
+        int nb = use_hog ? hog_boxes(hm, luma, w, h, upsample, boxes, MAX_FACES)
+                         : avb_det_detect(det, luma, w, h, w, NULL, &dp, boxes, MAX_FACES, &ds);
         if (nb < 0) { status = 1; goto next; }
         for (int i = 0; i < nb; i++) {
-            struct avb_det_box db;
-            avb_det_box_to_dlib(dm, &boxes[i], &db);
+            struct avb_det_box db = boxes[i]; /* HOG: already the dlib box */
+            if (!use_hog) avb_det_box_to_dlib(dm, &boxes[i], &db);
             struct lm_box box = { db.x, db.y, db.x + db.w - 1, db.y + db.h - 1 };
             struct lm_shape fx, fl;
             if (lm_fit_fixed(lm, avg, w, h, w, &box, &fx)) { status = 1; continue; }

@@ -11,10 +11,41 @@ struct faces {
     struct avb_det_model *dm;
     struct avb_det *det;
     struct avb_det_params dp;
+    struct avb_hog_model *hm;  /* faces.detector = hog */
+    struct avb_hog *hog;
+    struct avb_hog_params hp;
     struct trk trk;
     struct pose_params pp;
     struct pose_camera cam;
 };
+
+/* HOG detector: model and detector for w x h, fixed path, no upsampling. */
+static int faces_hog_init(struct faces *f, const struct faces_settings *s, struct avb_arena *a, int w, int h)
+{
+    char path[FACES_MODELS_MAX + 32];
+    snprintf(path, sizeof path, "%s/face_hog.bin", s->models);
+    int r = avb_hog_model_load_file(&f->hm, path, a);
+    if (!r) r = avb_hog_init(&f->hog, f->hm, a, w, h, 0);
+    avb_hog_params_default(&f->hp);
+    return r;
+}
+
+/* HOG boxes as landmark boxes (dlib's convention already); the work goes to st. */
+static int faces_hog_boxes(struct faces *f, const uint8_t *luma, struct lm_box *nb, int max, struct avb_det_stats *st)
+{
+    struct avb_hog_box hb[16];
+    struct avb_hog_stats hs;
+    const struct avb_grey g = { luma, f->w, f->h, f->w };
+    int n = avb_hog_detect(f->hog, &g, &f->hp, hb, max < 16 ? max : 16, &hs);
+    memset(st, 0, sizeof *st);
+    st->windows = hs.positions;
+    st->scales = hs.levels;
+    st->candidates = hs.candidates;
+    st->dropped = hs.dropped;
+    st->sweep_done = 1;
+    for (int k = 0; k < n; k++) nb[k] = (struct lm_box){ hb[k].left, hb[k].top, hb[k].right, hb[k].bottom };
+    return n;
+}
 
 int faces_init(struct faces **out, const struct faces_settings *s, struct avb_arena *a, int w, int h)
 {
@@ -32,6 +63,7 @@ int faces_init(struct faces **out, const struct faces_settings *s, struct avb_ar
     if ((r = avb_det_init(&f->det, f->dm, a, w, h)) != 0) return r;
     avb_det_params_default(&f->dp, f->dm);
     f->dp.window_budget = (uint32_t)s->detect_budget;
+    if (s->detector == FACES_DET_HOG && (r = faces_hog_init(f, s, a, w, h)) != 0) return r;
     struct trk_params tp;
     trk_params_default(&tp);
     tp.max_faces = s->max_faces;
@@ -67,7 +99,16 @@ int faces_frame(struct faces *f, const uint8_t *luma, const uint8_t *avg, const 
     }
     memset(&out->det, 0, sizeof out->det);
     out->detected = 0;
-    if (trk_detect_wanted(&f->trk)) {
+    if (trk_detect_wanted(&f->trk) && f->hog) {
+        struct lm_box nbs[16];
+        int n = faces_hog_boxes(f, luma, nbs, 16, &out->det);
+        out->detected = 1;
+        for (int k = 0, fitted = 0; k < n && fitted < FACES_MAX_NEW; k++) {
+            if (!trk_is_new(&f->trk, &nbs[k])) continue;
+            fitted++;
+            if (lm_fit_fixed(f->lm, avg, f->w, f->h, f->w, &nbs[k], &s) == 0) trk_add(&f->trk, &nbs[k], &s, tdp);
+        }
+    } else if (trk_detect_wanted(&f->trk)) {
         struct avb_det_box boxes[16];
         struct avb_det_depth dd = { reg_mm, f->w, (uint32_t)(f->cam.fx_q8 >> 4) };
         int n = avb_det_detect(f->det, luma, f->w, f->h, f->w, reg_mm && f->s.depth_gating ? &dd : NULL, &f->dp,

@@ -13,7 +13,11 @@
  * Output: struct faces_out, a plain struct of up to TRK_MAX_FACES faces (copyable into a triple
  * buffer for the outputs). Work per frame: at most max_faces landmark fits for tracks, plus the
  * detector's budget and at most FACES_MAX_NEW fits of new detections; no allocation after init.
- * Models: build/models/lm68.bin and build/models/face_cascade.bin (faces.models folder). */
+ * Detector (faces.detector): hog (default) = dlib's HOG detector, fixed path, no upsampling (faces
+ * from ~80 px), a whole pyramid per detection frame, its box used directly as the landmark box
+ * (the model was trained on those boxes), no depth gating; haar = the depth-gated, budgeted
+ * cascade, its box mapped by avb_det_box_to_dlib.
+ * Models: build/models/lm68.bin and face_hog.bin or face_cascade.bin (faces.models folder). */
 #ifndef AVB_FACES_H
 #define AVB_FACES_H
 #include <stdbool.h>
@@ -21,6 +25,7 @@
 #include "core/arena.h"
 #include "core/config.h"
 #include "detect/detect.h"
+#include "detect/hog.h"
 #include "landmarks/landmarks.h"
 #include "pose/pose.h"
 #include "track/track.h"
@@ -35,7 +40,9 @@ struct faces_settings {
     int detect_budget;         /* detector windows per frame; 0 = a whole sweep per frame */
     bool depth_gating;
     char models[FACES_MODELS_MAX];
+    int detector;              /* FACES_DET_HOG (dlib's HOG, its box is the landmark box) or FACES_DET_HAAR */
 };
+enum { FACES_DET_HOG, FACES_DET_HAAR };
 extern const struct avb_cfg_key faces_cfg_keys[];
 
 struct faces_face {

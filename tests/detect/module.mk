@@ -38,3 +38,8 @@ TESTS += test_hog_dlib
 test_hog_dlib_SRCS := tests/detect/test_hog_dlib.cpp
 test_hog_dlib_MODS := detect core
 test_hog_dlib_LDLIBS := $(DET_CV_LIBS) $(shell pkg-config --libs dlib-1 2>/dev/null)
+
+BENCHES += bench_hog
+bench_hog_SRCS := tests/detect/bench_hog.cpp
+bench_hog_MODS := detect core
+bench_hog_LDLIBS := $(DET_CV_LIBS) $(shell pkg-config --libs dlib-1 2>/dev/null)
