@@ -15,6 +15,7 @@
  *    Block energy: 4 sums of 2x2 cell energies (+1e-4); nn = 0.2 sqrt(.), n = 0.1 / nn; a
  *    feature = sum over the 4 blocks of min(h, nn) * n, summed as (b0 + b2) + (b1 + b3) (SSE2 and
  *    NEON order); the 4 texture features are 0.4714 x the per-block sums of the 18 signed ones. */
+#pragma GCC optimize("tree-vectorize")
 #include "detect/hog_internal.h"
 #include <math.h>
 #include <string.h>
@@ -298,7 +299,7 @@ void hog_fhog_fixed(struct avb_hog *d, const struct avb_grey *img, const struct 
             const int32_t gx = (int32_t)row[x + 1] - (int32_t)row[x - 1], gy = (int32_t)dn[x] - (int32_t)up[x];
             const uint32_t len = (uint32_t)(gx * gx + gy * gy);
             if (!len) continue;
-            const int32_t v_q6 = (int32_t)avb_isqrt32(len << 12);
+            const int32_t v_q6 = (int32_t)d->sqrt_q6[len];
             const int o = bin_fixed(gx, gy);
             const int xp16 = 2 * x - 7, ixp = (xp16 >> 4) + 1, vx0 = xp16 & 15, vx1 = 16 - vx0;
             const int32_t a1 = v_q6 * vx1, a0 = v_q6 * vx0; /* Q10 */

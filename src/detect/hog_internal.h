@@ -5,6 +5,8 @@
 #include "detect/hog.h"
 #include "detect/hog_blob.h"
 
+#define HOG_LEN_MAX 130050u /* 2 x 255^2 */
+
 struct hog_term { int plane; const float *col, *row; }; /* value(y, x) = col[y] * row[x] */
 
 struct hog_filter {
@@ -34,6 +36,8 @@ struct avb_hog {
     float *hist, *norm;             /* (cells_nr+2)(cells_nc+2) x 18, cells_nr x cells_nc */
     float *feat;                    /* 31 planes of plane_floats */
     float *scratch, *sal;           /* separable filtering */
+    float *acc;                     /* 3 accumulator rows */
+    uint16_t *sqrt_q6;              /* fixed: isqrt(len << 12) for len = gx^2 + gy^2 <= 2 x 255^2 */
     int32_t *hist_q;                /* fixed: as hist, Q14 */
     int64_t *norm_q;                /* fixed: Q28 */
     int16_t *feat_q;                /* fixed: ph x pw x 32, Q14 */

@@ -17,11 +17,13 @@
  *  - confidence = score - threshold; all filters' hits sorted by confidence (descending), then
  *    greedily kept unless they overlap a kept box: intersection / bounding-box area > iou_thresh
  *    or intersection / either area > covered_thresh (inclusive integer rectangles). */
+#pragma GCC optimize("tree-vectorize")
 #include "detect/hog_internal.h"
 #include <errno.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include "core/fixed.h"
 #include "core/log.h"
 
 #define MOD "hog"
@@ -64,6 +66,7 @@ size_t avb_hog_arena_bytes(const struct avb_hog_model *m, int max_w, int max_h, 
     b += s.cells_h * 8 + s.norm * 12;
     b += s.plane * 4 * (HOG_PLANES + 2) + s.plane * 2 * HOG_PLANES_PAD;
     b += ((size_t)(max_upsample ? 2 * max_w + 2 : max_w) + 8) * 9 + 3 * 64;
+    b += 12 * ((size_t)(max_upsample ? 2 * max_w + 2 : max_w) / 8 + HOG_MAX_FILT + 8) + 2 * (HOG_LEN_MAX + 1) + 128;
     b += sizeof(struct hog_cand) * AVB_HOG_MAX_CANDIDATES + sizeof(struct avb_hog_box) * AVB_HOG_MAX_KEPT;
     return b;
 }
@@ -94,6 +97,8 @@ int avb_hog_init(struct avb_hog **out, const struct avb_hog_model *m, struct avb
     d->feat = avb_arena_alloc(a, s.plane * 4 * HOG_PLANES, 64, "hog planes");
     d->scratch = avb_arena_alloc(a, s.plane * 4, 64, "hog scratch");
     d->sal = avb_arena_alloc(a, s.plane * 4, 64, "hog saliency");
+    d->acc = AVB_ARENA_NEW(a, float, 3 * ((size_t)(max_upsample ? 2 * max_w + 2 : max_w) / 8 + HOG_MAX_FILT + 8), "hog accumulators");
+    d->sqrt_q6 = AVB_ARENA_NEW(a, uint16_t, HOG_LEN_MAX + 1, "hog sqrt table");
     d->hist_q = avb_arena_alloc(a, s.cells_h * 4, 64, "hog hist q");
     d->norm_q = avb_arena_alloc(a, s.norm * 8, 64, "hog norm q");
     d->feat_q = avb_arena_alloc(a, s.plane * 2 * HOG_PLANES_PAD, 64, "hog cells q");
@@ -104,8 +109,9 @@ int avb_hog_init(struct avb_hog **out, const struct avb_hog_model *m, struct avb
     d->cand = AVB_ARENA_NEW(a, struct hog_cand, AVB_HOG_MAX_CANDIDATES, "hog candidates");
     d->kept = AVB_ARENA_NEW(a, struct avb_hog_box, AVB_HOG_MAX_KEPT, "hog kept");
     if ((max_upsample && !d->up) || !d->lay[0] || !d->lay[1] || !d->hist || !d->norm || !d->feat || !d->scratch ||
-        !d->sal || !d->hist_q || !d->norm_q || !d->feat_q || !d->xl || !d->xw || !d->xr || !d->cand || !d->kept)
+        !d->sal || !d->acc || !d->sqrt_q6 || !d->hist_q || !d->norm_q || !d->feat_q || !d->xl || !d->xw || !d->xr || !d->cand || !d->kept)
         return -ENOMEM;
+    for (uint32_t k = 0; k <= HOG_LEN_MAX; k++) d->sqrt_q6[k] = avb_isqrt32(k << 12);
     *out = d;
     return 0;
 }
@@ -125,54 +131,65 @@ static void add_cand(struct avb_hog *d, int filter, int level, int r, int c, flo
     k->c = c;
 }
 
-/* One rank-1 term: out (+)= col (x) row correlated with in, dlib's summation order. */
+/* One rank-1 term: out (+)= col (x) row correlated with in, dlib's summation order per element
+ * (three accumulators t0, t1, t2 over taps 0,3,6.. / 1,4,7.. / 2,5,8.., then t0 + (t1 + t2), in
+ * the columns of its 8-wide blocks; taps in order in the others), computed a row at a time so the
+ * column loops vectorise without changing any element's order of operations. acc: 3 x pw floats. */
 static void sep_term(const float *in, int ph, int pw, const float *rowf, int nk, const float *colf, int nm,
-                     float *scratch, float *out, int add_to)
+                     float *scratch, float *out, int add_to, float *acc)
 {
     const int first_row = nm / 2, first_col = nk / 2;
     const int last_row = ph - (nm - 1) / 2, last_col = pw - (nk - 1) / 2;
     int blk_end = first_col;
     while (blk_end < last_col - 7) blk_end += 8;
+    float *a0 = acc, *a1 = acc + pw, *a2 = acc + 2 * (size_t)pw;
     for (int r = 0; r < ph; r++) {
         const float *src = in + (size_t)r * (size_t)pw - first_col;
         float *dst = scratch + (size_t)r * (size_t)pw;
-        int c = first_col;
-        for (; c < blk_end; c++) {
-            float t1 = 0, t2 = 0, t3 = 0;
-            int n = 0;
-            for (; n < nk - 2; n += 3) {
-                t1 += src[c + n] * rowf[n];
-                t2 += src[c + n + 1] * rowf[n + 1];
-                t3 += src[c + n + 2] * rowf[n + 2];
+        for (int c = first_col; c < last_col; c++) a0[c] = a1[c] = a2[c] = 0;
+        int n = 0;
+        for (; n < nk - 2; n += 3) {
+            const float f0 = rowf[n], f1 = rowf[n + 1], f2 = rowf[n + 2];
+            for (int c = first_col; c < blk_end; c++) {
+                a0[c] += src[c + n] * f0;
+                a1[c] += src[c + n + 1] * f1;
+                a2[c] += src[c + n + 2] * f2;
             }
-            for (; n < nk; n++) t1 += src[c + n] * rowf[n];
-            dst[c] = t1 + (t2 + t3);
         }
-        for (; c < last_col; c++) {
+        for (; n < nk; n++)
+            for (int c = first_col; c < blk_end; c++) a0[c] += src[c + n] * rowf[n];
+        for (int c = first_col; c < blk_end; c++) dst[c] = a0[c] + (a1[c] + a2[c]);
+        for (int c = blk_end; c < last_col; c++) {
             float t = 0;
-            for (int n = 0; n < nk; n++) t += src[c + n] * rowf[n];
+            for (int k = 0; k < nk; k++) t += src[c + k] * rowf[k];
             dst[c] = t;
         }
     }
     for (int r = first_row; r < last_row; r++) {
         const float *src = scratch + (size_t)(r - first_row) * (size_t)pw;
         float *dst = out + (size_t)r * (size_t)pw;
-        int c = first_col;
-        for (; c < blk_end; c++) {
-            float t1 = 0, t2 = 0, t3 = 0;
-            int n = 0;
-            for (; n < nm - 2; n += 3) {
-                t1 += src[(size_t)n * (size_t)pw + (size_t)c] * colf[n];
-                t2 += src[(size_t)(n + 1) * (size_t)pw + (size_t)c] * colf[n + 1];
-                t3 += src[(size_t)(n + 2) * (size_t)pw + (size_t)c] * colf[n + 2];
+        for (int c = first_col; c < last_col; c++) a0[c] = a1[c] = a2[c] = 0;
+        int n = 0;
+        for (; n < nm - 2; n += 3) {
+            const float f0 = colf[n], f1 = colf[n + 1], f2 = colf[n + 2];
+            const float *s0 = src + (size_t)n * (size_t)pw, *s1 = s0 + pw, *s2 = s1 + pw;
+            for (int c = first_col; c < blk_end; c++) {
+                a0[c] += s0[c] * f0;
+                a1[c] += s1[c] * f1;
+                a2[c] += s2[c] * f2;
             }
-            for (; n < nm; n++) t1 += src[(size_t)n * (size_t)pw + (size_t)c] * colf[n];
-            const float t = t1 + (t2 + t3);
-            dst[c] = add_to ? t + dst[c] : t;
         }
-        for (; c < last_col; c++) {
+        for (; n < nm; n++) {
+            const float *s0 = src + (size_t)n * (size_t)pw;
+            for (int c = first_col; c < blk_end; c++) a0[c] += s0[c] * colf[n];
+        }
+        if (add_to)
+            for (int c = first_col; c < blk_end; c++) dst[c] = (a0[c] + (a1[c] + a2[c])) + dst[c];
+        else
+            for (int c = first_col; c < blk_end; c++) dst[c] = a0[c] + (a1[c] + a2[c]);
+        for (int c = blk_end; c < last_col; c++) {
             float t = 0;
-            for (int n = 0; n < nm; n++) t += src[(size_t)n * (size_t)pw + (size_t)c] * colf[n];
+            for (int k = 0; k < nm; k++) t += src[(size_t)k * (size_t)pw + (size_t)c] * colf[k];
             if (add_to) dst[c] += t;
             else dst[c] = t;
         }
@@ -191,7 +208,7 @@ void hog_scan_float(struct avb_hog *d, const struct hog_map *map, int level, dou
         for (int j = 0; j < f->n_terms; j++) {
             const struct hog_term *t = &f->terms[j];
             sep_term(d->feat + (size_t)t->plane * d->plane_floats, map->ph, map->pw, t->row, m->cols, t->col, m->rows,
-                     d->scratch, d->sal, j > 0);
+                     d->scratch, d->sal, j > 0, d->acc);
         }
         const double thr = f->thresh + adjust;
         for (int r = first_row; r < last_row; r++)
