@@ -36,7 +36,9 @@ int avb_run_input(const struct avb_settings *s, const char *spec, const char *ov
     uint8_t *avg = AVB_ARENA_NEW(&a, uint8_t, PRE_W * PRE_H, "input avg");
     struct inp_source *src = NULL;
     if (!rgb || !luma || !avg) r = -ENOMEM;
-    if (!r) r = faces_init(&f, &s->faces, &a, PRE_W, PRE_H);
+    struct faces_settings fs = s->faces; /* photographs and video files: auto means the HOG detector */
+    if (fs.detector == FACES_DET_AUTO) fs.detector = FACES_DET_HOG;
+    if (!r) r = faces_init(&f, &fs, &a, PRE_W, PRE_H);
     if (!r) r = inp_open(spec, PRE_W, PRE_H, &src);
     if (r) { free(mem); return r; }
     avb_arena_seal(&a);

@@ -13,7 +13,9 @@
  * Output: struct faces_out, a plain struct of up to TRK_MAX_FACES faces (copyable into a triple
  * buffer for the outputs). Work per frame: at most max_faces landmark fits for tracks, plus the
  * detector's budget and at most FACES_MAX_NEW fits of new detections; no allocation after init.
- * Detector (faces.detector): hog (default) = dlib's HOG detector, fixed path, no upsampling (faces
+ * Detector (faces.detector): auto (default) = hog for photographs and video files (the caller
+ * resolves it: `avatarbox run --input`, `avatarbox faces`), haar in faces_init, i.e. the Kinect
+ * loop, which needs the Haar path's per-frame budget and depth gating; hog = dlib's HOG detector, fixed path, no upsampling (faces
  * from ~80 px), a whole pyramid per detection frame, its box used directly as the landmark box
  * (the model was trained on those boxes), no depth gating; haar = the depth-gated, budgeted
  * cascade, its box mapped by avb_det_box_to_dlib.
@@ -40,9 +42,9 @@ struct faces_settings {
     int detect_budget;         /* detector windows per frame; 0 = a whole sweep per frame */
     bool depth_gating;
     char models[FACES_MODELS_MAX];
-    int detector;              /* FACES_DET_HOG (dlib's HOG, its box is the landmark box) or FACES_DET_HAAR */
+    int detector;              /* FACES_DET_AUTO, FACES_DET_HOG (dlib's HOG, its box is the landmark box), FACES_DET_HAAR */
 };
-enum { FACES_DET_HOG, FACES_DET_HAAR };
+enum { FACES_DET_AUTO, FACES_DET_HOG, FACES_DET_HAAR };
 extern const struct avb_cfg_key faces_cfg_keys[];
 
 struct faces_face {

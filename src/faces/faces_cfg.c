@@ -2,14 +2,15 @@
 #include "faces/faces.h"
 
 #define FS struct faces_settings
-static const char *const faces_detectors[] = { "hog", "haar", NULL };
+static const char *const faces_detectors[] = { "auto", "hog", "haar", NULL };
+static const int faces_detector_ids[] = { FACES_DET_AUTO, FACES_DET_HOG, FACES_DET_HAAR };
 const struct avb_cfg_key faces_cfg_keys[] = {
     AVB_CFG_BOOL(FS, enabled, "true", "run the face stages (detection, landmarks, tracking, pose) on every video frame"),
     AVB_CFG_INT(FS, max_faces, 1, TRK_MAX_FACES, "4", "faces tracked at once (the compile-time maximum is TRK_MAX_FACES = 4)"),
     AVB_CFG_INT(FS, detect_budget, 0, 10000000, "20000", "detector windows evaluated per frame while looking for new faces; 0 = a whole sweep every frame"),
     AVB_CFG_BOOL(FS, depth_gating, "true", "with depth, search only window sizes and places where a head-sized foreground object is"),
     AVB_CFG_STRING(FS, models, "build/models", "folder of the converted models lm68.bin, face_hog.bin and face_cascade.bin"),
-    AVB_CFG_ENUM(FS, detector, faces_detectors, NULL, "hog", "face detector: hog (dlib's HOG detector, fixed point; its box is the landmark model's box; no budget or depth gating) or haar (the Haar cascade: detect_budget and depth_gating apply, box mapped to dlib's convention)"),
+    AVB_CFG_ENUM(FS, detector, faces_detectors, faces_detector_ids, "auto", "face detector: hog (dlib's HOG detector, fixed point; its box is the landmark model's box; a whole pyramid per detection, no budget or depth gating), haar (the Haar cascade: detect_budget and depth_gating apply, box mapped to dlib's convention), auto (hog for photographs and video files, haar for the Kinect loop)"),
     { 0 },
 };
 #undef FS
