@@ -5,3 +5,7 @@ MODULES += detect
 detect_SRCS := $(wildcard src/detect/*.c)
 detect_DEPS := core
 detect_LDLIBS :=
+
+# The HOG detector's float path reproduces dlib's float arithmetic to the bit: no contraction of
+# a*b+c into fused multiply-adds. Its model is converted by src/host/tools (hog_convert, links dlib).
+src_detect_CFLAGS += -ffp-contract=off

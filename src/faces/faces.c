@@ -1,6 +1,7 @@
 #include "faces/faces.h"
 #include <errno.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
 #include "core/log.h"
@@ -14,6 +15,9 @@ struct faces {
     struct avb_det_model *dm;
     struct avb_det *det;
     struct avb_det_params dp;
+    struct avb_hog_model *hm;  /* faces.detector = hog */
+    struct avb_hog *hog;
+    struct avb_hog_params hp;
     struct trk trk;
     struct pose_params pp;
     struct pose_camera cam;
@@ -24,6 +28,11 @@ int faces_model_path(const struct faces_settings *s, const char *name, char *buf
     int n = snprintf(buf, len, "%s/%s", s->models, name);
     if (n < 0 || (size_t)n >= len) { LOG_E(M, "%s/%s: path too long", s->models, name); return -ENAMETOOLONG; }
     return 0;
+}
+
+void faces_settings_resolve(struct faces_settings *s, int kinect)
+{
+    if (s->detector == FACES_DET_AUTO) s->detector = kinect ? FACES_DET_HAAR : FACES_DET_HOG;
 }
 
 static long file_bytes(const char *path)
@@ -46,7 +55,22 @@ int faces_arena_bytes(const struct faces_settings *s, int w, int h, size_t *byte
     if (det < 0) { LOG_E(M, "%s: %s (make builds it)", path, strerror(errno)); return -errno; }
     *bytes = lm + 3 * (size_t)det + (size_t)(w + 1) * (size_t)(h + 1) * 8 + (size_t)w * 32 + sizeof(struct faces) +
              (2u << 20);
-    return 0;
+    if (s->detector == FACES_DET_HOG) {
+        /* the detector's own rule needs the model: loaded once into a scratch arena (init time) */
+        if ((r = faces_model_path(s, FACES_HOG_MODEL, path, sizeof path)) != 0) return r;
+        long hb = file_bytes(path);
+        if (hb < 0) { LOG_E(M, "%s: %s (make builds it)", path, strerror(errno)); return -errno; }
+        size_t scratch = 3 * (size_t)hb + 4096;
+        void *mem = malloc(scratch);
+        struct avb_arena t;
+        struct avb_hog_model *hm;
+        if (!mem) return -ENOMEM;
+        avb_arena_init(&t, "faces hog sizing", mem, scratch);
+        r = avb_hog_model_load_file(&hm, path, &t);
+        if (!r) *bytes += scratch + avb_hog_arena_bytes(hm, w, h, s->hog_upsample);
+        free(mem);
+    }
+    return r;
 }
 
 int faces_open(const struct faces_settings *s, struct avb_arena *a, int w, int h, struct faces **out)
@@ -65,6 +89,13 @@ int faces_open(const struct faces_settings *s, struct avb_arena *a, int w, int h
     if ((r = avb_det_init(&f->det, f->dm, a, w, h)) != 0) return r;
     avb_det_params_default(&f->dp, f->dm);
     f->dp.window_budget = (uint32_t)s->detect_budget;
+    if (s->detector == FACES_DET_HOG) {
+        if ((r = faces_model_path(s, FACES_HOG_MODEL, path, sizeof path)) != 0) return r;
+        if ((r = avb_hog_model_load_file(&f->hm, path, a)) != 0) return r;
+        if ((r = avb_hog_init(&f->hog, f->hm, a, w, h, s->hog_upsample)) != 0) return r;
+        avb_hog_params_default(&f->hp);
+        f->hp.upsample = s->hog_upsample;
+    }
     struct trk_params tp;
     trk_params_default(&tp);
     tp.max_faces = s->max_faces;
@@ -101,10 +132,31 @@ static int image_ok(const struct faces *f, const struct avb_grey *luma, const st
     return 0;
 }
 
+/* HOG boxes (dlib's rectangles, already the landmark model's convention) as detector boxes. */
+static int detect_hog(struct faces *f, const struct avb_grey *luma, struct avb_det_box *boxes, int max,
+                      struct faces_out *out)
+{
+    struct avb_hog_box hb[FACES_MAX_OUT];
+    struct avb_hog_stats hs;
+    int n = avb_hog_detect(f->hog, luma, &f->hp, hb, max < FACES_MAX_OUT ? max : FACES_MAX_OUT, &hs);
+    memset(&out->det, 0, sizeof out->det);
+    out->det.windows = hs.positions;
+    out->det.scales = hs.levels;
+    out->det.candidates = hs.candidates;
+    out->det.dropped = hs.dropped;
+    out->det.sweep_done = 1;
+    out->detected = 1;
+    for (int k = 0; k < n; k++)
+        boxes[k] = (struct avb_det_box){ hb[k].left, hb[k].top, hb[k].right - hb[k].left + 1, hb[k].bottom - hb[k].top + 1,
+                                         0, 0 };
+    return n;
+}
+
 /* Detections of this call (0 while a budgeted sweep is partial), boxes in detector order. */
 static int detect(struct faces *f, const struct avb_grey *luma, const struct avb_depth *depth,
                   struct avb_det_box *boxes, int max, struct faces_out *out)
 {
+    if (f->hog) return detect_hog(f, luma, boxes, max, out);
     int gated = avb_depth_present(depth) && f->s.depth_gating;
     struct avb_det_depth dd = { gated ? depth->mm : NULL, gated ? depth->stride : 0, (uint32_t)(f->cam.fx_q8 >> 4) };
     int n = avb_det_detect(f->det, luma->px, luma->w, luma->h, luma->stride, gated ? &dd : NULL, &f->dp, boxes, max,
@@ -115,8 +167,8 @@ static int detect(struct faces *f, const struct avb_grey *luma, const struct avb
 
 static struct lm_box landmark_box(const struct faces *f, const struct avb_det_box *det)
 {
-    struct avb_det_box d;
-    avb_det_box_to_dlib(f->dm, det, &d);
+    struct avb_det_box d = *det; /* HOG: already the dlib box */
+    if (!f->hog) avb_det_box_to_dlib(f->dm, det, &d);
     struct lm_box b = { d.x, d.y, d.x + d.w - 1, d.y + d.h - 1 };
     return b;
 }

@@ -17,6 +17,12 @@
  * Output: struct faces_out, a plain struct of up to TRK_MAX_FACES faces (copyable into a triple
  * buffer for the outputs). Work per frame: at most max_faces landmark fits for tracks, plus the
  * detector's budget and at most FACES_MAX_NEW fits of new detections; no allocation after init.
+ * Detector (faces.detector): hog = dlib's HOG detector, fixed path (faces from ~80 px, or ~40 px
+ * with faces.hog_upsample = 1), a whole pyramid per detection frame, its box used directly as the
+ * landmark box (the model was trained on those boxes), no depth gating; haar = the depth-gated,
+ * budgeted cascade, its box mapped by avb_det_box_to_dlib; auto (default) = hog for photographs and
+ * video files, haar for the Kinect loop (which needs the per-frame budget and depth gating): the
+ * caller resolves it with faces_settings_resolve.
  * Models: the stage owns their names: FACES_LM_MODEL and FACES_DET_MODEL in the faces.models
  * folder (made by `make` under build/models), and faces_model_path() for tools that want the
  * optional float reference model. Memory: everything from the arena given to faces_open;
@@ -29,6 +35,7 @@
 #include "core/config.h"
 #include "core/view.h"
 #include "detect/detect.h"
+#include "detect/hog.h"
 #include "landmarks/landmarks.h"
 #include "pose/pose.h"
 #include "track/track.h"
@@ -38,6 +45,7 @@
 #define FACES_LM_MODEL "lm68.bin"          /* 68-point ERT, fixed-point layout (landmarks/) */
 #define FACES_LM_REF_MODEL "lm68_ref.bin"  /* the same model in dlib's float layout (optional) */
 #define FACES_DET_MODEL "face_cascade.bin" /* the face cascade (detect/) */
+#define FACES_HOG_MODEL "face_hog.bin"     /* dlib's HOG frontal face detector (detect/hog.h) */
 #define FACES_MODELS_MAX 200
 
 /* [faces] of config/avatarbox.conf */
@@ -47,7 +55,12 @@ struct faces_settings {
     int detect_budget;         /* detector windows per frame; 0 = a whole sweep per frame */
     bool depth_gating;
     char models[FACES_MODELS_MAX];
+    int detector;              /* FACES_DET_AUTO, FACES_DET_HOG, FACES_DET_HAAR */
+    int hog_upsample;          /* HOG: pyramid levels above the image (0 or 1) */
 };
+enum { FACES_DET_AUTO, FACES_DET_HOG, FACES_DET_HAAR };
+/* auto -> hog for photographs and video files (kinect = 0), haar for the Kinect loop. */
+void faces_settings_resolve(struct faces_settings *s, int kinect);
 extern const struct avb_cfg_key faces_cfg_keys[];
 
 struct faces_face {

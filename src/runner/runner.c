@@ -14,6 +14,7 @@
 
 struct rn {
     struct rn_config c;
+    struct faces_settings fs;  /* c.faces with faces.detector = auto resolved for this input */
     struct pre_ctx pre;       /* Kinect frames */
     int have_pre;
     uint64_t depth_t_ns;      /* when the newest depth frame was preprocessed (0: none yet) */
@@ -41,7 +42,9 @@ int rn_arena_bytes(const struct rn_config *c, size_t *bytes)
     else n += 2 * npix + 128;
     if (faces_on(c)) {
         size_t fb;
-        int r = faces_arena_bytes(c->faces, c->w, c->h, &fb);
+        struct faces_settings fs = *c->faces;
+        faces_settings_resolve(&fs, c->kinect);
+        int r = faces_arena_bytes(&fs, c->w, c->h, &fb);
         if (r) return r;
         n += fb;
     }
@@ -79,6 +82,11 @@ int rn_open(const struct rn_config *c, struct avb_arena *a, struct rn **out)
     if (!r) return -ENOMEM;
     memset(r, 0, sizeof *r);
     r->c = *c;
+    if (faces_on(c)) {
+        r->fs = *c->faces;
+        faces_settings_resolve(&r->fs, c->kinect);
+        r->c.faces = &r->fs;
+    }
     int e = 0;
     if (c->kinect) {
         if ((e = pre_init(&r->pre, c->reg, a)) != 0) return e;
@@ -90,7 +98,7 @@ int rn_open(const struct rn_config *c, struct avb_arena *a, struct rn **out)
     }
     if (faces_on(c)) {
         uint64_t t0 = avb_now_ns();
-        if ((e = faces_open(c->faces, a, c->w, c->h, &r->faces)) != 0) return e;
+        if ((e = faces_open(&r->fs, a, c->w, c->h, &r->faces)) != 0) return e;
         LOG_I(M, "face stages ready (models from %s loaded in %.0f ms)", c->faces->models, (avb_now_ns() - t0) / 1e6);
     }
     if (blend_wanted(c) && (e = blend_open(r, a)) != 0) return e;

@@ -31,3 +31,15 @@ $(B)/test-data/face_cascade_default.bin: $(B)/cascade_convert $(DET_CASCADE_DEFA
 	@mkdir -p $(@D)
 	@$(B)/cascade_convert $(DET_CASCADE_DEFAULT_XML) $@ 2>/dev/null
 EXTRA_TEST += $(B)/test-data/face_cascade_default.bin
+
+# HOG detector (src/detect/hog.h) against dlib's own frontal face detector: exact boxes on the
+# float path, agreement of the fixed path, recall against the labelled photos vs our Haar.
+TESTS += test_hog_dlib
+test_hog_dlib_SRCS := tests/detect/test_hog_dlib.cpp
+test_hog_dlib_DEPS := detect core
+test_hog_dlib_LDLIBS := $(DET_CV_LIBS) $(shell pkg-config --libs dlib-1 2>/dev/null)
+
+BENCHES += bench_hog
+bench_hog_SRCS := tests/detect/bench_hog.cpp
+bench_hog_DEPS := detect core
+bench_hog_LDLIBS := $(DET_CV_LIBS) $(shell pkg-config --libs dlib-1 2>/dev/null)

@@ -1,7 +1,9 @@
 /* cmd_faces.c — `avatarbox faces IMAGE... [--depth MM.pgm]`: one JSON line per face found.
  *
- * For each image, through the stage runner in photograph mode (runner.h, faces_still): our
- * fixed-point cascade detector (full search), the box converted to the dlib convention, the 68 landmarks from both paths (fixed point, the product; float, dlib's own
+ * For each image, through the stage runner in photograph mode (runner.h, faces_still): the
+ * detector (--detector hog, the default: dlib's HOG detector, fixed path, its box is the landmark
+ * box, --upsample 1 finds faces down to ~40 px; --detector haar: our fixed-point cascade, full
+ * search, the box converted to the dlib convention), the 68 landmarks from both paths (fixed point, the product; float, dlib's own
  * arithmetic, when build/models/lm68_ref.bin exists), and the head pose (PnP against the canonical
  * face; with --depth, a 16-bit host-endian PGM of millimetres registered to the image, the 3D
  * lift, per-point occlusion and the weighted Kabsch fit). Fields:
@@ -31,7 +33,8 @@
 
 static void usage(FILE *f)
 {
-    fprintf(f, "usage: avatarbox faces IMAGE... [--depth MM.pgm] [--models DIR] [--min-size PX]\n"
+    fprintf(f, "usage: avatarbox faces IMAGE... [--depth MM.pgm] [--models DIR] [--detector hog|haar] [--upsample 0|1]\n"
+               "                 [--min-size PX]   (--min-size: Haar only)\n"
                "  prints one JSON line per face: box, 68 points (fixed and float paths), pose, occlusion\n");
 }
 
@@ -104,15 +107,27 @@ int cmd_faces(int argc, char **argv)
 {
     static const struct option opts[] = {
         { "depth", required_argument, NULL, 'd' }, { "models", required_argument, NULL, 'm' },
-        { "min-size", required_argument, NULL, 's' }, { "help", no_argument, NULL, 'h' }, { 0 } };
+        { "min-size", required_argument, NULL, 's' }, { "help", no_argument, NULL, 'h' },
+        { "detector", required_argument, NULL, 'D' }, { "upsample", required_argument, NULL, 'u' }, { 0 } };
     const char *depth_path = NULL, *models = "build/models";
-    int min_size = 0, opt;
+    int min_size = 0, opt, detector = FACES_DET_HOG, upsample = 0;
     optind = 1;
     while ((opt = getopt_long(argc, argv, "d:m:s:h", opts, NULL)) != -1) {
         switch (opt) {
         case 'd': depth_path = optarg; break;
         case 'm': models = optarg; break;
         case 's': min_size = atoi(optarg); break;
+        case 'D':
+            if (!strcmp(optarg, "hog") || !strcmp(optarg, "haar")) {
+                detector = !strcmp(optarg, "hog") ? FACES_DET_HOG : FACES_DET_HAAR;
+                break;
+            }
+            fprintf(stderr, "avatarbox faces: --detector %s: one of hog|haar\n", optarg);
+            return 2;
+        case 'u':
+            if (!strcmp(optarg, "0") || !strcmp(optarg, "1")) { upsample = optarg[0] - '0'; break; }
+            fprintf(stderr, "avatarbox faces: --upsample %s: 0 or 1\n", optarg);
+            return 2;
         case 'h': usage(stdout); return 0;
         default: usage(stderr); return 2;
         }
@@ -127,6 +142,8 @@ int cmd_faces(int argc, char **argv)
     if (avb_settings_defaults(&defaults)) return 1;
     fs = defaults.faces;
     fs.enabled = true;
+    fs.detector = detector;
+    fs.hog_upsample = upsample;
     if (snprintf(fs.models, sizeof fs.models, "%s", models) >= (int)sizeof fs.models) {
         fprintf(stderr, "avatarbox faces: --models %s: path too long\n", models);
         return 2;

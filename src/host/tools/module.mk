@@ -60,3 +60,16 @@ endif
 $(B)/pose/canon68.c:
 	@mkdir -p $(@D)
 	$(B)/pose_canongen $(B)/mesh/face468.obj $(B)/mesh/vtx68.txt $@
+
+# dlib's HOG frontal face detector (compiled into libdlib) -> build/models/face_hog.bin: a host
+# program that links dlib asks it for its filters and writes our blob (src/detect/hog_blob.h).
+PROGS += hog_convert
+hog_convert_SRCS := src/host/tools/hog_convert.cpp
+hog_convert_DEPS := core
+hog_convert_LDLIBS := $(shell pkg-config --libs dlib-1 2>/dev/null)
+
+$(B)/models/face_hog.bin: $(B)/hog_convert
+	@mkdir -p $(@D)
+	@echo "  HOG dlib get_frontal_face_detector -> $@"
+	@$(B)/hog_convert $@.tmp && mv $@.tmp $@
+EXTRA_ALL += $(B)/models/face_hog.bin
