@@ -1,0 +1,32 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* au_cfg.c — the [au] section schema (its own file so the settings tests link it alone). */
+#include "au/au.h"
+#include <string.h>
+
+#define AS struct au_settings
+const struct avb_cfg_key au_cfg_keys[] = {
+    AVB_CFG_BOOL(AS, enabled, "true", "run the AU engine (measurements, per-person ranges, AU and ARKit weights) on every tracked face"),
+    AVB_CFG_INT(AS, max_persons, 1, AU_MAX_PERSONS, "8", "person slots remembered (ranges learnt online), least recently seen evicted first"),
+    AVB_CFG_INT(AS, refresh_budget, 0, 1000, "16", "k-means refreshes (one measurement of one person) per frame; bounds the work per frame"),
+    AVB_CFG_INT(AS, kmeans_iters, 1, 8, "2", "Lloyd iterations of the 3-cluster weighted k-means per refresh"),
+    AVB_CFG_DOUBLE(AS, half_life_s, 1, 600, "120", "half-life of a person's measurement histograms, seconds of observation at 30 fps"),
+    AVB_CFG_DOUBLE(AS, prior_frames, 0, 10000, "20", "mass of each population prior cluster (min, rest, max), in frames of full sample weight"),
+    AVB_CFG_DOUBLE(AS, span_floor, 0.05, 1, "0.6", "a person's rest-to-max and rest-to-min spans are at least this fraction of the population's"),
+    AVB_CFG_DOUBLE(AS, retain_s, 0, 86400, "60", "a person not seen for this long is forgotten (a track that returns within it keeps its ranges via au_link)"),
+    AVB_CFG_DOUBLE(AS, dead_zone, 0, 0.5, "0.1", "two-sided weights with magnitude below this read 0 (the rest is rescaled so 1 stays 1)"),
+    AVB_CFG_DOUBLE(AS, filter_min_hz, 0.05, 30, "0.8", "weight filter cutoff for small frame-to-frame changes (jitter on a held expression)"),
+    AVB_CFG_DOUBLE(AS, filter_fast_hz, 0, 1000, "80", "cutoff added per unit of squared change (fast attack: an onset passes within 1-2 frames)"),
+    AVB_CFG_INT(AS, near_mm, 300, 4000, "800", "full distance weight up to this head distance, then (near_mm / z)^2"),
+    AVB_CFG_DOUBLE(AS, yaw_max_deg, 5, 90, "55", "frontality weight 1 - (yaw / yaw_max)^2: 0 at this yaw"),
+    AVB_CFG_DOUBLE(AS, pitch_max_deg, 5, 90, "40", "frontality weight 1 - (pitch / pitch_max)^2: 0 at this pitch"),
+    AVB_CFG_DOUBLE(AS, conf_min, 0, 1, "0.15", "sample weight below which a measurement neither learns nor moves its weight (held)"),
+    { 0 },
+};
+#undef AS
+
+void au_settings_default(struct au_settings *s)
+{
+    struct avb_cfg_section sec = { "au", au_cfg_keys, 0, "", NULL };
+    memset(s, 0, sizeof *s);
+    avb_config_defaults(&sec, 1, s);
+}
