@@ -32,7 +32,6 @@ const struct au_arkit_info au_arkit[AU_ARKIT_N] = {
 
 #define GAIN_ONE ((uint64_t)1 << 32)
 #define GAIN_RENORM ((uint64_t)1 << 36)   /* at 16x the bins are shifted down by 4 bits */
-#define SIGMA0_Q16 793                     /* 0.5 px at near_mm 800 over 525 px x 62.9 mm IOD */
 
 struct au_person {
     uint32_t id;
@@ -44,6 +43,8 @@ struct au_person {
     uint64_t gain_q32;            /* decay compensation: sample weight x gain */
     q16_t c_q16[AU_N_MEAS][3];    /* min, rest, max centroids */
     q16_t filt_q16[AU_N_MEAS];    /* filtered two-sided weight */
+    q16_t sigw_q16[AU_N_MEAS];    /* the last sample's uncertainty in weight units */
+    q16_t eprev_q16[AU_N_MEAS];   /* the filter's last innovation */
     int filt_init;
     uint32_t hw[AU_N_LEARN][AU_BINS];  /* bin weight (q10 x gain) */
     int64_t hm[AU_N_LEARN][AU_BINS];   /* bin weight x (m - lo), q16 */
@@ -56,9 +57,12 @@ struct au {
     struct au_person *p;
     uint32_t cursor;
     uint64_t inv_decay_q30;       /* 2^(1 / (half_life x 30)) */
-    uint64_t prior_q10;           /* prior mass per cluster, q10 frames */
+    uint64_t prior_q10;           /* prior mass of the min and max clusters, q10 frames */
+    uint64_t prior_rest_q10;      /* prior mass of the rest cluster */
+    uint32_t learn_gate_frames;   /* expressive samples are down-weighted after this many frames */
     q16_t span_floor_q16, dead_q16, fmin_q16, ffast_q16, conf_min_q16;
-    q16_t yaw_max_q16, pitch_max_q16;
+    q16_t yaw_max_q16, pitch_max_q16, noise_px_q16, attack_q16, noise_dz_q16, expr_w_q16;
+    q16_t g_q16[AU_N_MEAS];       /* sqrt(1/|A| + 1/|B|): noise gain of a row's two group means */
     uint64_t retain_ns;
     q16_t lo_q16[AU_N_LEARN], width_q16[AU_N_LEARN];
     int ch_meas[AU_N_CH], ch_sign[AU_N_CH];
@@ -124,6 +128,8 @@ int au_open(const struct au_settings *s, const struct pose_camera *cam, struct a
     au->n_persons = s->max_persons;
     au->inv_decay_q30 = (uint64_t)llround(ldexp(pow(2.0, 1.0 / (s->half_life_s * 30.0)), 30));
     au->prior_q10 = (uint64_t)llround(s->prior_frames * 1024.0);
+    au->prior_rest_q10 = (uint64_t)llround(s->prior_rest_frames * 1024.0);
+    au->learn_gate_frames = (uint32_t)llround(s->learn_gate_s * 30.0);
     au->span_floor_q16 = q16_from_double(s->span_floor);
     au->dead_q16 = q16_from_double(s->dead_zone);
     au->fmin_q16 = q16_from_double(s->filter_min_hz);
@@ -132,10 +138,19 @@ int au_open(const struct au_settings *s, const struct pose_camera *cam, struct a
     au->yaw_max_q16 = q16_from_double(s->yaw_max_deg * M_PI / 180.0);
     au->pitch_max_q16 = q16_from_double(s->pitch_max_deg * M_PI / 180.0);
     au->retain_ns = (uint64_t)(s->retain_s * 1e9);
+    au->noise_px_q16 = q16_from_double(s->landmark_noise_px);
+    au->attack_q16 = q16_from_double(s->attack_sigmas);
+    au->noise_dz_q16 = q16_from_double(s->noise_dead_zone);
+    au->expr_w_q16 = q16_from_double(s->expressive_weight);
+    for (int m = 0; m < AU_N_MEAS; m++) {
+        int na = 0, nb = 0;
+        for (int k = 0; k < 3; k++) { na += au_measures[m].a[k] >= 0; nb += au_measures[m].b[k] >= 0; }
+        au->g_q16[m] = na && nb ? q16_from_double(sqrt(1.0 / na + 1.0 / nb)) : 0;
+    }
     for (int m = 0; m < AU_N_LEARN; m++) {
         const struct au_measure_info *mi = &au_measures[m];
-        q16_t lo = mi->p_min_q16 - (mi->p_rest_q16 - mi->p_min_q16) / 2;
-        q16_t hi = mi->p_max_q16 + (mi->p_max_q16 - mi->p_rest_q16) / 2;
+        q16_t lo = mi->p_min_q16 - (mi->p_max_q16 - mi->p_min_q16);   /* a person may sit a whole span off */
+        q16_t hi = mi->p_max_q16 + (mi->p_max_q16 - mi->p_min_q16);
         au->lo_q16[m] = lo;
         au->width_q16[m] = (hi - lo + AU_BINS - 1) / AU_BINS;
     }
@@ -146,37 +161,38 @@ int au_open(const struct au_settings *s, const struct pose_camera *cam, struct a
 
 /* ---- geometry ---- */
 
-/* Camera point of landmark i and its head-frame position (mm_q4). */
+/* Camera point of landmark i (mm_q4, for the CSV) and its head-frame position in mm Q12: at
+ * mm_q4 the rounding (1/16 mm) would be 5 % of a 1.2 mm lid span. */
 static void point_head(const struct au *au, const struct pose_result *ps, const struct lm_px_q8 *pt, int i,
-                       mm_q4 cam_out[3], mm_q4 h[3])
+                       mm_q4 cam_out[3], int32_t h_q12[3])
 {
     const q30_t (*R)[3] = (const q30_t (*)[3])ps->r_q30;
-    int64_t P[3];
+    int64_t P[3], t[3];
+    for (int k = 0; k < 3; k++) t[k] = (int64_t)ps->t_mm_q4[k] * 256;
     if (ps->method == POSE_KABSCH && (ps->flags[i] & POSE_PT_DEPTH) && !(ps->flags[i] & POSE_PT_OCCLUDED)) {
-        for (int k = 0; k < 3; k++) P[k] = ps->pt_mm_q4[i][k];
+        for (int k = 0; k < 3; k++) P[k] = (int64_t)ps->pt_mm_q4[i][k] * 256;
     } else {
         const mm_q4 *m = pose_canon68.pt_mm_q4[i];
         int64_t p0[3];
         for (int r = 0; r < 3; r++)
-            p0[r] = avb_rshift_round((int64_t)R[r][0] * m[0] + (int64_t)R[r][1] * m[1] + (int64_t)R[r][2] * m[2], 30) +
-                    ps->t_mm_q4[r];
+            p0[r] = avb_rshift_round((int64_t)R[r][0] * m[0] + (int64_t)R[r][1] * m[1] + (int64_t)R[r][2] * m[2], 22) + t[r];
         int64_t dx = avb_div_round((int64_t)(pt->x - au->cam.cx_q8) * 65536, au->cam.fx_q8);
         int64_t dy = avb_div_round((int64_t)(pt->y - au->cam.cy_q8) * 65536, au->cam.fy_q8);
         /* plane through p0 with normal n = R e_z (the head's z axis) */
-        int64_t num = avb_rshift_round(R[0][2] * p0[0] + R[1][2] * p0[1] + R[2][2] * p0[2], 30);   /* mm_q4 */
-        int64_t den = avb_rshift_round(R[0][2] * dx + R[1][2] * dy + (int64_t)R[2][2] * 65536, 30); /* q16 */
+        int64_t num = avb_rshift_round(R[0][2] * p0[0] + R[1][2] * p0[1] + R[2][2] * p0[2], 30);   /* mm Q12 */
+        int64_t den = avb_rshift_round(R[0][2] * dx + R[1][2] * dy + (int64_t)R[2][2] * 65536, 30); /* Q16 */
         int64_t z = den > 16384 ? avb_div_round(num * 65536, den) : p0[2]; /* grazing: model depth */
         P[0] = avb_rshift_round(dx * z, 16);
         P[1] = avb_rshift_round(dy * z, 16);
         P[2] = z;
     }
-    for (int k = 0; k < 3; k++) cam_out[k] = avb_sat_i32(P[k]);
-    int64_t d[3] = { P[0] - ps->t_mm_q4[0], P[1] - ps->t_mm_q4[1], P[2] - ps->t_mm_q4[2] };
+    for (int k = 0; k < 3; k++) cam_out[k] = avb_sat_i32(avb_rshift_round(P[k], 8));
+    int64_t d[3] = { P[0] - t[0], P[1] - t[1], P[2] - t[2] };
     for (int k = 0; k < 3; k++)
-        h[k] = avb_sat_i32(avb_rshift_round(R[0][k] * d[0] + R[1][k] * d[1] + R[2][k] * d[2], 30));
+        h_q12[k] = avb_sat_i32(avb_rshift_round(R[0][k] * d[0] + R[1][k] * d[1] + R[2][k] * d[2], 30));
 }
 
-static int64_t group_mean(const mm_q4 (*h)[3], const int8_t *g, int axis)
+static int64_t group_mean(const int32_t (*h)[3], const int8_t *g, int axis)
 {
     int64_t s = 0;
     int n = 0;
@@ -229,36 +245,66 @@ static void person_decay(const struct au *au, struct au_person *p)
     }
 }
 
+/* Weighted 1-D k-means with 3 clusters (min / rest / max) over the histogram plus the population
+ * priors (each prior point belongs to its own cluster: an anchor of mass prior_frames, or
+ * prior_rest_frames for the rest). Seeded at the histogram's mode (the heaviest 5-bin window:
+ * people rest more than they express), then kmeans_iters Lloyd steps in which the rest cluster's
+ * boundaries are rest -/+ half the floor spans instead of the midpoints to the other centroids:
+ * with midpoints a frequent expression pulls the rest centroid into itself and the neutral data
+ * fall to the min cluster. */
 static void kmeans_refresh(const struct au *au, struct au_person *p, int m)
 {
     const struct au_measure_info *mi = &au_measures[m];
     q16_t lo = au->lo_q16[m];
     int64_t pm = (int64_t)((au->prior_q10 * p->gain_q32) >> 32);
+    int64_t pr = (int64_t)((au->prior_rest_q10 * p->gain_q32) >> 32);
     q16_t prior[3] = { mi->p_min_q16, mi->p_rest_q16, mi->p_max_q16 };
     q16_t *c = p->c_q16[m];
+    const uint32_t *hw = p->hw[m];
+    const int64_t *hm = p->hm[m];
+    int pb = (int)(((int64_t)prior[1] - lo) / au->width_q16[m]);
+    /* seed: the mode, if its 5-bin window is clearly heavier (1.5x) than the one around the
+     * current rest (hysteresis: the seed does not hop between near-equal modes) */
+    int64_t best = -1, cur = 0;
+    int bb = 0, cb = (int)(((int64_t)c[1] - lo) / au->width_q16[m]);
+    for (int b = 0; b < AU_BINS; b++) {
+        int64_t sum = 0;
+        for (int j = b - 2; j <= b + 2; j++)
+            if (j >= 0 && j < AU_BINS) sum += hw[j] + (j == pb ? pr : 0);
+        if (sum > best) { best = sum; bb = b; }
+        if (b == cb) cur = sum;
+    }
+    if (best * 2 > cur * 3) {
+        int64_t W = 0, M = 0;
+        for (int j = bb - 2; j <= bb + 2; j++)
+            if (j >= 0 && j < AU_BINS) {
+                W += hw[j]; M += hm[j];
+                if (j == pb) { W += pr; M += pr * ((int64_t)prior[1] - lo); }
+            }
+        if (W > 0) c[1] = avb_sat_i32(lo + avb_div_round(M, W));
+    }
+    int64_t hdn = q16_mul(au->span_floor_q16, mi->p_rest_q16 - mi->p_min_q16) / 2;
+    int64_t hup = q16_mul(au->span_floor_q16, mi->p_max_q16 - mi->p_rest_q16) / 2;
     for (int it = 0; it < au->s.kmeans_iters; it++) {
-        int64_t b01 = ((int64_t)c[0] + c[1]) / 2 - lo, b12 = ((int64_t)c[1] + c[2]) / 2 - lo;
-        int64_t W[3] = { 0, 0, 0 }, M[3] = { 0, 0, 0 };
+        int64_t bl = (int64_t)c[1] - hdn - lo, bu = (int64_t)c[1] + hup - lo;
+        int64_t Wk[3] = { 0, 0, 0 }, Mk[3] = { 0, 0, 0 };
         for (int b = 0; b < AU_BINS; b++) {
-            int64_t w = p->hw[m][b];
+            int64_t w = hw[b];
             if (!w) continue;
-            int64_t mm = p->hm[m][b];
-            int k = mm < b01 * w ? 0 : mm < b12 * w ? 1 : 2;
-            W[k] += w;
-            M[k] += mm;
+            int k = hm[b] < bl * w ? 0 : hm[b] <= bu * w ? 1 : 2;
+            Wk[k] += w;
+            Mk[k] += hm[b];
         }
         for (int j = 0; j < 3; j++) {
-            int64_t off = (int64_t)prior[j] - lo;
-            int k = off < b01 ? 0 : off < b12 ? 1 : 2;
-            W[k] += pm;
-            M[k] += pm * off;
+            int64_t mass = j == 1 ? pr : pm;
+            Wk[j] += mass;
+            Mk[j] += mass * ((int64_t)prior[j] - lo);
         }
         for (int k = 0; k < 3; k++)
-            if (W[k] > 0) c[k] = avb_sat_i32(lo + avb_div_round(M[k], W[k]));
-        if (c[0] > c[1]) { q16_t t = c[0]; c[0] = c[1]; c[1] = t; }
-        if (c[1] > c[2]) { q16_t t = c[1]; c[1] = c[2]; c[2] = t; }
-        if (c[0] > c[1]) { q16_t t = c[0]; c[0] = c[1]; c[1] = t; }
+            if (Wk[k] > 0) c[k] = avb_sat_i32(lo + avb_div_round(Mk[k], Wk[k]));
     }
+    if (c[0] > c[1]) c[0] = c[1];
+    if (c[2] < c[1]) c[2] = c[1];
 }
 
 /* The range in use: rest, and min/max no closer to rest than span_floor x the prior's spans. */
@@ -281,12 +327,16 @@ static q16_t two_sided(const q16_t r[3], q16_t v)
     return q16_clamp(w, -Q16_ONE, Q16_ONE);
 }
 
-static q16_t dead_zone(const struct au *au, int m, q16_t y)
+/* Dead zone near rest: dead_zone + noise_dead_zone x sigma_w (the noise of the filtered weight
+ * grows with the sample's), at most 0.9; the rest is rescaled so 1 stays 1. */
+static q16_t dead_zone(const struct au *au, int m, q16_t y, q16_t sigw)
 {
     if (m >= AU_N_LEARN) return y;
+    q16_t dz = q16_add(au->dead_q16, q16_mul(au->noise_dz_q16, sigw));
+    if (dz > 58982) dz = 58982;
     q16_t a = y < 0 ? -y : y;
-    if (a <= au->dead_q16) return 0;
-    q16_t o = q16_div(a - au->dead_q16, Q16_ONE - au->dead_q16);
+    if (a <= dz) return 0;
+    q16_t o = q16_div(a - dz, Q16_ONE - dz);
     return y < 0 ? -o : o;
 }
 
@@ -359,21 +409,19 @@ void au_arkit_weights(const q15_t w_q15[AU_N_CH], q15_t arkit_q15[AU_ARKIT_N])
 struct face_meas {
     int valid;
     q16_t v[AU_N_MEAS];
-    q16_t w[AU_N_MEAS];  /* sample weights, q16 0..1 */
+    q16_t w[AU_N_MEAS];    /* sample weights, q16 0..1 */
+    q16_t sig[AU_N_MEAS];  /* uncertainty, measurement units */
 };
 
 static void measure_face(const struct au *au, const struct au_face_in *f, struct face_meas *fm, struct au_face_out *o)
 {
     const struct pose_result *ps = f->pose;
-    mm_q4 h[POSE_POINTS][3];
+    int32_t h[POSE_POINTS][3];
     for (int i = 0; i < POSE_POINTS; i++) point_head(au, ps, &f->pts[i], i, o->pt_cam_mm_q4[i], h[i]);
-    int64_t cl[2], cr[2];
-    for (int k = 0; k < 2; k++) {
-        cl[k] = ((int64_t)h[42][k] + h[45][k]) / 2;
-        cr[k] = ((int64_t)h[36][k] + h[39][k]) / 2;
-    }
-    int64_t ex = cl[0] - cr[0], ey = cl[1] - cr[1];
-    int64_t iod = avb_isqrt64((uint64_t)(ex * ex + ey * ey));    /* mm_q4 */
+    /* eye centres from the corners, doubled (no rounding) */
+    int64_t ex = ((int64_t)h[42][0] + h[45][0]) - ((int64_t)h[36][0] + h[39][0]);
+    int64_t ey = ((int64_t)h[42][1] + h[45][1]) - ((int64_t)h[36][1] + h[39][1]);
+    int64_t iod2 = avb_isqrt64((uint64_t)(ex * ex + ey * ey));   /* 2 x IOD, mm Q12 */
     static const int8_t corners[3] = { 36, 39, -1 }, corners2[3] = { 42, 45, -1 };
     int iod_occ = group_occluded(ps, corners) || group_occluded(ps, corners2);
 
@@ -390,20 +438,26 @@ static void measure_face(const struct au *au, const struct au_face_in *f, struct
     q16_t sy = q16_sin(ps->yaw_q16);
     q16_t side_l = Q16_ONE - (sy < 0 ? -sy : 0), side_r = Q16_ONE - (sy > 0 ? sy : 0);
     o->sample_w_q15 = q15_of_q16(wb);
-    fm->valid = iod > 16 * 20; /* an IOD under 20 mm is no face */
+    fm->valid = iod2 > 2 * 4096 * 20 && z > 0; /* an IOD under 20 mm is no face */
+    /* landmark noise in IOD units at this distance: sigma_px x (z / fx) / IOD */
+    q16_t mmpp = avb_sat_i32(avb_div_round(z * 16 * 65536, au->cam.fx_q8));
+    q16_t base = fm->valid ? q16_div(q16_mul(au->noise_px_q16, mmpp), avb_sat_i32(iod2 * 8)) : 0;
     for (int m = 0; m < AU_N_MEAS; m++) {
         const struct au_measure_info *mi = &au_measures[m];
-        q16_t v = 0, w = wb;
+        q16_t v = 0, w = wb, sig = 0;
         switch (mi->kind) {
         case AU_K_DY:
         case AU_K_DX: {
             int axis = mi->kind == AU_K_DY ? 1 : 0;
             int64_t d = group_mean(h, mi->b, axis) - group_mean(h, mi->a, axis);
             if (mi->kind == AU_K_DX && d < 0) d = -d;
-            v = iod > 0 ? avb_sat_i32(avb_div_round(d * 65536, iod)) : 0;
-            if (mi->side == 'L') w = q16_mul(w, side_l);
-            if (mi->side == 'R') w = q16_mul(w, side_r);
+            v = iod2 > 0 ? avb_sat_i32(avb_div_round(d * 2 * 65536, iod2)) : 0;
+            q16_t fs = wf;
+            if (mi->side == 'L') fs = q16_mul(fs, side_l);
+            if (mi->side == 'R') fs = q16_mul(fs, side_r);
+            w = q16_mul(wd, fs);
             if (iod_occ || group_occluded(ps, mi->a) || group_occluded(ps, mi->b)) w = 0;
+            sig = q16_div(q16_mul(base, au->g_q16[m]), q16_sqrt(fs > 1024 ? fs : 1024));
             break;
         }
         case AU_K_YAW: v = ps->yaw_q16; w = Q16_ONE; break;
@@ -413,20 +467,37 @@ static void measure_face(const struct au *au, const struct au_face_in *f, struct
         if (!fm->valid) w = 0;
         fm->v[m] = v;
         fm->w[m] = w;
+        fm->sig[m] = sig;
         o->meas_q16[m] = v;
-        o->sigma_q16[m] = w > 0 ? q16_div(SIGMA0_Q16, q16_sqrt(w)) : Q16_MAX;
+        o->sigma_q16[m] = w > 0 ? sig : Q16_MAX;
     }
 }
 
-static q16_t filter_step(const struct au *au, q16_t y, q16_t x, uint64_t dt_ns)
+/* One step of the fast-attack filter. Base cutoff fmin, lowered to fmin x 0.1 / sigma_w for noisy
+ * samples (the jitter of the output stays about the same); the attack statistic is the smaller of
+ * this and the last innovation when both have the same sign (one-frame outliers never open the
+ * filter, a real onset opens it on its second frame): cutoff += ffast (m / (attack x sigma_w +
+ * 0.05))^8, the ratio capped at 2. */
+static q16_t filter_step(const struct au *au, q16_t y, q16_t x, q16_t sigw, q16_t *eprev, uint64_t dt_ns)
 {
     if (dt_ns < 1000000) dt_ns = 1000000;
     if (dt_ns > 200000000) dt_ns = 200000000;
     q16_t dt = (q16_t)((dt_ns * 65536 + 500000000) / 1000000000);
-    q16_t e = x - y;
-    q16_t fc = au->fmin_q16 + q16_mul(au->ffast_q16, q16_mul(e, e));
+    q16_t e = x - y, ep = *eprev;
+    *eprev = e;
+    q16_t m = 0;
+    if ((e > 0 && ep > 0) || (e < 0 && ep < 0)) {
+        q16_t a = e < 0 ? -e : e, b = ep < 0 ? -ep : ep;
+        m = a < b ? a : b;
+    }
+    q16_t eref = q16_add(q16_mul(au->attack_q16, sigw), 3277); /* + 0.05 */
+    q16_t zr = q16_div(m, eref);
+    if (zr > 2 * Q16_ONE) zr = 2 * Q16_ONE;
+    q16_t z2 = q16_mul(zr, zr), z4 = q16_mul(z2, z2);
+    q16_t fb = sigw > 6554 ? q16_mul(au->fmin_q16, q16_div(6554, sigw)) : au->fmin_q16;
+    q16_t fc = q16_add(fb, q16_mul(au->ffast_q16, q16_mul(z4, z4)));
     q16_t r = q16_mul(q16_mul(411775 /* 2 pi */, fc), dt);
-    q16_t alpha = q16_div(r, Q16_ONE + r);
+    q16_t alpha = q16_div(r, q16_add(Q16_ONE, r));
     return y + q16_mul(alpha, e);
 }
 
@@ -434,7 +505,7 @@ static void outputs(const struct au *au, const struct au_person *p, const struct
 {
     for (int m = 0; m < AU_N_MEAS; m++) {
         range_of(au, p, m, o->range_q16[m]);
-        o->two_q15[m] = q15_of_q16(dead_zone(au, m, p->filt_q16[m]));
+        o->two_q15[m] = q15_of_q16(dead_zone(au, m, p->filt_q16[m], p->sigw_q16[m]));
     }
     for (int c = 0; c < AU_N_CH; c++) {
         int m = au->ch_meas[c];
@@ -482,8 +553,15 @@ int au_frame(struct au *au, const struct au_face_in *faces, int n, uint64_t t_ns
         p->observed = 1;
         p->frames++;
         person_decay(au, p);
-        for (int m = 0; m < AU_N_LEARN; m++)
-            if (fm[k].w[m] >= au->conf_min_q16) hist_add(au, p, m, fm[k].v[m], fm[k].w[m]);
+        for (int m = 0; m < AU_N_LEARN; m++) {
+            if (fm[k].w[m] < au->conf_min_q16) continue;
+            q16_t y = p->filt_q16[m], w = fm[k].w[m];
+            /* a sample taken while the weight reads an expression (|w2| > 0.3) learns at
+             * expressive_weight: it still shapes min and max, but a held expression does not
+             * become the rest */
+            if (p->frames > au->learn_gate_frames && (y > 19661 || y < -19661)) w = q16_mul(w, au->expr_w_q16);
+            hist_add(au, p, m, fm[k].v[m], w);
+        }
     }
     /* budgeted k-means refreshes, round robin over (person slot, measurement) */
     uint32_t total = (uint32_t)au->n_persons * AU_N_LEARN;
@@ -506,8 +584,13 @@ int au_frame(struct au *au, const struct au_face_in *faces, int n, uint64_t t_ns
                 q16_t r[3];
                 range_of(au, p, m, r);
                 q16_t x = two_sided(r, fm[k].v[m]);
-                if (!p->filt_init) p->filt_q16[m] = x;
-                else if (fm[k].w[m] >= au->conf_min_q16) p->filt_q16[m] = filter_step(au, p->filt_q16[m], x, dt);
+                q16_t span = x >= 0 ? r[2] - r[1] : r[1] - r[0];
+                q16_t sigw = q16_div(fm[k].sig[m], span);
+                if (!p->filt_init) { p->filt_q16[m] = m < AU_N_LEARN ? 0 : x; p->sigw_q16[m] = sigw; p->eprev_q16[m] = 0; }
+                else if (fm[k].w[m] >= au->conf_min_q16) {
+                    p->filt_q16[m] = filter_step(au, p->filt_q16[m], x, sigw, &p->eprev_q16[m], dt);
+                    p->sigw_q16[m] = sigw;
+                }
             }
             p->filt_init = 1;
             p->last_meas_ns = t_ns;

@@ -97,16 +97,22 @@ struct au_settings {
     int refresh_budget;       /* k-means refreshes (one measurement of one person) per frame */
     int kmeans_iters;         /* Lloyd iterations per refresh */
     double half_life_s;       /* histogram decay half-life, in seconds of observation (30 fps) */
-    double prior_frames;      /* prior mass of each population cluster, in frames of full weight */
+    double prior_frames;      /* prior mass of the population min and max, in frames of full weight */
+    double prior_rest_frames; /* prior mass of the population rest (small: the person's rest takes over fast) */
+    double learn_gate_s;      /* after this much observation, samples read as expressive learn at expressive_weight */
     double span_floor;        /* rest->max and rest->min spans at least this fraction of the prior's */
     double retain_s;          /* a person unseen this long is forgotten */
     double dead_zone;         /* |w2| below this reads 0 (rescaled so 1 stays 1) */
     double filter_min_hz;     /* weight filter cutoff for small changes */
-    double filter_fast_hz;    /* added cutoff per unit of squared change (fast attack) */
+    double filter_fast_hz;    /* added cutoff at a change of one attack unit, ^4 (fast attack) */
     int near_mm;              /* full distance weight up to here, then (near/z)^2 */
     double yaw_max_deg;       /* frontality weight 0 at this yaw */
     double pitch_max_deg;     /* frontality weight 0 at this pitch */
     double conf_min;          /* below this sample weight: no learning, the weight is held */
+    double landmark_noise_px; /* expected landmark noise (px rms): the samples' uncertainty */
+    double attack_sigmas;     /* a change of this many sample sigmas (+0.1) opens the filter */
+    double noise_dead_zone;   /* the dead zone grows by this x the weight's sigma */
+    double expressive_weight; /* learning weight of samples taken while |w2| > 0.3 */
 };
 extern const struct avb_cfg_key au_cfg_keys[];
 /* The documented defaults (the same text as au_cfg_keys), for callers without a config file. */

@@ -1,0 +1,282 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* ref_au.c — the double-precision reference of the AU stage (ref_au.h, docs/au.md). */
+#include "ref_au.h"
+#include <math.h>
+#include <string.h>
+
+#define NL REF_N_LEARN
+
+void ref_au_open(struct ref_au *r, const struct au_settings *s, const struct pose_camera *cam)
+{
+    memset(r, 0, sizeof *r);
+    r->s = *s;
+    struct pose_camera c;
+    if (cam) c = *cam; else pose_camera_kinect(&c);
+    r->fx = c.fx_q8 / 256.0; r->fy = c.fy_q8 / 256.0; r->cx = c.cx_q8 / 256.0; r->cy = c.cy_q8 / 256.0;
+    r->n = s->max_persons;
+    r->decay = pow(2.0, -1.0 / (s->half_life_s * 30.0));
+    for (int m = 0; m < NL; m++) {
+        const struct au_measure_info *mi = &au_measures[m];
+        /* the same bin layout as the fixed path (table constants) */
+        q16_t lo = mi->p_min_q16 - (mi->p_max_q16 - mi->p_min_q16);   /* a person may sit a whole span off */
+        q16_t hi = mi->p_max_q16 + (mi->p_max_q16 - mi->p_min_q16);
+        r->lo[m] = lo / 65536.0;
+        r->width[m] = ((hi - lo + AU_BINS - 1) / AU_BINS) / 65536.0;
+    }
+}
+
+static void person_init(struct ref_person *p, uint32_t id, uint64_t t)
+{
+    memset(p, 0, sizeof *p);
+    p->id = id; p->used = 1; p->last_ns = t;
+    for (int m = 0; m < AU_N_MEAS; m++) {
+        p->c[m][0] = au_measures[m].p_min; p->c[m][1] = au_measures[m].p_rest; p->c[m][2] = au_measures[m].p_max;
+    }
+}
+
+static struct ref_person *find(struct ref_au *r, uint32_t id)
+{
+    for (int i = 0; i < r->n; i++) if (r->p[i].used && r->p[i].id == id) return &r->p[i];
+    return NULL;
+}
+
+static void range_of(const struct ref_au *r, const struct ref_person *p, int m, double o[3])
+{
+    const struct au_measure_info *mi = &au_measures[m];
+    if (m >= NL) { o[0] = mi->p_min; o[1] = mi->p_rest; o[2] = mi->p_max; return; }
+    double up = r->s.span_floor * (mi->p_max - mi->p_rest), dn = r->s.span_floor * (mi->p_rest - mi->p_min);
+    o[1] = p->c[m][1];
+    o[2] = fmax(p->c[m][2], o[1] + up);
+    o[0] = fmin(p->c[m][0], o[1] - dn);
+}
+
+static void kmeans(const struct ref_au *r, struct ref_person *p, int m)
+{
+    const struct au_measure_info *mi = &au_measures[m];
+    double prior[3] = { mi->p_min, mi->p_rest, mi->p_max }, *c = p->c[m];
+    double pm = r->s.prior_frames, pr = r->s.prior_rest_frames;
+    int pb = (int)((mi->p_rest_q16 / 65536.0 - r->lo[m]) / r->width[m]);
+    double best = -1, cur = 0;
+    int bb = 0, cb = (int)((c[1] - r->lo[m]) / r->width[m]);
+    for (int b = 0; b < AU_BINS; b++) {
+        double sum = 0;
+        for (int j = b - 2; j <= b + 2; j++)
+            if (j >= 0 && j < AU_BINS) sum += p->hw[m][j] + (j == pb ? pr : 0);
+        if (sum > best + 1e-12) { best = sum; bb = b; }
+        if (b == cb) cur = sum;
+    }
+    if (best > 1.5 * cur) {
+        double W = 0, M = 0;
+        for (int j = bb - 2; j <= bb + 2; j++)
+            if (j >= 0 && j < AU_BINS) {
+                W += p->hw[m][j]; M += p->hw[m][j] * r->lo[m] + p->hm[m][j];
+                if (j == pb) { W += pr; M += pr * prior[1]; }
+            }
+        if (W > 0) c[1] = M / W;
+    }
+    double hdn = r->s.span_floor * (mi->p_rest - mi->p_min) / 2, hup = r->s.span_floor * (mi->p_max - mi->p_rest) / 2;
+    for (int it = 0; it < r->s.kmeans_iters; it++) {
+        double bl = c[1] - hdn, bu = c[1] + hup, Wk[3] = { 0 }, Mk[3] = { 0 };
+        for (int b = 0; b < AU_BINS; b++) {
+            double w = p->hw[m][b];
+            if (w <= 0) continue;
+            double v = r->lo[m] + p->hm[m][b] / w;
+            int k = v < bl ? 0 : v <= bu ? 1 : 2;
+            Wk[k] += w; Mk[k] += w * v;
+        }
+        for (int j = 0; j < 3; j++) {
+            double mass = j == 1 ? pr : pm;
+            Wk[j] += mass; Mk[j] += mass * prior[j];
+        }
+        for (int k = 0; k < 3; k++) if (Wk[k] > 0) c[k] = Mk[k] / Wk[k];
+    }
+    if (c[0] > c[1]) c[0] = c[1];
+    if (c[2] < c[1]) c[2] = c[1];
+}
+
+static double gmean(double (*h)[3], const int8_t *g, int ax)
+{
+    double s = 0; int n = 0;
+    for (int k = 0; k < 3; k++) if (g[k] >= 0) { s += h[g[k]][ax]; n++; }
+    return n ? s / n : 0;
+}
+static int gocc(const struct pose_result *ps, const int8_t *g)
+{
+    for (int k = 0; k < 3; k++) if (g[k] >= 0 && (ps->flags[g[k]] & POSE_PT_OCCLUDED)) return 1;
+    return 0;
+}
+
+/* measurements and sample weights of one face; 0 if not a face */
+static int measure(const struct ref_au *r, const struct au_face_in *f, double v[AU_N_MEAS], double w[AU_N_MEAS],
+                   double sig[AU_N_MEAS], double h[POSE_POINTS][3])
+{
+    const struct pose_result *ps = f->pose;
+    double R[3][3], t[3];
+    for (int i = 0; i < 3; i++) {
+        t[i] = ps->t_mm_q4[i] / 16.0;
+        for (int j = 0; j < 3; j++) R[i][j] = ps->r_q30[i][j] / 1073741824.0;
+    }
+    for (int i = 0; i < POSE_POINTS; i++) {
+        double P[3];
+        if (ps->method == POSE_KABSCH && (ps->flags[i] & POSE_PT_DEPTH) && !(ps->flags[i] & POSE_PT_OCCLUDED)) {
+            for (int k = 0; k < 3; k++) P[k] = ps->pt_mm_q4[i][k] / 16.0;
+        } else {
+            const double *m = pose_canon68_mm[i];
+            double p0[3], d[3] = { (f->pts[i].x / 256.0 - r->cx) / r->fx, (f->pts[i].y / 256.0 - r->cy) / r->fy, 1 };
+            for (int k = 0; k < 3; k++) p0[k] = R[k][0] * m[0] + R[k][1] * m[1] + R[k][2] * m[2] + t[k];
+            double num = R[0][2] * p0[0] + R[1][2] * p0[1] + R[2][2] * p0[2];
+            double den = R[0][2] * d[0] + R[1][2] * d[1] + R[2][2] * d[2];
+            double z = den > 0.25 ? num / den : p0[2];
+            for (int k = 0; k < 3; k++) P[k] = d[k] * z;
+        }
+        for (int k = 0; k < 3; k++)
+            h[i][k] = R[0][k] * (P[0] - t[0]) + R[1][k] * (P[1] - t[1]) + R[2][k] * (P[2] - t[2]);
+    }
+    double ex = (h[42][0] + h[45][0] - h[36][0] - h[39][0]) / 2, ey = (h[42][1] + h[45][1] - h[36][1] - h[39][1]) / 2;
+    double iod = sqrt(ex * ex + ey * ey);
+    static const int8_t c1[3] = { 36, 39, -1 }, c2[3] = { 42, 45, -1 };
+    int iod_occ = gocc(ps, c1) || gocc(ps, c2);
+    double z = t[2], wd = z > r->s.near_mm ? pow(r->s.near_mm / z, 2) : 1;
+    double yaw = ps->yaw_q16 / 65536.0, pitch = ps->pitch_q16 / 65536.0, roll = ps->roll_q16 / 65536.0;
+    double ym = r->s.yaw_max_deg * M_PI / 180, pm = r->s.pitch_max_deg * M_PI / 180;
+    double wf = fmax(0, 1 - pow(yaw / ym, 2)) * fmax(0, 1 - pow(pitch / pm, 2));
+    double sy = sin(yaw), sl = 1 - (sy < 0 ? -sy : 0), sr = 1 - (sy > 0 ? sy : 0);
+    int valid = iod > 20 && z > 0;
+    double base = valid ? r->s.landmark_noise_px * (z / r->fx) / iod : 0;
+    for (int m = 0; m < AU_N_MEAS; m++) {
+        const struct au_measure_info *mi = &au_measures[m];
+        double val = 0, ww = wd * wf, sg = 0;
+        if (mi->kind == AU_K_DY || mi->kind == AU_K_DX) {
+            int ax = mi->kind == AU_K_DY ? 1 : 0;
+            double d = gmean(h, mi->b, ax) - gmean(h, mi->a, ax);
+            if (mi->kind == AU_K_DX) d = fabs(d);
+            val = d / iod;
+            double fs = wf;
+            if (mi->side == 'L') fs *= sl;
+            if (mi->side == 'R') fs *= sr;
+            ww = wd * fs;
+            if (iod_occ || gocc(ps, mi->a) || gocc(ps, mi->b)) ww = 0;
+            int na = 0, nb = 0;
+            for (int k = 0; k < 3; k++) { na += mi->a[k] >= 0; nb += mi->b[k] >= 0; }
+            sg = base * sqrt(1.0 / na + 1.0 / nb) / sqrt(fmax(fs, 1.0 / 64));
+        } else {
+            val = mi->kind == AU_K_YAW ? yaw : mi->kind == AU_K_PITCH ? pitch : roll;
+            ww = 1;
+        }
+        v[m] = val;
+        w[m] = valid ? ww : 0;
+        sig[m] = sg;
+    }
+    return valid;
+}
+
+static double dead(const struct ref_au *r, int m, double y, double sigw)
+{
+    if (m >= NL) return y;
+    double a = fabs(y), dz = fmin(0.9, r->s.dead_zone + r->s.noise_dead_zone * sigw);
+    if (a <= dz) return 0;
+    return (y < 0 ? -1 : 1) * (a - dz) / (1 - dz);
+}
+
+void ref_au_frame(struct ref_au *r, const struct au_face_in *faces, int n, uint64_t t, struct ref_out *out)
+{
+    uint8_t present[AU_MAX_PERSONS] = { 0 };
+    struct ref_person *per[AU_MAX_FACES] = { 0 };
+    double v[AU_MAX_FACES][AU_N_MEAS], w[AU_MAX_FACES][AU_N_MEAS], sig[AU_MAX_FACES][AU_N_MEAS];
+    int valid[AU_MAX_FACES] = { 0 };
+    memset(out, 0, sizeof *out);
+    for (int i = 0; i < r->n; i++) {
+        r->p[i].observed = 0;
+        if (r->p[i].used && t > r->p[i].last_ns && (double)(t - r->p[i].last_ns) > r->s.retain_s * 1e9) r->p[i].used = 0;
+    }
+    for (int k = 0; k < n; k++) {
+        struct ref_person *p = find(r, faces[k].id);
+        if (p) present[p - r->p] = 1;
+    }
+    for (int k = 0; k < n; k++) {
+        const struct au_face_in *f = &faces[k];
+        int meas = f->active && f->pose_ok && f->pose && f->pts;
+        struct ref_person *p = find(r, f->id);
+        if (!p && meas) {
+            int best = -1;
+            for (int i = 0; i < r->n; i++) if (!r->p[i].used) { best = i; break; }
+            if (best < 0)
+                for (int i = 0; i < r->n; i++)
+                    if (!present[i] && (best < 0 || r->p[i].last_ns < r->p[best].last_ns)) best = i;
+            if (best >= 0) { p = &r->p[best]; person_init(p, f->id, t); present[best] = 1; }
+        }
+        per[k] = p;
+        if (!p) continue;
+        p->last_ns = t;
+        if (!meas) continue;
+        valid[k] = measure(r, f, v[k], w[k], sig[k], out->head[k]);
+        if (!valid[k]) continue;
+        p->observed = 1;
+        p->frames++;
+        for (int m = 0; m < NL; m++)
+            for (int b = 0; b < AU_BINS; b++) { p->hw[m][b] *= r->decay; p->hm[m][b] *= r->decay; }
+        for (int m = 0; m < NL; m++) {
+            if (w[k][m] < r->s.conf_min) continue;
+            double ww = w[k][m];
+            if (p->frames > (uint32_t)llround(r->s.learn_gate_s * 30.0) && fabs(p->filt[m]) > 0.3) ww *= r->s.expressive_weight;
+            double off = v[k][m] - r->lo[m];
+            int b = off < 0 ? 0 : (int)(off / r->width[m]);
+            if (b >= AU_BINS) b = AU_BINS - 1;
+            p->hw[m][b] += ww;
+            p->hm[m][b] += ww * off;
+        }
+    }
+    uint32_t total = (uint32_t)r->n * NL;
+    int done = 0;
+    for (uint32_t tries = 0; tries < total && done < r->s.refresh_budget; tries++) {
+        uint32_t idx = r->cursor++ % total;
+        if (r->cursor >= total) r->cursor = 0;
+        struct ref_person *p = &r->p[idx / NL];
+        if (!p->used || !p->observed) continue;
+        kmeans(r, p, (int)(idx % NL));
+        done++;
+    }
+    for (int k = 0; k < n; k++) {
+        struct ref_person *p = per[k];
+        if (!p) continue;
+        if (valid[k]) {
+            double dt = p->filt_init ? (t - p->last_meas_ns) / 1e9 : 0;
+            dt = fmin(fmax(dt, 0.001), 0.2);
+            for (int m = 0; m < AU_N_MEAS; m++) {
+                double rg[3];
+                range_of(r, p, m, rg);
+                double d = v[k][m] - rg[1];
+                double x = d >= 0 ? d / (rg[2] - rg[1]) : d / (rg[1] - rg[0]);
+                x = fmin(1, fmax(-1, x));
+                double sigw = sig[k][m] / (x >= 0 ? rg[2] - rg[1] : rg[1] - rg[0]);
+                if (!p->filt_init) { p->filt[m] = m < NL ? 0 : x; p->sigw[m] = sigw; p->eprev[m] = 0; }
+                else if (w[k][m] >= r->s.conf_min) {
+                    double e = x - p->filt[m], ep = p->eprev[m];
+                    p->eprev[m] = e;
+                    double mm = (e > 0 && ep > 0) || (e < 0 && ep < 0) ? fmin(fabs(e), fabs(ep)) : 0;
+                    double zr = fmin(2, mm / (r->s.attack_sigmas * sigw + 0.05));
+                    double fb = sigw > 0.1 ? r->s.filter_min_hz * 0.1 / sigw : r->s.filter_min_hz;
+                    double fc = fb + r->s.filter_fast_hz * pow(zr, 8);
+                    p->sigw[m] = sigw;
+                    double rr = 2 * M_PI * fc * dt;
+                    p->filt[m] += rr / (1 + rr) * e;
+                }
+                out->meas[k][m] = v[k][m];
+            }
+            p->filt_init = 1;
+            p->last_meas_ns = t;
+        }
+        for (int m = 0; m < AU_N_MEAS; m++) out->two[k][m] = fmin(1, fmax(-1, dead(r, m, p->filt[m], p->sigw[m])));
+        for (int c = 0; c < AU_N_CH; c++) {
+            int sign, m = au_channel_source(c, &sign);
+            out->w[k][c] = m < 0 ? 0 : fmax(0, sign * out->two[k][m]);
+            out->conf[k][c] = m >= 0 && valid[k] ? w[k][m] : 0;
+        }
+        for (int j = 0; j < AU_ARKIT_N; j++) {
+            double s = 0;
+            for (int q = 0; q < 3; q++)
+                if (au_arkit[j].ch[q] >= 0) s += out->w[k][au_arkit[j].ch[q]] * au_arkit[j].gain_pct[q] / 100.0;
+            out->arkit[k][j] = fmin(1, fmax(0, s));
+        }
+    }
+}
