@@ -263,8 +263,9 @@ static void kmeans_refresh(const struct au *au, struct au_person *p, int m)
     const uint32_t *hw = p->hw[m];
     const int64_t *hm = p->hm[m];
     int pb = (int)(((int64_t)prior[1] - lo) / au->width_q16[m]);
-    /* seed: the mode, if its 5-bin window is clearly heavier (1.5x) than the one around the
-     * current rest (hysteresis: the seed does not hop between near-equal modes) */
+    /* seed: the mode, if its 5-bin window is clearly heavier than the one around the current
+     * rest: 1.5x while the person is new (learn_gate_s), 2x later (a rest captured by an early
+     * expression is recovered, but the rest never hops between near-equal modes) */
     int64_t best = -1, cur = 0;
     int bb = 0, cb = (int)(((int64_t)c[1] - lo) / au->width_q16[m]);
     for (int b = 0; b < AU_BINS; b++) {
@@ -274,7 +275,7 @@ static void kmeans_refresh(const struct au *au, struct au_person *p, int m)
         if (sum > best) { best = sum; bb = b; }
         if (b == cb) cur = sum;
     }
-    if (best * 2 > cur * 3) {
+    if (p->frames <= au->learn_gate_frames ? best * 2 > cur * 3 : best > cur * 2) {
         int64_t W = 0, M = 0;
         for (int j = bb - 2; j <= bb + 2; j++)
             if (j >= 0 && j < AU_BINS) {
@@ -288,12 +289,23 @@ static void kmeans_refresh(const struct au *au, struct au_person *p, int m)
     for (int it = 0; it < au->s.kmeans_iters; it++) {
         int64_t bl = (int64_t)c[1] - hdn - lo, bu = (int64_t)c[1] + hup - lo;
         int64_t Wk[3] = { 0, 0, 0 }, Mk[3] = { 0, 0, 0 };
+        /* a bin whose mean lies within half a bin width of a boundary is shared linearly
+         * between the two clusters: the centroids are continuous in the data */
+        int64_t tw = au->width_q16[m];
         for (int b = 0; b < AU_BINS; b++) {
             int64_t w = hw[b];
             if (!w) continue;
-            int k = hm[b] < bl * w ? 0 : hm[b] <= bu * w ? 1 : 2;
-            Wk[k] += w;
-            Mk[k] += hm[b];
+            int64_t v = avb_div_round(hm[b], w);
+            int64_t f0 = avb_div_round((bl - v) * 65536, tw) + 32768;
+            int64_t f2 = avb_div_round((v - bu) * 65536, tw) + 32768;
+            f0 = f0 < 0 ? 0 : f0 > 65536 ? 65536 : f0;
+            f2 = f2 < 0 ? 0 : f2 > 65536 ? 65536 : f2;
+            int64_t f[3] = { f0, 65536 - f0 - f2, f2 };
+            for (int k = 0; k < 3; k++) {
+                if (!f[k]) continue;
+                Wk[k] += (w * f[k]) >> 16;
+                Mk[k] += avb_rshift_round(hm[b] * f[k], 16);
+            }
         }
         for (int j = 0; j < 3; j++) {
             int64_t mass = j == 1 ? pr : pm;
@@ -556,10 +568,15 @@ int au_frame(struct au *au, const struct au_face_in *faces, int n, uint64_t t_ns
         for (int m = 0; m < AU_N_LEARN; m++) {
             if (fm[k].w[m] < au->conf_min_q16) continue;
             q16_t y = p->filt_q16[m], w = fm[k].w[m];
-            /* a sample taken while the weight reads an expression (|w2| > 0.3) learns at
-             * expressive_weight: it still shapes min and max, but a held expression does not
+            /* a sample taken while the weight reads an expression (|w2| beyond 0.2..0.4) learns
+             * at expressive_weight: it still shapes min and max, but a held expression does not
              * become the rest */
-            if (p->frames > au->learn_gate_frames && (y > 19661 || y < -19661)) w = q16_mul(w, au->expr_w_q16);
+            if (p->frames > au->learn_gate_frames) {
+                /* smoothstep from |w2| = 0.2 (factor 1) to 0.4 (expressive_weight) */
+                q16_t t = q16_clamp(q16_div((y < 0 ? -y : y) - 13107, 13107), 0, Q16_ONE);
+                q16_t st = q16_mul(q16_mul(t, t), 3 * Q16_ONE - 2 * t);
+                w = q16_mul(w, Q16_ONE - q16_mul(Q16_ONE - au->expr_w_q16, st));
+            }
             hist_add(au, p, m, fm[k].v[m], w);
         }
     }

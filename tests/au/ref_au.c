@@ -65,7 +65,7 @@ static void kmeans(const struct ref_au *r, struct ref_person *p, int m)
         if (sum > best + 1e-12) { best = sum; bb = b; }
         if (b == cb) cur = sum;
     }
-    if (best > 1.5 * cur) {
+    if (p->frames <= (uint32_t)llround(r->s.learn_gate_s * 30.0) ? best > 1.5 * cur : best > 2 * cur) {
         double W = 0, M = 0;
         for (int j = bb - 2; j <= bb + 2; j++)
             if (j >= 0 && j < AU_BINS) {
@@ -81,8 +81,9 @@ static void kmeans(const struct ref_au *r, struct ref_person *p, int m)
             double w = p->hw[m][b];
             if (w <= 0) continue;
             double v = r->lo[m] + p->hm[m][b] / w;
-            int k = v < bl ? 0 : v <= bu ? 1 : 2;
-            Wk[k] += w; Mk[k] += w * v;
+            double f0 = fmin(1, fmax(0, (bl - v) / r->width[m] + 0.5)), f2 = fmin(1, fmax(0, (v - bu) / r->width[m] + 0.5));
+            double f[3] = { f0, 1 - f0 - f2, f2 };
+            for (int k = 0; k < 3; k++) { Wk[k] += w * f[k]; Mk[k] += w * v * f[k]; }
         }
         for (int j = 0; j < 3; j++) {
             double mass = j == 1 ? pr : pm;
@@ -121,7 +122,8 @@ static int measure(const struct ref_au *r, const struct au_face_in *f, double v[
         if (ps->method == POSE_KABSCH && (ps->flags[i] & POSE_PT_DEPTH) && !(ps->flags[i] & POSE_PT_OCCLUDED)) {
             for (int k = 0; k < 3; k++) P[k] = ps->pt_mm_q4[i][k] / 16.0;
         } else {
-            const double *m = pose_canon68_mm[i];
+            /* the model the loop uses (mm_q4) */
+            double m[3] = { pose_canon68.pt_mm_q4[i][0] / 16.0, pose_canon68.pt_mm_q4[i][1] / 16.0, pose_canon68.pt_mm_q4[i][2] / 16.0 };
             double p0[3], d[3] = { (f->pts[i].x / 256.0 - r->cx) / r->fx, (f->pts[i].y / 256.0 - r->cy) / r->fy, 1 };
             for (int k = 0; k < 3; k++) p0[k] = R[k][0] * m[0] + R[k][1] * m[1] + R[k][2] * m[2] + t[k];
             double num = R[0][2] * p0[0] + R[1][2] * p0[1] + R[2][2] * p0[2];
@@ -218,7 +220,10 @@ void ref_au_frame(struct ref_au *r, const struct au_face_in *faces, int n, uint6
         for (int m = 0; m < NL; m++) {
             if (w[k][m] < r->s.conf_min) continue;
             double ww = w[k][m];
-            if (p->frames > (uint32_t)llround(r->s.learn_gate_s * 30.0) && fabs(p->filt[m]) > 0.3) ww *= r->s.expressive_weight;
+            if (p->frames > (uint32_t)llround(r->s.learn_gate_s * 30.0)) {
+                double tt = fmin(1, fmax(0, (fabs(p->filt[m]) - 0.2) / 0.2)), st = tt * tt * (3 - 2 * tt);
+                ww *= 1 - (1 - r->s.expressive_weight) * st;
+            }
             double off = v[k][m] - r->lo[m];
             int b = off < 0 ? 0 : (int)(off / r->width[m]);
             if (b >= AU_BINS) b = AU_BINS - 1;

@@ -495,9 +495,11 @@ TEST(person_memory)
 
 /* Four persons with random expressions and motion; fixed vs the double reference. */
 static long g_cmp_n, g_cmp_over;
+static double g_cmp_sum, g_meas_worst;
 static double run_vs_ref(int nf, int depth, int check_alloc, long *allocs)
 {
     g_cmp_n = g_cmp_over = 0;
+    g_cmp_sum = g_meas_worst = 0;
     struct au *au = open_au(&S);
     static struct ref_au ref;
     ref_au_open(&ref, &S, NULL);
@@ -538,10 +540,13 @@ static double run_vs_ref(int nf, int depth, int check_alloc, long *allocs)
                 if (dd > worst) worst = dd;
                 g_cmp_n++;
                 g_cmp_over += dd > 0.01;
+                g_cmp_sum += dd;
             }
             for (int m = 0; m < AU_N_MEAS; m++) {
                 double dd = fabs(g_out.face[k].two_q15[m] / 32768.0 - rout.two[k][m]);
                 if (dd > worst) worst = dd;
+                double dm = fabs(g_out.face[k].meas_q16[m] / 65536.0 - rout.meas[k][m]);
+                if (dm > g_meas_worst) g_meas_worst = dm;
             }
             for (int j = 0; j < AU_ARKIT_N; j++) {
                 double dd = fabs(g_out.face[k].arkit_q15[j] / 32768.0 - rout.arkit[k][j]);
@@ -555,13 +560,19 @@ static double run_vs_ref(int nf, int depth, int check_alloc, long *allocs)
 
 TEST(fixed_vs_double)
 {
+    /* The measurements depend on this frame only: they must agree closely. The weights carry
+     * state (histograms, filter) fed back through the learning gate, so a rounding difference
+     * can move a range or an attack decision a frame earlier in one of the two: reported as the
+     * share of channel weights that differ by more than 0.01 and the mean difference. */
     double w0 = run_vs_ref(MAXF, 0, 0, NULL);
-    double f0 = (double)g_cmp_over / g_cmp_n;
+    double f0 = (double)g_cmp_over / g_cmp_n, a0 = g_cmp_sum / g_cmp_n, m0 = g_meas_worst;
     double w1 = run_vs_ref(1800, 1, 0, NULL);
-    double f1 = (double)g_cmp_over / g_cmp_n;
-    NOTE("fixed vs double reference, 4 faces: 120 s PnP max |dw| %.4f (%.4f %% of channel weights over 0.01), 60 s depth max |dw| %.4f (%.4f %%)", w0, 100 * f0, w1, 100 * f1);
-    CHECK(f0 <= 0.06);
-    CHECK(f1 <= 0.06);
+    double f1 = (double)g_cmp_over / g_cmp_n, a1 = g_cmp_sum / g_cmp_n, m1 = g_meas_worst;
+    NOTE("fixed vs double, 4 faces, 120 s PnP: measurements max |dm| %.6f IOD; weights mean |dw| %.4f, %.2f %% over 0.01, max %.3f", m0, a0, 100 * f0, w0);
+    NOTE("fixed vs double, 4 faces, 60 s depth: measurements max |dm| %.6f IOD; weights mean |dw| %.4f, %.2f %% over 0.01, max %.3f", m1, a1, 100 * f1, w1);
+    CHECK(m0 <= 0.0005 && m1 <= 0.0005);
+    CHECK(a0 <= 0.005 && a1 <= 0.005);
+    CHECK(f0 <= 0.03 && f1 <= 0.03);
 }
 
 TEST(no_allocation)
