@@ -25,7 +25,7 @@ const struct avb_cfg_key au_cfg_keys[] = {
     AVB_CFG_DOUBLE(AS, landmark_noise_px, 0.01, 10, "0.3", "expected rms noise of the (smoothed) landmarks in pixels: each sample's uncertainty sigma comes from it, the distance and the pose"),
     AVB_CFG_DOUBLE(AS, attack_sigmas, 0, 20, "3", "the weight filter opens when two successive changes of the same sign exceed attack_sigmas x sigma + 0.05 (noise and one-frame outliers stay filtered)"),
     AVB_CFG_DOUBLE(AS, noise_dead_zone, 0, 5, "0.5", "the dead zone grows by this many sigmas of the weight (noisy far or turned faces read 0 at rest)"),
-    AVB_CFG_DOUBLE(AS, expressive_weight, 0, 1, "0.25", "histogram weight of a sample taken while its two-sided weight reads beyond 0.3: it still shapes min and max, but a held expression does not become the rest"),
+    AVB_CFG_DOUBLE(AS, expressive_weight, 0, 1, "0.25", "histogram weight of a sample taken while its two-sided weight reads an expression (smoothstep over |w2| 0.2..0.4): it still shapes min and max, but a held expression does not become the rest"),
     { 0 },
 };
 #undef AS
