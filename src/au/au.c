@@ -45,6 +45,7 @@ struct au_person {
     q16_t filt_q16[AU_N_MEAS];    /* filtered two-sided weight */
     q16_t sigw_q16[AU_N_MEAS];    /* the last sample's uncertainty in weight units */
     q16_t eprev_q16[AU_N_MEAS];   /* the filter's last innovation */
+    q16_t sig_q16[AU_N_MEAS];     /* the last sample's uncertainty, measurement units */
     int filt_init;
     uint32_t hw[AU_N_LEARN][AU_BINS];  /* bin weight (q10 x gain) */
     int64_t hm[AU_N_LEARN][AU_BINS];   /* bin weight x (m - lo), q16 */
@@ -263,9 +264,11 @@ static void kmeans_refresh(const struct au *au, struct au_person *p, int m)
     const uint32_t *hw = p->hw[m];
     const int64_t *hm = p->hm[m];
     int pb = (int)(((int64_t)prior[1] - lo) / au->width_q16[m]);
-    /* seed: the mode, if its 5-bin window is clearly heavier than the one around the current
-     * rest: 1.5x while the person is new (learn_gate_s), 2x later (a rest captured by an early
-     * expression is recovered, but the rest never hops between near-equal modes) */
+    /* seed: the rest moves towards the histogram's mode (heaviest 5-bin window) by a share
+     * that grows smoothly with how much heavier that window is than the one around the current
+     * rest: 0 up to 1.25x, all of the way from 2x (1.5x and 3x once the person is known,
+     * learn_gate_s): a rest captured by an early expression is recovered, near-equal modes do
+     * not make it hop, and the centroid stays continuous in the data */
     int64_t best = -1, cur = 0;
     int bb = 0, cb = (int)(((int64_t)c[1] - lo) / au->width_q16[m]);
     for (int b = 0; b < AU_BINS; b++) {
@@ -275,17 +278,43 @@ static void kmeans_refresh(const struct au *au, struct au_person *p, int m)
         if (sum > best) { best = sum; bb = b; }
         if (b == cb) cur = sum;
     }
-    if (p->frames <= au->learn_gate_frames ? best * 2 > cur * 3 : best > cur * 2) {
+    /* a row whose expressions go one way only rests at the other end of its distribution: the
+     * mode is then the lowest (or highest) window holding at least half the heaviest's mass */
+    int one_way = (mi->ch_pos >= 0) != (mi->ch_neg >= 0);
+    if (one_way) {
+        for (int k = 0; k < AU_BINS; k++) {
+            int b = mi->ch_pos >= 0 ? k : AU_BINS - 1 - k;
+            int64_t sum = 0;
+            for (int j = b - 2; j <= b + 2; j++)
+                if (j >= 0 && j < AU_BINS) sum += hw[j] + (j == pb ? pr : 0);
+            if (sum * 2 >= best) { bb = b; best = sum; break; }
+        }
+    }
+    int young = p->frames <= au->learn_gate_frames;
+    int64_t r0 = young ? 81920 : 98304, r1 = young ? 131072 : 196608; /* ratio Q16: 1.25/2, 1.5/3 */
+    int64_t ratio = cur > 0 ? avb_div_round(best * 65536, cur) : (best > 0 ? r1 : 0);
+    if (ratio > r0 && bb != cb) {
         int64_t W = 0, M = 0;
         for (int j = bb - 2; j <= bb + 2; j++)
             if (j >= 0 && j < AU_BINS) {
                 W += hw[j]; M += hm[j];
                 if (j == pb) { W += pr; M += pr * ((int64_t)prior[1] - lo); }
             }
-        if (W > 0) c[1] = avb_sat_i32(lo + avb_div_round(M, W));
+        int64_t t = ratio >= r1 ? 65536 : avb_div_round((ratio - r0) * 65536, r1 - r0);
+        int64_t sh = (t * t >> 16) * (3 * 65536 - 2 * t) >> 16; /* smoothstep, Q16 */
+        if (W > 0) {
+            int64_t mode = lo + avb_div_round(M, W);
+            c[1] = avb_sat_i32(c[1] + avb_rshift_round((mode - c[1]) * sh, 16));
+        }
     }
+    /* the rest cluster spans rest -/+ min(half the floor span, 3 sigma of the last sample), at
+     * least one bin: wide spans (the lip gap's 15 mm) would otherwise take in the onsets */
     int64_t hdn = q16_mul(au->span_floor_q16, mi->p_rest_q16 - mi->p_min_q16) / 2;
     int64_t hup = q16_mul(au->span_floor_q16, mi->p_max_q16 - mi->p_rest_q16) / 2;
+    int64_t h3 = 3 * (int64_t)p->sig_q16[m];
+    if (h3 < au->width_q16[m]) h3 = au->width_q16[m];
+    if (hdn > h3) hdn = h3;
+    if (hup > h3) hup = h3;
     for (int it = 0; it < au->s.kmeans_iters; it++) {
         int64_t bl = (int64_t)c[1] - hdn - lo, bu = (int64_t)c[1] + hup - lo;
         int64_t Wk[3] = { 0, 0, 0 }, Mk[3] = { 0, 0, 0 };
@@ -567,11 +596,15 @@ int au_frame(struct au *au, const struct au_face_in *faces, int n, uint64_t t_ns
         person_decay(au, p);
         for (int m = 0; m < AU_N_LEARN; m++) {
             if (fm[k].w[m] < au->conf_min_q16) continue;
+            p->sig_q16[m] = fm[k].sig[m];
             q16_t y = p->filt_q16[m], w = fm[k].w[m];
             /* a sample taken while the weight reads an expression (|w2| beyond 0.2..0.4) learns
              * at expressive_weight: it still shapes min and max, but a held expression does not
              * become the rest */
-            if (p->frames > au->learn_gate_frames) {
+            /* only a side that has an AU channel reads as an expression (below rest the lip
+             * gap is just a closed mouth: gating it would lock a rest captured by an open one) */
+            int side_au = y > 0 ? au_measures[m].ch_pos >= 0 : au_measures[m].ch_neg >= 0;
+            if (p->frames > au->learn_gate_frames && side_au) {
                 /* smoothstep from |w2| = 0.2 (factor 1) to 0.4 (expressive_weight) */
                 q16_t t = q16_clamp(q16_div((y < 0 ? -y : y) - 13107, 13107), 0, Q16_ONE);
                 q16_t st = q16_mul(q16_mul(t, t), 3 * Q16_ONE - 2 * t);

@@ -65,16 +65,32 @@ static void kmeans(const struct ref_au *r, struct ref_person *p, int m)
         if (sum > best + 1e-12) { best = sum; bb = b; }
         if (b == cb) cur = sum;
     }
-    if (p->frames <= (uint32_t)llround(r->s.learn_gate_s * 30.0) ? best > 1.5 * cur : best > 2 * cur) {
+    if ((mi->ch_pos >= 0) != (mi->ch_neg >= 0)) {
+        for (int k = 0; k < AU_BINS; k++) {
+            int b = mi->ch_pos >= 0 ? k : AU_BINS - 1 - k;
+            double sum = 0;
+            for (int j = b - 2; j <= b + 2; j++)
+                if (j >= 0 && j < AU_BINS) sum += p->hw[m][j] + (j == pb ? pr : 0);
+            if (sum * 2 >= best) { bb = b; best = sum; break; }
+        }
+    }
+    int young = p->frames <= (uint32_t)llround(r->s.learn_gate_s * 30.0);
+    double r0 = young ? 1.25 : 1.5, r1 = young ? 2 : 3;
+    double ratio = cur > 0 ? best / cur : (best > 0 ? r1 : 0);
+    if (ratio > r0 && bb != cb) {
         double W = 0, M = 0;
         for (int j = bb - 2; j <= bb + 2; j++)
             if (j >= 0 && j < AU_BINS) {
                 W += p->hw[m][j]; M += p->hw[m][j] * r->lo[m] + p->hm[m][j];
                 if (j == pb) { W += pr; M += pr * prior[1]; }
             }
-        if (W > 0) c[1] = M / W;
+        double t = ratio >= r1 ? 1 : (ratio - r0) / (r1 - r0), sh = t * t * (3 - 2 * t);
+        if (W > 0) c[1] += (M / W - c[1]) * sh;
     }
     double hdn = r->s.span_floor * (mi->p_rest - mi->p_min) / 2, hup = r->s.span_floor * (mi->p_max - mi->p_rest) / 2;
+    double h3 = fmax(3 * p->sig[m], r->width[m]);
+    hdn = fmin(hdn, h3);
+    hup = fmin(hup, h3);
     for (int it = 0; it < r->s.kmeans_iters; it++) {
         double bl = c[1] - hdn, bu = c[1] + hup, Wk[3] = { 0 }, Mk[3] = { 0 };
         for (int b = 0; b < AU_BINS; b++) {
@@ -219,8 +235,10 @@ void ref_au_frame(struct ref_au *r, const struct au_face_in *faces, int n, uint6
             for (int b = 0; b < AU_BINS; b++) { p->hw[m][b] *= r->decay; p->hm[m][b] *= r->decay; }
         for (int m = 0; m < NL; m++) {
             if (w[k][m] < r->s.conf_min) continue;
+            p->sig[m] = sig[k][m];
             double ww = w[k][m];
-            if (p->frames > (uint32_t)llround(r->s.learn_gate_s * 30.0)) {
+            int side_au = p->filt[m] > 0 ? au_measures[m].ch_pos >= 0 : au_measures[m].ch_neg >= 0;
+            if (p->frames > (uint32_t)llround(r->s.learn_gate_s * 30.0) && side_au) {
                 double tt = fmin(1, fmax(0, (fabs(p->filt[m]) - 0.2) / 0.2)), st = tt * tt * (3 - 2 * tt);
                 ww *= 1 - (1 - r->s.expressive_weight) * st;
             }
