@@ -126,7 +126,7 @@ static double track_channel(struct au *au, int ch, int nf, uint32_t seed, double
 
 static struct au_settings S;
 
-/* Channels whose 68-point cue is weak against 0.3 px of landmark noise (docs/au.md 7): lower
+/* Channels whose 68-point cue is weak against 0.3 px of landmark noise (docs/au.md 10): lower
  * bar, reported. */
 static int weak_channel(int c)
 {
@@ -190,12 +190,12 @@ TEST(tracks_commanded_activation)
     for (int c = 0; c < AU_N_CH; c++) {
         struct au *au = open_au(&S);
         rs[c] = track_channel(au, c, 900, 100u + (uint32_t)c, 1.0, 0, 0, 20, 10, 1.0);
-        CHECK(rs[c] >= (weak_channel(c) ? 0.35 : 0.4));
+        CHECK(rs[c] >= (weak_channel(c) ? 0.45 : 0.5));
     }
     note_rs("30 s per channel, PnP, yaw +-20, pitch +-10, 600..1100 mm, 0.3 px", rs);
     double sum = 0;
     for (int c = 0; c < AU_N_CH; c++) sum += rs[c];
-    CHECK(sum / AU_N_CH >= 0.84);
+    CHECK(sum / AU_N_CH >= 0.86);
 }
 
 TEST(tracks_with_depth)
@@ -204,12 +204,12 @@ TEST(tracks_with_depth)
     for (int c = 0; c < AU_N_CH; c++) {
         struct au *au = open_au(&S);
         rs[c] = track_channel(au, c, 900, 300u + (uint32_t)c, 1.0, 1, 0, 20, 10, 1.0);
-        CHECK(rs[c] >= (weak_channel(c) ? 0.35 : 0.4));
+        CHECK(rs[c] >= (weak_channel(c) ? 0.45 : 0.5));
     }
     note_rs("the same with depth points (1.5 mm depth noise)", rs);
     double sum = 0;
     for (int c = 0; c < AU_N_CH; c++) sum += rs[c];
-    CHECK(sum / AU_N_CH >= 0.82);
+    CHECK(sum / AU_N_CH >= 0.85);
 }
 
 TEST(first_three_seconds)
@@ -221,7 +221,7 @@ TEST(first_three_seconds)
         sum += rs[c];
     }
     note_rs("first 3 s of a new face (expressions from 0.3 s)", rs);
-    CHECK(sum / AU_N_CH >= 0.5);
+    CHECK(sum / AU_N_CH >= 0.78);
 }
 
 TEST(onset_latency)
