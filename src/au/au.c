@@ -106,12 +106,26 @@ int au_open(const struct au_settings *s, const struct pose_camera *cam, struct a
         LOG_E("au", "[au] max_persons = %d: must be 1..%d", s->max_persons, AU_MAX_PERSONS);
         return -EINVAL;
     }
-    if (s->refresh_budget < 0 || s->kmeans_iters < 1 || !(s->half_life_s > 0) || s->prior_frames < 0 ||
-        s->span_floor < 0 || s->dead_zone < 0 || s->dead_zone >= 1 || s->near_mm <= 0 ||
-        !(s->yaw_max_deg > 0) || !(s->pitch_max_deg > 0)) {
-        LOG_E("au", "[au] settings out of range (refresh_budget, kmeans_iters, half_life_s, dead_zone, near_mm, yaw/pitch_max_deg)");
-        return -EINVAL;
-    }
+#define AU_CHECK(cond, field)                                                   \
+    do {                                                                        \
+        if (!(cond)) {                                                          \
+            LOG_E("au", "[au] %s out of range (%s)", field, #cond);              \
+            return -EINVAL;                                                     \
+        }                                                                       \
+    } while (0)
+    AU_CHECK(s->refresh_budget >= 0, "refresh_budget");
+    AU_CHECK(s->kmeans_iters >= 1, "kmeans_iters");
+    AU_CHECK(s->half_life_s > 0, "half_life_s");
+    AU_CHECK(s->prior_frames >= 0, "prior_frames");
+    AU_CHECK(s->prior_rest_frames >= 0, "prior_rest_frames");
+    AU_CHECK(s->span_floor > 0, "span_floor");
+    AU_CHECK(s->dead_zone >= 0 && s->dead_zone < 1, "dead_zone");
+    AU_CHECK(s->near_mm > 0, "near_mm");
+    AU_CHECK(s->yaw_max_deg > 0, "yaw_max_deg");
+    AU_CHECK(s->pitch_max_deg > 0, "pitch_max_deg");
+    AU_CHECK(s->landmark_noise_px > 0, "landmark_noise_px");
+    AU_CHECK(s->expressive_weight >= 0 && s->expressive_weight <= 1, "expressive_weight");
+#undef AU_CHECK
     for (int m = 0; m < AU_N_MEAS; m++) {
         const struct au_measure_info *mi = &au_measures[m];
         int learn = mi->kind == AU_K_DY || mi->kind == AU_K_DX;

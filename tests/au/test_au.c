@@ -611,6 +611,9 @@ TEST(arena_and_settings)
     d.max_persons = 0;
     struct au *au = NULL;
     CHECK_EQ_INT(au_open(&d, NULL, &arena, &au), -EINVAL);
+    au_settings_default(&d);
+    d.span_floor = 0;
+    CHECK_EQ_INT(au_open(&d, NULL, &arena, &au), -EINVAL);
 }
 
 TEST(arkit_mapping)
