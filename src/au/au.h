@@ -16,14 +16,16 @@
  *  3. a sample weight (q15) per measurement: distance (full up to near_mm, then (near/z)^2),
  *     frontality (1 - (yaw/yaw_max)^2)(1 - (pitch/pitch_max)^2), and for L/R rows the side turning
  *     away (1 - max(0, sin yaw_away)); 0 when one of its landmarks is occluded. Uncertainty per
- *     sample sigma = sigma0 / sqrt(weight);
+ *     sample sigma = landmark_noise_px (z/fx) / IOD x sqrt(1/|A| + 1/|B|) / sqrt(frontality);
  *  4. the person's weighted, decayed histogram of each measurement takes the sample; an
  *     incremental weighted 1-D k-means with 3 clusters (min / rest / max) over the histogram plus
- *     the population priors gives the person's range (at most refresh_budget measurement
- *     refreshes per frame over all faces, round robin);
+ *     the population priors gives the person's range (seeded at the histogram's mode, rest window
+ *     rest -/+ min(floor span / 2, 3 sigma); at most refresh_budget measurement refreshes per
+ *     frame over all faces, round robin);
  *  5. two-sided weight w2 = (m - rest)/(max - rest) above rest, (m - rest)/(rest - min) below,
- *     clamped to -1..1; a fast-attack filter (one-euro-like: cutoff grows with the squared
- *     innovation); a dead zone near rest; one-sided channels = the positive or negative part;
+ *     clamped to -1..1; a fast-attack filter (base cutoff scaled down for noisy samples, opened
+ *     when two successive innovations of the same sign exceed attack_sigmas x sigma); a dead zone
+ *     near rest growing with sigma; one-sided channels = the positive or negative part;
  *  6. the 52 ARKit weights from config/arkit.def.
  * Person memory: AU_MAX_PERSONS slots keyed by track id, least recently seen evicted; a person not
  * seen for retain_s is dropped; au_link() hands a person over to a new track id.
@@ -104,15 +106,15 @@ struct au_settings {
     double retain_s;          /* a person unseen this long is forgotten */
     double dead_zone;         /* |w2| below this reads 0 (rescaled so 1 stays 1) */
     double filter_min_hz;     /* weight filter cutoff for small changes */
-    double filter_fast_hz;    /* added cutoff at a change of one attack unit, ^4 (fast attack) */
+    double filter_fast_hz;    /* added cutoff at a change of one attack unit, ^8 (fast attack) */
     int near_mm;              /* full distance weight up to here, then (near/z)^2 */
     double yaw_max_deg;       /* frontality weight 0 at this yaw */
     double pitch_max_deg;     /* frontality weight 0 at this pitch */
     double conf_min;          /* below this sample weight: no learning, the weight is held */
     double landmark_noise_px; /* expected landmark noise (px rms): the samples' uncertainty */
-    double attack_sigmas;     /* a change of this many sample sigmas (+0.1) opens the filter */
+    double attack_sigmas;     /* two same-sign changes of this many sigmas (+0.05) open the filter */
     double noise_dead_zone;   /* the dead zone grows by this x the weight's sigma */
-    double expressive_weight; /* learning weight of samples taken while |w2| > 0.3 */
+    double expressive_weight; /* learning weight of samples read as expressive (|w2| 0.2..0.4 smoothstep) */
 };
 extern const struct avb_cfg_key au_cfg_keys[];
 /* The documented defaults (the same text as au_cfg_keys), for callers without a config file. */
