@@ -1,0 +1,667 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* au.c — the AU engine in fixed point (au.h; the equations are in docs/au.md). */
+#include "au/au.h"
+#include <errno.h>
+#include <string.h>
+#include "core/log.h"
+
+#define Q16C(x) ((q16_t)((x) * 65536.0 + ((x) >= 0 ? 0.5 : -0.5)))
+
+const struct au_measure_info au_measures[AU_N_MEAS] = {
+#define AU_MEAS(id, nm, kind, side, a0, a1, a2, b0, b1, b2, cp, cn, pmin, prest, pmax) \
+    { nm, kind, side, { a0, a1, a2 }, { b0, b1, b2 }, AU_CH_##cp, AU_CH_##cn, pmin, prest, pmax, \
+      Q16C(pmin), Q16C(prest), Q16C(pmax) },
+#include "au/au_measures.def"
+#undef AU_MEAS
+};
+
+const struct au_channel_info au_channels[AU_N_CH] = {
+#define AU_CH(id, facs, side, nm) { nm, facs, side },
+#include "au/au_channels.def"
+#undef AU_CH
+};
+
+const struct au_arkit_info au_arkit[AU_ARKIT_N] = {
+#define ARKIT(nm, c0, g0, c1, g1, c2, g2) { #nm, { AU_CH_##c0, AU_CH_##c1, AU_CH_##c2 }, { g0, g1, g2 } },
+#include "../../config/arkit.def"
+#undef ARKIT
+};
+
+/* The learnt rows come first, the head angles last (checked in au_open). */
+#define AU_N_LEARN (AU_M_YAW)
+
+#define GAIN_ONE ((uint64_t)1 << 32)
+#define GAIN_RENORM ((uint64_t)1 << 36)   /* at 16x the bins are shifted down by 4 bits */
+
+struct au_person {
+    uint32_t id;
+    int used;
+    int observed;                 /* measured in the current frame */
+    uint64_t last_ns;             /* last frame it was present (active or coasting) */
+    uint64_t last_meas_ns;        /* last measured frame (filter dt) */
+    uint32_t frames;
+    uint64_t gain_q32;            /* decay compensation: sample weight x gain */
+    q16_t c_q16[AU_N_MEAS][3];    /* min, rest, max centroids */
+    q16_t filt_q16[AU_N_MEAS];    /* filtered two-sided weight */
+    q16_t sigw_q16[AU_N_MEAS];    /* the last sample's uncertainty in weight units */
+    q16_t eprev_q16[AU_N_MEAS];   /* the filter's last innovation */
+    q16_t sig_q16[AU_N_MEAS];     /* the last sample's uncertainty, measurement units */
+    int filt_init;
+    uint32_t hw[AU_N_LEARN][AU_BINS];  /* bin weight (q10 x gain) */
+    int64_t hm[AU_N_LEARN][AU_BINS];   /* bin weight x (m - lo), q16 */
+};
+
+struct au {
+    struct au_settings s;
+    struct pose_camera cam;
+    int n_persons;
+    struct au_person *p;
+    uint32_t cursor;
+    uint64_t inv_decay_q30;       /* 2^(1 / (half_life x 30)) */
+    uint64_t prior_q10;           /* prior mass of the min and max clusters, q10 frames */
+    uint64_t prior_rest_q10;      /* prior mass of the rest cluster */
+    uint32_t learn_gate_frames;   /* expressive samples are down-weighted after this many frames */
+    q16_t span_floor_q16, dead_q16, fmin_q16, ffast_q16, conf_min_q16;
+    q16_t yaw_max_q16, pitch_max_q16, noise_px_q16, attack_q16, noise_dz_q16, expr_w_q16;
+    q16_t g_q16[AU_N_MEAS];       /* sqrt(1/|A| + 1/|B|): noise gain of a row's two group means */
+    uint64_t retain_ns;
+    q16_t lo_q16[AU_N_LEARN], width_q16[AU_N_LEARN];
+    int ch_meas[AU_N_CH], ch_sign[AU_N_CH];
+};
+
+int au_channel_source(int ch, int *sign)
+{
+    for (int m = 0; m < AU_N_MEAS; m++) {
+        if (au_measures[m].ch_pos == ch) { *sign = 1; return m; }
+        if (au_measures[m].ch_neg == ch) { *sign = -1; return m; }
+    }
+    return -1;
+}
+
+size_t au_arena_bytes(const struct au_settings *s)
+{
+    int n = s && s->max_persons > 0 && s->max_persons <= AU_MAX_PERSONS ? s->max_persons : AU_MAX_PERSONS;
+    return sizeof(struct au) + 64 + (size_t)n * sizeof(struct au_person) + 64;
+}
+
+static void person_init(const struct au *au, struct au_person *p, uint32_t id, uint64_t t_ns)
+{
+    memset(p, 0, sizeof *p);
+    p->id = id;
+    p->used = 1;
+    p->last_ns = t_ns;
+    p->gain_q32 = GAIN_ONE;
+    for (int m = 0; m < AU_N_MEAS; m++) {
+        p->c_q16[m][0] = au_measures[m].p_min_q16;
+        p->c_q16[m][1] = au_measures[m].p_rest_q16;
+        p->c_q16[m][2] = au_measures[m].p_max_q16;
+    }
+    (void)au;
+}
+
+int au_open(const struct au_settings *s, const struct pose_camera *cam, struct avb_arena *a, struct au **out)
+{
+    if (!s || !a || !out) return -EINVAL;
+    if (s->max_persons < 1 || s->max_persons > AU_MAX_PERSONS) {
+        LOG_E("au", "[au] max_persons = %d: must be 1..%d", s->max_persons, AU_MAX_PERSONS);
+        return -EINVAL;
+    }
+#define AU_CHECK(cond, field)                                                   \
+    do {                                                                        \
+        if (!(cond)) {                                                          \
+            LOG_E("au", "[au] %s out of range (%s)", field, #cond);              \
+            return -EINVAL;                                                     \
+        }                                                                       \
+    } while (0)
+    AU_CHECK(s->refresh_budget >= 0, "refresh_budget");
+    AU_CHECK(s->kmeans_iters >= 1, "kmeans_iters");
+    AU_CHECK(s->half_life_s > 0, "half_life_s");
+    AU_CHECK(s->prior_frames >= 0, "prior_frames");
+    AU_CHECK(s->prior_rest_frames >= 0, "prior_rest_frames");
+    AU_CHECK(s->span_floor > 0, "span_floor");
+    AU_CHECK(s->dead_zone >= 0 && s->dead_zone < 1, "dead_zone");
+    AU_CHECK(s->near_mm > 0, "near_mm");
+    AU_CHECK(s->yaw_max_deg > 0, "yaw_max_deg");
+    AU_CHECK(s->pitch_max_deg > 0, "pitch_max_deg");
+    AU_CHECK(s->landmark_noise_px > 0, "landmark_noise_px");
+    AU_CHECK(s->expressive_weight >= 0 && s->expressive_weight <= 1, "expressive_weight");
+#undef AU_CHECK
+    for (int m = 0; m < AU_N_MEAS; m++) {
+        const struct au_measure_info *mi = &au_measures[m];
+        int learn = mi->kind == AU_K_DY || mi->kind == AU_K_DX;
+        if (learn != (m < AU_N_LEARN) || !(mi->p_min < mi->p_rest && mi->p_rest < mi->p_max)) {
+            LOG_E("au", "au_measures.def row %s: learnt rows first, p_min < p_rest < p_max", mi->name);
+            return -EINVAL;
+        }
+    }
+    struct au *au = AVB_ARENA_NEW(a, struct au, 1, "au");
+    if (!au) return -ENOMEM;
+    au->p = AVB_ARENA_NEW(a, struct au_person, s->max_persons, "au persons");
+    if (!au->p) return -ENOMEM;
+    au->s = *s;
+    if (cam) au->cam = *cam; else pose_camera_kinect(&au->cam);
+    au->n_persons = s->max_persons;
+    au->inv_decay_q30 = (uint64_t)llround(ldexp(pow(2.0, 1.0 / (s->half_life_s * 30.0)), 30));
+    au->prior_q10 = (uint64_t)llround(s->prior_frames * 1024.0);
+    au->prior_rest_q10 = (uint64_t)llround(s->prior_rest_frames * 1024.0);
+    au->learn_gate_frames = (uint32_t)llround(s->learn_gate_s * 30.0);
+    au->span_floor_q16 = q16_from_double(s->span_floor);
+    au->dead_q16 = q16_from_double(s->dead_zone);
+    au->fmin_q16 = q16_from_double(s->filter_min_hz);
+    au->ffast_q16 = q16_from_double(s->filter_fast_hz);
+    au->conf_min_q16 = q16_from_double(s->conf_min);
+    au->yaw_max_q16 = q16_from_double(s->yaw_max_deg * M_PI / 180.0);
+    au->pitch_max_q16 = q16_from_double(s->pitch_max_deg * M_PI / 180.0);
+    au->retain_ns = (uint64_t)(s->retain_s * 1e9);
+    au->noise_px_q16 = q16_from_double(s->landmark_noise_px);
+    au->attack_q16 = q16_from_double(s->attack_sigmas);
+    au->noise_dz_q16 = q16_from_double(s->noise_dead_zone);
+    au->expr_w_q16 = q16_from_double(s->expressive_weight);
+    for (int m = 0; m < AU_N_MEAS; m++) {
+        int na = 0, nb = 0;
+        for (int k = 0; k < 3; k++) { na += au_measures[m].a[k] >= 0; nb += au_measures[m].b[k] >= 0; }
+        au->g_q16[m] = na && nb ? q16_from_double(sqrt(1.0 / na + 1.0 / nb)) : 0;
+    }
+    for (int m = 0; m < AU_N_LEARN; m++) {
+        const struct au_measure_info *mi = &au_measures[m];
+        q16_t lo = mi->p_min_q16 - (mi->p_max_q16 - mi->p_min_q16);   /* a person may sit a whole span off */
+        q16_t hi = mi->p_max_q16 + (mi->p_max_q16 - mi->p_min_q16);
+        au->lo_q16[m] = lo;
+        au->width_q16[m] = (hi - lo + AU_BINS - 1) / AU_BINS;
+    }
+    for (int c = 0; c < AU_N_CH; c++) au->ch_meas[c] = au_channel_source(c, &au->ch_sign[c]);
+    *out = au;
+    return 0;
+}
+
+/* ---- geometry ---- */
+
+/* Camera point of landmark i (mm_q4, for the CSV) and its head-frame position in mm Q12: at
+ * mm_q4 the rounding (1/16 mm) would be 5 % of a 1.2 mm lid span. */
+static void point_head(const struct au *au, const struct pose_result *ps, const struct lm_px_q8 *pt, int i,
+                       mm_q4 cam_out[3], int32_t h_q12[3])
+{
+    const q30_t (*R)[3] = (const q30_t (*)[3])ps->r_q30;
+    int64_t P[3], t[3];
+    for (int k = 0; k < 3; k++) t[k] = (int64_t)ps->t_mm_q4[k] * 256;
+    if (ps->method == POSE_KABSCH && (ps->flags[i] & POSE_PT_DEPTH) && !(ps->flags[i] & POSE_PT_OCCLUDED)) {
+        for (int k = 0; k < 3; k++) P[k] = (int64_t)ps->pt_mm_q4[i][k] * 256;
+    } else {
+        const mm_q4 *m = pose_canon68.pt_mm_q4[i];
+        int64_t p0[3];
+        for (int r = 0; r < 3; r++)
+            p0[r] = avb_rshift_round((int64_t)R[r][0] * m[0] + (int64_t)R[r][1] * m[1] + (int64_t)R[r][2] * m[2], 22) + t[r];
+        int64_t dx = avb_div_round((int64_t)(pt->x - au->cam.cx_q8) * 65536, au->cam.fx_q8);
+        int64_t dy = avb_div_round((int64_t)(pt->y - au->cam.cy_q8) * 65536, au->cam.fy_q8);
+        /* plane through p0 with normal n = R e_z (the head's z axis) */
+        int64_t num = avb_rshift_round(R[0][2] * p0[0] + R[1][2] * p0[1] + R[2][2] * p0[2], 30);   /* mm Q12 */
+        int64_t den = avb_rshift_round(R[0][2] * dx + R[1][2] * dy + (int64_t)R[2][2] * 65536, 30); /* Q16 */
+        int64_t z = den > 16384 ? avb_div_round(num * 65536, den) : p0[2]; /* grazing: model depth */
+        P[0] = avb_rshift_round(dx * z, 16);
+        P[1] = avb_rshift_round(dy * z, 16);
+        P[2] = z;
+    }
+    for (int k = 0; k < 3; k++) cam_out[k] = avb_sat_i32(avb_rshift_round(P[k], 8));
+    int64_t d[3] = { P[0] - t[0], P[1] - t[1], P[2] - t[2] };
+    for (int k = 0; k < 3; k++)
+        h_q12[k] = avb_sat_i32(avb_rshift_round(R[0][k] * d[0] + R[1][k] * d[1] + R[2][k] * d[2], 30));
+}
+
+static int64_t group_mean(const int32_t (*h)[3], const int8_t *g, int axis)
+{
+    int64_t s = 0;
+    int n = 0;
+    for (int k = 0; k < 3; k++)
+        if (g[k] >= 0) { s += h[g[k]][axis]; n++; }
+    return n ? avb_div_round(s, n) : 0;
+}
+
+static int group_occluded(const struct pose_result *ps, const int8_t *g)
+{
+    for (int k = 0; k < 3; k++)
+        if (g[k] >= 0 && (ps->flags[g[k]] & POSE_PT_OCCLUDED)) return 1;
+    return 0;
+}
+
+/* q15 weight for x: max(0, 1 - (x/lim)^2) */
+static q16_t falloff_q16(q16_t x, q16_t lim)
+{
+    q16_t r = q16_div(x, lim);
+    q16_t f = Q16_ONE - q16_mul(r, r);
+    return f < 0 ? 0 : f;
+}
+
+static q15_t q15_of_q16(q16_t x) { return avb_sat_i16(avb_rshift_round(x, 1)); }
+
+/* ---- histogram and k-means ---- */
+
+static void hist_add(const struct au *au, struct au_person *p, int m, q16_t v, q16_t w_q16)
+{
+    uint64_t wq10 = (uint64_t)(w_q16 >> 6);                      /* q16 -> q10 */
+    uint32_t c = (uint32_t)((wq10 * p->gain_q32) >> 32);
+    if (!c) return;
+    int64_t off = (int64_t)v - au->lo_q16[m];
+    int b = off < 0 ? 0 : (int)(off / au->width_q16[m]);
+    if (b >= AU_BINS) b = AU_BINS - 1;
+    p->hw[m][b] += c;
+    p->hm[m][b] += (int64_t)c * off;
+}
+
+static void person_decay(const struct au *au, struct au_person *p)
+{
+    p->gain_q32 = (p->gain_q32 * au->inv_decay_q30) >> 30;
+    if (p->gain_q32 >= GAIN_RENORM) {
+        for (int m = 0; m < AU_N_LEARN; m++)
+            for (int b = 0; b < AU_BINS; b++) {
+                p->hw[m][b] >>= 4;
+                p->hm[m][b] = p->hm[m][b] >= 0 ? p->hm[m][b] >> 4 : -((-p->hm[m][b]) >> 4);
+            }
+        p->gain_q32 >>= 4;
+    }
+}
+
+/* Weighted 1-D k-means with 3 clusters (min / rest / max) over the histogram plus the population
+ * priors (each prior point belongs to its own cluster: an anchor of mass prior_frames, or
+ * prior_rest_frames for the rest). Seeded at the histogram's mode (the heaviest 5-bin window:
+ * people rest more than they express), then kmeans_iters Lloyd steps in which the rest cluster's
+ * boundaries are rest -/+ half the floor spans instead of the midpoints to the other centroids:
+ * with midpoints a frequent expression pulls the rest centroid into itself and the neutral data
+ * fall to the min cluster. */
+static void kmeans_refresh(const struct au *au, struct au_person *p, int m)
+{
+    const struct au_measure_info *mi = &au_measures[m];
+    q16_t lo = au->lo_q16[m];
+    int64_t pm = (int64_t)((au->prior_q10 * p->gain_q32) >> 32);
+    int64_t pr = (int64_t)((au->prior_rest_q10 * p->gain_q32) >> 32);
+    q16_t prior[3] = { mi->p_min_q16, mi->p_rest_q16, mi->p_max_q16 };
+    q16_t *c = p->c_q16[m];
+    const uint32_t *hw = p->hw[m];
+    const int64_t *hm = p->hm[m];
+    int pb = (int)(((int64_t)prior[1] - lo) / au->width_q16[m]);
+    /* seed: the rest moves towards the histogram's mode (heaviest 5-bin window) by a share
+     * that grows smoothly with how much heavier that window is than the one around the current
+     * rest: 0 up to 1.25x, all of the way from 2x (1.5x and 3x once the person is known,
+     * learn_gate_s): a rest captured by an early expression is recovered, near-equal modes do
+     * not make it hop, and the centroid stays continuous in the data */
+    int64_t best = -1, cur = 0;
+    int bb = 0, cb = (int)(((int64_t)c[1] - lo) / au->width_q16[m]);
+    for (int b = 0; b < AU_BINS; b++) {
+        int64_t sum = 0;
+        for (int j = b - 2; j <= b + 2; j++)
+            if (j >= 0 && j < AU_BINS) sum += hw[j] + (j == pb ? pr : 0);
+        if (sum > best) { best = sum; bb = b; }
+        if (b == cb) cur = sum;
+    }
+    /* a row whose expressions go one way only rests at the other end of its distribution: the
+     * mode is then the lowest (or highest) window holding at least half the heaviest's mass */
+    int one_way = (mi->ch_pos >= 0) != (mi->ch_neg >= 0);
+    if (one_way) {
+        for (int k = 0; k < AU_BINS; k++) {
+            int b = mi->ch_pos >= 0 ? k : AU_BINS - 1 - k;
+            int64_t sum = 0;
+            for (int j = b - 2; j <= b + 2; j++)
+                if (j >= 0 && j < AU_BINS) sum += hw[j] + (j == pb ? pr : 0);
+            if (sum * 2 >= best) { bb = b; best = sum; break; }
+        }
+    }
+    int young = p->frames <= au->learn_gate_frames;
+    int64_t r0 = young ? 81920 : 98304, r1 = young ? 131072 : 196608; /* ratio Q16: 1.25/2, 1.5/3 */
+    int64_t ratio = cur > 0 ? avb_div_round(best * 65536, cur) : (best > 0 ? r1 : 0);
+    if (ratio > r0 && bb != cb) {
+        int64_t W = 0, M = 0;
+        for (int j = bb - 2; j <= bb + 2; j++)
+            if (j >= 0 && j < AU_BINS) {
+                W += hw[j]; M += hm[j];
+                if (j == pb) { W += pr; M += pr * ((int64_t)prior[1] - lo); }
+            }
+        int64_t t = ratio >= r1 ? 65536 : avb_div_round((ratio - r0) * 65536, r1 - r0);
+        int64_t sh = (t * t >> 16) * (3 * 65536 - 2 * t) >> 16; /* smoothstep, Q16 */
+        if (W > 0) {
+            int64_t mode = lo + avb_div_round(M, W);
+            c[1] = avb_sat_i32(c[1] + avb_rshift_round((mode - c[1]) * sh, 16));
+        }
+    }
+    /* the rest cluster spans rest -/+ min(half the floor span, 3 sigma of the last sample), at
+     * least one bin: wide spans (the lip gap's 15 mm) would otherwise take in the onsets */
+    int64_t hdn = q16_mul(au->span_floor_q16, mi->p_rest_q16 - mi->p_min_q16) / 2;
+    int64_t hup = q16_mul(au->span_floor_q16, mi->p_max_q16 - mi->p_rest_q16) / 2;
+    int64_t h3 = 3 * (int64_t)p->sig_q16[m];
+    if (h3 < au->width_q16[m]) h3 = au->width_q16[m];
+    if (hdn > h3) hdn = h3;
+    if (hup > h3) hup = h3;
+    for (int it = 0; it < au->s.kmeans_iters; it++) {
+        int64_t bl = (int64_t)c[1] - hdn - lo, bu = (int64_t)c[1] + hup - lo;
+        int64_t Wk[3] = { 0, 0, 0 }, Mk[3] = { 0, 0, 0 };
+        /* a bin whose mean lies within half a bin width of a boundary is shared linearly
+         * between the two clusters: the centroids are continuous in the data */
+        int64_t tw = au->width_q16[m];
+        for (int b = 0; b < AU_BINS; b++) {
+            int64_t w = hw[b];
+            if (!w) continue;
+            int64_t v = avb_div_round(hm[b], w);
+            int64_t f0 = avb_div_round((bl - v) * 65536, tw) + 32768;
+            int64_t f2 = avb_div_round((v - bu) * 65536, tw) + 32768;
+            f0 = f0 < 0 ? 0 : f0 > 65536 ? 65536 : f0;
+            f2 = f2 < 0 ? 0 : f2 > 65536 ? 65536 : f2;
+            int64_t f[3] = { f0, 65536 - f0 - f2, f2 };
+            for (int k = 0; k < 3; k++) {
+                if (!f[k]) continue;
+                Wk[k] += (w * f[k]) >> 16;
+                Mk[k] += avb_rshift_round(hm[b] * f[k], 16);
+            }
+        }
+        for (int j = 0; j < 3; j++) {
+            int64_t mass = j == 1 ? pr : pm;
+            Wk[j] += mass;
+            Mk[j] += mass * ((int64_t)prior[j] - lo);
+        }
+        for (int k = 0; k < 3; k++)
+            if (Wk[k] > 0) c[k] = avb_sat_i32(lo + avb_div_round(Mk[k], Wk[k]));
+    }
+    if (c[0] > c[1]) c[0] = c[1];
+    if (c[2] < c[1]) c[2] = c[1];
+}
+
+/* The range in use: rest, and min/max no closer to rest than span_floor x the prior's spans. */
+static void range_of(const struct au *au, const struct au_person *p, int m, q16_t r[3])
+{
+    const struct au_measure_info *mi = &au_measures[m];
+    if (m >= AU_N_LEARN) { r[0] = mi->p_min_q16; r[1] = mi->p_rest_q16; r[2] = mi->p_max_q16; return; }
+    const q16_t *c = p->c_q16[m];
+    q16_t up = q16_mul(au->span_floor_q16, mi->p_max_q16 - mi->p_rest_q16);
+    q16_t dn = q16_mul(au->span_floor_q16, mi->p_rest_q16 - mi->p_min_q16);
+    r[1] = c[1];
+    r[2] = c[2] > c[1] + up ? c[2] : c[1] + up;
+    r[0] = c[0] < c[1] - dn ? c[0] : c[1] - dn;
+}
+
+static q16_t two_sided(const q16_t r[3], q16_t v)
+{
+    q16_t d = v - r[1];
+    q16_t w = d >= 0 ? q16_div(d, r[2] - r[1]) : q16_div(d, r[1] - r[0]);
+    return q16_clamp(w, -Q16_ONE, Q16_ONE);
+}
+
+/* Dead zone near rest: dead_zone + noise_dead_zone x sigma_w (the noise of the filtered weight
+ * grows with the sample's), at most 0.9; the rest is rescaled so 1 stays 1. */
+static q16_t dead_zone(const struct au *au, int m, q16_t y, q16_t sigw)
+{
+    if (m >= AU_N_LEARN) return y;
+    q16_t dz = q16_add(au->dead_q16, q16_mul(au->noise_dz_q16, sigw));
+    if (dz > 58982) dz = 58982;
+    q16_t a = y < 0 ? -y : y;
+    if (a <= dz) return 0;
+    q16_t o = q16_div(a - dz, Q16_ONE - dz);
+    return y < 0 ? -o : o;
+}
+
+/* ---- persons ---- */
+
+static struct au_person *person_find(struct au *au, uint32_t id)
+{
+    for (int i = 0; i < au->n_persons; i++)
+        if (au->p[i].used && au->p[i].id == id) return &au->p[i];
+    return NULL;
+}
+
+static struct au_person *person_take(struct au *au, uint32_t id, uint64_t t_ns, const uint8_t *present)
+{
+    int best = -1;
+    for (int i = 0; i < au->n_persons; i++)
+        if (!au->p[i].used) { best = i; break; }
+    if (best < 0)
+        for (int i = 0; i < au->n_persons; i++) {
+            if (present[i]) continue;
+            if (best < 0 || au->p[i].last_ns < au->p[best].last_ns) best = i;
+        }
+    if (best < 0) return NULL;
+    person_init(au, &au->p[best], id, t_ns);
+    return &au->p[best];
+}
+
+int au_link(struct au *au, uint32_t new_id, uint32_t old_id)
+{
+    if (!au) return -EINVAL;
+    struct au_person *o = person_find(au, old_id);
+    if (!o) return -ENOENT;
+    if (new_id == old_id) return 0;
+    struct au_person *n = person_find(au, new_id);
+    if (n) n->used = 0;
+    o->id = new_id;
+    return 0;
+}
+
+int au_forget(struct au *au, uint32_t id)
+{
+    struct au_person *p = au ? person_find(au, id) : NULL;
+    if (!p) return -ENOENT;
+    p->used = 0;
+    return 0;
+}
+
+int au_known(const struct au *au, uint32_t id)
+{
+    for (int i = 0; au && i < au->n_persons; i++)
+        if (au->p[i].used && au->p[i].id == id) return 1;
+    return 0;
+}
+
+/* ---- ARKit ---- */
+
+void au_arkit_weights(const q15_t w_q15[AU_N_CH], q15_t arkit_q15[AU_ARKIT_N])
+{
+    for (int k = 0; k < AU_ARKIT_N; k++) {
+        int32_t s = 0;
+        for (int j = 0; j < 3; j++)
+            if (au_arkit[k].ch[j] >= 0) s += w_q15[au_arkit[k].ch[j]] * au_arkit[k].gain_pct[j];
+        s = (int32_t)avb_div_round(s, 100);
+        arkit_q15[k] = (q15_t)(s < 0 ? 0 : s > Q15_MAX ? Q15_MAX : s);
+    }
+}
+
+/* ---- one frame ---- */
+
+struct face_meas {
+    int valid;
+    q16_t v[AU_N_MEAS];
+    q16_t w[AU_N_MEAS];    /* sample weights, q16 0..1 */
+    q16_t sig[AU_N_MEAS];  /* uncertainty, measurement units */
+};
+
+static void measure_face(const struct au *au, const struct au_face_in *f, struct face_meas *fm, struct au_face_out *o)
+{
+    const struct pose_result *ps = f->pose;
+    int32_t h[POSE_POINTS][3];
+    for (int i = 0; i < POSE_POINTS; i++) point_head(au, ps, &f->pts[i], i, o->pt_cam_mm_q4[i], h[i]);
+    /* eye centres from the corners, doubled (no rounding) */
+    int64_t ex = ((int64_t)h[42][0] + h[45][0]) - ((int64_t)h[36][0] + h[39][0]);
+    int64_t ey = ((int64_t)h[42][1] + h[45][1]) - ((int64_t)h[36][1] + h[39][1]);
+    int64_t iod2 = avb_isqrt64((uint64_t)(ex * ex + ey * ey));   /* 2 x IOD, mm Q12 */
+    static const int8_t corners[3] = { 36, 39, -1 }, corners2[3] = { 42, 45, -1 };
+    int iod_occ = group_occluded(ps, corners) || group_occluded(ps, corners2);
+
+    /* sample weight: distance x frontality (eq. 4-7 as read in docs/au.md) */
+    int64_t z = ps->t_mm_q4[2];
+    int64_t near = (int64_t)au->s.near_mm * 16;
+    q16_t wd = Q16_ONE;
+    if (z > near) {
+        q16_t r = (q16_t)avb_div_round(near * 65536, z);
+        wd = q16_mul(r, r);
+    }
+    q16_t wf = q16_mul(falloff_q16(ps->yaw_q16, au->yaw_max_q16), falloff_q16(ps->pitch_q16, au->pitch_max_q16));
+    q16_t wb = q16_mul(wd, wf);
+    q16_t sy = q16_sin(ps->yaw_q16);
+    q16_t side_l = Q16_ONE - (sy < 0 ? -sy : 0), side_r = Q16_ONE - (sy > 0 ? sy : 0);
+    o->sample_w_q15 = q15_of_q16(wb);
+    fm->valid = iod2 > 2 * 4096 * 20 && z > 0; /* an IOD under 20 mm is no face */
+    /* landmark noise in IOD units at this distance: sigma_px x (z / fx) / IOD */
+    q16_t mmpp = avb_sat_i32(avb_div_round(z * 16 * 65536, au->cam.fx_q8));
+    q16_t base = fm->valid ? q16_div(q16_mul(au->noise_px_q16, mmpp), avb_sat_i32(iod2 * 8)) : 0;
+    for (int m = 0; m < AU_N_MEAS; m++) {
+        const struct au_measure_info *mi = &au_measures[m];
+        q16_t v = 0, w = wb, sig = 0;
+        switch (mi->kind) {
+        case AU_K_DY:
+        case AU_K_DX: {
+            int axis = mi->kind == AU_K_DY ? 1 : 0;
+            int64_t d = group_mean(h, mi->b, axis) - group_mean(h, mi->a, axis);
+            if (mi->kind == AU_K_DX && d < 0) d = -d;
+            v = iod2 > 0 ? avb_sat_i32(avb_div_round(d * 2 * 65536, iod2)) : 0;
+            q16_t fs = wf;
+            if (mi->side == 'L') fs = q16_mul(fs, side_l);
+            if (mi->side == 'R') fs = q16_mul(fs, side_r);
+            w = q16_mul(wd, fs);
+            if (iod_occ || group_occluded(ps, mi->a) || group_occluded(ps, mi->b)) w = 0;
+            sig = q16_div(q16_mul(base, au->g_q16[m]), q16_sqrt(fs > 1024 ? fs : 1024));
+            break;
+        }
+        case AU_K_YAW: v = ps->yaw_q16; w = Q16_ONE; break;
+        case AU_K_PITCH: v = ps->pitch_q16; w = Q16_ONE; break;
+        case AU_K_ROLL: v = ps->roll_q16; w = Q16_ONE; break;
+        }
+        if (!fm->valid) w = 0;
+        fm->v[m] = v;
+        fm->w[m] = w;
+        fm->sig[m] = sig;
+        o->meas_q16[m] = v;
+        o->sigma_q16[m] = w > 0 ? sig : Q16_MAX;
+    }
+}
+
+/* One step of the fast-attack filter. Base cutoff fmin, lowered to fmin x 0.1 / sigma_w for noisy
+ * samples (the jitter of the output stays about the same); the attack statistic is the smaller of
+ * this and the last innovation when both have the same sign (one-frame outliers never open the
+ * filter, a real onset opens it on its second frame): cutoff += ffast (m / (attack x sigma_w +
+ * 0.05))^8, the ratio capped at 2. */
+static q16_t filter_step(const struct au *au, q16_t y, q16_t x, q16_t sigw, q16_t *eprev, uint64_t dt_ns)
+{
+    if (dt_ns < 1000000) dt_ns = 1000000;
+    if (dt_ns > 200000000) dt_ns = 200000000;
+    q16_t dt = (q16_t)((dt_ns * 65536 + 500000000) / 1000000000);
+    q16_t e = x - y, ep = *eprev;
+    *eprev = e;
+    q16_t m = 0;
+    if ((e > 0 && ep > 0) || (e < 0 && ep < 0)) {
+        q16_t a = e < 0 ? -e : e, b = ep < 0 ? -ep : ep;
+        m = a < b ? a : b;
+    }
+    q16_t eref = q16_add(q16_mul(au->attack_q16, sigw), 3277); /* + 0.05 */
+    q16_t zr = q16_div(m, eref);
+    if (zr > 2 * Q16_ONE) zr = 2 * Q16_ONE;
+    q16_t z2 = q16_mul(zr, zr), z4 = q16_mul(z2, z2);
+    q16_t fb = sigw > 6554 ? q16_mul(au->fmin_q16, q16_div(6554, sigw)) : au->fmin_q16;
+    q16_t fc = q16_add(fb, q16_mul(au->ffast_q16, q16_mul(z4, z4)));
+    q16_t r = q16_mul(q16_mul(411775 /* 2 pi */, fc), dt);
+    q16_t alpha = q16_div(r, q16_add(Q16_ONE, r));
+    return y + q16_mul(alpha, e);
+}
+
+static void outputs(const struct au *au, const struct au_person *p, const struct face_meas *fm, struct au_face_out *o)
+{
+    for (int m = 0; m < AU_N_MEAS; m++) {
+        range_of(au, p, m, o->range_q16[m]);
+        o->two_q15[m] = q15_of_q16(dead_zone(au, m, p->filt_q16[m], p->sigw_q16[m]));
+    }
+    for (int c = 0; c < AU_N_CH; c++) {
+        int m = au->ch_meas[c];
+        int32_t v = m < 0 ? 0 : au->ch_sign[c] * (int32_t)o->two_q15[m];
+        o->w_q15[c] = (q15_t)(v < 0 ? 0 : v);
+        o->conf_q15[c] = (m >= 0 && fm && fm->valid) ? q15_of_q16(fm->w[m]) : 0;
+    }
+    au_arkit_weights(o->w_q15, o->arkit_q15);
+}
+
+int au_frame(struct au *au, const struct au_face_in *faces, int n, uint64_t t_ns, struct au_out *out)
+{
+    if (!au || !out || n < 0 || n > AU_MAX_FACES || (n && !faces)) return -EINVAL;
+    uint8_t present[AU_MAX_PERSONS] = { 0 };
+    struct au_person *per[AU_MAX_FACES] = { 0 };
+    struct face_meas fm[AU_MAX_FACES];
+    out->t_ns = t_ns;
+    out->n = n;
+    for (int i = 0; i < au->n_persons; i++) {
+        au->p[i].observed = 0;
+        if (au->p[i].used && t_ns > au->p[i].last_ns && t_ns - au->p[i].last_ns > au->retain_ns) au->p[i].used = 0;
+    }
+    for (int k = 0; k < n; k++) {
+        struct au_person *p = person_find(au, faces[k].id);
+        if (p) present[p - au->p] = 1;
+    }
+    for (int k = 0; k < n; k++) {
+        const struct au_face_in *f = &faces[k];
+        struct au_face_out *o = &out->face[k];
+        memset(o, 0, sizeof *o);
+        o->id = f->id;
+        fm[k].valid = 0;
+        int meas = f->active && f->pose_ok && f->pose && f->pts;
+        struct au_person *p = person_find(au, f->id);
+        if (!p && meas) {
+            p = person_take(au, f->id, t_ns, present);
+            if (p) present[p - au->p] = 1;
+        }
+        per[k] = p;
+        if (!p) continue;
+        p->last_ns = t_ns;
+        if (!meas) continue;
+        measure_face(au, f, &fm[k], o);
+        if (!fm[k].valid) continue;
+        p->observed = 1;
+        p->frames++;
+        person_decay(au, p);
+        for (int m = 0; m < AU_N_LEARN; m++) {
+            if (fm[k].w[m] < au->conf_min_q16) continue;
+            p->sig_q16[m] = fm[k].sig[m];
+            q16_t y = p->filt_q16[m], w = fm[k].w[m];
+            /* a sample taken while the weight reads an expression (|w2| beyond 0.2..0.4) learns
+             * at expressive_weight: it still shapes min and max, but a held expression does not
+             * become the rest */
+            /* only a side that has an AU channel reads as an expression (below rest the lip
+             * gap is just a closed mouth: gating it would lock a rest captured by an open one) */
+            int side_au = y > 0 ? au_measures[m].ch_pos >= 0 : au_measures[m].ch_neg >= 0;
+            if (p->frames > au->learn_gate_frames && side_au) {
+                /* smoothstep from |w2| = 0.2 (factor 1) to 0.4 (expressive_weight) */
+                q16_t t = q16_clamp(q16_div((y < 0 ? -y : y) - 13107, 13107), 0, Q16_ONE);
+                q16_t st = q16_mul(q16_mul(t, t), 3 * Q16_ONE - 2 * t);
+                w = q16_mul(w, Q16_ONE - q16_mul(Q16_ONE - au->expr_w_q16, st));
+            }
+            hist_add(au, p, m, fm[k].v[m], w);
+        }
+    }
+    /* budgeted k-means refreshes, round robin over (person slot, measurement) */
+    uint32_t total = (uint32_t)au->n_persons * AU_N_LEARN;
+    int done = 0;
+    for (uint32_t tries = 0; tries < total && done < au->s.refresh_budget; tries++) {
+        uint32_t idx = au->cursor++ % total;
+        if (au->cursor >= total) au->cursor = 0;
+        struct au_person *p = &au->p[idx / AU_N_LEARN];
+        if (!p->used || !p->observed) continue;
+        kmeans_refresh(au, p, (int)(idx % AU_N_LEARN));
+        done++;
+    }
+    for (int k = 0; k < n; k++) {
+        struct au_person *p = per[k];
+        struct au_face_out *o = &out->face[k];
+        if (!p) continue;
+        if (fm[k].valid) {
+            uint64_t dt = p->filt_init ? t_ns - p->last_meas_ns : 0;
+            for (int m = 0; m < AU_N_MEAS; m++) {
+                q16_t r[3];
+                range_of(au, p, m, r);
+                q16_t x = two_sided(r, fm[k].v[m]);
+                q16_t span = x >= 0 ? r[2] - r[1] : r[1] - r[0];
+                q16_t sigw = q16_div(fm[k].sig[m], span);
+                if (!p->filt_init) { p->filt_q16[m] = m < AU_N_LEARN ? 0 : x; p->sigw_q16[m] = sigw; p->eprev_q16[m] = 0; }
+                else if (fm[k].w[m] >= au->conf_min_q16) {
+                    p->filt_q16[m] = filter_step(au, p->filt_q16[m], x, sigw, &p->eprev_q16[m], dt);
+                    p->sigw_q16[m] = sigw;
+                }
+            }
+            p->filt_init = 1;
+            p->last_meas_ns = t_ns;
+            o->valid = 1;
+        }
+        o->frames = p->frames;
+        outputs(au, p, fm[k].valid ? &fm[k] : NULL, o);
+    }
+    return 0;
+}
