@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/mman.h>
+#include "app/csv_sink.h"
 #include "core/clock.h"
 #include "core/log.h"
 #include "core/rt.h"
@@ -31,11 +32,12 @@ int avb_app_open(struct avb_app *app, const struct avb_settings *s, const struct
     app->max_frames = (uint32_t)s->run.max_frames;
     app->idle_ms = s->run.idle_timeout_ms;
     app->arena_bytes = AVB_APP_ARENA_BASE_BYTES;
-    struct rn_config rc = { .faces = &s->faces, .blend = &s->blend, .w = PRE_W, .h = PRE_H, .kinect = 1 };
+    struct rn_config rc = { .faces = &s->faces, .au = &s->au, .blend = &s->blend, .w = PRE_W, .h = PRE_H, .kinect = 1 };
     size_t rn_bytes = 0;
     int r = rn_arena_bytes(&rc, &rn_bytes);
     if (r) { LOG_E(M, "the stage runner cannot be sized (faces.enabled = false runs without models)"); return r; }
     app->arena_bytes += rn_bytes;
+    if (io && io->au_csv) app->arena_bytes += AVB_AU_CSV_ARENA_BYTES;
     /* One mapping for the whole steady state; MAP_POPULATE prefaults it (no page faults later). */
     app->arena_mem = mmap(NULL, app->arena_bytes, PROT_READ | PROT_WRITE,
                           MAP_PRIVATE | MAP_ANONYMOUS | MAP_POPULATE, -1, 0);
@@ -69,6 +71,7 @@ int avb_app_open(struct avb_app *app, const struct avb_settings *s, const struct
     }
     rc.reg = kin_registration(app->dev);
     if ((r = rn_open(&rc, &app->arena, &app->rn)) != 0) return r;
+    if (io && io->au_csv && (r = avb_au_csv_open(io->au_csv, &app->arena, &app->csv)) != 0) return r;
     struct out_settings os = { &s->serial, &s->gpio, &s->udp, s->faces.max_faces, s->faces.enabled };
     if ((r = out_open(&os, &app->arena, &app->out)) != 0) return r;
     LOG_D(M, "arena: %zu of %zu bytes used at init", app->arena.used, app->arena_bytes);
@@ -143,19 +146,79 @@ static void note_result(struct avb_app *app, const struct rn_result *res, const 
         st->blend_sum_ns += res->blend_ns;
         if (res->blend_ns > st->blend_max_ns) st->blend_max_ns = res->blend_ns;
     }
+    if (app->csv) avb_au_csv_result(app->csv, res);
     if (hooks && hooks->on_result) hooks->on_result(hooks->ctx, res);
 }
 
-int avb_app_format_faces(const struct faces_out *fo, char *buf, int len)
+struct avb_au_csv {
+    struct csv_sink *sink;
+    char *row;                /* AU_CSV_ROW_MAX, processing thread */
+    uint64_t t0_ns;           /* the first result: timestamps count from it */
+};
+
+int avb_au_csv_open(const char *path, struct avb_arena *a, struct avb_au_csv **out)
 {
+    *out = NULL;
+    struct avb_au_csv *c = AVB_ARENA_NEW(a, struct avb_au_csv, 1, "au csv");
+    char *header = AVB_ARENA_NEW(a, char, AU_CSV_ROW_MAX, "au csv header");
+    if (!c || !header) return -ENOMEM;
+    memset(c, 0, sizeof *c);
+    if (!(c->row = AVB_ARENA_NEW(a, char, AU_CSV_ROW_MAX, "au csv row"))) return -ENOMEM;
+    int r = au_csv_header(header, AU_CSV_ROW_MAX);
+    if (r < 0) return r;
+    if ((r = csv_sink_open(path, header, a, 64, &c->sink)) != 0) return r;
+    *out = c;
+    return 0;
+}
+
+void avb_au_csv_result(struct avb_au_csv *c, const struct rn_result *res)
+{
+    if (!c->t0_ns) c->t0_ns = res->t_ns;
+    for (int i = 0; i < res->au.n && i < res->faces.n; i++) {
+        const struct faces_face *f = &res->faces.face[i];
+        const struct au_face_out *a = &res->au.face[i];
+        /* OpenFace's confidence is the tracker's; ours: the frame's sample weight (distance and
+         * frontality) when the face was measured, 0 when its weights are held */
+        struct au_csv_in in = { (uint32_t)res->seq, f->id, res->t_ns - c->t0_ns, a->valid ? a->sample_w_q15 : 0,
+                                a->valid && f->pose_ok, &f->pose, f->pts, a };
+        int n = au_csv_row(&in, c->row, AU_CSV_ROW_MAX);
+        if (n > 0) csv_sink_push(c->sink, c->row, (size_t)n);
+    }
+}
+
+int avb_au_csv_close(struct avb_au_csv *c) { return c ? csv_sink_close(c->sink) : 0; }
+
+/* The strongest AU channels of face i (above 0.1), e.g. " AU12_L .62 AU26 .40". */
+static int format_aus(const struct rn_result *res, int i, char *buf, int len)
+{
+    if (!res->au_on || i >= res->au.n || len <= 0) return 0;
+    const struct au_face_out *a = &res->au.face[i];
+    int n = 0, used[3] = { -1, -1, -1 };
+    for (int k = 0; k < 3; k++) {
+        int best = -1;
+        for (int c = 0; c < AU_N_CH; c++)
+            if (c != used[0] && c != used[1] && a->w_q15[c] > 3277 && (best < 0 || a->w_q15[c] > a->w_q15[best])) best = c;
+        if (best < 0) break;
+        used[k] = best;
+        n += snprintf(buf + n, (size_t)(len - n), " %s %.2f", au_channels[best].name, a->w_q15[best] / 32768.0);
+        if (n >= len) return len;
+    }
+    return n;
+}
+
+int avb_app_format_faces(const struct rn_result *res, char *buf, int len)
+{
+    const struct faces_out *fo = &res->faces;
     int n = snprintf(buf, (size_t)len, "faces %d", fo->n);
     for (int i = 0; i < fo->n && n < len; i++) {
         const struct faces_face *f = &fo->face[i];
         if (!f->pose_ok) { n += snprintf(buf + n, (size_t)(len - n), " [id %u no pose]", f->id); continue; }
-        n += snprintf(buf + n, (size_t)(len - n), " [id %u%s yaw %.0f pitch %.0f roll %.0f deg, %.0f mm, %s]", f->id,
+        n += snprintf(buf + n, (size_t)(len - n), " [id %u%s yaw %.0f pitch %.0f roll %.0f deg, %.0f mm, %s", f->id,
                       f->state == TRK_COASTING ? " coasting" : "", q16_to_double(f->pose.yaw_q16) * 57.29578,
                       q16_to_double(f->pose.pitch_q16) * 57.29578, q16_to_double(f->pose.roll_q16) * 57.29578,
                       f->pose.t_mm_q4[2] / 16.0, f->pose.method == POSE_KABSCH ? "3D" : "PnP");
+        if (n < len) n += format_aus(res, i, buf + n, len - n);
+        if (n < len) n += snprintf(buf + n, (size_t)(len - n), "]");
     }
     return n;
 }
@@ -221,7 +284,7 @@ int avb_app_run(struct avb_app *app, const struct avb_app_hooks *hooks, int prin
                 LOG_I(M, "%s", line);
                 if (app->last && st->faces_frames != prev.faces_frames) {
                     uint32_t fn = st->faces_frames - prev.faces_frames;
-                    int k = avb_app_format_faces(&app->last->faces, line, sizeof line);
+                    int k = avb_app_format_faces(app->last, line, sizeof line);
                     if (k < (int)sizeof line)
                         k += snprintf(line + k, sizeof line - (size_t)k, " | face stages %.1f ms/frame (max %.1f)",
                                       fn ? (double)(st->faces_sum_ns - prev.faces_sum_ns) / fn / 1e6 : 0.0, st->faces_max_ns / 1e6);
@@ -263,6 +326,8 @@ int avb_app_run(struct avb_app *app, const struct avb_app_hooks *hooks, int prin
 void avb_app_close(struct avb_app *app)
 {
     out_stop(app->out);
+    if (app->csv) avb_au_csv_close(app->csv);
+    app->csv = NULL;
     if (app->dev) kin_close(app->dev);
     if (app->usb) usb_exit(app->usb);
     if (app->arena_mem) munmap(app->arena_mem, app->arena_bytes);

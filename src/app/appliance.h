@@ -55,6 +55,7 @@ struct avb_app {
     void *arena_mem;
     size_t arena_bytes;
     struct rn *rn;                           /* the stage runner */
+    struct avb_au_csv *csv;                  /* --au-csv: one row per frame and face, or NULL */
     struct out *out;                         /* the outputs (serial, GPIO, UDP) on their own thread */
     const struct rn_result *last;            /* the newest result (processing thread), or NULL */
     uint64_t t_start_ns;
@@ -73,9 +74,10 @@ struct avb_app_io {
     usb_tap_fn tap;
     void *tapctx;
     int (*pre_open)(void *tapctx, struct usb_ctx *usb, const struct avb_settings *s);
+    const char *au_csv;
 };
-/* Opens the Kinect chosen by the settings (usb_init, kin_open, preprocess buffers). io may be NULL.
- * 0 or -errno (logged). */
+/* Opens the Kinect chosen by the settings (usb_init, kin_open, preprocess buffers). io may be NULL;
+ * io->au_csv names the CSV to write (NULL: none). 0 or -errno (logged). */
 int avb_app_open(struct avb_app *app, const struct avb_settings *s, const struct avb_app_io *io);
 /* Starts the streams and runs the loop until one of the end conditions; prints a statistics line
  * every stats_interval_ms when `print_stats`. Returns 0 or -errno (-ENODEV when the device left). */
@@ -85,7 +87,17 @@ void avb_app_close(struct avb_app *app);
 int avb_app_format_stats(const struct avb_app_stats *st, const struct avb_app_stats *prev, double secs,
                          double interval, char *buf, int len);
 /* `run --input`: the face stages on video, images or a webcam (run_input.c). */
-int avb_run_input(const struct avb_settings *s, const char *spec, const char *overlay);
-/* One line about the newest face set: ids, pose angles in degrees, distance. */
-int avb_app_format_faces(const struct faces_out *fo, char *buf, int len);
+int avb_run_input(const struct avb_settings *s, const char *spec, const char *overlay, const char *au_csv);
+/* One line about the newest result: ids, pose angles in degrees, distance, the strongest AUs. */
+int avb_app_format_faces(const struct rn_result *res, char *buf, int len);
+
+/* `--au-csv FILE`: OpenFace 2.0 FeatureExtraction rows (src/au/au_csv.c) for every frame and face
+ * of the runner's results, written by a writer thread (csv_sink.h) so the loop never waits on the
+ * disk. Open at init (memory from the arena), one call per result on the processing thread,
+ * close at the end (the file appears under its name then). */
+struct avb_au_csv;
+int avb_au_csv_open(const char *path, struct avb_arena *a, struct avb_au_csv **out);
+void avb_au_csv_result(struct avb_au_csv *c, const struct rn_result *res);
+int avb_au_csv_close(struct avb_au_csv *c);
+#define AVB_AU_CSV_ARENA_BYTES ((size_t)(64 + 4) * 8300 + 16384)
 #endif

@@ -20,7 +20,7 @@ static void usage(FILE *f)
 {
     fprintf(f,
         "usage: avatarbox run [--config FILE] [--set SECTION.KEY=VALUE]... [--capture FILE | --kinect]\n"
-        "                     [--input FILE_OR_DIR] [--frames N] [--overlay FILE.png]\n"
+        "                     [--input FILE_OR_DIR] [--frames N] [--overlay FILE.png] [--au-csv FILE.csv]\n"
         "  --config FILE   settings (default $AVATARBOX_CONFIG or config/avatarbox.conf)\n"
         "  --set S.K=V     override one setting (repeatable), e.g. --set kinect.damaged_frames=mark\n"
         "  --capture FILE  replay this usbmon pcap capture (sets run.source=replay)\n"
@@ -29,6 +29,8 @@ static void usage(FILE *f)
         "                  (RGB only: full detector search, pose by PnP)\n"
         "  --frames N      stop after N depth frames (run.max_frames)\n"
         "  --overlay F.png at the end, the last camera frame with each face's box, 68 points and pose axes\n"
+        "  --au-csv F.csv  one row per frame and face in OpenFace 2.0's FeatureExtraction layout (pose,\n"
+        "                  68 points in px and mm, AU01_r..AU45_r on 0-5), then our L/R AU and ARKit weights\n"
         "  --serial DEV    display controller line (serial.port; docs/protocol.md), e.g. /dev/ttyUSB0\n"
         "  --vmc HOST[:PORT]  VMC (OSC/UDP) to an avatar app (udp.vmc; port 39539 by default)\n"
         "  --ifm HOST[:PORT]  iFacialMocap UDP text to an avatar app (udp.ifm; port 49983 by default)\n"
@@ -46,7 +48,7 @@ static void write_overlay(const struct avb_app *app, const char *path)
     pv_overlay_faces(&im, &app->last->faces, &cam);
     if (pv_png_write(path, &im) == 0) {
         char line[320];
-        avb_app_format_faces(&app->last->faces, line, sizeof line);
+        avb_app_format_faces(app->last, line, sizeof line);
         LOG_I("run", "overlay of the last frame (%s) -> %s", line, path);
     }
 }
@@ -57,10 +59,10 @@ int cmd_run(int argc, char **argv)
         { "config", required_argument, NULL, 'c' }, { "set", required_argument, NULL, 's' },
         { "capture", required_argument, NULL, 'p' }, { "kinect", no_argument, NULL, 'k' },
         { "frames", required_argument, NULL, 'n' }, { "overlay", required_argument, NULL, 'o' },
-        { "input", required_argument, NULL, 'i' },
+        { "input", required_argument, NULL, 'i' }, { "au-csv", required_argument, NULL, 'A' },
         { "serial", required_argument, NULL, 'S' }, { "vmc", required_argument, NULL, 'V' }, { "ifm", required_argument, NULL, 'F' },
         { "help", no_argument, NULL, 'h' }, { 0 } };
-    const char *config = avb_settings_default_path(), *overlay = NULL, *input = NULL;
+    const char *config = avb_settings_default_path(), *overlay = NULL, *input = NULL, *au_csv = NULL;
     const char *sets[32];
     int nsets = 0, opt;
     char capture_set[300] = "", frames_set[64] = "";
@@ -78,11 +80,12 @@ int cmd_run(int argc, char **argv)
         case 'n': snprintf(frames_set, sizeof frames_set, "run.max_frames=%s", optarg); break;
         case 'o': overlay = optarg; break;
         case 'i': input = optarg; break;
+        case 'A': au_csv = optarg; break;
         case 'S': case 'V': case 'F': {   /* output options are settings overrides */
             static char out_sets[3][320];
             int k = opt == 'S' ? 0 : opt == 'V' ? 1 : 2;
             snprintf(out_sets[k], sizeof out_sets[k], "%s=%s", k == 0 ? "serial.port" : k == 1 ? "udp.vmc" : "udp.ifm", optarg);
-            if (nsets == (int)(sizeof sets / sizeof sets[0])) { fprintf(stderr, "avatarbox run: too many --set\n"); return 2; }
+            if (nsets == (int)AVB_COUNTOF(sets)) { fprintf(stderr, "avatarbox run: too many --set\n"); return 2; }
             sets[nsets++] = out_sets[k];
             break;
         }
@@ -101,14 +104,17 @@ int cmd_run(int argc, char **argv)
     avb_settings_apply_log(&s);
     if (input) {
         if (avb_sig_install()) return 1;
-        return avb_run_input(&s, input, overlay) ? 1 : 0;
+        return avb_run_input(&s, input, overlay, au_csv) ? 1 : 0;
     }
     if (s.run.source == AVB_SOURCE_REPLAY && avb_replay_exec(s.run.capture, "1", argv - 1) != 0) return 1;
     if (avb_sig_install()) return 1;
     static struct avb_app app;
-    int r = avb_app_open(&app, &s, NULL);
+    struct avb_app_io io = { .au_csv = au_csv };
+    int r = avb_app_open(&app, &s, &io);
     if (!r) r = avb_app_run(&app, NULL, 1);
     if (overlay && app.stats.video_frames) write_overlay(&app, overlay);
+    if (app.csv && avb_au_csv_close(app.csv) != 0 && !r) r = -EIO;
+    app.csv = NULL;
     avb_app_close(&app);
     if (r && r != -ENODEV) return 1;
     return 0;

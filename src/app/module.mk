@@ -4,7 +4,7 @@
 # settings: the settings schema and loader and `avatarbox config` (tests check it on its own).
 MODULES += settings
 settings_SRCS := src/app/settings.c src/app/cmd_config.c
-settings_DEPS := faces blend out core
+settings_DEPS := faces au blend out core
 # app: the appliance loop and the replay re-exec (the part tests link).
 MODULES += app
 app_SRCS := src/app/appliance.c src/app/replay_exec.c src/app/csv_sink.c

@@ -12,6 +12,7 @@
 #define AVB_SETTINGS_H
 #include <stdbool.h>
 #include "core/config.h"
+#include "au/au.h"
 #include "blend/blend_cfg.h"
 #include "faces/faces.h"
 #include "out/out_cfg.h"

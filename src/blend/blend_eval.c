@@ -90,7 +90,7 @@ int blend_map_names(struct blend_map *m, const struct blend_basis *b, const char
     for (int k = 0; k < m->n; k++) {
         int r = blend_basis_find(b, names[k]);
         m->row[k] = (int8_t)(r >= 0 ? r : -1);
-        if (r < 0) LOG_W("blend", "'%s' (input %d) has no target in the basis; its weight is ignored", names[k], k);
+        if (r < 0) LOG_D("blend", "'%s' (input %d) has no target in the basis; its weight is ignored", names[k], k);
         else got++;
     }
     return got;

@@ -54,7 +54,7 @@ void blend_eval_ref(const struct blend_basis *b, const double *w, double *out_mm
 
 /* Binds a producer's output order to basis rows, once at init, so the AU engine (or any source of
  * ARKit-named weights) plugs in without name lookups per frame: input k -> row[k] (-1: the basis
- * has no such target, the input is ignored; init logs it once). */
+ * has no such target, the input is ignored; logged at debug level, the caller reports the count). */
 struct blend_map {
     int n;
     int8_t row[BLEND_MAX_TARGETS];

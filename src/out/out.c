@@ -75,6 +75,11 @@ static int16_t mm_of_q4(int32_t q4)
     return (int16_t)(v > 32767 ? 32767 : v < -32767 ? -32767 : v);
 }
 
+/* The wire carries the AU engine's lists as they are: same channels, same ARKit order. */
+_Static_assert((int)PROTO_AU_COUNT == (int)AU_N_CH, "the wire's AU list is the AU engine's channel list");
+_Static_assert(PROTO_ARKIT_N == AU_ARKIT_N, "the wire's ARKit list is config/arkit.def");
+#define OUT_LOW_CONF_Q15 8192 /* a sample weight (distance x frontality) under 0.25 is low confidence */
+
 void out_faces_from_result(const struct rn_result *res, struct out_memo *memo, struct out_frame *f)
 {
     const struct faces_out *fo = &res->faces;
@@ -87,7 +92,15 @@ void out_faces_from_result(const struct rn_result *res, struct out_memo *memo, s
         struct proto_enc_face *o = &f->face[i];
         memset(o, 0, sizeof *o);
         o->id = (uint16_t)x->id;
-        uint8_t fl = PROTO_F_NO_AU;      /* the AU engine's weights go into au_q15 / arkit_q15 here */
+        uint8_t fl = PROTO_F_NO_AU;
+        if (res->au_on && i < res->au.n && res->au.face[i].id == x->id) {
+            /* the AU engine's channels and ARKit weights, in the wire's order (the same lists) */
+            const struct au_face_out *a = &res->au.face[i];
+            memcpy(o->au_q15, a->w_q15, sizeof(int16_t) * AU_N_CH);
+            memcpy(o->arkit_q15, a->arkit_q15, sizeof(int16_t) * AU_ARKIT_N);
+            fl &= (uint8_t)~PROTO_F_NO_AU;
+            if (!a->valid || a->sample_w_q15 < OUT_LOW_CONF_Q15) fl |= PROTO_F_LOW_CONF;
+        }
         int seen = 0;
         for (int k = 0; k < memo->n; k++) seen |= memo->id[k] == x->id;
         if (!seen) fl |= PROTO_F_NEW;

@@ -4,4 +4,4 @@
 # pipeline goes through it.
 MODULES += runner
 runner_SRCS := $(wildcard src/runner/*.c)
-runner_DEPS := preprocess faces blend kinect core
+runner_DEPS := preprocess faces au blend kinect core

@@ -20,7 +20,10 @@ struct rn {
     uint64_t depth_t_ns;      /* when the newest depth frame was preprocessed (0: none yet) */
     uint8_t *luma, *avg;      /* RGB input: the two greys, w x h */
     struct faces *faces;
-    /* blend: face i of the result drives mesh i; weights from the schedule for now */
+    struct au *au;            /* NULL: no AU engine */
+    struct au_face_in au_in[AU_MAX_FACES];
+    /* blend: face i of the result drives mesh i, with its ARKit weights (the schedule without AUs) */
+    struct blend_map arkit_map;
     struct blend_basis basis;
     struct blend_eval blend;
     struct blend_sched *sched;
@@ -33,6 +36,7 @@ struct rn {
 
 static int faces_on(const struct rn_config *c) { return c->faces && c->faces->enabled; }
 static int blend_wanted(const struct rn_config *c) { return faces_on(c) && c->blend && c->blend->enabled; }
+static int au_wanted(const struct rn_config *c) { return faces_on(c) && c->au && c->au->enabled; }
 
 int rn_arena_bytes(const struct rn_config *c, size_t *bytes)
 {
@@ -48,6 +52,7 @@ int rn_arena_bytes(const struct rn_config *c, size_t *bytes)
         if (r) return r;
         n += fb;
     }
+    if (au_wanted(c)) n += au_arena_bytes(c->au);
     if (blend_wanted(c)) n += BLEND_ARENA_BYTES;
     *bytes = n;
     return 0;
@@ -66,8 +71,16 @@ static int blend_open(struct rn *r, struct avb_arena *a)
                        : blend_sched_parse(r->sched, blend_sched_demo, "built-in demo", &r->basis);
     if (e) return e;
     r->blend_on = 1;
-    LOG_I(M, "blend stage: %d targets x %d vertices, weights from %s", r->basis.n_targets, r->basis.n_vertices,
-          b->schedule[0] ? b->schedule : "the built-in demo schedule");
+    if (r->au) {
+        const char *names[AU_ARKIT_N];
+        for (int k = 0; k < AU_ARKIT_N; k++) names[k] = au_arkit[k].name;
+        int got = blend_map_names(&r->arkit_map, &r->basis, names, AU_ARKIT_N);
+        LOG_I(M, "blend stage: %d targets x %d vertices, driven by the AU engine's ARKit weights (%d of %d have a target)",
+              r->basis.n_targets, r->basis.n_vertices, got, AU_ARKIT_N);
+    } else {
+        LOG_I(M, "blend stage: %d targets x %d vertices, weights from %s", r->basis.n_targets, r->basis.n_vertices,
+              b->schedule[0] ? b->schedule : "the built-in demo schedule");
+    }
     return 0;
 }
 
@@ -101,6 +114,11 @@ int rn_open(const struct rn_config *c, struct avb_arena *a, struct rn **out)
         if ((e = faces_open(&r->fs, a, c->w, c->h, &r->faces)) != 0) return e;
         LOG_I(M, "face stages ready (models from %s loaded in %.0f ms)", c->faces->models, (avb_now_ns() - t0) / 1e6);
     }
+    if (au_wanted(c)) {
+        struct pose_camera cam;
+        pose_camera_kinect(&cam);
+        if ((e = au_open(c->au, &cam, a, &r->au)) != 0) return e;
+    }
     if (blend_wanted(c) && (e = blend_open(r, a)) != 0) return e;
     if ((e = avb_tbuf_init(&r->tb, &r->res[0], &r->res[1], &r->res[2])) != 0) return e;
     *out = r;
@@ -115,14 +133,30 @@ int rn_depth_frame(struct rn *r, const struct kin_frame *f, uint64_t t_ns)
     return e;
 }
 
-/* Face i's weights at time t from the schedule (its faces cycle), then every face's mesh. */
+/* The AU engine on every face of the frame (at most AU_MAX_FACES, in the faces' order). */
+static void run_au(struct rn *r, uint64_t t_ns, struct rn_result *res)
+{
+    int n = res->faces.n < AU_MAX_FACES ? res->faces.n : AU_MAX_FACES;
+    for (int i = 0; i < n; i++) {
+        const struct faces_face *f = &res->faces.face[i];
+        r->au_in[i] = (struct au_face_in){ f->id, f->state == TRK_ACTIVE, f->pts, &f->pose, f->pose_ok };
+    }
+    res->au_on = au_frame(r->au, r->au_in, n, t_ns, &res->au) == 0;
+    if (!res->au_on) res->au.n = 0;
+}
+
+/* Face i's weights: its ARKit weights from the AU engine, or without it the schedule at time t
+ * (its faces cycle); then every face's mesh. */
 static void run_blend(struct rn *r, uint64_t now, struct rn_result *res)
 {
     uint64_t t0 = avb_now_ns();
     int32_t t_ms = (int32_t)(((now - r->t_first_ns) / 1000000ull) % (uint64_t)(r->sched->duration_ms + 1));
     int n = res->faces.n < r->blend.max_faces ? res->faces.n : r->blend.max_faces;
-    for (int i = 0; i < n; i++)
-        blend_sched_sample(r->sched, t_ms, i % r->sched->n_faces, r->basis.n_targets, blend_eval_weights(&r->blend, i));
+    for (int i = 0; i < n; i++) {
+        if (res->au_on && i < res->au.n) blend_eval_set(&r->blend, i, &r->arkit_map, res->au.face[i].arkit_q15);
+        else if (!r->au) blend_sched_sample(r->sched, t_ms, i % r->sched->n_faces, r->basis.n_targets, blend_eval_weights(&r->blend, i));
+        else memset(blend_eval_weights(&r->blend, i), 0, sizeof(int16_t) * (size_t)r->basis.n_targets);
+    }
     if (n && blend_eval_faces(&r->blend, n) == 0) res->meshes = n;
     res->blend_ns = avb_now_ns() - t0;
 }
@@ -139,12 +173,15 @@ static int run_stages(struct rn *r, const struct avb_grey *luma, const struct av
     res->meshes = 0;
     res->faces_ns = res->blend_ns = 0;
     res->faces.n = 0;
+    res->au_on = 0;
+    res->au.n = 0;
     if (r->faces) {
         uint64_t t0 = avb_now_ns();
         int n = r->c.still ? faces_still(r->faces, luma, avg, depth, &res->faces)
                            : faces_frame(r->faces, luma, avg, depth, t_ns, &res->faces);
         res->faces_ns = avb_now_ns() - t0;
         if (n < 0) return n;
+        if (r->au && !r->c.still) run_au(r, t_ns, res);
         if (r->blend_on) run_blend(r, t_ns, res);
     }
     avb_tbuf_publish(&r->tb);

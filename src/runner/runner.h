@@ -1,7 +1,8 @@
 /* SPDX-License-Identifier: Apache-2.0 */
 /* runner.h — the stage runner: one frame through every stage, in order, and the result published.
  *
- *   preprocess (Kinect frames) -> faces (track, landmarks, detect, pose) -> blend -> publish
+ *   preprocess (Kinect frames) -> faces (track, landmarks, detect, pose) -> au (AU and ARKit
+ *   weights per person) -> blend (each face's avatar, driven by its ARKit weights) -> publish
  *
  * This is the only place the stages are wired together: the appliance loop (`avatarbox run` on a
  * Kinect or a replay), `run --input` (video files, image folders, webcams) and `avatarbox faces`
@@ -35,6 +36,7 @@
 #include <stdint.h>
 #include "blend/blend_basis.h"
 #include "blend/blend_cfg.h"
+#include "au/au.h"
 #include "core/arena.h"
 #include "core/view.h"
 #include "faces/faces.h"
@@ -46,6 +48,7 @@
 
 struct rn_config {
     const struct faces_settings *faces;  /* NULL or !enabled: no face stages (preprocess only) */
+    const struct au_settings *au;        /* NULL or !enabled: no AU weights (blend then plays the schedule) */
     const struct blend_settings *blend;  /* NULL or !enabled: no avatar meshes */
     int w, h;                 /* largest image; Kinect frames are PRE_W x PRE_H */
     int kinect;               /* Kinect frames arrive (rn_depth_frame / rn_video_frame) */
@@ -59,6 +62,8 @@ struct rn_result {
     uint64_t t_ns;            /* when the frame reached the runner (core/clock.h) */
     int depth_used;           /* the faces saw registered depth */
     struct faces_out faces;   /* ids, boxes, 68 points, pose, per-point visibility (pose.flags) */
+    int au_on;                /* au holds this frame's weights */
+    struct au_out au;         /* face i of faces (i < AU_MAX_FACES): AU, ARKit weights, confidences */
     int meshes;               /* avatar meshes evaluated: face i of faces drives mesh i */
     uint64_t faces_ns, blend_ns; /* stage times of this frame */
 };

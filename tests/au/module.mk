@@ -4,8 +4,8 @@
 # no-allocation contract; the benchmark times au_frame for 4 faces.
 TESTS += test_au
 test_au_SRCS := tests/au/test_au.c tests/au/au_synth.c tests/au/ref_au.c tests/support/alloc_count.c
-test_au_MODS := au pose posecanon core
+test_au_DEPS := au
 
 BENCHES += bench_au
 bench_au_SRCS := tests/au/bench_au.c tests/au/au_synth.c
-bench_au_MODS := au pose posecanon core
+bench_au_DEPS := au

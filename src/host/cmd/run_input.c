@@ -16,14 +16,14 @@
 
 #define M "run"
 
-int avb_run_input(const struct avb_settings *s, const char *spec, const char *overlay)
+int avb_run_input(const struct avb_settings *s, const char *spec, const char *overlay, const char *au_csv)
 {
     if (!s->faces.enabled) { LOG_E(M, "--input needs the face stages (faces.enabled = true)"); return -EINVAL; }
-    struct rn_config rc = { .faces = &s->faces, .blend = &s->blend, .w = PRE_W, .h = PRE_H };
+    struct rn_config rc = { .faces = &s->faces, .au = &s->au, .blend = &s->blend, .w = PRE_W, .h = PRE_H };
     size_t bytes = 0;
     int r = rn_arena_bytes(&rc, &bytes);
     if (r) return r;
-    bytes += (size_t)PRE_W * PRE_H * 3 + 4096;
+    bytes += (size_t)PRE_W * PRE_H * 3 + 4096 + (au_csv ? AVB_AU_CSV_ARENA_BYTES : 0);
     void *mem = malloc(bytes);
     if (!mem) return -ENOMEM;
     struct avb_arena a;
@@ -33,6 +33,8 @@ int avb_run_input(const struct avb_settings *s, const char *spec, const char *ov
     struct inp_source *src = NULL;
     if (!rgb) r = -ENOMEM;
     if (!r) r = rn_open(&rc, &a, &rn);
+    struct avb_au_csv *csv = NULL;
+    if (!r && au_csv) r = avb_au_csv_open(au_csv, &a, &csv);
     if (!r) r = inp_open(spec, PRE_W, PRE_H, &src);
     if (r) { free(mem); return r; }
     avb_arena_seal(&a);
@@ -51,13 +53,14 @@ int avb_run_input(const struct avb_settings *s, const char *spec, const char *ov
         unsigned flags = name ? RN_SCENE_CUT | RN_FULL_SEARCH : 0;
         if (rn_image_frame(rn, &view, NULL, avb_now_ns(), flags, &res) < 0) continue;
         fsum += res->faces_ns;
+        if (csv) avb_au_csv_result(csv, res);
         n++;
         if (res->faces.n) with_face++;
         for (int i = 0; i < res->faces.n; i++) if (res->faces.face[i].id > max_id) max_id = res->faces.face[i].id;
         uint64_t now = avb_now_ns();
         if (s->run.stats_interval_ms && now >= t_next) {
             char line[320];
-            avb_app_format_faces(&res->faces, line, sizeof line);
+            avb_app_format_faces(res, line, sizeof line);
             LOG_I(M, "t=%.1fs frames %u (%.1f/s) | %s%s%s", (now - t0) / 1e9, n,
                   (n - n_prev) * 1e9 / (double)(now - t_next + (uint64_t)s->run.stats_interval_ms * 1000000ull),
                   line, name ? " | " : "", name ? name : "");
@@ -75,6 +78,7 @@ int avb_run_input(const struct avb_settings *s, const char *spec, const char *ov
         if (pv_png_write(overlay, &im) == 0) LOG_I(M, "overlay of the last frame -> %s", overlay);
     }
     inp_close(src);
+    if (csv && avb_au_csv_close(csv) != 0 && !r) r = -EIO;
     free(mem);
     return r;
 }
