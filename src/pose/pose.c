@@ -11,6 +11,8 @@ void pose_params_default(struct pose_params *p)
     p->z_max_mm = 4000; /* beyond this a face is too small for the landmark model anyway */
     p->gate_mm = 70;    /* nose tip to eye corner ~30 mm; far-side eye at 40 deg yaw ~30 mm more */
     p->resid_mm = 15;
+    p->occl_mm = 40;    /* jaw contour: the cheek seen in front of the 3D jaw vertex, up to ~20 mm */
+    p->off_mm = 50;     /* a contour point over the background is hundreds of mm behind */
     p->min_points = 12;
     p->pnp_iters = 10;
     p->refine_iters = 3;
@@ -91,7 +93,8 @@ int pose_lift(const struct pose_params *p, const struct pose_camera *c, const st
     for (int i = 0; i < POSE_POINTS; i++) {
         if (!(out->flags[i] & POSE_PT_DEPTH)) continue;
         int32_t dz = zs[i] - out->face_z_mm_q4;
-        if (dz > gate || dz < -gate) out->flags[i] |= POSE_PT_OCCLUDED;
+        if (dz < -gate) out->flags[i] |= POSE_PT_OCCLUDED;
+        else if (dz > gate) out->flags[i] |= POSE_PT_OFF_SURFACE;
         else good++;
     }
     return good;
@@ -101,6 +104,40 @@ static int fill_angles(struct pose_result *out)
 {
     pose_euler(out->r_q30, &out->yaw_q16, &out->pitch_q16, &out->roll_q16);
     return 0;
+}
+
+#define NOT_SEEN (POSE_PT_OCCLUDED | POSE_PT_OFF_SURFACE)
+
+/* (R m + t)[k] of model point i, mm_q4. */
+static int64_t model_cam(const struct pose_model *m, const struct pose_result *out, int i, int k)
+{
+    return avb_rshift_round((int64_t)out->r_q30[k][0] * m->pt_mm_q4[i][0] + (int64_t)out->r_q30[k][1] * m->pt_mm_q4[i][1] +
+                            (int64_t)out->r_q30[k][2] * m->pt_mm_q4[i][2], 30) + out->t_mm_q4[k];
+}
+
+/* Visibility against the fitted face (step 6 of pose.h): measured depth more than occl_mm in front
+ * of the fitted model point and in front of the face's nearest fitted point is an occluder, more
+ * than off_mm behind it is the background beside the face; no reading on a face that has depth
+ * counts as occluded (nothing can be said there). */
+static void classify(const struct pose_model *m, const struct pose_params *p, struct pose_result *out)
+{
+    if (!out->face_z_mm_q4) return;
+    int64_t occl = (int64_t)p->occl_mm * 16, off = (int64_t)p->off_mm * 16, zfit[POSE_POINTS], front = INT64_MAX;
+    for (int i = 0; i < POSE_POINTS; i++) {
+        zfit[i] = model_cam(m, out, i, 2);
+        if (zfit[i] < front) front = zfit[i];
+    }
+    for (int i = 0; i < POSE_POINTS; i++) {
+        uint8_t f = out->flags[i] & (uint8_t)~NOT_SEEN;
+        if (!(f & POSE_PT_DEPTH)) f |= POSE_PT_OCCLUDED;
+        else {
+            int64_t z = out->pt_mm_q4[i][2], dz = z - zfit[i];
+            if (dz < -occl && z < front) f |= POSE_PT_OCCLUDED;
+            else if (dz > off) f |= POSE_PT_OFF_SURFACE;
+        }
+        if (f & NOT_SEEN) f &= (uint8_t)~POSE_PT_OUTLIER;
+        out->flags[i] = f;
+    }
 }
 
 int pose_estimate(const struct pose_model *m, const struct pose_params *p, const struct pose_camera *c,
@@ -113,15 +150,16 @@ int pose_estimate(const struct pose_model *m, const struct pose_params *p, const
     q15_t w[POSE_POINTS];
     int n = 0;
     for (int i = 0; i < POSE_POINTS; i++) {
-        int ok = (out->flags[i] & POSE_PT_DEPTH) && !(out->flags[i] & POSE_PT_OCCLUDED);
+        int ok = (out->flags[i] & POSE_PT_DEPTH) && !(out->flags[i] & NOT_SEEN);
         w[i] = ok ? p->weight_q15[i] : 0;
         if (w[i] > 0) n++;
     }
     if (n >= p->min_points) {
         rc = pose_kabsch(m->pt_mm_q4, out->pt_mm_q4, w, POSE_POINTS, out->r_q30, out->t_mm_q4, &out->rms_q8);
         if (!rc) {
-            /* Second pass: points off the fitted surface by more than resid_mm are occluded and
-             * the fit is repeated without them (the first fit is kept if too few would remain). */
+            /* Second pass: points off the fitted model by more than resid_mm are outliers (the
+             * landmark or the face shape misfits the rigid model) and the fit is repeated without
+             * them (the first fit is kept if too few would remain). */
             int64_t lim = (int64_t)p->resid_mm * 16;
             q15_t w2[POSE_POINTS];
             int n2 = n;
@@ -130,10 +168,7 @@ int pose_estimate(const struct pose_model *m, const struct pose_params *p, const
                 if (w[i] <= 0) continue;
                 int64_t d2 = 0;
                 for (int k = 0; k < 3; k++) {
-                    int64_t e = avb_rshift_round((int64_t)out->r_q30[k][0] * m->pt_mm_q4[i][0] +
-                                                 (int64_t)out->r_q30[k][1] * m->pt_mm_q4[i][1] +
-                                                 (int64_t)out->r_q30[k][2] * m->pt_mm_q4[i][2], 30) +
-                                out->t_mm_q4[k] - out->pt_mm_q4[i][k];
+                    int64_t e = model_cam(m, out, i, k) - out->pt_mm_q4[i][k];
                     d2 += e * e;
                 }
                 if (d2 > lim * lim) { w2[i] = 0; n2--; }
@@ -141,14 +176,16 @@ int pose_estimate(const struct pose_model *m, const struct pose_params *p, const
             if (n2 < n && n2 >= p->min_points &&
                 !pose_kabsch(m->pt_mm_q4, out->pt_mm_q4, w2, POSE_POINTS, out->r_q30, out->t_mm_q4, &out->rms_q8)) {
                 for (int i = 0; i < POSE_POINTS; i++)
-                    if (w[i] > 0 && w2[i] == 0) out->flags[i] |= POSE_PT_OCCLUDED;
+                    if (w[i] > 0 && w2[i] == 0) out->flags[i] |= POSE_PT_OUTLIER;
                 for (int i = 0; i < POSE_POINTS; i++) w[i] = w2[i];
                 n = n2;
             }
             if (p->refine_iters > 0) {
+                /* 2D: every landmark not behind an occluder; outliers at a quarter of their weight */
                 q15_t w2d[POSE_POINTS], wz[POSE_POINTS];
                 for (int i = 0; i < POSE_POINTS; i++) {
-                    w2d[i] = (out->flags[i] & POSE_PT_OCCLUDED) ? 0 : p->weight_q15[i];
+                    uint8_t f = out->flags[i];
+                    w2d[i] = (f & POSE_PT_OCCLUDED) ? 0 : (f & POSE_PT_OUTLIER) ? p->weight_q15[i] / 4 : p->weight_q15[i];
                     wz[i] = w[i] > 0 ? (q15_t)avb_rshift_round((int32_t)w[i] * p->depth_w_q15, 15) : 0;
                 }
                 q30_t r0[3][3];
@@ -164,10 +201,11 @@ int pose_estimate(const struct pose_model *m, const struct pose_params *p, const
             for (int i = 0; i < POSE_POINTS; i++)
                 if (w[i] > 0) out->flags[i] |= POSE_PT_USED;
             out->n_used = n;
+            classify(m, p, out);
             return fill_angles(out);
         }
     }
-    /* PnP: every landmark that is not known to be occluded. */
+    /* PnP: every landmark that depth does not show behind an occluder. */
     n = 0;
     for (int i = 0; i < POSE_POINTS; i++) {
         w[i] = (out->flags[i] & POSE_PT_OCCLUDED) ? 0 : p->weight_q15[i];
@@ -179,5 +217,6 @@ int pose_estimate(const struct pose_model *m, const struct pose_params *p, const
     for (int i = 0; i < POSE_POINTS; i++)
         if (w[i] > 0) out->flags[i] |= POSE_PT_USED;
     out->n_used = n;
+    classify(m, p, out);
     return fill_angles(out);
 }

@@ -25,31 +25,43 @@
  *  1. lift: each landmark's depth is the median of the valid readings (z_min..z_max mm) in a
  *     (2r+1)^2 window around its rounded pixel (r = depth_radius <= 3); fewer than 1/3 valid ->
  *     no depth. X = (u - cx) z / fx, Y = (v - cy) z / fy, Z = z, mm_q4.
- *  2. occlusion: the robust face depth is the median depth of the lifted upper-face points
- *     (brows, nose, eyes: 17..47; hands cover the mouth far more often than the eyes; all points
- *     if none of those has depth); a point further than gate_mm from it is occluded (a hand in
- *     front, hair, the background beside the jaw).
+ *  2. gate: the robust face depth is the median depth of the lifted upper-face points (brows,
+ *     nose, eyes: 17..47; hands cover the mouth far more often than the eyes; all points if none
+ *     of those has depth); a point more than gate_mm in front of it (provisionally OCCLUDED) or
+ *     behind it (provisionally OFF_SURFACE) stays out of the rigid fit.
  *  3. weighted rigid fit (the paper's algorithm 1, weighted Kabsch) by Horn's quaternion method:
  *     weighted centroids, 3x3 covariance H (int64, then block-normalised to Q28 with a shared
  *     exponent), Horn's 4x4 symmetric matrix N (Q28), its eigenvectors by cyclic Jacobi rotations
  *     (CORDIC angles q16_atan2 / q30_sincos, at most POSE_JACOBI_SWEEPS sweeps of 6 rotations);
  *     the eigenvector of the largest eigenvalue is the rotation quaternion (always a proper
  *     rotation, no reflection case). t = centroid_meas - R centroid_model.
- *  4. a point whose 3D residual |p - (R m + t)| exceeds resid_mm is marked occluded too and the fit
- *     is repeated once without it.
+ *  4. a point whose 3D residual |p - (R m + t)| exceeds resid_mm is an OUTLIER (the landmark or
+ *     this face's shape misfits the rigid model; the point is visible): the fit is repeated once
+ *     without it, and the refinement gives its 2D landmark a quarter of its weight.
  *  5. refinement (refine_iters > 0, default 3): Gauss-Newton from the Kabsch pose on the
  *     reprojection error of every landmark that is not occluded plus, for the points used in the
  *     fit, the depth residual (z_meas - Z) scaled by fx/Z into pixels with weight depth_w_q15
  *     (0.25): the 2D landmarks fix the rotation better than depth on the short lever arms of a
  *     face, depth keeps the translation (PnP's weak axis). refine_iters = 0 is the paper's pure
  *     rigid alignment.
+ *  6. visibility against the fitted face: with z_fit the camera depth of the fitted model point
+ *     (R m + t).z, a point whose measured depth is more than occl_mm in front of z_fit and in
+ *     front of the face's nearest fitted point (the nose tip seen frontally) is OCCLUDED (a hand,
+ *     an object; the face's own parts hiding one another, the cheek over a turned-away contour
+ *     point or the nose over the far eye, are not); more than off_mm behind it is OFF_SURFACE (the background or the far
+ *     side beside a contour point: the landmark is visible, its depth is not the face's); a point
+ *     without a depth reading on a face that has depth is OCCLUDED (no evidence that it is seen).
+ *     The three are exclusive; the provisional flags of step 2 are replaced. Example: a hand
+ *     150 mm in front of the mouth gives dz = -150 mm at points 48..67 -> OCCLUDED; a frontal face
+ *     with nothing in front: no point OCCLUDED, a few OUTLIERs (jaw contour, nose bridge).
  *  Weights: weight_q15[i] (default 1.0; jaw contour 0.25: a 2D contour point's depth is the cheek
  *  in front of the 3D jaw vertex; inner lips 0.5: they border the mouth opening) times 0 for
  *  points without depth or occluded.
  * Without depth (depth == NULL, or fewer than min_points usable): POSE_PNP, a scaled-orthographic
  * linear start (affine fit, symmetric orthonormalisation) then pnp_iters Gauss-Newton steps on the
  * weighted reprojection error (left-multiplied small rotations, 6x6 normal equations solved by an
- * equilibrated fixed-point Cholesky). Occluded points known from depth keep weight 0.
+ * equilibrated fixed-point Cholesky). Points in front of the face depth keep weight 0; step 6
+ * classifies against the PnP pose when a depth map was given.
  * The same outputs either way; r.rms is the 3D residual of the rigid fit (Kabsch) or the
  * reprojection RMS (PnP).
  *
@@ -85,8 +97,10 @@ struct pose_depth { const uint16_t *mm; int w, h, stride; };
 struct pose_params {
     int depth_radius;           /* median window half-size, 0..3 (2: 5x5) */
     uint16_t z_min_mm, z_max_mm; /* valid depth readings (400, 4000) */
-    uint16_t gate_mm;           /* occluded if |z - face depth| > gate (60) */
-    uint16_t resid_mm;          /* occluded if the 3D residual after the first fit > this (25) */
+    uint16_t gate_mm;           /* out of the fit if |z - face depth| > gate (70) */
+    uint16_t resid_mm;          /* OUTLIER if the 3D residual after the first fit > this (15) */
+    uint16_t occl_mm;           /* OCCLUDED if the depth is this far in front of the fitted face (40) */
+    uint16_t off_mm;            /* OFF_SURFACE if this far behind it (50) */
     int min_points;             /* Kabsch needs this many weighted points, else PnP (12) */
     int pnp_iters;              /* Gauss-Newton iterations (10) */
     int refine_iters;           /* Gauss-Newton steps after Kabsch (3; 0 = pure Kabsch) */
@@ -94,7 +108,10 @@ struct pose_params {
     q15_t weight_q15[POSE_POINTS]; /* base weight per landmark */
 };
 
-enum { POSE_PT_DEPTH = 1, POSE_PT_OCCLUDED = 2, POSE_PT_USED = 4 };
+/* Per-point flags: DEPTH has a reading; OCCLUDED something in front of the face there (or no
+ * reading); USED weighted in the final rigid fit; OUTLIER misfits the rigid model (visible);
+ * OFF_SURFACE the reading is behind the face (background beside a contour point; visible). */
+enum { POSE_PT_DEPTH = 1, POSE_PT_OCCLUDED = 2, POSE_PT_USED = 4, POSE_PT_OUTLIER = 8, POSE_PT_OFF_SURFACE = 16 };
 enum { POSE_NONE = 0, POSE_KABSCH = 1, POSE_PNP = 2 };
 
 struct pose_result {
@@ -117,8 +134,8 @@ int pose_estimate(const struct pose_model *m, const struct pose_params *p, const
                   const struct lm_px_q8 *pts, const struct pose_depth *depth, struct pose_result *out);
 
 /* Steps, exposed for tests and for stages that want only part of it. */
-/* Step 1+2: fills out->pt_mm_q4, flags (DEPTH, OCCLUDED) and face_z; returns the number of points
- * with depth that are not occluded. */
+/* Step 1+2: fills out->pt_mm_q4, flags (DEPTH, provisional OCCLUDED / OFF_SURFACE from the gate)
+ * and face_z; returns the number of points with depth inside the gate. */
 int pose_lift(const struct pose_params *p, const struct pose_camera *c, const struct lm_px_q8 *pts,
               const struct pose_depth *depth, struct pose_result *out);
 /* Weighted rigid fit meas ~ R model + t over n <= POSE_POINTS points (mm_q4), w in Q15 (0 = unused).

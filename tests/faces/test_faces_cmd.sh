@@ -28,7 +28,8 @@ else
 fi
 
 # 2. The default scene with registered depth: the pose comes from the 3D fit, at the head distance
-#    the scene was built with; a "hand" 35 cm in front of the mouth marks the mouth points occluded.
+#    the scene was built with; no point is occluded; a "hand" at 500 mm (about 40 cm in front of
+#    the face) over the mouth marks every mouth point occluded and no eye point.
 $AB dump $B/default-capture.pcap "$T/dump" --depth registered --frames 1 >/dev/null 2>&1
 rgb=$(ls "$T"/dump/r-*.ppm | head -1); dep=$(ls "$T"/dump/d-*.pgm | head -1)
 $AB faces "$rgb" --depth "$dep" >"$T/d.json" 2>"$T/d.err"
@@ -38,6 +39,11 @@ m=$(jq -r '.pose.method' "$T/d.json" | head -1)
 echo "# default scene: pose $(jq -c '.pose' "$T/d.json" | head -1), scene head at $head_mm mm"
 check "with depth the pose comes from the 3D fit" '[ "$m" = kabsch ]'
 check "head distance within 60 mm of the scene's" "awk -v z=${z:-0} -v h=${head_mm:-0} 'BEGIN { d = z - h; if (d < 0) d = -d; exit !(d < 60) }'"
+# nothing is in front of the default scene's face: a point that misfits the rigid model is an
+# outlier, background beside the jaw is off the surface; neither is occlusion
+occ_free=$(jq '.occluded | length' "$T/d.json" | head -1)
+echo "# default scene, nothing in front of the face: ${occ_free:-?} of 68 points occluded"
+check "no point occluded on the unobstructed default scene" '[ "${occ_free:-1}" -eq 0 ]'
 # the hand: rows/columns around the mouth (points 48..67) set to 500 mm
 jq -r '[.points[48:68][] ] | map(.[0]) | min, max' "$T/d.json" | head -2 >"$T/mx"
 jq -r '[.points[48:68][] ] | map(.[1]) | min, max' "$T/d.json" | head -2 >"$T/my"
@@ -48,7 +54,7 @@ $AB faces "$rgb" --depth "$T/hand.pgm" >"$T/h.json" 2>/dev/null
 occ_mouth=$(jq '[.occluded[] | select(. >= 48)] | length' "$T/h.json" | head -1)
 occ_eyes=$(jq '[.occluded[] | select(. >= 36 and . < 48)] | length' "$T/h.json" | head -1)
 echo "# hand over the mouth: $occ_mouth of 20 mouth points occluded, $occ_eyes eye points; pose $(jq -c '.pose' "$T/h.json" | head -1)"
-check "a hand in front of the mouth marks the mouth points occluded, not the eyes" '[ "${occ_mouth:-0}" -ge 16 ] && [ "${occ_eyes:-1}" -eq 0 ]'
+check "a hand in front of the mouth marks the mouth points occluded, not the eyes" '[ "${occ_mouth:-0}" -eq 20 ] && [ "${occ_eyes:-1}" -eq 0 ]'
 $AB faces "$T/nonexistent.jpg" >/dev/null 2>"$T/e.err"
 rc=$?
 check "a missing image is an error naming the file" '[ $rc -ne 0 ] && grep -q nonexistent.jpg "$T/e.err"'

@@ -226,6 +226,29 @@ static int cmp_d(const void *a, const void *b) { double x = *(const double *)a, 
 #include <stdlib.h>
 static double median(double *v, int n) { qsort(v, (size_t)n, sizeof *v, cmp_d); return n & 1 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2; }
 
+/* Step 6 of pose.h: visibility against the fitted face. */
+static void ref_classify(const double (*m)[3], const struct pose_params *p, int has_depth, struct ref_pose *o)
+{
+    if (!has_depth) return;
+    const unsigned char not_seen = POSE_PT_OCCLUDED | POSE_PT_OFF_SURFACE;
+    double zfit[POSE_POINTS], front = 1e30;
+    for (int i = 0; i < POSE_POINTS; i++) {
+        zfit[i] = o->r[2][0] * m[i][0] + o->r[2][1] * m[i][1] + o->r[2][2] * m[i][2] + o->t[2];
+        if (zfit[i] < front) front = zfit[i];
+    }
+    for (int i = 0; i < POSE_POINTS; i++) {
+        unsigned char f = o->flags[i] & (unsigned char)~not_seen;
+        if (!(f & POSE_PT_DEPTH)) f |= POSE_PT_OCCLUDED;
+        else {
+            double dz = o->pt[i][2] - zfit[i];
+            if (dz < -p->occl_mm && o->pt[i][2] < front) f |= POSE_PT_OCCLUDED;
+            else if (dz > p->off_mm) f |= POSE_PT_OFF_SURFACE;
+        }
+        if (f & not_seen) f &= (unsigned char)~POSE_PT_OUTLIER;
+        o->flags[i] = f;
+    }
+}
+
 int ref_estimate(const double (*m)[3], const struct pose_params *p, const double cam[4], const double (*px)[2],
                  const struct pose_depth *d, struct ref_pose *o)
 {
@@ -253,11 +276,15 @@ int ref_estimate(const double (*m)[3], const struct pose_params *p, const double
     if (na) {
         double fz = ni ? median(inner, ni) : median(all, na);
         for (int i = 0; i < POSE_POINTS; i++)
-            if ((o->flags[i] & POSE_PT_DEPTH) && fabs(zs[i] - fz) > p->gate_mm) o->flags[i] |= POSE_PT_OCCLUDED;
+            if (o->flags[i] & POSE_PT_DEPTH) {
+                if (zs[i] - fz < -p->gate_mm) o->flags[i] |= POSE_PT_OCCLUDED;
+                else if (zs[i] - fz > p->gate_mm) o->flags[i] |= POSE_PT_OFF_SURFACE;
+            }
     }
+    const unsigned char not_seen = POSE_PT_OCCLUDED | POSE_PT_OFF_SURFACE;
     int n = 0;
     for (int i = 0; i < POSE_POINTS; i++) {
-        w[i] = ((o->flags[i] & POSE_PT_DEPTH) && !(o->flags[i] & POSE_PT_OCCLUDED)) ? p->weight_q15[i] / 32768.0 : 0;
+        w[i] = ((o->flags[i] & POSE_PT_DEPTH) && !(o->flags[i] & not_seen)) ? p->weight_q15[i] / 32768.0 : 0;
         n += w[i] > 0;
     }
     if (n >= p->min_points && !ref_kabsch(m, o->pt, w, POSE_POINTS, o->r, o->t)) {
@@ -284,14 +311,16 @@ int ref_estimate(const double (*m)[3], const struct pose_params *p, const double
             memcpy(o->r, r2, sizeof r2);
             memcpy(o->t, t2, sizeof t2);
             for (int i = 0; i < POSE_POINTS; i++)
-                if (w[i] > 0 && w2[i] == 0) o->flags[i] |= POSE_PT_OCCLUDED;
+                if (w[i] > 0 && w2[i] == 0) o->flags[i] |= POSE_PT_OUTLIER;
+            memcpy(w, w2, sizeof w);
         }
         if (p->refine_iters > 0) {
             double w2d[POSE_POINTS], wz[POSE_POINTS], r3[3][3], t3[3];
             for (int i = 0; i < POSE_POINTS; i++) {
-                int used = (o->flags[i] & POSE_PT_DEPTH) && !(o->flags[i] & POSE_PT_OCCLUDED);
-                w2d[i] = (o->flags[i] & POSE_PT_OCCLUDED) ? 0 : p->weight_q15[i] / 32768.0;
-                wz[i] = used ? p->weight_q15[i] / 32768.0 * p->depth_w_q15 / 32768.0 : 0;
+                unsigned char f = o->flags[i];
+                w2d[i] = (f & POSE_PT_OCCLUDED) ? 0 : (f & POSE_PT_OUTLIER) ? (double)(p->weight_q15[i] / 4) / 32768.0
+                                                                          : p->weight_q15[i] / 32768.0;
+                wz[i] = w[i] > 0 ? w[i] * p->depth_w_q15 / 32768.0 : 0;
             }
             memcpy(r3, o->r, sizeof r3);
             memcpy(t3, o->t, sizeof t3);
@@ -301,6 +330,7 @@ int ref_estimate(const double (*m)[3], const struct pose_params *p, const double
             }
         }
         o->method = POSE_KABSCH;
+        ref_classify(m, p, na > 0, o);
         ref_euler(o->r, &o->yaw, &o->pitch, &o->roll);
         return 0;
     }
@@ -308,6 +338,7 @@ int ref_estimate(const double (*m)[3], const struct pose_params *p, const double
     int rc = ref_pnp(m, px, w, POSE_POINTS, cam, p->pnp_iters, o->r, o->t);
     if (rc) return rc;
     o->method = POSE_PNP;
+    ref_classify(m, p, na > 0, o);
     ref_euler(o->r, &o->yaw, &o->pitch, &o->roll);
     return 0;
 }

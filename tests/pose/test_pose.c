@@ -342,10 +342,81 @@ TEST(pose_occluder_flagged)
     NOTE("occluder over the mouth: %d of %d mouth points not flagged, %d brow/nose/eye points flagged, max %.2f deg",
          missed, trials * 20, false_flags, max_deg);
     CHECK_EQ_INT(missed, 0);
-    /* Known: with the mouth gone the residual pass also drops a few remaining points (under one
-     * per capture: the nose wing 31 and inner eye corners 39/40 beside the hand's edge). */
-    CHECK(false_flags <= 2 * trials);
+    /* occlusion is judged against the fitted face: a point beside the hand whose fit residual is
+     * large is an outlier, not occluded */
+    CHECK(false_flags <= trials / 10);
     CHECK(max_deg < 3.0);
+}
+
+/* Visibility without an occluder: nothing is OCCLUDED; landmarks pushed off the face onto the wall
+ * are OFF_SURFACE, a face bulging 20 mm out of the model (a bigger nose) gives OUTLIERs; neither is
+ * occlusion. */
+TEST(pose_visibility_no_occluder)
+{
+    need_mesh();
+    uint32_t seed = 303;
+    int trials = 40, occl = 0, outl = 0, off = 0, off_jaw = 0, occl_jaw = 0, occl_nose = 0, outl_nose = 0;
+    for (int trial = 0; trial < trials; trial++) {
+        struct scene s;
+        random_scene(&s, &seed, 0.5);
+        syn_render(depth, &mesh, s.r, s.t, cam, 2500, 1.5, 0.02, &seed);
+        struct pose_result res;
+        struct ref_pose ref;
+        double deg, mm;
+        run_capture(&s, 1, &res, &ref, &deg, &mm);
+        for (int i = 0; i < POSE_POINTS; i++) {
+            occl += (res.flags[i] & POSE_PT_OCCLUDED) != 0;
+            outl += (res.flags[i] & POSE_PT_OUTLIER) != 0;
+            off += (res.flags[i] & POSE_PT_OFF_SURFACE) != 0;
+            CHECK_EQ_INT(res.flags[i] & (POSE_PT_OCCLUDED | POSE_PT_OFF_SURFACE),
+                         ref.flags[i] & (POSE_PT_OCCLUDED | POSE_PT_OFF_SURFACE));
+        }
+        /* the jaw contour (0..16) moved outwards by 0.25 IOD, past the silhouette onto the wall */
+        struct scene j = s;
+        double iod = hypot(s.px[45][0] - s.px[36][0], s.px[45][1] - s.px[36][1]);
+        for (int i = 0; i <= 16; i++) {
+            double dx = s.px[i][0] - s.px[30][0], dy = s.px[i][1] - s.px[30][1], l = hypot(dx, dy);
+            j.px[i][0] = s.px[i][0] + 0.25 * iod * dx / l;
+            j.px[i][1] = s.px[i][1] + 0.25 * iod * dy / l;
+            j.q8[i].x = (int32_t)lround(j.px[i][0] * 256);
+            j.q8[i].y = (int32_t)lround(j.px[i][1] * 256);
+            j.px[i][0] = j.q8[i].x / 256.0;
+            j.px[i][1] = j.q8[i].y / 256.0;
+        }
+        run_capture(&j, 1, &res, &ref, &deg, &mm);
+        for (int i = 0; i <= 16; i++) {
+            off_jaw += (res.flags[i] & POSE_PT_OFF_SURFACE) != 0;
+            occl_jaw += (res.flags[i] & POSE_PT_OCCLUDED) != 0;
+        }
+        /* the nose (27..35) 20 mm nearer than the model's: misfit, not occlusion */
+        syn_render(depth, &mesh, s.r, s.t, cam, 2500, 1.5, 0.02, &seed);
+        uint16_t zn[9];
+        for (int i = 27; i <= 35; i++) { /* the rendered depth at the point (a neighbour if it dropped out) */
+            long u = lround(s.px[i][0]), v = lround(s.px[i][1]);
+            zn[i - 27] = 0;
+            for (int k = 0; k < 9 && !zn[i - 27]; k++) zn[i - 27] = depth[(v + k / 3 - 1) * SYN_W + u + k % 3 - 1];
+        }
+        for (int i = 27; i <= 35; i++) {
+            int u = (int)lround(s.px[i][0]), v = (int)lround(s.px[i][1]);
+            syn_occlude(depth, u - 2, v - 2, u + 3, v + 3, (uint16_t)(zn[i - 27] - 20));
+        }
+        run_capture(&s, 1, &res, &ref, &deg, &mm);
+        for (int i = 27; i <= 35; i++) {
+            occl_nose += (res.flags[i] & POSE_PT_OCCLUDED) != 0;
+            outl_nose += (res.flags[i] & POSE_PT_OUTLIER) != 0;
+        }
+    }
+    NOTE("no occluder, %d captures: %d points occluded, %d outliers, %d off the surface", trials, occl, outl, off);
+    NOTE("jaw contour pushed onto the wall: %d of %d off the surface, %d occluded; nose 20 mm proud: %d of %d outliers, "
+         "%d occluded", off_jaw, trials * 17, occl_jaw, outl_nose, trials * 9, occl_nose);
+    CHECK_EQ_INT(occl, 0);
+    /* Known: at |yaw| > 30 deg the far-side points already lie behind the face's own nose or cheek
+     * (the synthetic landmarks are the hidden mesh vertices); moved or bumped further they can pass
+     * both occlusion tests (a few per hundred) */
+    CHECK(occl_jaw <= trials / 10);
+    CHECK(off_jaw >= trials * 17 * 8 / 10);
+    CHECK(occl_nose <= trials / 10);
+    CHECK(outl_nose >= trials * 9 / 3);
 }
 
 TEST(pose_depth_missing_falls_back)
@@ -413,6 +484,7 @@ int main(void)
     RUN(pose_depth_pure_kabsch);
     RUN(pose_pnp_synthetic);
     RUN(pose_occluder_flagged);
+    RUN(pose_visibility_no_occluder);
     RUN(pose_depth_missing_falls_back);
     RUN(pose_no_allocation);
     RUN(pose_bad_arguments);
