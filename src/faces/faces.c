@@ -11,6 +11,7 @@ struct faces {
     struct avb_det_model *dm;
     struct avb_det *det;
     struct avb_det_params dp;
+    struct avb_det *det_roi;          /* re-anchoring's own detector */
     struct trk trk;
     struct pose_params pp;
     struct pose_camera cam;
@@ -30,6 +31,7 @@ int faces_init(struct faces **out, const struct faces_settings *s, struct avb_ar
     snprintf(path, sizeof path, "%s/face_cascade.bin", s->models);
     if ((r = avb_det_model_load_file(&f->dm, path, a)) != 0) return r;
     if ((r = avb_det_init(&f->det, f->dm, a, w, h)) != 0) return r;
+    if ((r = avb_det_init(&f->det_roi, f->dm, a, w, h)) != 0) return r;
     avb_det_params_default(&f->dp, f->dm);
     f->dp.window_budget = (uint32_t)s->detect_budget;
     struct trk_params tp;
@@ -37,6 +39,8 @@ int faces_init(struct faces **out, const struct faces_settings *s, struct avb_ar
     tp.max_faces = s->max_faces;
     tp.img_w = w;
     tp.img_h = h;
+    tp.reanchor_frames = s->reanchor_frames;
+    tp.reid_ms = s->reid_ms;
     if ((r = trk_init(&f->trk, &tp)) != 0) return r;
     pose_params_default(&f->pp);
     pose_camera_kinect(&f->cam);
@@ -65,6 +69,8 @@ int faces_frame(struct faces *f, const uint8_t *luma, const uint8_t *avg, const 
         if (trk_box(&f->trk, i, &b)) continue;
         if (lm_fit_fixed(f->lm, avg, f->w, f->h, f->w, &b, &s) == 0) trk_observe(&f->trk, i, &s, tdp);
     }
+    struct faces_anchor fa = { &f->trk, f->det_roi, f->dm, &f->dp, f->lm, f->w, f->h, f->s.depth_gating };
+    faces_anchor_frame(&fa, luma, avg, reg_mm, (uint32_t)(f->cam.fx_q8 >> 4));
     memset(&out->det, 0, sizeof out->det);
     out->detected = 0;
     if (trk_detect_wanted(&f->trk)) {
@@ -99,3 +105,5 @@ int faces_frame(struct faces *f, const uint8_t *luma, const uint8_t *avg, const 
     }
     return out->n;
 }
+
+uint32_t faces_reanchor_count(const struct faces *f) { return f->trk.reanchors; }

@@ -12,7 +12,8 @@
  * it the detector searches fully and the pose comes from PnP.
  * Output: struct faces_out, a plain struct of up to TRK_MAX_FACES faces (copyable into a triple
  * buffer for the outputs). Work per frame: at most max_faces landmark fits for tracks, plus the
- * detector's budget and at most FACES_MAX_NEW fits of new detections; no allocation after init.
+ * detector's budget and at most FACES_MAX_NEW fits of new detections, plus one re-anchoring check
+ * (a detector sweep on a region around one track and a fit) every few frames; no allocation after init.
  * Models: build/models/lm68.bin and build/models/face_cascade.bin (faces.models folder). */
 #ifndef AVB_FACES_H
 #define AVB_FACES_H
@@ -35,6 +36,8 @@ struct faces_settings {
     int detect_budget;         /* detector windows per frame; 0 = a whole sweep per frame */
     bool depth_gating;
     char models[FACES_MODELS_MAX];
+    int reanchor_frames;       /* landmarks checked against a fresh detection every N frames (0 = never) */
+    int reid_ms;               /* a lost face found again within this time gets its id back (0 = never) */
 };
 extern const struct avb_cfg_key faces_cfg_keys[];
 
@@ -63,4 +66,21 @@ void faces_reset(struct faces *f);
 void faces_set_detect_budget(struct faces *f, uint32_t windows);
 int faces_frame(struct faces *f, const uint8_t *luma, const uint8_t *avg, const uint16_t *reg_mm,
                 uint64_t t_ns, struct faces_out *out);
+/* Re-anchors so far (a track's landmarks replaced by a fresh detection's fit; track.h). */
+uint32_t faces_reanchor_count(const struct faces *f);
+
+/* Re-anchoring, one track per frame (faces_anchor.c): the detector on a small region around the
+ * track that is due (trk_reanchor_due), the landmark fit from the best detection, trk_reanchor.
+ * Work: one detector sweep over about (2 box sides)^2 at 0.7..1.4x the track's scale, one fit. */
+struct faces_anchor {
+    struct trk *trk;
+    struct avb_det *det;                /* a detector of its own (the main one keeps its sweep) */
+    const struct avb_det_model *dm;
+    const struct avb_det_params *dp;
+    const struct lm_model *lm;
+    int w, h;                           /* image size; stride = w */
+    bool depth_gating;                  /* the region's detector is depth-gated (with depth) */
+};
+int faces_anchor_frame(const struct faces_anchor *a, const uint8_t *luma, const uint8_t *avg, const uint16_t *reg_mm,
+                       uint32_t fx_q4);
 #endif

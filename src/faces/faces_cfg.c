@@ -8,6 +8,8 @@ const struct avb_cfg_key faces_cfg_keys[] = {
     AVB_CFG_INT(FS, detect_budget, 0, 10000000, "20000", "detector windows evaluated per frame while looking for new faces; 0 = a whole sweep every frame"),
     AVB_CFG_BOOL(FS, depth_gating, "true", "with depth, search only window sizes and places where a head-sized foreground object is"),
     AVB_CFG_STRING(FS, models, "build/models", "folder of the converted models lm68.bin and face_cascade.bin"),
+    AVB_CFG_INT(FS, reanchor_frames, 0, 1000, "10", "every N frames one track's landmarks are compared with a fresh detection's fit around it and replaced when they drifted; 0 = never"),
+    AVB_CFG_INT(FS, reid_ms, 0, 60000, "2000", "a face lost for at most this long and found again where it was lost, at its size and distance, gets its old id back; 0 = never"),
     { 0 },
 };
 #undef FS

@@ -31,6 +31,10 @@ void trk_params_default(struct trk_params *p)
     p->euro.min_cutoff_q16 = 32768; /* 0.5 Hz */
     p->euro.beta_q16 = 3277;        /* 0.05 per px/s */
     p->euro.d_cutoff_q16 = 65536;   /* 1.0 Hz */
+    p->reanchor_frames = 10;
+    p->reanchor_q16 = 5243;         /* 0.08 IOD */
+    p->reid_ms = 2000;
+    p->reid_dist_q16 = 98304;       /* 1.5 box sides */
 }
 
 int trk_init(struct trk *t, const struct trk_params *p)
@@ -46,6 +50,8 @@ int trk_init(struct trk *t, const struct trk_params *p)
     else if (p->new_iou_pct < 1 || p->new_iou_pct > 100 || p->dup_iou_pct < 1 || p->dup_iou_pct > 100) bad = "iou percentages";
     else if (p->iod_min_mm >= p->iod_max_mm || p->z_min_mm >= p->z_max_mm || p->fx_q8 <= 0) bad = "depth limits / fx_q8";
     else if (p->euro.min_cutoff_q16 <= 0 || p->euro.beta_q16 < 0 || p->euro.d_cutoff_q16 <= 0) bad = "euro parameters";
+    else if (p->reanchor_frames < 0 || p->reanchor_q16 <= 0) bad = "reanchor_frames (>= 0) / reanchor_q16 (> 0)";
+    else if (p->reid_ms < 0 || p->reid_dist_q16 <= 0) bad = "reid_ms (>= 0) / reid_dist_q16 (> 0)";
     if (bad) {
         LOG_E("track", "init: bad parameter %s", bad);
         return -EINVAL;
@@ -59,6 +65,7 @@ int trk_init(struct trk *t, const struct trk_params *p)
 void trk_reset(struct trk *t)
 {
     for (int i = 0; i < TRK_MAX_FACES; i++) memset(&t->face[i], 0, sizeof t->face[i]);
+    memset(t->lost, 0, sizeof t->lost); /* a scene cut: nobody comes back */
 }
 
 int trk_count(const struct trk *t)
@@ -190,9 +197,18 @@ static void accept(struct trk *t, struct trk_face *f, const struct lm_shape *s, 
     trk_box_from_shape(s->q8, &nb);
     int32_t c[2] = { (nb.left + nb.right) * 128, (nb.top + nb.bottom) * 128 }; /* centre, px Q8 */
     if (!first) {
-        /* move per frame since the last accepted fit (coasted frames in between) */
+        /* move per frame since the last accepted fit (coasted frames in between); a move against
+         * the velocity (a reversal, or a fit that jittered back) restarts it from zero instead of
+         * averaging, so the prediction never overshoots a turning face by more than one move */
         int32_t k = (int32_t)f->bad_frames + 1;
-        for (int i = 0; i < 2; i++) f->vel_q8[i] = (f->vel_q8[i] + (c[i] - f->c_q8[i]) / k) / 2;
+        for (int i = 0; i < 2; i++) {
+            int32_t m = (c[i] - f->c_q8[i]) / k;
+            f->vel_q8[i] = (int64_t)m * f->vel_q8[i] < 0 ? 0 : (f->vel_q8[i] + m) / 2;
+        }
+        f->since_anchor++;
+    } else {
+        f->since_anchor = 0;
+        f->drift_q16 = -1;
     }
     f->c_q8[0] = c[0];
     f->c_q8[1] = c[1];
@@ -209,6 +225,7 @@ static void accept(struct trk *t, struct trk_face *f, const struct lm_shape *s, 
         f->smooth[i].y = (int32_t)avb_rshift_round(y, 8);
     }
     f->raw = *s;
+    f->raw_side = nb.right - nb.left;
     f->box = nb;
     box_shift(&f->box, f->vel_q8);
     f->z_mm = z;
@@ -223,6 +240,53 @@ static void coast(struct trk_face *f, int why)
     f->last_bad = (uint32_t)why;
     f->state = TRK_COASTING;
     box_shift(&f->box, f->vel_q8);
+    /* no measurement: the velocity fades (a bad fit's slide is not carried on for long) */
+    f->vel_q8[0] /= 2;
+    f->vel_q8[1] /= 2;
+}
+
+/* ---- re-identification: recently lost tracks ---- */
+
+static void lost_push(struct trk *t, const struct trk_face *f)
+{
+    if (!t->p.reid_ms) return;
+    int k = 0;
+    for (int i = 1; i < TRK_LOST_MAX; i++) /* a free entry, else the oldest */
+        if (t->lost[k].id && (!t->lost[i].id || t->lost[i].t_ns < t->lost[k].t_ns)) k = i;
+    struct trk_lost *e = &t->lost[k];
+    e->id = f->id;
+    e->c_q8[0] = f->c_q8[0];
+    e->c_q8[1] = f->c_q8[1];
+    e->side = f->raw_side;
+    e->z_mm = f->z_mm;
+    e->t_ns = f->t_ns;
+}
+
+/* The id a new face at centre c (px Q8), side (px), depth z (0 = none) takes back, or 0. */
+static uint32_t lost_match(struct trk *t, const int32_t c[2], int32_t side, int32_t z)
+{
+    int best = -1;
+    int64_t best_d2 = 0;
+    uint64_t window = (uint64_t)t->p.reid_ms * 1000000ull;
+    for (int i = 0; i < TRK_LOST_MAX; i++) {
+        struct trk_lost *e = &t->lost[i];
+        if (!e->id) continue;
+        if (t->t_ns > e->t_ns + window) { e->id = 0; continue; } /* expired */
+        if ((int64_t)side * 65536 > (int64_t)e->side * t->p.max_scale_q16 ||
+            (int64_t)e->side * 65536 > (int64_t)side * t->p.max_scale_q16)
+            continue;
+        if (z && e->z_mm && (z - e->z_mm > t->p.max_dz_mm || e->z_mm - z > t->p.max_dz_mm)) continue;
+        int64_t dx = c[0] - e->c_q8[0], dy = c[1] - e->c_q8[1], d2 = dx * dx + dy * dy;
+        int64_t lim = avb_rshift_round((int64_t)(side > e->side ? side : e->side) * 256 * t->p.reid_dist_q16, 16);
+        if (d2 > lim * lim || (best >= 0 && d2 >= best_d2)) continue;
+        best = i;
+        best_d2 = d2;
+    }
+    if (best < 0) return 0;
+    uint32_t id = t->lost[best].id;
+    t->lost[best].id = 0;
+    t->reids++;
+    return id;
 }
 
 int trk_observe(struct trk *t, int slot, const struct lm_shape *s, const struct trk_depth *d)
@@ -299,8 +363,12 @@ int trk_add(struct trk *t, const struct lm_box *box, const struct lm_shape *s, c
     if (depth_check(&t->p, s->q8, d, &z)) return -EBADMSG;
     struct trk_face *f = &t->face[slot];
     memset(f, 0, sizeof *f);
-    f->id = t->next_id++;
-    if (!t->next_id) t->next_id = 1;
+    int32_t c[2] = { (nb.left + nb.right) * 128, (nb.top + nb.bottom) * 128 };
+    f->id = lost_match(t, c, nb.right - nb.left, z);
+    if (!f->id) {
+        f->id = t->next_id++;
+        if (!t->next_id) t->next_id = 1;
+    }
     f->box = *box;
     f->observed = 1;
     accept(t, f, s, z, 1);
@@ -319,9 +387,11 @@ int trk_end(struct trk *t)
     for (int i = 0; i < TRK_MAX_FACES; i++) {
         struct trk_face *f = &t->face[i];
         if (!f->id) continue;
-        if (f->bad_frames >= (uint32_t)t->p.lost_frames ||
-            (t->p.confirm_frames > 0 && f->since_confirm > (uint32_t)t->p.confirm_frames))
+        if (f->bad_frames >= (uint32_t)t->p.lost_frames) {
+            lost_push(t, f); /* lost: it may come back */
             memset(f, 0, sizeof *f);
+        } else if (t->p.confirm_frames > 0 && f->since_confirm > (uint32_t)t->p.confirm_frames)
+            memset(f, 0, sizeof *f); /* never confirmed: not a face, not remembered */
     }
     for (int i = 0; i < TRK_MAX_FACES; i++)
         for (int j = 0; j < TRK_MAX_FACES; j++) {
@@ -334,4 +404,72 @@ int trk_end(struct trk *t)
         }
     t->in_frame = 0;
     return trk_count(t);
+}
+
+/* ---- re-anchoring ---- */
+
+int trk_reanchor_due(const struct trk *t)
+{
+    if (!t || t->p.reanchor_frames <= 0) return -1;
+    int best = -1;
+    /* a track that went bad this frame first (its fit slid off: recover it from a detection
+     * before it is lost), then the longest-unchecked accepted one */
+    for (int i = 0; i < TRK_MAX_FACES && best < 0; i++)
+        if (t->face[i].id && t->face[i].state == TRK_COASTING && t->face[i].observed) best = i;
+    if (best >= 0) return best;
+    for (int i = 0; i < TRK_MAX_FACES; i++) {
+        const struct trk_face *f = &t->face[i];
+        if (!f->id || f->state != TRK_ACTIVE || f->since_anchor < (uint32_t)t->p.reanchor_frames) continue;
+        if (best < 0 || f->since_anchor > t->face[best].since_anchor) best = i;
+    }
+    return best;
+}
+
+int trk_search_box(const struct trk *t, int slot, struct lm_box *roi)
+{
+    if (!t || !roi || slot < 0 || slot >= TRK_MAX_FACES) return -EINVAL;
+    const struct trk_face *f = &t->face[slot];
+    if (!f->id) return -ENOENT;
+    int32_t m = f->box.right - f->box.left;
+    roi->left = f->box.left - m < 0 ? 0 : f->box.left - m;
+    roi->top = f->box.top - m < 0 ? 0 : f->box.top - m;
+    roi->right = f->box.right + m >= t->p.img_w ? t->p.img_w - 1 : f->box.right + m;
+    roi->bottom = f->box.bottom + m >= t->p.img_h ? t->p.img_h - 1 : f->box.bottom + m;
+    return roi->right > roi->left && roi->bottom > roi->top ? 0 : -ENOENT;
+}
+
+int trk_reanchor(struct trk *t, int slot, const struct lm_box *det, const struct lm_shape *fresh, const struct trk_depth *d)
+{
+    if (!t || slot < 0 || slot >= TRK_MAX_FACES) return -EINVAL;
+    struct trk_face *f = &t->face[slot];
+    if (!f->id) return -ENOENT;
+    if (!det || !fresh) { /* nothing found on the track: look again in half the interval */
+        f->since_anchor = (uint32_t)t->p.reanchor_frames / 2;
+        return 0;
+    }
+    f->since_anchor = 0;
+    f->since_confirm = 0;
+    int64_t iod = iod_q8(fresh->q8), sum = 0;
+    for (int i = 0; i < LM_POINTS; i++) {
+        int64_t dx = f->raw.q8[i].x - fresh->q8[i].x, dy = f->raw.q8[i].y - fresh->q8[i].y;
+        sum += avb_isqrt64((uint64_t)(dx * dx + dy * dy));
+    }
+    if (iod <= 0) return -EBADMSG;
+    f->drift_q16 = (q16_t)avb_div_round(sum * 65536, iod * LM_POINTS);
+    int recover = f->state == TRK_COASTING; /* no good fit this frame: the fresh one is all there is */
+    if (!recover && f->drift_q16 <= t->p.reanchor_q16) return 0;
+    struct lm_box nb;
+    trk_box_from_shape(fresh->q8, &nb);
+    int64_t ncx = ((int64_t)nb.left + nb.right) / 2, ncy = ((int64_t)nb.top + nb.bottom) / 2;
+    if (ncx < 0 || ncy < 0 || ncx >= t->p.img_w || ncy >= t->p.img_h) return -EBADMSG;
+    int32_t z;
+    if (depth_check(&t->p, fresh->q8, d, &z)) return -EBADMSG;
+    if (recover && z && f->z_mm && (z - f->z_mm > t->p.max_dz_mm || f->z_mm - z > t->p.max_dz_mm)) return -EBADMSG;
+    /* the fresh fit replaces the drifted one: smoothing restarts there, velocity and id stay */
+    q16_t drift = f->drift_q16;
+    accept(t, f, fresh, z, 1);
+    f->drift_q16 = drift;
+    f->reanchors++;
+    t->reanchors++;
+    return 1;
 }

@@ -85,6 +85,10 @@ struct trk_params {
     uint16_t z_min_mm, z_max_mm; /* valid depth readings (400, 4000) */
     int32_t fx_q8;            /* focal length, px Q8 (525 -> 134400) */
     struct trk_euro_params euro;
+    int reanchor_frames;      /* check an accepted track against a fresh detection every N frames (10; 0 = off) */
+    q16_t reanchor_q16;       /* re-anchor when the fresh fit differs by more than this mean point distance, IODs (0.08) */
+    int reid_ms;              /* a lost track's id is given back to a face found within this time (2000; 0 = off) */
+    q16_t reid_dist_q16;      /* ... whose centre is within this many box sides of where it was lost (1.5) */
 };
 
 /* A registered depth map (mm, 0 = none), same pixels as the landmarks. */
@@ -99,18 +103,29 @@ struct trk_face {
     uint32_t last_bad;        /* TRK_BAD_* of the last bad frame */
     struct lm_box box;        /* the box to fit on the next frame */
     struct lm_shape raw;      /* last accepted fit */
+    int32_t raw_side;         /* side of raw's box (px) */
     struct lm_px_q8 smooth[LM_POINTS]; /* one-euro filtered landmarks */
     int32_t z_mm;             /* median inner-landmark depth of the last accepted frame, 0 without */
     int32_t vel_q8[2];        /* smoothed box-centre velocity, px Q8 per frame */
     int32_t c_q8[2];          /* centre of the last accepted landmark box (before prediction), px Q8 */
     uint64_t t_ns;            /* timestamp of the last accepted frame */
+    uint32_t since_anchor;    /* accepted frames since the landmarks were last checked against a detection */
+    q16_t drift_q16;          /* last check: mean point distance of the tracked to the fresh fit, IODs (-1 none) */
+    uint32_t reanchors;       /* times this track's landmarks were replaced by a fresh fit */
     int observed;             /* internal: observed in the current frame */
     struct trk_euro euro[TRK_COORDS];
 };
 
+#define TRK_LOST_MAX 8
+/* A recently lost track (re-identification): where and when it was last accepted. */
+struct trk_lost { uint32_t id; int32_t c_q8[2]; int32_t side; int32_t z_mm; uint64_t t_ns; };
+
 struct trk {
     struct trk_params p;
     struct trk_face face[TRK_MAX_FACES];
+    struct trk_lost lost[TRK_LOST_MAX];
+    uint32_t reanchors;       /* re-anchors over all tracks */
+    uint32_t reids;           /* ids given back by re-identification */
     uint32_t next_id;
     uint64_t t_ns;
     int in_frame;
@@ -138,6 +153,22 @@ int trk_add(struct trk *t, const struct lm_box *box, const struct lm_shape *s, c
  * dropped. Returns the number of occupied slots. */
 int trk_end(struct trk *t);
 int trk_count(const struct trk *t);
+
+/* Re-anchoring (between the observe loop and trk_end). The slot whose landmarks are due for a
+ * check against a fresh detection, one per frame, or -1: a track whose fit was bad this frame
+ * (recovery: its fit slid off the face), else the accepted track longest unchecked for at least
+ * reanchor_frames frames. */
+int trk_reanchor_due(const struct trk *t);
+/* The region to search for slot's face: its box grown by one side on every side, clipped to the
+ * image (inclusive corners). */
+int trk_search_box(const struct trk *t, int slot, struct lm_box *roi);
+/* The check: det = the detection on the track (NULL: none found, checked again in half the
+ * interval), fresh = the landmark fit from det's box. drift = mean distance of the track's
+ * accepted points to fresh's, in fresh's outer IODs; above reanchor_q16 (or always, for a track
+ * that was bad this frame, if fresh passes its depth-jump check) the track takes the fresh fit
+ * (box, landmarks, smoothing restarted, accepted this frame; the id stays). 1 re-anchored, 0 consistent,
+ * -EINVAL, -ENOENT (empty slot), -EBADMSG (fresh fails the depth/outside checks: kept as is). */
+int trk_reanchor(struct trk *t, int slot, const struct lm_box *det, const struct lm_shape *fresh, const struct trk_depth *d);
 
 /* The box rule above without the velocity term. */
 void trk_box_from_shape(const struct lm_px_q8 *pts, struct lm_box *box);

@@ -17,3 +17,21 @@ tests_track_CFLAGS += -DTRK_BUILD_DIR='"$(B)"'
 TESTS += test_track_video
 test_track_video_SRCS := tests/track/test_track_video.c tests/support/alloc_count.c
 test_track_video_MODS := track pose posecanon detect landmarks core
+
+# dlib's HOG detector + shape predictor on every frame of a clip: the landmark reference of the
+# drift figures (a test tool; its output is cached under build/test-data/track/).
+TRK_CLIP_ORACLE := $(B)/tools/trk_clip_oracle
+EXTRA_TEST += $(TRK_CLIP_ORACLE)
+$(TRK_CLIP_ORACLE): tests/track/trk_clip_oracle.cpp
+	@mkdir -p $(@D)
+	$(CXX) -std=c++17 $(OPT) -Wall -Wextra -Werror $$(pkg-config --cflags dlib-1 opencv4) -o $@ $< \
+	    $$(pkg-config --libs dlib-1 opencv4)
+
+# The face stages (faces_frame) on the interview clips against the dlib reference (drift) and on
+# the four-person scene (ids).
+TESTS += test_track_clips
+test_track_clips_SRCS := tests/track/test_track_clips.c
+test_track_clips_MODS := faces track detect landmarks pose posecanon preprocess input kinect usb core
+test_track_clips_LDLIBS := $(shell pkg-config --libs opencv4 2>/dev/null)
+tests_track_CFLAGS += -DTRK_LM_DAT='"$(LM_DAT)"'
+EXTRA_TEST += $(B)/test-data/loop4-150.pcap $(B)/avatarbox

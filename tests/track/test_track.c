@@ -191,10 +191,12 @@ TEST(four_faces_crossing_paths)
 }
 
 /* B passes behind A: with depth the hidden B coasts and keeps its id when the gap is short. */
-static void occluded_crossing(int use_depth, double speed, uint32_t *id_b_before, uint32_t *id_b_after, int *hidden_frames)
+static void occluded_crossing(const struct trk_params *p, double speed, uint32_t *id_b_before, uint32_t *id_b_after,
+                              int *hidden_frames)
 {
+    const int use_depth = 1;
     struct trk t;
-    trk_init(&t, &tp);
+    trk_init(&t, p);
     sim_init(&sc, 7);
     *id_b_before = *id_b_after = 0;
     *hidden_frames = 0;
@@ -218,40 +220,192 @@ TEST(occluded_crossing_keeps_id_with_depth)
 {
     uint32_t before, after;
     int hidden;
-    occluded_crossing(1, 12, &before, &after, &hidden);
+    occluded_crossing(&tp, 12, &before, &after, &hidden);
     NOTE("fast crossing with depth: B hidden %d frames, id %u before, %u after", hidden, before, after);
     CHECK(hidden >= 2 && hidden < tp.lost_frames);
     CHECK(before != 0);
     CHECK_EQ_INT(after, before);
-    /* a slow crossing hides B for longer than lost_frames: dropped, re-detected with a new id */
-    occluded_crossing(1, 3, &before, &after, &hidden);
-    NOTE("slow crossing with depth: B hidden %d frames, id %u before, %u after", hidden, before, after);
+    /* a slow crossing hides B for longer than lost_frames: dropped, found again where it went
+     * (at its size and depth) within reid_ms, so re-identification gives it its id back */
+    occluded_crossing(&tp, 3, &before, &after, &hidden);
+    NOTE("slow crossing with depth: B hidden %d frames (%.1f s), id %u before, %u after", hidden, hidden / 30.0, before, after);
     CHECK(hidden > tp.lost_frames);
+    CHECK(hidden / 30.0 * 1000 < tp.reid_ms);
+    CHECK(before != 0);
+    CHECK_EQ_INT(after, before);
+    /* without re-identification it gets a new one */
+    struct trk_params p = tp;
+    p.reid_ms = 0;
+    occluded_crossing(&p, 3, &before, &after, &hidden);
+    NOTE("slow crossing, re-identification off: id %u before, %u after", before, after);
     CHECK(before != 0 && after != 0 && after != before);
 }
 
-TEST(leave_and_reenter_new_id)
+/* Out of the image to the right and back after `away` frames; returns the frame count between the
+ * drop and the return. */
+static void leave_and_return(const struct trk_params *p, int away, uint32_t *id_first, uint32_t *id_second,
+                              int *out_frame, int *dropped_frame)
 {
     struct trk t;
-    trk_init(&t, &tp);
+    trk_init(&t, p);
     sim_init(&sc, 9);
-    uint32_t id_first = 0, id_second = 0;
-    int out_frame = -1, dropped_frame = -1;
-    for (int fr = 0; fr < 160; fr++) {
-        /* out to the right and back: x 320 -> 720 -> 320 */
-        double x = fr < 80 ? 320 + 5 * fr : 720 - 5 * (fr - 80);
+    *id_first = *id_second = 0;
+    *out_frame = *dropped_frame = -1;
+    for (int fr = 0; fr < 160 + away; fr++) {
+        /* x 320 -> 720, `away` frames at 720, back to 320 */
+        double x = fr < 80 ? 320 + 5 * fr : fr < 80 + away ? 720 : 720 - 5 * (fr - 80 - away);
         sc.f[0] = (struct sim_face){ 1, x, 240, 46, 900 };
         run_frame(&t, &sc, fr, 1, 1);
         uint32_t id = id_of(&t, &sc, 0);
-        if (fr < 40 && id) id_first = id;
-        if (out_frame < 0 && x >= SIM_W) out_frame = fr;
-        if (out_frame >= 0 && dropped_frame < 0 && trk_count(&t) == 0) dropped_frame = fr;
-        if (fr > 120 && id) id_second = id;
+        if (fr < 40 && id) *id_first = id;
+        if (*out_frame < 0 && x >= SIM_W) *out_frame = fr;
+        if (*out_frame >= 0 && *dropped_frame < 0 && trk_count(&t) == 0) *dropped_frame = fr;
+        if (fr > 120 + away && id) *id_second = id;
     }
-    NOTE("face centre left at frame %d, track dropped at frame %d; ids %u then %u", out_frame, dropped_frame, id_first, id_second);
-    CHECK(id_first != 0);
-    CHECK(dropped_frame >= 0 && dropped_frame - out_frame <= tp.lost_frames + 1);
-    CHECK(id_second != 0 && id_second != id_first);
+}
+
+TEST(leave_and_reenter)
+{
+    uint32_t a, b;
+    int out, dropped;
+    /* back after about 1.1 s (within reid_ms, at the edge where it left): the old id */
+    leave_and_return(&tp, 0, &a, &b, &out, &dropped);
+    NOTE("face centre left at frame %d, track dropped at frame %d, back after ~1.1 s: ids %u then %u", out, dropped, a, b);
+    CHECK(a != 0);
+    CHECK(dropped >= 0 && dropped - out <= tp.lost_frames + 1);
+    CHECK_EQ_INT(b, a);
+    /* away for 3 s (longer than reid_ms): a new id */
+    leave_and_return(&tp, 60, &a, &b, &out, &dropped);
+    NOTE("away ~3.1 s: ids %u then %u", a, b);
+    CHECK(a != 0 && b != 0 && b != a);
+    /* re-identification off: a new id even after 1.1 s */
+    struct trk_params p = tp;
+    p.reid_ms = 0;
+    leave_and_return(&p, 0, &a, &b, &out, &dropped);
+    NOTE("re-identification off, back after ~1.1 s: ids %u then %u", a, b);
+    CHECK(a != 0 && b != 0 && b != a);
+}
+
+/* Two faces lost at once and found again: each gets its own id back (nearest lost place), a third
+ * face appearing elsewhere gets a new one. */
+TEST(reid_two_faces_and_a_stranger)
+{
+    struct trk t;
+    CHECK_EQ_INT(trk_init(&t, &tp), 0);
+    sim_init(&sc, 13);
+    sc.f[0] = (struct sim_face){ 1, 200, 200, 44, 1000 };
+    sc.f[1] = (struct sim_face){ 1, 420, 220, 40, 1200 };
+    int fr = 0;
+    for (; fr < 10; fr++) run_frame(&t, &sc, fr, 1, 1);
+    uint32_t a = id_of(&t, &sc, 0), b = id_of(&t, &sc, 1);
+    CHECK(a && b && a != b);
+    sc.f[0].on = sc.f[1].on = 0; /* both gone (turned away) for 20 frames */
+    for (int k = 0; k < 20; k++, fr++) run_frame(&t, &sc, fr, 1, 1);
+    CHECK_EQ_INT(trk_count(&t), 0);
+    sc.f[0] = (struct sim_face){ 1, 215, 205, 44, 1010 };  /* back, a little moved */
+    sc.f[1] = (struct sim_face){ 1, 405, 215, 41, 1190 };
+    sc.f[2] = (struct sim_face){ 1, 320, 400, 42, 1100 };  /* a stranger */
+    for (int k = 0; k < 5; k++, fr++) run_frame(&t, &sc, fr, 1, 1);
+    uint32_t a2 = id_of(&t, &sc, 0), b2 = id_of(&t, &sc, 1), c2 = id_of(&t, &sc, 2);
+    NOTE("ids before %u %u, after %u %u, stranger %u; %u ids given back", a, b, a2, b2, c2, t.reids);
+    CHECK_EQ_INT(a2, a);
+    CHECK_EQ_INT(b2, b);
+    CHECK(c2 != 0 && c2 != a && c2 != b);
+    /* the same face at twice the depth (another person further back at that place): not re-identified */
+    trk_reset(&t);
+    sim_init(&sc, 14);
+    sc.f[0] = (struct sim_face){ 1, 300, 240, 44, 900 };
+    for (int k = 0; k < 10; k++, fr++) run_frame(&t, &sc, fr, 1, 1);
+    uint32_t d = id_of(&t, &sc, 0);
+    sc.f[0].on = 0;
+    for (int k = 0; k < 10; k++, fr++) run_frame(&t, &sc, fr, 1, 1);
+    sc.f[0] = (struct sim_face){ 1, 300, 240, 44, 1300 };
+    for (int k = 0; k < 3; k++, fr++) run_frame(&t, &sc, fr, 1, 1);
+    uint32_t d2 = id_of(&t, &sc, 0);
+    NOTE("same place, 400 mm further: id %u then %u", d, d2);
+    CHECK(d && d2 && d2 != d);
+}
+
+/* Motion model: at a reversal the velocity restarts from zero, so the next box is off by at most
+ * the new move (averaging 6 px/frame with -2 would keep predicting +2, 4 px off); coasting lets
+ * the velocity fade. */
+TEST(velocity_reversal_and_coasting)
+{
+    struct trk t;
+    CHECK_EQ_INT(trk_init(&t, &tp), 0);
+    sim_init(&sc, 16);
+    sc.noise_px = 0;
+    double x = 200, worst = 0;
+    int fr = 0;
+    for (; fr < 40; fr++) {
+        double v = fr < 20 ? 6 : -2; /* sideways at 6 px/frame, then slowly back */
+        x += v;
+        sc.f[0] = (struct sim_face){ 1, x, 240, 50, 900 };
+        run_frame(&t, &sc, fr, 1, 1);
+        if (fr >= 20 && fr < 23) {
+            struct lm_box want;
+            struct sim_face nx = sc.f[0];
+            nx.cx += v;
+            sim_true_box(&nx, &want);
+            double e = fabs((t.face[0].box.left + t.face[0].box.right) / 2.0 - (want.left + want.right) / 2.0);
+            if (e > worst) worst = e;
+        }
+    }
+    NOTE("reversal from +6 to -2 px/frame: predicted box centre off by at most %.1f px in the 3 frames after", worst);
+    CHECK(worst <= 2.5);
+    int32_t v0 = abs(t.face[0].vel_q8[0]);
+    CHECK(v0 > 256);
+    trk_begin(&t, (uint64_t)fr * FRAME_NS);
+    trk_end(&t); /* not observed: coasts */
+    CHECK(abs(t.face[0].vel_q8[0]) <= v0 / 2 + 1);
+}
+
+/* Re-anchoring: a track whose landmarks slid off the face (the fit follows its own box, the box
+ * stays on the face) is found by comparing with a fresh detection's fit, and takes it. */
+TEST(reanchor_fixes_a_slid_fit)
+{
+    struct trk t;
+    CHECK_EQ_INT(trk_init(&t, &tp), 0);
+    sim_init(&sc, 15);
+    sc.f[0] = (struct sim_face){ 1, 300, 240, 50, 900 };
+    int fr = 0;
+    for (; fr < 5; fr++) run_frame(&t, &sc, fr, 1, 1);
+    uint32_t id = id_of(&t, &sc, 0);
+    CHECK(id != 0);
+    /* the landmarks slide down by 0.3 IOD (eyes on the cheeks) while the box checks pass */
+    struct lm_shape slid, fresh;
+    sim_shape(&sc.f[0], &slid, 0.3, &sc.seed);
+    for (int i = 0; i < LM_POINTS; i++) slid.q8[i].y += (int32_t)(0.3 * 50 * 256);
+    sim_render(&sc);
+    struct trk_depth d = { sc.depth, SIM_W, SIM_H, SIM_W };
+    trk_begin(&t, (uint64_t)fr * FRAME_NS);
+    CHECK_EQ_INT(trk_observe(&t, 0, &slid, &d), 0);
+    t.face[0].since_anchor = (uint32_t)tp.reanchor_frames; /* the check is due */
+    int slot = trk_reanchor_due(&t);
+    CHECK_EQ_INT(slot, 0);
+    struct lm_box det, roi;
+    sim_true_box(&sc.f[0], &det);
+    CHECK_EQ_INT(trk_search_box(&t, 0, &roi), 0);
+    CHECK(roi.left <= det.left && roi.top <= det.top && roi.right >= det.right && roi.bottom >= det.bottom);
+    sim_fit(&sc, &det, &fresh);
+    CHECK_EQ_INT(trk_reanchor(&t, 0, &det, &fresh, &d), 1);
+    trk_end(&t);
+    NOTE("slid landmarks: drift %.3f IOD measured, re-anchored (%u); id %u kept: %d", t.face[0].drift_q16 / 65536.0,
+         t.reanchors, id, t.face[0].id == id);
+    CHECK(t.face[0].drift_q16 > tp.reanchor_q16);
+    CHECK_EQ_INT(t.face[0].id, id);
+    CHECK(fabs(t.face[0].smooth[37].y / 256.0 - fresh.q8[37].y / 256.0) < 1.0); /* smoothing restarted on the fresh fit */
+    /* a consistent track is left alone */
+    fr++;
+    trk_begin(&t, (uint64_t)fr * FRAME_NS);
+    sim_fit(&sc, &t.face[0].box, &fresh);
+    CHECK_EQ_INT(trk_observe(&t, 0, &fresh, &d), 0);
+    struct lm_shape fresh2;
+    sim_fit(&sc, &det, &fresh2);
+    CHECK_EQ_INT(trk_reanchor(&t, 0, &det, &fresh2, &d), 0);
+    CHECK(t.face[0].drift_q16 < tp.reanchor_q16);
+    CHECK_EQ_INT(t.reanchors, 1);
+    trk_end(&t);
 }
 
 TEST(budget_and_max_faces)
@@ -380,7 +534,10 @@ int main(void)
     RUN(box_rule);
     RUN(four_faces_crossing_paths);
     RUN(occluded_crossing_keeps_id_with_depth);
-    RUN(leave_and_reenter_new_id);
+    RUN(leave_and_reenter);
+    RUN(reid_two_faces_and_a_stranger);
+    RUN(reanchor_fixes_a_slid_fit);
+    RUN(velocity_reversal_and_coasting);
     RUN(budget_and_max_faces);
     RUN(depth_rejects_and_drops_background);
     RUN(smoothing_in_tracker_and_no_allocation);

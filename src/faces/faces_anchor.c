@@ -1,0 +1,60 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* faces_anchor.c — re-anchoring one track per frame against a fresh detection (faces.h). */
+#include "faces/faces.h"
+
+#define DLIB_PER_HAAR_Q16 60686 /* the dlib box is 0.926 of the Haar alt2 box (detect.h) */
+#define MIN_IOU_PCT 30          /* a detection this far off an accepted track is not its face */
+
+int faces_anchor_frame(const struct faces_anchor *a, const uint8_t *luma, const uint8_t *avg, const uint16_t *reg_mm,
+                       uint32_t fx_q4)
+{
+    int slot = trk_reanchor_due(a->trk);
+    if (slot < 0) return 0;
+    struct lm_box roi, tb;
+    if (trk_search_box(a->trk, slot, &roi) || trk_box(a->trk, slot, &tb)) return 0;
+    int32_t haar = (int32_t)(((int64_t)(tb.right - tb.left) << 16) / DLIB_PER_HAAR_Q16);
+    struct avb_det_params p = *a->dp;
+    p.window_budget = 0; /* the region is small: one whole sweep */
+    p.min_size = haar * 6 / 10;
+    p.max_size = haar * 17 / 10;
+    int rw = roi.right - roi.left + 1, rh = roi.bottom - roi.top + 1;
+    size_t off = (size_t)roi.top * (size_t)a->w + (size_t)roi.left;
+    struct avb_det_depth dd = { reg_mm ? reg_mm + off : NULL, a->w, fx_q4 };
+    struct avb_det_box boxes[8];
+    struct avb_det_stats st;
+    struct trk_depth td = { reg_mm, a->w, a->h, a->w };
+    const struct trk_depth *tdp = reg_mm ? &td : NULL;
+    int win_w, win_h;
+    avb_det_model_window(a->dm, &win_w, &win_h);
+    if (p.min_size < win_w) p.min_size = win_w;
+    if (p.max_size > rw) p.max_size = rw; /* a face filling the frame: the region is the image */
+    if (p.max_size > rh) p.max_size = rh;
+    int n = p.max_size >= p.min_size
+                ? avb_det_detect(a->det, luma + off, rw, rh, a->w, reg_mm && a->depth_gating ? &dd : NULL, &p, boxes, 8, &st)
+                : 0;
+    /* an accepted track: the detection on its box; a track that went bad this frame (its box may
+     * have slid off the face): the detection nearest its box that no other track claims */
+    const struct trk *t = a->trk;
+    int recover = t->face[slot].state == TRK_COASTING, best = -1;
+    int64_t best_key = 0;
+    struct lm_box bb = { 0, 0, 0, 0 };
+    for (int k = 0; k < n; k++) {
+        struct avb_det_box d;
+        boxes[k].x += roi.left;
+        boxes[k].y += roi.top;
+        avb_det_box_to_dlib(a->dm, &boxes[k], &d);
+        struct lm_box b = { d.x, d.y, d.x + d.w - 1, d.y + d.h - 1 };
+        int iou = trk_iou_pct(&b, &tb), other = 0;
+        for (int i = 0; i < TRK_MAX_FACES; i++)
+            if (i != slot && t->face[i].id && trk_iou_pct(&b, &t->face[i].box) >= t->p.new_iou_pct) other = 1;
+        if (other || (!recover && iou < MIN_IOU_PCT)) continue;
+        int64_t dx = (b.left + b.right) - (tb.left + tb.right), dy = (b.top + b.bottom) - (tb.top + tb.bottom);
+        int64_t key = recover ? dx * dx + dy * dy : -iou;
+        if (best < 0 || key < best_key) { best = k; best_key = key; bb = b; }
+    }
+    if (best < 0) return trk_reanchor(a->trk, slot, NULL, NULL, tdp);
+    struct lm_shape s;
+    int r = lm_fit_fixed(a->lm, avg, a->w, a->h, a->w, &bb, &s);
+    if (r) return r;
+    return trk_reanchor(a->trk, slot, &bb, &s, tdp);
+}
