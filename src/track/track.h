@@ -10,6 +10,9 @@
  *       if (trk_box(&trk, i, &b)) continue;
  *       if (!lm_fit_fixed(m, grey, 640, 480, 640, &b, &s)) trk_observe(&trk, i, &s, &depth);
  *   }
+ *   k = trk_reanchor_due(&trk);                                     drift check / recovery, one track
+ *   if (k >= 0) { trk_search_box(&trk, k, &roi); detect in roi, fit the best box -> s;
+ *                 trk_reanchor(&trk, k, &det_box_or_NULL, &s, &depth); }     (faces_anchor.c)
  *   if (trk_detect_wanted(&trk)) {                                  new faces: budgeted detector
  *       n = avb_det_detect(det, grey, ..., &dp, boxes, 16, &st);     (0 while a sweep is partial)
  *       for (k = 0; k < n; k++) {
@@ -24,13 +27,15 @@
  * box the landmark model expects using the mean shape's extent in box units (x 0.029446..0.970579,
  * y 0.162732..1.069708, docs/landmarks.md / shared reference 2.1): side = mean of the two extents
  * divided by 0.941133 and 0.906976, centre x = bbox centre, top = bbox y centre - 0.616220 side;
- * then shifted by the face's smoothed per-frame velocity (constant-velocity prediction).
+ * then shifted by the face's smoothed per-frame velocity: the mean of the last estimate and the
+ * new per-frame move, restarted from 0 when the move goes against it (a reversal), halved on every
+ * frame the track coasts (a bad fit's slide is not carried on).
  *
  * Quality (trk_observe; a frame failing one of these is "bad", the fit is not accepted, the box
  * coasts on its velocity, and after params.lost_frames consecutive bad frames the track is
- * dropped; a face found again later gets a new id):
+ * dropped; a face found again later gets a new id unless re-identified, below):
  *   TRK_BAD_OUTSIDE  the box centre left the image;
- *   TRK_BAD_DRIFT    the new box's side changed by more than max_scale_q16 or its centre moved
+ *   TRK_BAD_DRIFT    (the box jumped) the new box's side changed by more than max_scale_q16 or its centre moved
  *                    more than max_jump_q16 sides from the predicted box (the fit slid elsewhere);
  *   TRK_BAD_SHAPE    the shape, similarity-aligned to the last accepted one, differs by an RMS of
  *                    more than max_shape_q16 outer inter-ocular distances (36-45);
@@ -42,6 +47,19 @@
  *   dropped: without depth this is the only guard against a fit stuck on background.
  *   Two tracks accepted this frame whose boxes overlap by IoU > dup_iou_pct: the younger one is
  *   dropped (a coasting track over another face, e.g. hidden behind it, is left to recover).
+ *
+ * Drift and re-anchoring: the tracked landmarks can slide off the features while every check above
+ * passes (each fit follows the box the last fit made). Every reanchor_frames accepted frames a
+ * track's fit is compared with a fresh one from a detection around it: drift = mean distance of
+ * the 68 points in outer IODs; above reanchor_q16 (0.08) the fresh fit replaces the track's (id,
+ * velocity kept; smoothing restarted). A track whose fit was bad this frame is checked at once and,
+ * if the fresh fit passes the outside/depth checks, recovered from it instead of coasting.
+ *
+ * Re-identification: a track dropped after lost_frames bad frames is remembered (TRK_LOST_MAX
+ * entries: id, last accepted centre, box side, depth, time). trk_add gives a new face the id of the
+ * nearest remembered track lost at most reid_ms ago whose centre is within reid_dist_q16 box sides
+ * of the new one, whose side is within max_scale_q16 and (both with depth) whose depth is within
+ * max_dz_mm; the entry is then used up. Tracks dropped unconfirmed or as duplicates are forgotten.
  *
  * Smoothing: a one-euro filter (Casiez, Roussel, Vogel, CHI 2012) per landmark coordinate in fixed
  * point: cutoff = min_cutoff + beta |dx/dt smoothed at d_cutoff|, alpha = r / (1 + r) with
