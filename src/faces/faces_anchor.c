@@ -15,8 +15,9 @@ int faces_anchor_frame(const struct faces_anchor *a, const uint8_t *luma, const 
     int32_t haar = (int32_t)(((int64_t)(tb.right - tb.left) << 16) / DLIB_PER_HAAR_Q16);
     struct avb_det_params p = *a->dp;
     p.window_budget = 0; /* the region is small: one whole sweep */
-    p.min_size = haar * 6 / 10;
-    p.max_size = haar * 17 / 10;
+    int recover = a->trk->face[slot].state == TRK_COASTING;
+    p.min_size = haar * (recover ? 6 : 7) / 10; /* a slid box may have shrunk or grown */
+    p.max_size = haar * (recover ? 17 : 14) / 10;
     int rw = roi.right - roi.left + 1, rh = roi.bottom - roi.top + 1;
     size_t off = (size_t)roi.top * (size_t)a->w + (size_t)roi.left;
     struct avb_det_depth dd = { reg_mm ? reg_mm + off : NULL, a->w, fx_q4 };
@@ -35,7 +36,7 @@ int faces_anchor_frame(const struct faces_anchor *a, const uint8_t *luma, const 
     /* an accepted track: the detection on its box; a track that went bad this frame (its box may
      * have slid off the face): the detection nearest its box that no other track claims */
     const struct trk *t = a->trk;
-    int recover = t->face[slot].state == TRK_COASTING, best = -1;
+    int best = -1;
     int64_t best_key = 0;
     struct lm_box bb = { 0, 0, 0, 0 };
     for (int k = 0; k < n; k++) {

@@ -430,7 +430,8 @@ int trk_search_box(const struct trk *t, int slot, struct lm_box *roi)
     if (!t || !roi || slot < 0 || slot >= TRK_MAX_FACES) return -EINVAL;
     const struct trk_face *f = &t->face[slot];
     if (!f->id) return -ENOENT;
-    int32_t m = f->box.right - f->box.left;
+    int32_t m = f->box.right - f->box.left; /* recovery: the box may have slid off by a side */
+    if (f->state != TRK_COASTING) m /= 2;   /* a periodic check: the face is on the box */
     roi->left = f->box.left - m < 0 ? 0 : f->box.left - m;
     roi->top = f->box.top - m < 0 ? 0 : f->box.top - m;
     roi->right = f->box.right + m >= t->p.img_w ? t->p.img_w - 1 : f->box.right + m;

@@ -177,8 +177,8 @@ int trk_count(const struct trk *t);
  * (recovery: its fit slid off the face), else the accepted track longest unchecked for at least
  * reanchor_frames frames. */
 int trk_reanchor_due(const struct trk *t);
-/* The region to search for slot's face: its box grown by one side on every side, clipped to the
- * image (inclusive corners). */
+/* The region to search for slot's face: its box grown by half a side on every side (one side for a
+ * track that was bad this frame), clipped to the image (inclusive corners). */
 int trk_search_box(const struct trk *t, int slot, struct lm_box *roi);
 /* The check: det = the detection on the track (NULL: none found, checked again in half the
  * interval), fresh = the landmark fit from det's box. drift = mean distance of the track's

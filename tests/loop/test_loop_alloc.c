@@ -26,6 +26,7 @@
 struct loop_probe {
     uint32_t depth, video;
     uint32_t face_frames, max_faces; /* frames with at least one tracked face; most faces at once */
+    uint32_t max_id;                 /* track ids used (they count up from 1) */
     int mesh_checked, mesh_active;   /* the blend stage's mesh, checked once against the double reference */
     double mesh_err_mm;
     uint32_t arm_at, disarm_at;
@@ -64,6 +65,8 @@ static void on_faces(void *ctx, const struct avb_app *app)
     const struct faces_out *fo = &app->fout;
     if (fo->n > 0) p->face_frames++;
     if ((uint32_t)fo->n > p->max_faces) p->max_faces = (uint32_t)fo->n;
+    for (int i = 0; i < fo->n; i++)
+        if (fo->face[i].id > p->max_id) p->max_id = fo->face[i].id;
     /* once, outside the counted window: the loop's fixed-point avatar mesh of face 0 against the
      * double reference with the same weights */
     if (app->blend_on && fo->n > 0 && p->depth > p->disarm_at && !p->mesh_checked) {
@@ -113,7 +116,8 @@ TEST(loop_frames_allocate_nothing)
     NOTE("%u depth and %u video frames; while armed: malloc %ld calloc %ld realloc %ld posix_memalign %ld "
          "aligned_alloc %ld memalign %ld free %ld", p.depth, p.video, p.counts.malloc, p.counts.calloc,
          p.counts.realloc, p.counts.posix_memalign, p.counts.aligned_alloc, p.counts.memalign, p.counts.free);
-    NOTE("face stages: a face tracked in %u video frames, at most %u at once", p.face_frames, p.max_faces);
+    NOTE("face stages: a face tracked in %u video frames, at most %u at once, %u track ids", p.face_frames, p.max_faces,
+         p.max_id);
     CHECK(p.face_frames >= FRAMES - 10);   /* the astronaut's face(s), tracked all along */
     CHECK_EQ_INT(p.max_faces, FACES);
     NOTE("blend stage: face 0's mesh vs the double reference: %.5f mm worst (%d targets active)", p.mesh_err_mm, p.mesh_active);
