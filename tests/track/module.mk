@@ -34,4 +34,9 @@ test_track_clips_SRCS := tests/track/test_track_clips.c
 test_track_clips_MODS := faces track detect landmarks pose posecanon preprocess input kinect usb core
 test_track_clips_LDLIBS := $(shell pkg-config --libs opencv4 2>/dev/null)
 tests_track_CFLAGS += -DTRK_LM_DAT='"$(LM_DAT)"'
-EXTRA_TEST += $(B)/test-data/loop4-150.pcap $(B)/avatarbox
+# The four-person capture as the loop sees it (registered depth + RGB per frame), remade with it.
+$(B)/test-data/track/scene4-dump/INDEX.txt: $(B)/test-data/loop4-150.pcap | $(B)/avatarbox
+	@rm -rf $(@D) $(@D).tmp && mkdir -p $(dir $(@D))
+	$(B)/avatarbox dump $< $(@D).tmp --depth registered >/dev/null
+	mv $(@D).tmp $(@D)
+EXTRA_TEST += $(B)/test-data/track/scene4-dump/INDEX.txt

@@ -250,16 +250,12 @@ static int cmp_stamp(const void *a, const void *b) { return strcmp(*(char *const
 
 TEST(four_person_scene_ids)
 {
-    char dir[1024], cmd[2400];
+    char dir[1024];
     snprintf(dir, sizeof dir, "%s/test-data/track/scene4-dump", TRK_BUILD_DIR);
     struct stat sb;
     char idx[1100];
     snprintf(idx, sizeof idx, "%s/INDEX.txt", dir);
-    if (stat(idx, &sb)) {
-        snprintf(cmd, sizeof cmd, "%s/avatarbox dump %s/test-data/loop4-150.pcap %s --depth registered >/dev/null 2>&1",
-                 TRK_BUILD_DIR, TRK_BUILD_DIR, dir);
-        if (system(cmd) != 0 || stat(idx, &sb)) SKIP("cannot dump build/test-data/loop4-150.pcap (make test builds it)");
-    }
+    if (stat(idx, &sb)) SKIP("build/test-data/track/scene4-dump absent (make test dumps build/test-data/loop4-150.pcap)");
     FILE *fp = fopen(idx, "r");
     CHECK(fp != NULL);
     if (!fp) return;
