@@ -15,6 +15,7 @@ struct faces {
     struct avb_det_model *dm;
     struct avb_det *det;
     struct avb_det_params dp;
+    struct avb_det *det_roi;          /* re-anchoring's own detector */
     struct avb_hog_model *hm;  /* faces.detector = hog */
     struct avb_hog *hog;
     struct avb_hog_params hp;
@@ -53,7 +54,8 @@ int faces_arena_bytes(const struct faces_settings *s, int w, int h, size_t *byte
     if ((r = faces_model_path(s, FACES_DET_MODEL, path, sizeof path)) != 0) return r;
     long det = file_bytes(path);
     if (det < 0) { LOG_E(M, "%s: %s (make builds it)", path, strerror(errno)); return -errno; }
-    *bytes = lm + 3 * (size_t)det + (size_t)(w + 1) * (size_t)(h + 1) * 8 + (size_t)w * 32 + sizeof(struct faces) +
+    /* two Haar detectors (the budgeted sweep and re-anchoring's region search) */
+    *bytes = lm + 3 * (size_t)det + 2 * ((size_t)(w + 1) * (size_t)(h + 1) * 8 + (size_t)w * 32) + sizeof(struct faces) +
              (2u << 20);
     if (s->detector == FACES_DET_HOG) {
         /* the detector's own rule needs the model: loaded once into a scratch arena (init time) */
@@ -87,6 +89,7 @@ int faces_open(const struct faces_settings *s, struct avb_arena *a, int w, int h
     if ((r = faces_model_path(s, FACES_DET_MODEL, path, sizeof path)) != 0) return r;
     if ((r = avb_det_model_load_file(&f->dm, path, a)) != 0) return r;
     if ((r = avb_det_init(&f->det, f->dm, a, w, h)) != 0) return r;
+    if ((r = avb_det_init(&f->det_roi, f->dm, a, w, h)) != 0) return r;
     avb_det_params_default(&f->dp, f->dm);
     f->dp.window_budget = (uint32_t)s->detect_budget;
     if (s->detector == FACES_DET_HOG) {
@@ -101,6 +104,8 @@ int faces_open(const struct faces_settings *s, struct avb_arena *a, int w, int h
     tp.max_faces = s->max_faces;
     tp.img_w = w;
     tp.img_h = h;
+    tp.reanchor_frames = s->reanchor_frames;
+    tp.reid_ms = s->reid_ms;
     if ((r = trk_init(&f->trk, &tp)) != 0) return r;
     pose_params_default(&f->pp);
     pose_camera_kinect(&f->cam);
@@ -197,6 +202,8 @@ int faces_frame(struct faces *f, const struct avb_grey *luma, const struct avb_g
         if (trk_box(&f->trk, i, &b)) continue;
         if (lm_fit_fixed(f->lm, avg->px, avg->w, avg->h, avg->stride, &b, &s) == 0) trk_observe(&f->trk, i, &s, tdp);
     }
+    struct faces_anchor fa = { &f->trk, f->det_roi, f->dm, &f->dp, f->lm, f->w, f->h, f->s.depth_gating };
+    faces_anchor_frame(&fa, luma->px, avg->px, td.mm, (uint32_t)(f->cam.fx_q8 >> 4));
     memset(&out->det, 0, sizeof out->det);
     out->detected = 0;
     if (trk_detect_wanted(&f->trk)) {
@@ -260,3 +267,5 @@ int faces_still(struct faces *f, const struct avb_grey *luma, const struct avb_g
     }
     return out->n;
 }
+
+uint32_t faces_reanchor_count(const struct faces *f) { return f->trk.reanchors; }

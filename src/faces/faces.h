@@ -16,7 +16,8 @@
  * whole detector sweep, every detection fitted (up to FACES_MAX_OUT), no tracker, no smoothing.
  * Output: struct faces_out, a plain struct of up to TRK_MAX_FACES faces (copyable into a triple
  * buffer for the outputs). Work per frame: at most max_faces landmark fits for tracks, plus the
- * detector's budget and at most FACES_MAX_NEW fits of new detections; no allocation after init.
+ * detector's budget and at most FACES_MAX_NEW fits of new detections, plus one re-anchoring check
+ * (a detector sweep on a region around one track and a fit) every few frames; no allocation after init.
  * Detector (faces.detector): hog = dlib's HOG detector, fixed path (faces from ~80 px, or ~40 px
  * with faces.hog_upsample = 1), a whole pyramid per detection frame, its box used directly as the
  * landmark box (the model was trained on those boxes), no depth gating; haar = the depth-gated,
@@ -57,6 +58,8 @@ struct faces_settings {
     char models[FACES_MODELS_MAX];
     int detector;              /* FACES_DET_AUTO, FACES_DET_HOG, FACES_DET_HAAR */
     int hog_upsample;          /* HOG: pyramid levels above the image (0 or 1) */
+    int reanchor_frames;       /* landmarks checked against a fresh detection every N frames (0 = never) */
+    int reid_ms;               /* a lost face found again within this time gets its id back (0 = never) */
 };
 enum { FACES_DET_AUTO, FACES_DET_HOG, FACES_DET_HAAR };
 /* auto -> hog for photographs and video files (kinect = 0), haar for the Kinect loop. */
@@ -101,4 +104,22 @@ int faces_frame(struct faces *f, const struct avb_grey *luma, const struct avb_g
 /* One photograph, on its own: returns the number of faces in out (0..FACES_MAX_OUT) or -errno. */
 int faces_still(struct faces *f, const struct avb_grey *luma, const struct avb_grey *avg,
                 const struct avb_depth *depth, struct faces_out *out);
+/* Re-anchors so far (a track's landmarks replaced by a fresh detection's fit; track.h). */
+uint32_t faces_reanchor_count(const struct faces *f);
+
+/* Re-anchoring, one track per frame (faces_anchor.c): the Haar detector on a small region around
+ * the track that is due (trk_reanchor_due), the landmark fit from the best detection, trk_reanchor.
+ * Work: one detector sweep over about (2 box sides)^2 at 0.7..1.4x the track's scale, one fit.
+ * Images: w x h, stride w. */
+struct faces_anchor {
+    struct trk *trk;
+    struct avb_det *det;                /* a detector of its own (the main one keeps its sweep) */
+    const struct avb_det_model *dm;
+    const struct avb_det_params *dp;
+    const struct lm_model *lm;
+    int w, h;                           /* image size; stride = w */
+    bool depth_gating;                  /* the region's detector is depth-gated (with depth) */
+};
+int faces_anchor_frame(const struct faces_anchor *a, const uint8_t *luma, const uint8_t *avg, const uint16_t *reg_mm,
+                       uint32_t fx_q4);
 #endif

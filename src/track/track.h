@@ -10,6 +10,9 @@
  *       if (trk_box(&trk, i, &b)) continue;
  *       if (!lm_fit_fixed(m, grey, 640, 480, 640, &b, &s)) trk_observe(&trk, i, &s, &depth);
  *   }
+ *   k = trk_reanchor_due(&trk);                                     drift check / recovery, one track
+ *   if (k >= 0) { trk_search_box(&trk, k, &roi); detect in roi, fit the best box -> s;
+ *                 trk_reanchor(&trk, k, &det_box_or_NULL, &s, &depth); }     (faces_anchor.c)
  *   if (trk_detect_wanted(&trk)) {                                  new faces: budgeted detector
  *       n = avb_det_detect(det, grey, ..., &dp, boxes, 16, &st);     (0 while a sweep is partial)
  *       for (k = 0; k < n; k++) {
@@ -24,13 +27,15 @@
  * box the landmark model expects using the mean shape's extent in box units (x 0.029446..0.970579,
  * y 0.162732..1.069708, docs/reference/dlib-model-format.md#what-the-real-file-holds): side = mean of the two extents
  * divided by 0.941133 and 0.906976, centre x = bbox centre, top = bbox y centre - 0.616220 side;
- * then shifted by the face's smoothed per-frame velocity (constant-velocity prediction).
+ * then shifted by the face's smoothed per-frame velocity: the mean of the last estimate and the
+ * new per-frame move, restarted from 0 when the move goes against it (a reversal), halved on every
+ * frame the track coasts (a bad fit's slide is not carried on).
  *
  * Quality (trk_observe; a frame failing one of these is "bad", the fit is not accepted, the box
  * coasts on its velocity, and after params.lost_frames consecutive bad frames the track is
- * dropped; a face found again later gets a new id):
+ * dropped; a face found again later gets a new id unless re-identified, below):
  *   TRK_BAD_OUTSIDE  the box centre left the image;
- *   TRK_BAD_DRIFT    the new box's side changed by more than max_scale_q16 or its centre moved
+ *   TRK_BAD_DRIFT    (the box jumped) the new box's side changed by more than max_scale_q16 or its centre moved
  *                    more than max_jump_q16 sides from the predicted box (the fit slid elsewhere);
  *   TRK_BAD_SHAPE    the shape, similarity-aligned to the last accepted one, differs by an RMS of
  *                    more than max_shape_q16 outer inter-ocular distances (36-45);
@@ -42,6 +47,19 @@
  *   dropped: without depth this is the only guard against a fit stuck on background.
  *   Two tracks accepted this frame whose boxes overlap by IoU > dup_iou_pct: the younger one is
  *   dropped (a coasting track over another face, e.g. hidden behind it, is left to recover).
+ *
+ * Drift and re-anchoring: the tracked landmarks can slide off the features while every check above
+ * passes (each fit follows the box the last fit made). Every reanchor_frames accepted frames a
+ * track's fit is compared with a fresh one from a detection around it: drift = mean distance of
+ * the 68 points in outer IODs; above reanchor_q16 (0.08) the fresh fit replaces the track's (id,
+ * velocity kept; smoothing restarted). A track whose fit was bad this frame is checked at once and,
+ * if the fresh fit passes the outside/depth checks, recovered from it instead of coasting.
+ *
+ * Re-identification: a track dropped after lost_frames bad frames is remembered (TRK_LOST_MAX
+ * entries: id, last accepted centre, box side, depth, time). trk_add gives a new face the id of the
+ * nearest remembered track lost at most reid_ms ago whose centre is within reid_dist_q16 box sides
+ * of the new one, whose side is within max_scale_q16 and (both with depth) whose depth is within
+ * max_dz_mm; the entry is then used up. Tracks dropped unconfirmed or as duplicates are forgotten.
  *
  * Smoothing: a one-euro filter (Casiez, Roussel, Vogel, CHI 2012) per landmark coordinate in fixed
  * point: cutoff = min_cutoff + beta |dx/dt smoothed at d_cutoff|, alpha = r / (1 + r) with
@@ -85,6 +103,10 @@ struct trk_params {
     uint16_t z_min_mm, z_max_mm; /* valid depth readings (400, 4000) */
     int32_t fx_q8;            /* focal length, px Q8 (525 -> 134400) */
     struct trk_euro_params euro;
+    int reanchor_frames;      /* check an accepted track against a fresh detection every N frames (10; 0 = off) */
+    q16_t reanchor_q16;       /* re-anchor when the fresh fit differs by more than this mean point distance, IODs (0.08) */
+    int reid_ms;              /* a lost track's id is given back to a face found within this time (2000; 0 = off) */
+    q16_t reid_dist_q16;      /* ... whose centre is within this many box sides of where it was lost (1.5) */
 };
 
 /* A registered depth map (mm, 0 = none), same pixels as the landmarks. */
@@ -99,18 +121,29 @@ struct trk_face {
     uint32_t last_bad;        /* TRK_BAD_* of the last bad frame */
     struct lm_box box;        /* the box to fit on the next frame */
     struct lm_shape raw;      /* last accepted fit */
+    int32_t raw_side;         /* side of raw's box (px) */
     struct lm_px_q8 smooth[LM_POINTS]; /* one-euro filtered landmarks */
     int32_t z_mm;             /* median inner-landmark depth of the last accepted frame, 0 without */
     int32_t vel_q8[2];        /* smoothed box-centre velocity, px Q8 per frame */
     int32_t c_q8[2];          /* centre of the last accepted landmark box (before prediction), px Q8 */
     uint64_t t_ns;            /* timestamp of the last accepted frame */
+    uint32_t since_anchor;    /* accepted frames since the landmarks were last checked against a detection */
+    q16_t drift_q16;          /* last check: mean point distance of the tracked to the fresh fit, IODs (-1 none) */
+    uint32_t reanchors;       /* times this track's landmarks were replaced by a fresh fit */
     int observed;             /* internal: observed in the current frame */
     struct trk_euro euro[TRK_COORDS];
 };
 
+#define TRK_LOST_MAX 8
+/* A recently lost track (re-identification): where and when it was last accepted. */
+struct trk_lost { uint32_t id; int32_t c_q8[2]; int32_t side; int32_t z_mm; uint64_t t_ns; };
+
 struct trk {
     struct trk_params p;
     struct trk_face face[TRK_MAX_FACES];
+    struct trk_lost lost[TRK_LOST_MAX];
+    uint32_t reanchors;       /* re-anchors over all tracks */
+    uint32_t reids;           /* ids given back by re-identification */
     uint32_t next_id;
     uint64_t t_ns;
     int in_frame;
@@ -138,6 +171,22 @@ int trk_add(struct trk *t, const struct lm_box *box, const struct lm_shape *s, c
  * dropped. Returns the number of occupied slots. */
 int trk_end(struct trk *t);
 int trk_count(const struct trk *t);
+
+/* Re-anchoring (between the observe loop and trk_end). The slot whose landmarks are due for a
+ * check against a fresh detection, one per frame, or -1: a track whose fit was bad this frame
+ * (recovery: its fit slid off the face), else the accepted track longest unchecked for at least
+ * reanchor_frames frames. */
+int trk_reanchor_due(const struct trk *t);
+/* The region to search for slot's face: its box grown by half a side on every side (one side for a
+ * track that was bad this frame), clipped to the image (inclusive corners). */
+int trk_search_box(const struct trk *t, int slot, struct lm_box *roi);
+/* The check: det = the detection on the track (NULL: none found, checked again in half the
+ * interval), fresh = the landmark fit from det's box. drift = mean distance of the track's
+ * accepted points to fresh's, in fresh's outer IODs; above reanchor_q16 (or always, for a track
+ * that was bad this frame, if fresh passes its depth-jump check) the track takes the fresh fit
+ * (box, landmarks, smoothing restarted, accepted this frame; the id stays). 1 re-anchored, 0 consistent,
+ * -EINVAL, -ENOENT (empty slot), -EBADMSG (fresh fails the depth/outside checks: kept as is). */
+int trk_reanchor(struct trk *t, int slot, const struct lm_box *det, const struct lm_shape *fresh, const struct trk_depth *d);
 
 /* The box rule above without the velocity term. */
 void trk_box_from_shape(const struct lm_px_q8 *pts, struct lm_box *box);
