@@ -2,16 +2,18 @@
 # skimage's astronaut.png (python3-skimage .deb, unpacked, never installed) -> avb-mkscene (OpenCV,
 # build-time tool) -> frames with a synthetic depth surface -> `avatarbox synth` -> the capture.
 PROGS += avb-mkscene
-avb-mkscene_SRCS := src/tools/mkscene.cpp
-avb-mkscene_MODS := landmarks detect kinect capture core
+avb-mkscene_SRCS := src/tools/mkscene.cpp src/tools/scene_face.cpp src/tools/scene_script.c
+avb-mkscene_MODS := landmarks detect kinect capture blend core
 avb-mkscene_LDLIBS := $(shell pkg-config --libs opencv4 2>/dev/null)
 src_tools_CXXFLAGS += $(shell pkg-config --cflags opencv4 2>/dev/null)
 
-DEFAULT_FRAMES ?= 150
+# The capture plays the default script once: 14 s at 30 fps (src/scene/default.script).
+DEFAULT_SCRIPT := src/scene/default.script
+DEFAULT_FRAMES ?= 420
 DEFAULT_CAPTURE := $(B)/default-capture.pcap
 # The scene fits the canonical face mesh (basis build) to the photograph with our landmark model.
 SCENE_INPUTS := $(B)/models/lm68.bin $(B)/models/face_cascade.bin $(or $(BASIS_BLOB),$(B)/basis/face.avbs)
-$(B)/default-scene/INDEX.txt: src/tools/mkscene.cpp src/tools/default-capture.sh | $(B)/avb-mkscene $(SCENE_INPUTS)
+$(B)/default-scene/INDEX.txt: src/tools/mkscene.cpp src/tools/scene_face.cpp src/tools/scene_script.c src/tools/default-capture.sh $(DEFAULT_SCRIPT) | $(B)/avb-mkscene $(SCENE_INPUTS)
 	src/tools/default-capture.sh scene $(B)
 # The capture depends on the scene, not on every relink of avatarbox (order-only); it is written
 # under a temporary name and renamed, so a replay that has the old one mapped is not disturbed.

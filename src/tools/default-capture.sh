@@ -1,5 +1,6 @@
 #!/bin/sh
-# default-capture.sh scene BUILD_DIR — makes BUILD_DIR/default-scene from skimage's astronaut.png.
+# default-capture.sh scene BUILD_DIR — makes BUILD_DIR/default-scene from skimage's astronaut.png:
+# the expressions and head turns of src/scene/default.script, ground truth in default-scene/truth.csv.
 # The photograph comes from Debian's python3-skimage package: the .deb is downloaded (apt-get
 # download, no installation, no Python) and only the one PNG is taken out of its data member.
 set -eu
@@ -21,4 +22,4 @@ if [ ! -s "$photo" ]; then
     mv "$photo.tmp" "$photo"
 fi
 rm -f "$b"/default-scene/[rd]-*.p?m
-exec "$b/avb-mkscene" "$photo" "$b/default-scene" --frames 30
+exec "$b/avb-mkscene" "$photo" "$b/default-scene" --script src/scene/default.script

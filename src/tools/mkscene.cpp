@@ -1,23 +1,33 @@
-// mkscene.cpp — builds the embedded default scene that `make run` replays: a real photograph from a
-// Debian package (skimage's astronaut.png, taken out of python3-skimage's .deb by src/tools/
-// default-capture.sh) placed in a 640x480 frame, plus a synthetic depth surface (head, torso, wall,
-// the IR shadow a Kinect shows beside foreground edges) in the depth camera's own coordinates, so
-// that registering the depth onto the RGB image with the capture's calibration lines the head up
-// with the face in the photograph.
+/* SPDX-License-Identifier: Apache-2.0 */
+// mkscene.cpp — builds the synthetic scenes that `make run` and the tests replay: a real photograph
+// (the default: skimage's astronaut.png, taken out of python3-skimage's .deb by src/tools/
+// default-capture.sh) placed in a 640x480 frame, plus a synthetic depth surface (face, head, torso,
+// wall, the IR shadow a Kinect shows beside foreground edges) in the depth camera's own
+// coordinates, so that registering the depth onto the RGB image with the capture's calibration
+// lines the head up with the face in the photograph.
 //
-// usage: avb-mkscene PHOTO.png OUTDIR [--frames N] [--grid 4] [--models DIR] [--mesh DIR]
-// The face surface is the canonical face mesh (MediaPipe's, from the basis build: build/mesh)
-// fitted to the photograph's 68 landmarks (our landmark model, build/models): its size in pixels
-// against its size in mm gives the distance, so depth, landmarks and pose are consistent.
-// --grid 4 puts four people (the photograph four times, in a 2x2 grid, each moving on its own
-// phase) in the frame, for the multi-face tests.
-// writes OUTDIR/INDEX.txt with r-NNN.ppm (P6 640x480) and d-NNN.pgm (fakenect P5 640x480 65535,
-// raw 11-bit, host-endian) for N frames of a slow side-to-side head motion (a loop), and
-// OUTDIR/scene.txt with the ground truth (face box and head distance per frame).
-// OpenCV is used here only to decode the photograph and find the face in it (a build-time tool).
+// usage: avb-mkscene PHOTO OUTDIR [--script FILE] [--frames N] [--grid 4] [--pts FILE]
+//                    [--face-mm Z] [--truth FILE] [--models DIR] [--basis FILE]
+// The face is the canonical face mesh of the blendshape basis (build/basis/face.avbs) fitted to
+// the photograph's 68 landmarks (our landmark model, build/models, or --pts: an iBUG .pts file of
+// the photograph): its size in pixels against its size in mm gives the distance, so depth,
+// landmarks and pose are consistent (src/tools/scene_face.hpp has the model).
+// Without --script: N frames (default 30) of a slow side-to-side sway, a loop; --grid 4 puts four
+// people (the photograph four times, in a 2x2 grid, each moving on its own phase) in the frame.
+// With --script (src/tools/scene_script.h; the default scene's is src/scene/default.script): the
+// face makes the scripted expressions (basis weights) and head turns; every frame's photograph is
+// warped with the deformed, posed mesh and the depth is rendered from the same mesh, and
+// OUTDIR/truth.csv (or --truth) gets one row per frame: frame (1-based), timestamp_s, the weight
+// of every scripted target, yaw_deg, pitch_deg, roll_deg, x_0..x_67, y_0..y_67 (the projected
+// landmark vertices, RGB pixels of the 640x480 frame).
+// --face-mm Z scales the photograph so that the face is Z mm away and centres it in the frame.
+// Writes OUTDIR/INDEX.txt with r-NNN.ppm (P6 640x480) and d-NNN.pgm (fakenect P5 640x480 65535,
+// raw 11-bit, host-endian) and OUTDIR/scene.txt (face box and head distance per frame).
+// OpenCV decodes the photograph, finds the face in it and warps it (a build-time tool).
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/objdetect.hpp>
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -25,16 +35,18 @@
 #include <cstring>
 #include <string>
 #include <vector>
+#include "scene_face.hpp"
 extern "C" {
+#include "blend/blend_basis.h"
 #include "capture/cap_synth.h"
 #include "detect/detect.h"
 #include "kinect/kin_reg.h"
 #include "landmarks/landmarks.h"
+#include "scene_script.h"
 }
 
 namespace {
 const int W = 640, H = 480;
-const double FOCAL_PX = 525.0;      // Kinect v1 RGB focal length at 640x480 (common calibration)
 const int WALL_MM = 2600;
 
 // One person: the detector box of the face (cx, cy, fw, fh, px), the depth of the landmarks'
@@ -78,88 +90,6 @@ double scene_mm(const std::vector<scene_params> &people, double x, double y)
     return z;
 }
 
-// The canonical face mesh (build/mesh/face468.obj, mm, +y up, looking towards +z) and which of
-// its vertices the 68 landmarks are (vtx68.txt).
-struct mesh { std::vector<double> v; std::vector<int> f; int lm[68]; };
-
-int load_mesh(const std::string &obj, const std::string &map, mesh &m)
-{
-    FILE *f = fopen(obj.c_str(), "r");
-    if (!f) { fprintf(stderr, "avb-mkscene: %s: %s (made by the basis build)\n", obj.c_str(), strerror(errno)); return -1; }
-    char line[512];
-    while (fgets(line, sizeof line, f)) {
-        double a, b, c;
-        int i, j, k;
-        if (line[0] == 'v' && line[1] == ' ' && sscanf(line + 2, "%lf %lf %lf", &a, &b, &c) == 3) { m.v.push_back(a); m.v.push_back(b); m.v.push_back(c); }
-        else if (line[0] == 'f' && line[1] == ' ') {       // "f a b c", each "v" or "v/vt[/vn]"
-            char *e = line + 2;
-            i = (int)strtol(e, &e, 10); while (*e && *e != ' ') e++;
-            j = (int)strtol(e, &e, 10); while (*e && *e != ' ') e++;
-            k = (int)strtol(e, &e, 10);
-            if (i > 0 && j > 0 && k > 0) { m.f.push_back(i - 1); m.f.push_back(j - 1); m.f.push_back(k - 1); }
-        }
-    }
-    fclose(f);
-    f = fopen(map.c_str(), "r");
-    if (!f) { fprintf(stderr, "avb-mkscene: %s: %s\n", map.c_str(), strerror(errno)); return -1; }
-    int n = 0, a, b;
-    while (fgets(line, sizeof line, f))
-        if (line[0] != '#' && sscanf(line, "%d %d", &a, &b) == 2 && a >= 0 && a < 68 && b >= 0 && b < (int)m.v.size() / 3) { m.lm[a] = b; n++; }
-    fclose(f);
-    if (n != 68 || m.f.empty()) { fprintf(stderr, "avb-mkscene: %s / %s: not a 68-landmark face mesh\n", obj.c_str(), map.c_str()); return -1; }
-    return 0;
-}
-
-// Fits the mesh's inner landmarks (17..67, camera axes: x right, y down) to the photograph's by a 2D
-// similarity (s px/mm, rotation, t), puts the landmarks' centroid at depth f / s (pinhole), and
-// z-buffers the mesh's triangles into a depth map over the photograph. Returns that depth.
-double render_face(const mesh &m, const struct lm_shape &shape, int w, int h, std::vector<float> &out)
-{
-    double mp[2] = { 0, 0 }, mq[2] = { 0, 0 }, mz = 0;
-    int n = 0;
-    for (int i = 17; i < 68; i++, n++) {
-        const double *v = &m.v[3 * m.lm[i]];
-        mp[0] += v[0]; mp[1] -= v[1]; mz -= v[2];
-        mq[0] += shape.q8[i].x / 256.0; mq[1] += shape.q8[i].y / 256.0;
-    }
-    mp[0] /= n; mp[1] /= n; mq[0] /= n; mq[1] /= n; mz /= n;
-    double a = 0, b = 0, var = 0;
-    for (int i = 17; i < 68; i++) {
-        const double *v = &m.v[3 * m.lm[i]];
-        double px = v[0] - mp[0], py = -v[1] - mp[1], qx = shape.q8[i].x / 256.0 - mq[0], qy = shape.q8[i].y / 256.0 - mq[1];
-        a += px * qx + py * qy; b += px * qy - py * qx; var += px * px + py * py;
-    }
-    double sc = std::sqrt(a * a + b * b) / var, c = a / std::sqrt(a * a + b * b), sn = b / std::sqrt(a * a + b * b);
-    double z0 = FOCAL_PX / sc;
-    size_t nv = m.v.size() / 3;
-    std::vector<double> u(nv), vv(nv), zz(nv);
-    for (size_t i = 0; i < nv; i++) {
-        double x = m.v[3 * i] - mp[0], y = -m.v[3 * i + 1] - mp[1];
-        u[i] = sc * (c * x - sn * y) + mq[0];
-        vv[i] = sc * (sn * x + c * y) + mq[1];
-        zz[i] = z0 + (-m.v[3 * i + 2] - mz);
-    }
-    out.assign((size_t)w * h, 0.0f);
-    for (size_t t = 0; t + 2 < m.f.size(); t += 3) {
-        int i0 = m.f[t], i1 = m.f[t + 1], i2 = m.f[t + 2];
-        double x0 = std::floor(std::min({ u[i0], u[i1], u[i2] })), x1 = std::ceil(std::max({ u[i0], u[i1], u[i2] }));
-        double y0 = std::floor(std::min({ vv[i0], vv[i1], vv[i2] })), y1 = std::ceil(std::max({ vv[i0], vv[i1], vv[i2] }));
-        double den = (vv[i1] - vv[i2]) * (u[i0] - u[i2]) + (u[i2] - u[i1]) * (vv[i0] - vv[i2]);
-        if (std::fabs(den) < 1e-9) continue;
-        for (int y = std::max(0, (int)y0); y <= std::min(h - 1, (int)y1); y++)
-            for (int x = std::max(0, (int)x0); x <= std::min(w - 1, (int)x1); x++) {
-                double l0 = ((vv[i1] - vv[i2]) * (x - u[i2]) + (u[i2] - u[i1]) * (y - vv[i2])) / den;
-                double l1 = ((vv[i2] - vv[i0]) * (x - u[i2]) + (u[i0] - u[i2]) * (y - vv[i2])) / den;
-                double l2 = 1 - l0 - l1;
-                if (l0 < 0 || l1 < 0 || l2 < 0) continue;
-                float z = (float)(l0 * zz[i0] + l1 * zz[i1] + l2 * zz[i2]);
-                float &o = out[(size_t)y * w + x];
-                if (o == 0 || z < o) o = z;
-            }
-    }
-    return z0;
-}
-
 int write_ppm(const std::string &path, const cv::Mat &bgr)
 {
     FILE *f = fopen(path.c_str(), "wb");
@@ -183,89 +113,84 @@ int write_pgm16(const std::string &path, const std::vector<uint16_t> &px)
     return fclose(f) == 0 ? 0 : -1;
 }
 
-} // namespace
-
-int main(int argc, char **argv)
+// iBUG .pts: "version: 1", "n_points: 68", "{", 68 lines "x y" (1-based pixels), "}".
+int read_pts(const char *path, double *x, double *y)
 {
-    if (argc < 3) {
-        fprintf(stderr, "usage: avb-mkscene PHOTO.png OUTDIR [--frames N] [--grid 4]\n");
-        return 2;
+    FILE *f = fopen(path, "r");
+    if (!f) { fprintf(stderr, "avb-mkscene: %s: %s\n", path, strerror(errno)); return -1; }
+    char line[256];
+    int n = 0, ln = 0, in = 0;
+    while (fgets(line, sizeof line, f)) {
+        ln++;
+        if (!in) { if (strchr(line, '{')) in = 1; continue; }
+        if (strchr(line, '}')) break;
+        double a, b;
+        if (sscanf(line, "%lf %lf", &a, &b) != 2 || n == 68) {
+            fprintf(stderr, "avb-mkscene: %s:%d: expected \"x y\" (point %d of 68)\n", path, ln, n + 1);
+            fclose(f);
+            return -1;
+        }
+        x[n] = a - 1.0; y[n] = b - 1.0; n++;        // iBUG coordinates are 1-based
     }
-    int frames = 30, grid = 1;
-    std::string models = "build/models", meshdir = "build/mesh";
-    for (int a = 3; a + 1 < argc; a += 2) {
-        if (!strcmp(argv[a], "--frames")) frames = atoi(argv[a + 1]);
-        else if (!strcmp(argv[a], "--grid")) grid = atoi(argv[a + 1]);
-        else if (!strcmp(argv[a], "--models")) models = argv[a + 1];
-        else if (!strcmp(argv[a], "--mesh")) meshdir = argv[a + 1];
-        else { fprintf(stderr, "avb-mkscene: unknown option %s\n", argv[a]); return 2; }
-    }
-    if (frames < 1 || frames > 1000) { fprintf(stderr, "avb-mkscene: --frames must be 1..1000\n"); return 2; }
-    if (grid != 1 && grid != 4) { fprintf(stderr, "avb-mkscene: --grid must be 1 or 4\n"); return 2; }
-    std::string out = argv[2];
-    cv::Mat photo = cv::imread(argv[1], cv::IMREAD_COLOR);
-    if (photo.empty()) { fprintf(stderr, "avb-mkscene: %s: cannot decode the image\n", argv[1]); return 1; }
-    // Scale the photograph to the frame height; it moves horizontally over a plain backdrop.
-    const int cell_w = grid == 4 ? W / 2 : W, cell_h = grid == 4 ? H / 2 : H;
-    // In a grid each photograph is 88% of its cell high and sits at the cell's bottom, so the top
-    // row's heads keep clear of the frame's top rows, where registration maps no depth.
-    const int photo_h = grid == 4 ? cell_h * 88 / 100 : cell_h, top = cell_h - photo_h;
-    cv::Mat scaled;
-    double scale = (double)photo_h / photo.rows;
-    cv::resize(photo, scaled, cv::Size((int)std::lround(photo.cols * scale), photo_h), 0, 0, cv::INTER_AREA);
+    fclose(f);
+    if (n != 68) { fprintf(stderr, "avb-mkscene: %s: %d points, 68 expected\n", path, n); return -1; }
+    return 0;
+}
 
-    const char *cascade = "/usr/share/opencv4/haarcascades/haarcascade_frontalface_alt2.xml";
-    cv::CascadeClassifier cc;
-    if (!cc.load(cascade)) { fprintf(stderr, "avb-mkscene: %s: cannot load (package opencv-data)\n", cascade); return 1; }
-    cv::Mat grey;
-    cv::cvtColor(scaled, grey, cv::COLOR_BGR2GRAY);
-    std::vector<cv::Rect> faces;
-    cc.detectMultiScale(grey, faces, 1.1, 3, 0, cv::Size(photo_h / 8, photo_h / 8));
-    if (faces.empty()) { fprintf(stderr, "avb-mkscene: %s: no face found in the photograph\n", argv[1]); return 1; }
-    cv::Rect face = faces[0];
-    for (const cv::Rect &r : faces) if (r.area() > face.area()) face = r;
-
-    // The face surface: our own landmark model on the photograph, the canonical mesh fitted to it.
-    mesh m;
-    if (load_mesh(meshdir + "/face468.obj", meshdir + "/vtx68.txt", m)) return 1;
-    size_t lm_bytes = 0;
-    std::string lm_path = models + "/lm68.bin", det_path = models + "/face_cascade.bin";
-    if (lm_model_arena_bytes(lm_path.c_str(), &lm_bytes)) return 1;
-    std::vector<uint8_t> arena_mem(lm_bytes + (4u << 20));
-    struct avb_arena arena;
-    avb_arena_init(&arena, "mkscene", arena_mem.data(), arena_mem.size());
-    struct lm_model *lm;
-    struct avb_det_model *dm;
-    if (lm_model_load(lm_path.c_str(), &arena, &lm) || avb_det_model_load_file(&dm, det_path.c_str(), &arena)) return 1;
-    struct avb_det_box haar = { face.x, face.y, face.width, face.height, 0, 0 }, db;
-    avb_det_box_to_dlib(dm, &haar, &db);
+// Our landmark model on img inside the dlib box made from a Haar box (x, y, w, h).
+int fit_landmarks(const struct lm_model *lm, const struct avb_det_model *dm, const cv::Mat &img, const cv::Rect &haar, double *x, double *y)
+{
+    struct avb_det_box hb = { haar.x, haar.y, haar.width, haar.height, 0, 0 }, db;
+    avb_det_box_to_dlib(dm, &hb, &db);
     struct lm_box box = { db.x, db.y, db.x + db.w - 1, db.y + db.h - 1 };
-    std::vector<uint8_t> avg((size_t)scaled.cols * scaled.rows);
-    for (int y = 0; y < scaled.rows; y++)
-        for (int x = 0; x < scaled.cols; x++) {
-            const cv::Vec3b &px = scaled.at<cv::Vec3b>(y, x);
-            avg[(size_t)y * scaled.cols + x] = (uint8_t)((px[0] + px[1] + px[2]) / 3);   // dlib's grey
+    std::vector<uint8_t> avg((size_t)img.cols * img.rows);
+    for (int r = 0; r < img.rows; r++)
+        for (int c = 0; c < img.cols; c++) {
+            const cv::Vec3b &px = img.at<cv::Vec3b>(r, c);
+            avg[(size_t)r * img.cols + c] = (uint8_t)((px[0] + px[1] + px[2]) / 3);   // dlib's grey
         }
     struct lm_shape shape;
-    if (lm_fit_fixed(lm, avg.data(), scaled.cols, scaled.rows, scaled.cols, &box, &shape)) return 1;
-    std::vector<float> face_map;
-    const double z_head = render_face(m, shape, scaled.cols, scaled.rows, face_map);
+    if (lm_fit_fixed(lm, avg.data(), img.cols, img.rows, img.cols, &box, &shape)) return -1;
+    for (int k = 0; k < 68; k++) { x[k] = shape.q8[k].x / 256.0; y[k] = shape.q8[k].y / 256.0; }
+    return 0;
+}
 
-    struct kin_calib calib; // the calibration every synthesised capture carries, in the driver's form
-    const struct cap_kinect_calib *sc = &cap_kinect_1414_calib;
-    kin_calib_from_values(&calib, sc->zero_plane, sc->reg, sc->pad, sc->const_shift);
-    static uint16_t mm_of_raw[2048];
-    static int32_t shift_q8[KIN_MM_MAX];
-    std::vector<int32_t> x_q8(W * H);
-    std::vector<int16_t> y_row(W * H);
-    if (kin_reg_mm_table(&calib, mm_of_raw) || kin_reg_shift_table(&calib, shift_q8)) {
-        fprintf(stderr, "avb-mkscene: the synthesiser's calibration is not valid\n");
-        return 1;
-    }
-    kin_reg_pixel_table(&calib.reg, x_q8.data(), y_row.data());
-    // mm -> the raw value whose mm is closest (the raw->mm table is monotonic over valid raws)
-    static uint16_t raw_of_mm[KIN_MM_MAX];
+// A detector-like box around 68 landmarks (brows to chin, square), for photographs with .pts points.
+cv::Rect box_of_points(const double *x, const double *y)
+{
+    double x0 = 1e9, x1 = -1e9, y0 = 1e9, y1 = -1e9;
+    for (int k = 0; k < 68; k++) { x0 = std::min(x0, x[k]); x1 = std::max(x1, x[k]); y0 = std::min(y0, y[k]); y1 = std::max(y1, y[k]); }
+    double side = std::max(x1 - x0, y1 - y0) * 1.05, cx = (x0 + x1) / 2, cy = (y0 + y1) / 2 - 0.08 * side;
+    return cv::Rect((int)std::lround(cx - side / 2), (int)std::lround(cy - side / 2), (int)std::lround(side), (int)std::lround(side));
+}
+
+// Copies img into frame with its top-left corner at (ox, oy), clipped to the frame and to clip.
+void paste(cv::Mat &frame, const cv::Mat &img, int ox, int oy, const cv::Rect &clip)
+{
+    cv::Rect dst = cv::Rect(ox, oy, img.cols, img.rows) & clip & cv::Rect(0, 0, frame.cols, frame.rows);
+    if (dst.area() > 0) img(cv::Rect(dst.x - ox, dst.y - oy, dst.width, dst.height)).copyTo(frame(dst));
+}
+
+// The depth camera: which scene point each depth pixel sees, and mm -> raw.
+struct depth_cam {
+    struct kin_calib calib;
+    std::vector<uint16_t> mm_of_raw = std::vector<uint16_t>(2048);
+    std::vector<int32_t> shift_q8 = std::vector<int32_t>(KIN_MM_MAX), x_q8 = std::vector<int32_t>(W * H);
+    std::vector<int16_t> y_row = std::vector<int16_t>(W * H);
+    std::vector<uint16_t> raw_of_mm = std::vector<uint16_t>(KIN_MM_MAX);
+    unsigned seed = 12345;
+
+    int init()
     {
+        // the calibration every synthesised capture carries, in the driver's form
+        const struct cap_kinect_calib *sc = &cap_kinect_1414_calib;
+        kin_calib_from_values(&calib, sc->zero_plane, sc->reg, sc->pad, sc->const_shift);
+        if (kin_reg_mm_table(&calib, mm_of_raw.data()) || kin_reg_shift_table(&calib, shift_q8.data())) {
+            fprintf(stderr, "avb-mkscene: the synthesiser's calibration is not valid\n");
+            return -1;
+        }
+        kin_reg_pixel_table(&calib.reg, x_q8.data(), y_row.data());
+        // mm -> the raw value whose mm is closest (the raw->mm table is monotonic over valid raws)
         int raw = 0;
         for (int mm = 0; mm < KIN_MM_MAX; mm++) {
             while (raw < 2046 && (mm_of_raw[raw] == 0 || mm_of_raw[raw] < mm)) raw++;
@@ -273,31 +198,13 @@ int main(int argc, char **argv)
             if (raw > 0 && mm_of_raw[raw - 1] && std::abs(mm_of_raw[raw - 1] - mm) < std::abs(mm_of_raw[raw] - mm)) best = raw - 1;
             raw_of_mm[mm] = (uint16_t)best;
         }
+        return 0;
     }
 
-    FILE *idx = fopen((out + "/INDEX.txt").c_str(), "w");
-    FILE *truth = fopen((out + "/scene.txt").c_str(), "w");
-    if (!idx || !truth) { fprintf(stderr, "avb-mkscene: %s: cannot write (does the directory exist?)\n", out.c_str()); return 1; }
-    fprintf(truth, "# frame face_x face_y face_w face_h head_mm (detector box in RGB pixels of the 640x480 frame; depth of the 68 landmarks' centroid; one line per person)\n");
-    std::vector<uint16_t> depth(W * H);
-    unsigned seed = 12345;
-    for (int f = 0; f < frames; f++) {
-        cv::Mat frame(H, W, CV_8UC3, cv::Scalar(92, 84, 78));          // plain grey-blue backdrop
-        std::vector<scene_params> people;
-        // One person per cell, each swaying side to side on its own phase (40 px at full frame).
-        for (int c = 0; c < grid; c++) {
-            int cx0 = (c % 2) * cell_w * (grid == 4), cy0 = (c / 2) * cell_h * (grid == 4);
-            double phase = 2.0 * M_PI * (f / (double)frames + c / 4.0);
-            int off = cx0 + (cell_w - scaled.cols) / 2 + (int)std::lround(40.0 * cell_h / H * std::sin(phase));
-            cv::Rect cell(cx0, cy0, cell_w, cell_h), dst(off, cy0 + top, scaled.cols, photo_h), clip = dst & cell;
-            scaled(cv::Rect(clip.x - off, 0, clip.width, photo_h)).copyTo(frame(clip));
-            people.push_back({ face.x + off + face.width / 2.0, cy0 + top + face.y + face.height / 2.0,
-                               (double)face.width, (double)face.height, z_head, (double)(cy0 + cell_h),
-                               &face_map, off, cy0 + top, scaled.cols, photo_h });
-            fprintf(truth, "%d %d %d %d %d %.0f\n", f, face.x + off, cy0 + top + face.y, face.width, face.height, z_head);
-        }
-        // Depth pixel (x, y) sees the scene point that registration sends to RGB pixel
-        // ((x_q8 + shift(mm)) / 256, y): iterate on mm, since the shift depends on it.
+    // Depth pixel (x, y) sees the scene point that registration sends to RGB pixel
+    // ((x_q8 + shift(mm)) / 256, y): iterate on mm, since the shift depends on it.
+    void render(const std::vector<scene_params> &people, std::vector<uint16_t> &depth)
+    {
         for (int y = 0; y < H; y++)
             for (int x = 0; x < W; x++) {
                 int i = y * W + x;
@@ -319,16 +226,217 @@ int main(int argc, char **argv)
                 }
                 depth[i] = raw;
             }
-        char name[64];
-        snprintf(name, sizeof name, "r-%03d.ppm", f);
-        if (write_ppm(out + "/" + name, frame)) return 1;
-        fprintf(idx, "%s\n", name);
-        snprintf(name, sizeof name, "d-%03d.pgm", f);
-        if (write_pgm16(out + "/" + name, depth)) return 1;
-        fprintf(idx, "%s\n", name);
+    }
+};
+
+int basis_has(void *ctx, const char *name)
+{
+    return blend_basis_find((const struct blend_basis *)ctx, name) >= 0;
+}
+
+struct options {
+    const char *photo = nullptr, *script = nullptr, *pts = nullptr;
+    std::string out, truth, models = "build/models", basis = "build/basis/face.avbs";
+    int frames = 0, grid = 1;
+    double face_mm = 0;
+};
+
+int parse_options(int argc, char **argv, options &o)
+{
+    if (argc < 3) return -1;
+    o.photo = argv[1];
+    o.out = argv[2];
+    for (int a = 3; a < argc; a += 2) {
+        if (a + 1 >= argc) { fprintf(stderr, "avb-mkscene: %s needs a value\n", argv[a]); return -1; }
+        const char *k = argv[a], *v = argv[a + 1];
+        if (!strcmp(k, "--frames")) o.frames = atoi(v);
+        else if (!strcmp(k, "--grid")) o.grid = atoi(v);
+        else if (!strcmp(k, "--models")) o.models = v;
+        else if (!strcmp(k, "--basis")) o.basis = v;
+        else if (!strcmp(k, "--script")) o.script = v;
+        else if (!strcmp(k, "--pts")) o.pts = v;
+        else if (!strcmp(k, "--truth")) o.truth = v;
+        else if (!strcmp(k, "--face-mm")) o.face_mm = atof(v);
+        else { fprintf(stderr, "avb-mkscene: unknown option %s\n", k); return -1; }
+    }
+    if (o.frames < 0 || o.frames > 1000) { fprintf(stderr, "avb-mkscene: --frames must be 1..1000\n"); return -1; }
+    if (o.grid != 1 && o.grid != 4) { fprintf(stderr, "avb-mkscene: --grid must be 1 or 4\n"); return -1; }
+    if (o.grid == 4 && (o.script || o.face_mm > 0)) { fprintf(stderr, "avb-mkscene: --grid 4 takes no --script or --face-mm\n"); return -1; }
+    if (o.face_mm != 0 && !(o.face_mm >= 500 && o.face_mm <= 2000)) { fprintf(stderr, "avb-mkscene: --face-mm must be 500..2000\n"); return -1; }
+    if (o.truth.empty()) o.truth = o.out + "/truth.csv";
+    return 0;
+}
+} // namespace
+
+int main(int argc, char **argv)
+{
+    options o;
+    if (parse_options(argc, argv, o)) {
+        fprintf(stderr, "usage: avb-mkscene PHOTO OUTDIR [--script FILE] [--frames N] [--grid 4] [--pts FILE] [--face-mm Z]\n"
+                        "                   [--truth FILE.csv] [--models DIR] [--basis FILE]\n");
+        return 2;
+    }
+    const int grid = o.grid;
+    const std::string out = o.out;
+    cv::Mat photo = cv::imread(o.photo, cv::IMREAD_COLOR);
+    if (photo.empty()) { fprintf(stderr, "avb-mkscene: %s: cannot decode the image\n", o.photo); return 1; }
+
+    // the basis (the face mesh and its blendshapes), the landmark model and the detector's box rule
+    size_t lm_bytes = 0;
+    std::string lm_path = o.models + "/lm68.bin", det_path = o.models + "/face_cascade.bin";
+    if (lm_model_arena_bytes(lm_path.c_str(), &lm_bytes)) return 1;
+    std::vector<uint8_t> arena_mem(lm_bytes + (8u << 20));
+    struct avb_arena arena;
+    avb_arena_init(&arena, "mkscene", arena_mem.data(), arena_mem.size());
+    struct blend_basis basis;
+    struct lm_model *lm;
+    struct avb_det_model *dm;
+    if (blend_basis_load(&arena, o.basis.c_str(), &basis)) return 1;
+    if (lm_model_load(lm_path.c_str(), &arena, &lm) || avb_det_model_load_file(&dm, det_path.c_str(), &arena)) return 1;
+    struct ss_script script;
+    memset(&script, 0, sizeof script);
+    if (o.script && ss_load(&script, o.script, basis_has, &basis)) return 1;
+    int frames = o.frames ? o.frames : o.script ? ss_frames(&script) : 30;
+
+    // Scale the photograph to the frame height (a cell's in a grid).
+    const int cell_w = grid == 4 ? W / 2 : W, cell_h = grid == 4 ? H / 2 : H;
+    // In a grid each photograph is 88% of its cell high and sits at the cell's bottom, so the top
+    // row's heads keep clear of the frame's top rows, where registration maps no depth.
+    const int photo_h = grid == 4 ? cell_h * 88 / 100 : cell_h, top = cell_h - photo_h;
+    cv::Mat scaled;
+    double scale = (double)photo_h / photo.rows;
+    cv::resize(photo, scaled, cv::Size((int)std::lround(photo.cols * scale), photo_h), 0, 0, cv::INTER_AREA);
+
+    // The photograph's 68 points: the .pts file, or our landmark model in the Haar detector's box.
+    double lx[68], ly[68];
+    cv::Rect face;
+    if (o.pts) {
+        if (read_pts(o.pts, lx, ly)) return 1;
+        for (int k = 0; k < 68; k++) { lx[k] = (lx[k] + 0.5) * scale - 0.5; ly[k] = (ly[k] + 0.5) * scale - 0.5; }
+        face = box_of_points(lx, ly);
+    } else {
+        const char *cascade = "/usr/share/opencv4/haarcascades/haarcascade_frontalface_alt2.xml";
+        cv::CascadeClassifier cc;
+        if (!cc.load(cascade)) { fprintf(stderr, "avb-mkscene: %s: cannot load (package opencv-data)\n", cascade); return 1; }
+        cv::Mat grey;
+        cv::cvtColor(scaled, grey, cv::COLOR_BGR2GRAY);
+        std::vector<cv::Rect> faces;
+        cc.detectMultiScale(grey, faces, 1.1, 3, 0, cv::Size(photo_h / 8, photo_h / 8));
+        if (faces.empty()) { fprintf(stderr, "avb-mkscene: %s: no face found in the photograph\n", o.photo); return 1; }
+        face = faces[0];
+        for (const cv::Rect &r : faces) if (r.area() > face.area()) face = r;
+        if (fit_landmarks(lm, dm, scaled, face, lx, ly)) return 1;
+    }
+    sf_face sf;
+    if (sf_fit(sf, &basis, lx, ly)) return 1;
+    // placement: the photograph centred in the frame (its cell), or scaled so the face is at --face-mm
+    int ox = (cell_w - scaled.cols) / 2, oy = top;
+    if (o.face_mm > 0) {
+        double k = sf.z0 / o.face_mm;
+        cv::Mat big;
+        cv::resize(photo, big, cv::Size((int)std::lround(photo.cols * scale * k), (int)std::lround(photo.rows * scale * k)), 0, 0,
+                   k * scale < 1 ? cv::INTER_AREA : cv::INTER_CUBIC);
+        scaled = big;
+        face = cv::Rect((int)std::lround(face.x * k), (int)std::lround(face.y * k), (int)std::lround(face.width * k), (int)std::lround(face.height * k));
+        if (o.pts) {
+            for (int k2 = 0; k2 < 68; k2++) { lx[k2] = (lx[k2] + 0.5) * k - 0.5; ly[k2] = (ly[k2] + 0.5) * k - 0.5; }
+        } else if (fit_landmarks(lm, dm, scaled, face, lx, ly)) return 1;
+        if (sf_fit(sf, &basis, lx, ly)) return 1;
+        ox = (int)std::lround(W / 2.0 - (face.x + face.width / 2.0));
+        oy = (int)std::lround(0.42 * H - (face.y + face.height / 2.0));
+    }
+    const double z_head = sf.z0;
+
+    depth_cam cam;
+    if (cam.init()) return 1;
+    FILE *idx = fopen((out + "/INDEX.txt").c_str(), "w");
+    FILE *truth = fopen((out + "/scene.txt").c_str(), "w");
+    if (!idx || !truth) { fprintf(stderr, "avb-mkscene: %s: cannot write (does the directory exist?)\n", out.c_str()); return 1; }
+    fprintf(truth, "# frame face_x face_y face_w face_h head_mm (detector box in RGB pixels of the 640x480 frame; depth of the 68 landmarks' centroid; one line per person)\n");
+    std::vector<uint16_t> depth(W * H);
+    char name[64];
+    if (!o.script) {
+        // the face surface once, in the photograph's coordinates; each frame places it
+        sf_frame fr;
+        sf_project(sf, nullptr, sf_pose{ 0, 0, 0 }, 0, 0, fr);
+        cv::Mat fm(scaled.rows, scaled.cols, CV_32F);
+        sf_raster(sf, fr, fm, nullptr, nullptr);
+        std::vector<float> face_map(fm.begin<float>(), fm.end<float>());
+        for (int f = 0; f < frames; f++) {
+            cv::Mat frame(H, W, CV_8UC3, cv::Scalar(92, 84, 78));          // plain grey-blue backdrop
+            std::vector<scene_params> people;
+            // One person per cell, each swaying side to side on its own phase (40 px at full frame).
+            for (int c = 0; c < grid; c++) {
+                int cx0 = (c % 2) * cell_w * (grid == 4), cy0 = (c / 2) * cell_h * (grid == 4);
+                double phase = 2.0 * M_PI * (f / (double)frames + c / 4.0);
+                int off = cx0 + ox + (int)std::lround(40.0 * cell_h / H * std::sin(phase)), offy = cy0 + oy;
+                paste(frame, scaled, off, offy, cv::Rect(cx0, cy0, cell_w, cell_h));
+                people.push_back({ face.x + off + face.width / 2.0, offy + face.y + face.height / 2.0,
+                                   (double)face.width, (double)face.height, z_head, (double)(cy0 + cell_h),
+                                   &face_map, off, offy, scaled.cols, scaled.rows });
+                fprintf(truth, "%d %d %d %d %d %.0f\n", f, face.x + off, offy + face.y, face.width, face.height, z_head);
+            }
+            cam.render(people, depth);
+            snprintf(name, sizeof name, "r-%03d.ppm", f);
+            if (write_ppm(out + "/" + name, frame)) return 1;
+            fprintf(idx, "%s\n", name);
+            snprintf(name, sizeof name, "d-%03d.pgm", f);
+            if (write_pgm16(out + "/" + name, depth)) return 1;
+            fprintf(idx, "%s\n", name);
+        }
+    } else {
+        FILE *gt = fopen(o.truth.c_str(), "w");
+        if (!gt) { fprintf(stderr, "avb-mkscene: %s: %s\n", o.truth.c_str(), strerror(errno)); return 1; }
+        std::vector<int> tcol;                                  // scripted targets, in script order
+        fprintf(gt, "frame,timestamp_s");
+        for (int c = 0; c < script.n_channels; c++)
+            if (script.ch[c].kind == SS_TARGET) { tcol.push_back(c); fprintf(gt, ",%s", script.ch[c].name); }
+        fprintf(gt, ",yaw_deg,pitch_deg,roll_deg");
+        for (int k = 0; k < 68; k++) fprintf(gt, ",x_%d", k);
+        for (int k = 0; k < 68; k++) fprintf(gt, ",y_%d", k);
+        fprintf(gt, "\n");
+        cv::Mat base(H, W, CV_8UC3, cv::Scalar(92, 84, 78)), frame, fm(H, W, CV_32F);
+        paste(base, scaled, ox, oy, cv::Rect(0, 0, W, H));
+        sf_frame fr0, fr;
+        sf_project(sf, nullptr, sf_pose{ 0, 0, 0 }, ox, oy, fr0);
+        std::vector<double> w(basis.n_targets);
+        double max_err = 0;
+        for (int k = 0; k < 68; k++) max_err = std::max(max_err, std::hypot(fr0.lm_x[k] - lx[k] - ox, fr0.lm_y[k] - ly[k] - oy));
+        for (int f = 0; f < frames; f++) {
+            double t = f / (double)script.fps;
+            std::fill(w.begin(), w.end(), 0.0);
+            for (int c : tcol) w[blend_basis_find(&basis, script.ch[c].name)] = ss_sample(&script.ch[c], t);
+            sf_pose pose{ ss_value(&script, "yaw", t), ss_value(&script, "pitch", t), ss_value(&script, "roll", t) };
+            sf_project(sf, w.data(), pose, ox, oy, fr);
+            sf_warp(sf, fr0, fr, base, frame);
+            sf_raster(sf, fr, fm, nullptr, nullptr);
+            std::vector<float> face_map(fm.begin<float>(), fm.end<float>());
+            double du = fr.centroid_u - fr0.centroid_u, dv = fr.centroid_v - fr0.centroid_v;
+            std::vector<scene_params> people{ { face.x + ox + face.width / 2.0 + du, oy + face.y + face.height / 2.0 + dv,
+                                                (double)face.width, (double)face.height, fr.centroid_z, (double)H, &face_map, 0, 0, W, H } };
+            fprintf(truth, "%d %ld %ld %d %d %.0f\n", f, std::lround(face.x + ox + du), std::lround(oy + face.y + dv), face.width, face.height, fr.centroid_z);
+            cam.render(people, depth);
+            fprintf(gt, "%d,%.4f", f + 1, t);
+            for (int c : tcol) fprintf(gt, ",%.4f", ss_sample(&script.ch[c], t));
+            fprintf(gt, ",%.3f,%.3f,%.3f", pose.yaw_deg, pose.pitch_deg, pose.roll_deg + sf.phi * 180.0 / M_PI);
+            for (int k = 0; k < 68; k++) fprintf(gt, ",%.3f", fr.lm_x[k]);
+            for (int k = 0; k < 68; k++) fprintf(gt, ",%.3f", fr.lm_y[k]);
+            fprintf(gt, "\n");
+            snprintf(name, sizeof name, "r-%03d.ppm", f);
+            if (write_ppm(out + "/" + name, frame)) return 1;
+            fprintf(idx, "%s\n", name);
+            snprintf(name, sizeof name, "d-%03d.pgm", f);
+            if (write_pgm16(out + "/" + name, depth)) return 1;
+            fprintf(idx, "%s\n", name);
+        }
+        if (fclose(gt)) { fprintf(stderr, "avb-mkscene: %s: write failed\n", o.truth.c_str()); return 1; }
+        fprintf(stderr, "avb-mkscene: %s: %d frames at %d fps, %d targets; neutral landmarks within %.3f px of the photograph's -> %s\n",
+                o.script, frames, script.fps, (int)tcol.size(), max_err, o.truth.c_str());
+        ss_free(&script);
     }
     fclose(idx);
     fclose(truth);
-    fprintf(stderr, "avb-mkscene: %d frames, %d person(s), face %dx%d px at %.0f mm -> %s\n", frames, grid, face.width, face.height, z_head, out.c_str());
+    fprintf(stderr, "avb-mkscene: %d frames, %d person(s), face %dx%d px at %.0f mm (similarity residual %.2f px, roll %.1f deg) -> %s\n",
+            frames, grid, face.width, face.height, z_head, sf.fit_rms_px, sf.phi * 180.0 / M_PI, out.c_str());
     return 0;
 }
