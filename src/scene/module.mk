@@ -21,3 +21,12 @@ $(DEFAULT_CAPTURE): $(B)/default-scene/INDEX.txt | $(B)/avatarbox
 	$(B)/avatarbox synth $@.tmp --depth $(B)/default-scene --rgb $(B)/default-scene --frames $(DEFAULT_FRAMES) --faults /dev/null
 	mv $@.tmp $@
 EXTRA_ALL += $(DEFAULT_CAPTURE)
+
+# The AU evaluator and plotter: an estimate (OpenFace-style CSV) against a scene's ground truth.
+PROGS += avb-au-eval
+avb-au-eval_SRCS := src/tools/au_eval.c src/tools/au_csv.c
+avb-au-eval_MODS :=
+PROGS += avb-au-plot
+avb-au-plot_SRCS := src/tools/au_plot.cpp src/tools/au_csv.c
+avb-au-plot_MODS :=
+avb-au-plot_LDLIBS := $(shell pkg-config --libs opencv4 2>/dev/null)
