@@ -331,12 +331,14 @@ int main(int argc, char **argv)
     if (sf_fit(sf, &basis, lx, ly)) return 1;
     // placement: the photograph centred in the frame (its cell), or scaled so the face is at --face-mm
     int ox = (cell_w - scaled.cols) / 2, oy = top;
+    double photo_scale = scale;
     if (o.face_mm > 0) {
         double k = sf.z0 / o.face_mm;
         cv::Mat big;
         cv::resize(photo, big, cv::Size((int)std::lround(photo.cols * scale * k), (int)std::lround(photo.rows * scale * k)), 0, 0,
                    k * scale < 1 ? cv::INTER_AREA : cv::INTER_CUBIC);
         scaled = big;
+        photo_scale = scale * k;
         face = cv::Rect((int)std::lround(face.x * k), (int)std::lround(face.y * k), (int)std::lround(face.width * k), (int)std::lround(face.height * k));
         if (o.pts) {
             for (int k2 = 0; k2 < 68; k2++) { lx[k2] = (lx[k2] + 0.5) * k - 0.5; ly[k2] = (ly[k2] + 0.5) * k - 0.5; }
@@ -346,6 +348,13 @@ int main(int argc, char **argv)
         oy = (int)std::lround(0.42 * H - (face.y + face.height / 2.0));
     }
     const double z_head = sf.z0;
+    {   // the fit, for checks: photograph pixel (x, y) is at frame ((x + 0.5) * photo_scale - 0.5 + ox, ... + oy)
+        FILE *ff = fopen((out + "/fit.txt").c_str(), "w");
+        if (!ff) { fprintf(stderr, "avb-mkscene: %s/fit.txt: %s\n", out.c_str(), strerror(errno)); return 1; }
+        fprintf(ff, "s_px_per_mm %.6f\nphi_deg %.4f\nz0_mm %.2f\nphoto_scale %.6f\nox %d\noy %d\nsimilarity_rms_px %.3f\n",
+                sf.s, sf.phi * 180.0 / M_PI, sf.z0, photo_scale, ox, oy, sf.fit_rms_px);
+        fclose(ff);
+    }
 
     depth_cam cam;
     if (cam.init()) return 1;
