@@ -30,3 +30,10 @@ PROGS += avb-au-plot
 avb-au-plot_SRCS := src/tools/au_plot.cpp src/tools/au_csv.c
 avb-au-plot_MODS :=
 avb-au-plot_LDLIBS := $(shell pkg-config --libs opencv4 2>/dev/null)
+
+# Expression sequences with ground truth for the astronaut and the LFPW photographs (shared data;
+# skipped with a message without it): make expr-sequences [EXPR_N=5] [CAPTURE=1]
+EXPR_N ?= 5
+.PHONY: expr-sequences
+expr-sequences: all
+	src/tools/expr-sequences.sh $(B)/expr-sequences $(EXPR_N)
