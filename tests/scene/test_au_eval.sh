@@ -25,19 +25,20 @@ awk 'BEGIN {
 # (AU12_r), the other eye (avb_AU45_R) and a brow (AU01_r) during the wink, and avb_AU12_L = LEAK / 3
 # on the neutral frames 60..63.
 mkest() {
-    awk -F, -v D="$1" -v L="$2" 'NR > 1 { a[NR - 1] = $3; w[NR - 1] = $4; y[NR - 1] = $5; n = NR - 1 }
+    awk -F, -v D="$1" -v L="$2" -v J="${3:-0}" 'NR > 1 { a[NR - 1] = $3; w[NR - 1] = $4; y[NR - 1] = $5; n = NR - 1 }
     END {
         print "frame, face_id, timestamp, confidence, success, AU01_r, AU12_r, AU45_r, avb_AU12_L, avb_AU12_R, avb_AU45_L, avb_AU45_R";
         for (f = 1; f <= n; f++) {
             g = f - D; au = (g >= 1) ? a[g] : 0; wk = (g >= 1) ? w[g] : 0;
             turn = (y[f] != 0) ? L : 0; other = (w[f] != 0) ? 1.3 * L : 0; brow = (w[f] != 0) ? 2.5 * L : 0;
-            side = (f >= 60 && f <= 63) ? L / 3 : 0;
-            printf "%d, 0, %.3f, 0.98, 1, %.3f, %.3f, %.3f, %.3f, %.3f, %.3f, %.3f\n", f, (f - 1) / 10, brow, 5 * au + 5 * turn, 2.5 * wk, au + side, au, wk, other;
+            side = (f >= 60 && f <= 63) ? L / 3 : 0; jit = (f >= 9 && f <= 14) ? J * (f % 2 ? 1 : -1) : 0;
+            printf "%d, 0, %.3f, 0.98, 1, %.3f, %.3f, %.3f, %.3f, %.3f, %.3f, %.3f\n", f, (f - 1) / 10, brow, 5 * au + 5 * turn + 5 * jit, 2.5 * wk, au + side, au, wk, other;
         } }' "$T/truth.csv"
 }
 mkest 0 0 > "$T/perfect.csv"
 mkest 3 0 > "$T/late3.csv"
 mkest 0 0.3 > "$T/leaky.csv"
+mkest 0 0 0.02 > "$T/jitter.csv"
 
 $EV "$T/truth.csv" "$T/perfect.csv" --min-r 0.999 --max-latency 0 --max-turn-leak 0 --max-wink 0 --max-blink-brow 0 --min-neutral 1 >"$T/p.out" 2>&1
 rc=$?
@@ -63,6 +64,10 @@ rc=$?
 sed 's/^/# /' "$T/k.out"
 check "leaks measured: turn 0.300 (AU12_r), other eye 0.390, brow 0.150, neutral 26 of 30" 'grep -q "largest AU 0.300 (AU12_r" "$T/k.out" && grep -q "other eye at most 0.390" "$T/k.out" && grep -q "largest brow change 0.150 (AU01_r)" "$T/k.out" && grep -q "^neutral: 26 of 30 .*: 0.867" "$T/k.out"'
 check "leaks miss their thresholds (exit 1, each named)" '[ $rc -eq 1 ] && grep -q "turn leak 0.300 > 0.1" "$T/k.out" && grep -q "wink leak 0.390 > 0.2" "$T/k.out" && grep -q "blink brow change 0.150 > 0.1" "$T/k.out" && grep -q "neutral stability 0.867 < 0.9" "$T/k.out"'
+
+$EV "$T/truth.csv" "$T/jitter.csv" --max-jitter 0.01 >"$T/j.out" 2>&1
+rc=$?
+check "+-0.02 alternating on the held smile: jitter 0.0400, misses --max-jitter 0.01 (exit 1)" '[ $rc -eq 1 ] && grep -Eq "^AU12 +AU12_r .* 0.0400$" "$T/j.out" && grep -q "jitter of AU12/AU12_r 0.0400 > 0.01" "$T/j.out"'
 
 sed '5s/0.98/zero/' "$T/perfect.csv" > "$T/bad.csv"
 $EV "$T/truth.csv" "$T/bad.csv" >/dev/null 2>"$T/b.err"
