@@ -278,13 +278,19 @@ int sf_warp(const sf_face &f, const sf_frame &fr0, const sf_frame &fr, const cv:
     cv::Mat dist;
     cv::distanceTransform(outside, dist, cv::DIST_L2, cv::DIST_MASK_5);
     const double fade_px = std::max(8.0, 0.6 * f.face_w_px);
+    // the rest of the head (hair, ears) follows the face's translation, fading out at an ellipse
+    // around the head; for expressions that translation is nearly 0
+    const cv::Vec2f rigid((float)(fr0.centroid_u - fr.centroid_u), (float)(fr0.centroid_v - fr.centroid_v));
+    const double hx = fr0.centroid_u, hy = fr0.centroid_v - 0.15 * f.face_w_px, hrx = 0.85 * f.face_w_px, hry = 1.05 * f.face_w_px;
+    auto smooth = [](double s) { s = std::max(0.0, std::min(1.0, s)); return s * s * (3.0 - 2.0 * s); };
     cv::Mat mapx(h, w, CV_32F), mapy(h, w, CV_32F);
     for (int y = 0; y < h; y++)
         for (int x = 0; x < w; x++) {
             cv::Vec2f d = tri.at<int>(y, x) >= 0 ? disp.at<cv::Vec2f>(y, x) : fill.at<cv::Vec2f>(y, x);
             if (tri.at<int>(y, x) < 0) {
-                double s = std::max(0.0, 1.0 - dist.at<float>(y, x) / fade_px);
-                d *= (float)(s * s * (3.0 - 2.0 * s));
+                double sf = smooth(1.0 - dist.at<float>(y, x) / fade_px);
+                double r = std::hypot((x - hx) / hrx, (y - hy) / hry), sh = smooth((1.1 - r) / 0.3);
+                d = d * (float)sf + rigid * (float)((1.0 - sf) * sh);
             }
             mapx.at<float>(y, x) = (float)x + d[0];
             mapy.at<float>(y, x) = (float)y + d[1];
@@ -298,8 +304,11 @@ int sf_warp(const sf_face &f, const sf_frame &fr0, const sf_frame &fr, const cv:
             for (int x = 0; x < w; x++) {
                 int t = tri.at<int>(y, x);
                 if (t < 0 || f.kind[t] != 2) continue;
+                // fan triangles are (rim, rim, centre): darker away from the lips
+                const cv::Vec2f l = bary.at<cv::Vec2f>(y, x);
+                double a = alpha * std::min(1.0, 0.4 + 1.5 * (1.0 - l[0] - l[1]));
                 cv::Vec3b &p = dst.at<cv::Vec3b>(y, x);
-                for (int c = 0; c < 3; c++) p[c] = cv::saturate_cast<uchar>((1 - alpha) * p[c] + alpha * dark[c]);
+                for (int c = 0; c < 3; c++) p[c] = cv::saturate_cast<uchar>((1 - a) * p[c] + a * dark[c]);
             }
     }
     return n_face;

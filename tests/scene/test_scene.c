@@ -1,8 +1,8 @@
 /* SPDX-License-Identifier: Apache-2.0 */
 /* test_scene.c — avb-mkscene --script: the commanded expressions show in the ground truth, the
  * warped photograph and the depth, and our landmark model follows them.
- * A 5-frame script at 10 fps on the default photograph: frame 1 neutral, 2 jaw drop (AU26 = 1),
- * 3 smile (AU12 = 1), 4 head turn (yaw 30), 5 neutral again; and an LFPW photograph with its
+ * A 6-frame script at 10 fps on the default photograph: frame 1 neutral, 2 jaw drop (AU26 = 1),
+ * 3 smile (AU12 = 1), 4 head turn (yaw 30), 5 nod (pitch 20), 6 neutral again; and an LFPW photograph with its
  * human .pts points (skipped without ../shared/data). */
 #include <errno.h>
 #include <stdint.h>
@@ -22,15 +22,16 @@
 
 static char tmp[256];
 static int scene_ok;
-static double gt[5][200];         /* truth rows */
+static double gt[6][200];         /* truth rows */
 static int gt_cols, gt_rows, col_x0, col_y0;
 
 static const char script[] =
     "# test scene: one expression per frame\n"
-    "fps 10\nduration 0.5\n"
+    "fps 10\nduration 0.6\n"
     "key 0.1 AU26=0\nkey 0.1 AU26=1\nkey 0.2 AU26=1\nkey 0.2 AU26=0\n"
     "key 0.2 AU12=0\nkey 0.2 AU12=1\nkey 0.3 AU12=1\nkey 0.3 AU12=0\n"
-    "key 0.3 yaw=0\nkey 0.3 yaw=30\nkey 0.4 yaw=30\nkey 0.4 yaw=0\n";
+    "key 0.3 yaw=0\nkey 0.3 yaw=30\nkey 0.4 yaw=30\nkey 0.4 yaw=0\n"
+    "key 0.4 pitch=0\nkey 0.4 pitch=20\nkey 0.5 pitch=20\nkey 0.5 pitch=0\n";
 
 static int write_text(const char *path, const char *text)
 {
@@ -53,7 +54,7 @@ static int read_truth(const char *path)
         if (!strcmp(t, "x_0")) col_x0 = gt_cols;
         if (!strcmp(t, "y_0")) col_y0 = gt_cols;
     }
-    while (gt_rows < 5 && fgets(line, sizeof line, f)) {
+    while (gt_rows < 6 && fgets(line, sizeof line, f)) {
         int c = 0;
         for (char *sv, *t = strtok_r(line, ",\n", &sv); t && c < 200; t = strtok_r(NULL, ",\n", &sv)) gt[gt_rows][c++] = atof(t);
         gt_rows++;
@@ -140,14 +141,15 @@ TEST(scene_generates_truth)
     CHECK_EQ_INT(rc, 0);
     snprintf(path, sizeof path, "%s/truth.csv", tmp);
     CHECK(read_truth(path) == 0);
-    CHECK_EQ_INT(gt_rows, 5);
+    CHECK_EQ_INT(gt_rows, 6);
     CHECK(col_x0 == 7 && col_y0 == 7 + 68);            /* frame, timestamp_s, AU26, AU12, yaw, pitch, roll, x_0.. */
     CHECK_EQ_INT(gt_cols, 7 + 136);
     /* frame, t, AU26, AU12 then yaw */
     CHECK_NEAR(gt[1][2], 1.0, 1e-9); CHECK_NEAR(gt[1][3], 0.0, 1e-9);
     CHECK_NEAR(gt[2][2], 0.0, 1e-9); CHECK_NEAR(gt[2][3], 1.0, 1e-9);
-    CHECK_NEAR(gt[3][4], 30.0, 1e-9); CHECK_NEAR(gt[4][4], 0.0, 1e-9);
-    scene_ok = rc == 0 && gt_rows == 5 && col_x0 > 0;
+    CHECK_NEAR(gt[3][4], 30.0, 1e-9); CHECK_NEAR(gt[4][4], 0.0, 1e-9); CHECK_NEAR(gt[4][5], 20.0, 1e-9);
+    CHECK_NEAR(gt[5][5], 0.0, 1e-9);
+    scene_ok = rc == 0 && gt_rows == 6 && col_x0 > 0;
 }
 
 TEST(neutral_truth_matches_the_photographs_landmarks)
@@ -166,7 +168,7 @@ TEST(neutral_truth_matches_the_photographs_landmarks)
     CHECK(sum / 68 < 1.0);
     CHECK(worst < 2.0);
     /* the last frame is neutral again: the same points */
-    for (int k = 0; k < 68; k++) { CHECK_NEAR(gx(4, k), gx(0, k), 1e-6); CHECK_NEAR(gy(4, k), gy(0, k), 1e-6); }
+    for (int k = 0; k < 68; k++) { CHECK_NEAR(gx(5, k), gx(0, k), 1e-6); CHECK_NEAR(gy(5, k), gy(0, k), 1e-6); }
 }
 
 TEST(jaw_drop_moves_chin_mouth_pixels_and_depth)
@@ -196,7 +198,7 @@ TEST(jaw_drop_moves_chin_mouth_pixels_and_depth)
     char p[512];
     snprintf(p, sizeof p, "%s/r-000.ppm", tmp); CHECK(read_ppm(p, im0) == 0);
     snprintf(p, sizeof p, "%s/r-001.ppm", tmp); CHECK(read_ppm(p, im1) == 0);
-    snprintf(p, sizeof p, "%s/r-004.ppm", tmp); CHECK(read_ppm(p, im4) == 0);
+    snprintf(p, sizeof p, "%s/r-005.ppm", tmp); CHECK(read_ppm(p, im4) == 0);
     double mx0 = 1e9, mx1 = -1e9, my0 = 1e9, my1 = -1e9, fx0 = 1e9, fx1 = -1e9, fy0 = 1e9, fy1 = -1e9;
     for (int k = 48; k < 68; k++) { mx0 = fmin(mx0, gx(0, k)); mx1 = fmax(mx1, gx(0, k)); my0 = fmin(my0, gy(0, k)); my1 = fmax(my1, gy(0, k)); }
     for (int k = 0; k < 68; k++) { fx0 = fmin(fx0, gx(0, k)); fx1 = fmax(fx1, gx(0, k)); fy0 = fmin(fy0, gy(0, k)); fy1 = fmax(fy1, gy(0, k)); }
@@ -219,7 +221,7 @@ TEST(jaw_drop_moves_chin_mouth_pixels_and_depth)
     static uint16_t d0r[640 * 480], d1r[640 * 480], d4r[640 * 480];
     snprintf(p, sizeof p, "%s/d-000.pgm", tmp); CHECK(read_pgm16(p, d0r) == 0);
     snprintf(p, sizeof p, "%s/d-001.pgm", tmp); CHECK(read_pgm16(p, d1r) == 0);
-    snprintf(p, sizeof p, "%s/d-004.pgm", tmp); CHECK(read_pgm16(p, d4r) == 0);
+    snprintf(p, sizeof p, "%s/d-005.pgm", tmp); CHECK(read_pgm16(p, d4r) == 0);
     int changed = 0, changed_neutral = 0;
     double cy = 0;
     for (int i = 0; i < 640 * 480; i++) {
@@ -272,6 +274,18 @@ TEST(head_turn_moves_the_face)
     CHECK(nose < -10);
     CHECK(contour < 0.97);
     CHECK(sum / 51 < 0.08 * iod(0));
+    /* pitch 20: the nose tip goes down, towards the mouth; the face gets shorter */
+    snprintf(img, sizeof img, "%s/r-004.ppm", tmp);
+    double down = gy(4, 30) - gy(0, 30), nose_mouth = (gy(4, 51) - gy(4, 30)) / (gy(0, 51) - gy(0, 30));
+    double height = (gy(4, 8) - gy(4, 27)) / (gy(0, 8) - gy(0, 27));
+    CHECK(faces_points(img, x, y) == 0);
+    sum = 0;
+    for (int k = 17; k < 68; k++) sum += hypot(x[k] - gx(4, k), y[k] - gy(4, k));
+    NOTE("pitch 20: nose tip moves %+.1f px, nose-to-lip x%.2f, brow-to-chin x%.2f; our model vs truth on 17..67: mean %.2f px (%.1f%%)",
+         down, nose_mouth, height, sum / 51, 100 * sum / 51 / iod(0));
+    CHECK(nose_mouth < 0.8);
+    CHECK(height < 0.97);
+    CHECK(sum / 51 < 0.08 * iod(0));
 }
 
 TEST(bad_script_names_file_and_line)
@@ -303,8 +317,8 @@ TEST(lfpw_identity_with_human_points)
     CHECK_EQ_INT(system(cmd), 0);
     snprintf(path, sizeof path, "%s/truth.csv", dir);
     CHECK(read_truth(path) == 0);
-    CHECK_EQ_INT(gt_rows, 5);
-    if (gt_rows != 5) return;
+    CHECK_EQ_INT(gt_rows, 6);
+    if (gt_rows != 6) return;
     /* the neutral truth is the human points, scaled and placed as fit.txt says */
     double sc = fit_value(dir, "photo_scale"), ox = fit_value(dir, "ox"), oy = fit_value(dir, "oy"), worst = 0;
     FILE *f = fopen(pts, "r");
