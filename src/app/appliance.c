@@ -179,7 +179,7 @@ void avb_au_csv_result(struct avb_au_csv *c, const struct rn_result *res)
         const struct au_face_out *a = &res->au.face[i];
         /* OpenFace's confidence is the tracker's; ours: the frame's sample weight (distance and
          * frontality) when the face was measured, 0 when its weights are held */
-        struct au_csv_in in = { (uint32_t)res->seq, f->id, res->t_ns - c->t0_ns, a->valid ? a->sample_w_q15 : 0,
+        struct au_csv_in in = { (uint32_t)res->frame, f->id, res->t_ns - c->t0_ns, a->valid ? a->sample_w_q15 : 0,
                                 a->valid && f->pose_ok, &f->pose, f->pts, a };
         int n = au_csv_row(&in, c->row, AU_CSV_ROW_MAX);
         if (n > 0) csv_sink_push(c->sink, c->row, (size_t)n);

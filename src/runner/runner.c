@@ -30,6 +30,7 @@ struct rn {
     int blend_on;
     uint64_t t_first_ns;
     uint64_t seq;
+    uint64_t next_frame;      /* 0: seq */
     struct rn_result res[3];
     struct avb_tbuf tb;
 };
@@ -168,6 +169,8 @@ static int run_stages(struct rn *r, const struct avb_grey *luma, const struct av
     struct rn_result *res = avb_tbuf_write_buf(&r->tb);
     if (!r->seq) r->t_first_ns = t_ns;
     res->seq = ++r->seq;
+    res->frame = r->next_frame ? r->next_frame : res->seq;
+    r->next_frame = 0;
     res->t_ns = t_ns;
     res->depth_used = avb_depth_present(depth);
     res->meshes = 0;
@@ -198,6 +201,7 @@ int rn_video_frame(struct rn *r, const struct kin_frame *f, uint64_t t_ns, const
     struct avb_grey avg = { r->pre.video.grey_avg, PRE_W, PRE_H, PRE_W };
     int fresh = r->pre.depth.reg_mm && r->depth_t_ns && t_ns - r->depth_t_ns < RN_DEPTH_MAX_AGE_NS;
     struct avb_depth depth = { fresh ? r->pre.depth.reg_mm : NULL, PRE_W, PRE_H, PRE_W };
+    r->next_frame = f->info->frame_seq;
     return run_stages(r, &luma, &avg, &depth, t_ns, out);
 }
 
@@ -220,6 +224,8 @@ int rn_image_frame(struct rn *r, const struct avb_rgb *rgb, const struct avb_dep
     struct avb_grey avg = { r->avg, rgb->w, rgb->h, rgb->w };
     return run_stages(r, &luma, &avg, depth, t_ns, out);
 }
+
+void rn_set_frame_number(struct rn *r, uint64_t frame) { r->next_frame = frame; }
 
 const struct pre_ctx *rn_images(const struct rn *r) { return r->have_pre ? &r->pre : NULL; }
 struct faces *rn_faces(struct rn *r) { return r->faces; }

@@ -59,6 +59,8 @@ struct rn_config {
 /* The published result of one video frame. */
 struct rn_result {
     uint64_t seq;             /* video frames run (1 = the first) */
+    uint64_t frame;           /* the source's frame number, 1-based (the Kinect stream's frame count,
+                               * or the image's index): what CSV rows are numbered by, gaps included */
     uint64_t t_ns;            /* when the frame reached the runner (core/clock.h) */
     int depth_used;           /* the faces saw registered depth */
     struct faces_out faces;   /* ids, boxes, 68 points, pose, per-point visibility (pose.flags) */
@@ -84,6 +86,8 @@ int rn_video_frame(struct rn *r, const struct kin_frame *f, uint64_t t_ns, const
  * publish. flags: RN_SCENE_CUT drops every track first. */
 int rn_image_frame(struct rn *r, const struct avb_rgb *rgb, const struct avb_depth *depth, uint64_t t_ns,
                    unsigned flags, const struct rn_result **out);
+/* The source frame number the next rn_image_frame result carries (default: seq + 1). */
+void rn_set_frame_number(struct rn *r, uint64_t frame);
 /* The newest preprocessed Kinect images (NULL without kinect). */
 const struct pre_ctx *rn_images(const struct rn *r);
 /* Face i's avatar mesh of the last frame (blend_eval layout, mm Q10 x,y,z per vertex) and the
