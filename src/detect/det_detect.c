@@ -8,35 +8,43 @@
 #define ZBIN_SHIFT 6 /* depth histogram bins of 64 mm */
 #define ZBINS 160    /* 160 * 64 mm = 10240 mm > Kinect's 10000 mm clamp */
 
-void avb_det_params_default(struct avb_det_params *p, const struct avb_det_model *m)
+void det_params_default(struct det_params *p, const struct det_model *m)
 {
     memset(p, 0, sizeof *p);
     p->scale_q24 = 18454938; /* 1.1 * 2^24, OpenCV's usual scaleFactor */
     p->min_neighbors = 3;  /* OpenCV's default minNeighbors */
     p->window_budget = 0;
     p->z_min_mm = 400;     /* Kinect v1 reports nothing nearer than about 0.5 m */
-    p->z_max_mm = 4000;    /* beyond 4 m a face is < 40 px at 640x480 and depth is coarse */
+    p->z_max_mm = 4000;
+    p->fx_q4 = 8400;       /* 525 px, the Kinect v1 RGB camera at 640x480 (pose_camera_kinect) */    /* beyond 4 m a face is < 40 px at 640x480 and depth is coarse */
     /* Detector box width for jaw widths of ~100..220 mm: the alt2 box is 1.19 jaw widths, the
      * LBP box 0.88 (measured on the synthetic scene, docs/detect.md). */
     p->face_min_mm = m && m->lbp ? 90 : 120;
     p->face_max_mm = m && m->lbp ? 200 : 260;
 }
 
+/* The depth map as the sweep reads it: registered to the grey image, its stride, the focal length. */
+struct det_depth {
+    const uint16_t *mm;
+    int stride;      /* in uint16 elements */
+    uint32_t fx_q4;  /* focal length in px, Q4 */
+};
+
 /* Foreground depth per 8x8 block: the nearest reading inside [z_min, z_max], 0 if none. */
-static void build_blocks(struct avb_det *d, const struct avb_det_depth *dp, int w, int h,
-                         const struct avb_det_params *p)
+static void build_blocks(struct det *d, const struct det_depth *dp, int w, int h,
+                         const struct det_params *p)
 {
-    int bw = (w + AVB_DET_BLOCK - 1) / AVB_DET_BLOCK, bh = (h + AVB_DET_BLOCK - 1) / AVB_DET_BLOCK;
+    int bw = (w + DET_BLOCK - 1) / DET_BLOCK, bh = (h + DET_BLOCK - 1) / DET_BLOCK;
     memset(d->zhist, 0, sizeof(uint32_t) * ZBINS);
     for (int by = 0; by < bh; by++)
         for (int bx = 0; bx < bw; bx++) {
             uint16_t best = 0xffff;
-            int y1 = by * AVB_DET_BLOCK + AVB_DET_BLOCK, x1 = bx * AVB_DET_BLOCK + AVB_DET_BLOCK;
+            int y1 = by * DET_BLOCK + DET_BLOCK, x1 = bx * DET_BLOCK + DET_BLOCK;
             if (y1 > h) y1 = h;
             if (x1 > w) x1 = w;
-            for (int y = by * AVB_DET_BLOCK; y < y1; y++) {
+            for (int y = by * DET_BLOCK; y < y1; y++) {
                 const uint16_t *r = dp->mm + (size_t)y * dp->stride;
-                for (int x = bx * AVB_DET_BLOCK; x < x1; x++) {
+                for (int x = bx * DET_BLOCK; x < x1; x++) {
                     uint16_t z = r[x];
                     if (z >= p->z_min_mm && z <= p->z_max_mm && z < best) best = z;
                 }
@@ -48,7 +56,7 @@ static void build_blocks(struct avb_det *d, const struct avb_det_depth *dp, int 
 }
 
 /* Depth range [zlo, zhi] mm in which a box of side px is face_min..face_max mm wide. */
-static void z_range(const struct avb_det_depth *dp, const struct avb_det_params *p, int side,
+static void z_range(const struct det_depth *dp, const struct det_params *p, int side,
                     uint32_t *zlo, uint32_t *zhi)
 {
     /* width_mm = side * z / fx  =>  z = width_mm * fx / side; fx_q4 / 16 = fx */
@@ -56,7 +64,7 @@ static void z_range(const struct avb_det_depth *dp, const struct avb_det_params 
     *zhi = (uint32_t)(((uint64_t)p->face_max_mm * dp->fx_q4) / (16u * (uint32_t)side));
 }
 
-static int level_has_depth(const struct avb_det *d, uint32_t zlo, uint32_t zhi)
+static int level_has_depth(const struct det *d, uint32_t zlo, uint32_t zhi)
 {
     uint32_t b0 = zlo >> ZBIN_SHIFT, b1 = zhi >> ZBIN_SHIFT;
     if (b1 >= ZBINS) b1 = ZBINS - 1;
@@ -66,8 +74,8 @@ static int level_has_depth(const struct avb_det *d, uint32_t zlo, uint32_t zhi)
 }
 
 /* Median of the valid depths on a 7x7 grid over the central half of a box; 0 if none. */
-static int box_depth(const struct avb_det_depth *dp, const struct avb_det_params *p, int w, int h,
-                     const struct avb_det_box *b)
+static int box_depth(const struct det_depth *dp, const struct det_params *p, int w, int h,
+                     const struct det_box *b)
 {
     uint16_t v[49];
     int n = 0;
@@ -86,11 +94,22 @@ static int box_depth(const struct avb_det_depth *dp, const struct avb_det_params
 
 static uint32_t round_mul_q32(int v, uint64_t f_q32) { return (uint32_t)(((uint64_t)v * f_q32 + (1ull << 31)) >> 32); }
 
-int avb_det_detect(struct avb_det *d, const uint8_t *grey, int w, int h, int stride,
-                   const struct avb_det_depth *depth, const struct avb_det_params *p,
-                   struct avb_det_box *out, int max_out, struct avb_det_stats *stats)
+static int detect(struct det *d, const uint8_t *grey, int w, int h, int stride, const struct det_depth *depth,
+                  const struct det_params *p, struct det_box *out, int max_out, struct det_stats *stats);
+
+int det_detect(struct det *d, const struct avb_grey *img, const struct avb_depth *depth, const struct det_params *p,
+               struct det_box *out, int max_out, struct det_stats *stats)
 {
-    struct avb_det_stats st;
+    if (!img || !p) return detect(d, NULL, 0, 0, 0, NULL, p, out, max_out, stats);
+    struct det_depth z = { avb_depth_present(depth) ? depth->mm : NULL, depth ? depth->stride : 0, p->fx_q4 };
+    if (depth && !avb_depth_present(depth)) depth = NULL;
+    return detect(d, img->px, img->w, img->h, img->stride, depth ? &z : NULL, p, out, max_out, stats);
+}
+
+static int detect(struct det *d, const uint8_t *grey, int w, int h, int stride, const struct det_depth *depth,
+                  const struct det_params *p, struct det_box *out, int max_out, struct det_stats *stats)
+{
+    struct det_stats st;
     memset(&st, 0, sizeof st);
     if (stats) memset(stats, 0, sizeof *stats);
     if (!d || !grey || !p || (!out && max_out > 0) || w < d->m->win_w || h < d->m->win_h ||
@@ -104,12 +123,12 @@ int avb_det_detect(struct avb_det *d, const uint8_t *grey, int w, int h, int str
         return -EINVAL;
     }
     if (d->sweep_w != w || d->sweep_h != h) { /* a new image size restarts the sweep */
-        avb_det_reset_sweep(d);
+        det_reset_sweep(d);
         d->sweep_w = w;
         d->sweep_h = h;
     }
     const int ww = d->m->win_w, wh = d->m->win_h;
-    const int bw = (w + AVB_DET_BLOCK - 1) / AVB_DET_BLOCK;
+    const int bw = (w + DET_BLOCK - 1) / DET_BLOCK;
     int max_side = p->max_size > 0 ? p->max_size : 1 << 30;
     if (depth) build_blocks(d, depth, w, h, p);
     int done = 0;
@@ -136,13 +155,13 @@ int avb_det_detect(struct avb_det *d, const uint8_t *grey, int w, int h, int str
                     if (depth) {
                         int cx = (int)(((uint64_t)(2 * x + ww) * f) >> 33);
                         int cy = (int)(((uint64_t)(2 * y + wh) * f) >> 33);
-                        uint16_t z = d->blk[(cy / AVB_DET_BLOCK) * bw + cx / AVB_DET_BLOCK];
+                        uint16_t z = d->blk[(cy / DET_BLOCK) * bw + cx / DET_BLOCK];
                         if (z < zlo || z > zhi || z == 0) { st.windows_gated++; continue; }
                     }
                     st.windows++;
                     int r = det_run_window(d, x, y);
                     if (r > 0) {
-                        if (d->n_cand < AVB_DET_MAX_CANDIDATES) {
+                        if (d->n_cand < DET_MAX_CANDIDATES) {
                             struct det_cand *c = &d->cand[d->n_cand++];
                             c->x = (int32_t)round_mul_q32(x, f);
                             c->y = (int32_t)round_mul_q32(y, f);
@@ -168,13 +187,13 @@ int avb_det_detect(struct avb_det *d, const uint8_t *grey, int w, int h, int str
     /* Sweep complete: group, depth-check, publish. */
     st.candidates = d->n_cand;
     st.dropped = d->n_dropped;
-    if (d->n_dropped) LOG_W(MOD, "detect: %u raw hits dropped (buffer of %d)", d->n_dropped, AVB_DET_MAX_CANDIDATES);
+    if (d->n_dropped) LOG_W(MOD, "detect: %u raw hits dropped (buffer of %d)", d->n_dropped, DET_MAX_CANDIDATES);
     /* Group into our own buffer first, so the depth check cannot be starved by a small max_out. */
     const int raw = p->min_neighbors <= 0; /* OpenCV returns the raw hits ungrouped */
-    int ng = raw ? (int)d->n_cand : det_group(d, p->min_neighbors, d->groups, AVB_DET_MAX_GROUPS), n = 0;
+    int ng = raw ? (int)d->n_cand : det_group(d, p->min_neighbors, d->groups, DET_MAX_GROUPS), n = 0;
     for (int i = 0; i < ng && n < max_out; i++) {
         const struct det_cand *c = &d->cand[i];
-        struct avb_det_box b = raw ? (struct avb_det_box){ c->x, c->y, c->w, c->h, 1, 0 } : d->groups[i];
+        struct det_box b = raw ? (struct det_box){ c->x, c->y, c->w, c->h, 1, 0 } : d->groups[i];
         if (depth) {
             int z = box_depth(depth, p, w, h, &b);
             uint64_t width_q4 = (uint64_t)b.w * (uint64_t)z * 16u; /* width_mm * fx_q4 */
@@ -188,7 +207,7 @@ int avb_det_detect(struct avb_det *d, const uint8_t *grey, int w, int h, int str
         out[n++] = b;
     }
     st.sweep_done = 1;
-    avb_det_reset_sweep(d);
+    det_reset_sweep(d);
     d->sweep_w = w;
     d->sweep_h = h;
     if (stats) *stats = st;

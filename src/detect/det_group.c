@@ -4,7 +4,7 @@
  * with eps = 0.2; groups are the connected components of that relation (union-find). A group's
  * box is the rounded mean of its hits; groups of <= min_neighbors hits are dropped, and so is a
  * group lying inside another (within 0.2 of its size) that has more than max(3, n) hits (or any
- * such group when n < 3). O(n^2) over the raw hits of a sweep (<= AVB_DET_MAX_CANDIDATES). */
+ * such group when n < 3). O(n^2) over the raw hits of a sweep (<= DET_MAX_CANDIDATES). */
 #include "detect/det_internal.h"
 #include <string.h>
 
@@ -32,7 +32,7 @@ static int32_t rdiv(int64_t s, int32_t n) /* round(s / n), n > 0 */
     return (int32_t)(s >= 0 ? (2 * s + n) / (2 * n) : -((-2 * s + n) / (2 * n)));
 }
 
-int det_group(struct avb_det *d, int min_neighbors, struct avb_det_box *out, int max_out)
+int det_group(struct det *d, int min_neighbors, struct det_box *out, int max_out)
 {
     const int32_t n = (int32_t)d->n_cand;
     struct det_cand *c = d->cand;
@@ -41,7 +41,7 @@ int det_group(struct avb_det *d, int min_neighbors, struct avb_det_box *out, int
     if (min_neighbors <= 0) { /* OpenCV returns the raw hits unchanged */
         int k = 0;
         for (int32_t i = 0; i < n && k < max_out; i++, k++)
-            out[k] = (struct avb_det_box){ c[i].x, c[i].y, c[i].w, c[i].h, 1, 0 };
+            out[k] = (struct det_box){ c[i].x, c[i].y, c[i].w, c[i].h, 1, 0 };
         return k;
     }
     for (int32_t i = 0; i < n; i++) lab[i] = i;
@@ -90,7 +90,7 @@ int det_group(struct avb_det *d, int min_neighbors, struct avb_det_box *out, int
                 break;
         }
         if (j == ncls && nout < max_out)
-            out[nout++] = (struct avb_det_box){ r1->x, r1->y, r1->w, r1->h, n1, 0 };
+            out[nout++] = (struct det_box){ r1->x, r1->y, r1->w, r1->h, n1, 0 };
     }
     return nout;
 }
@@ -107,10 +107,10 @@ static const struct hog_map k_hog_map[2] = {
     { -11600, -8454, 91095 }, /* LBP improved: -0.177, -0.129, 1.390 (35 faces; its box is the inner face) */
 };
 
-void avb_det_box_to_dlib(const struct avb_det_model *m, const struct avb_det_box *box, struct avb_det_box *dlib)
+void det_box_to_dlib(const struct det_model *m, const struct det_box *box, struct det_box *dlib)
 {
     const struct hog_map *k = &k_hog_map[m && m->lbp ? 1 : 0];
-    struct avb_det_box b = *box;
+    struct det_box b = *box;
     int64_t side = ((int64_t)(box->w + box->h) * k->side_q16 + 65536) >> 17; /* mean side * scale */
     b.x = box->x + (int32_t)(((int64_t)box->w * k->dx_q16 + 32768) >> 16);
     b.y = box->y + (int32_t)(((int64_t)box->h * k->dy_q16 + 32768) >> 16);

@@ -9,7 +9,7 @@ struct det_feature { int n_rects; struct det_rect r[3]; };
 struct det_stage { int32_t thr_q22; uint32_t n_trees; };
 struct det_src_node { int32_t left, right; uint32_t feature; int32_t thr_q28; };
 
-struct avb_det_model {
+struct det_model {
     int win_w, win_h;
     uint32_t n_stages, n_trees, n_nodes, n_leaves, n_features;
     struct det_stage *stages;
@@ -41,10 +41,10 @@ struct det_node {
 
 struct det_cand { int32_t x, y, w, h; };
 
-#define AVB_DET_MAX_GROUPS 256 /* grouped boxes per sweep (the 24-face photo has 23) */
+#define DET_MAX_GROUPS 256 /* grouped boxes per sweep (the 24-face photo has 23) */
 
-struct avb_det {
-    const struct avb_det_model *m;
+struct det {
+    const struct det_model *m;
     int max_w, max_h, stride;   /* integral stride = max_w + 1 */
     struct det_node *nodes;     /* Haar */
     struct det_lbp_node *lnodes; /* LBP */
@@ -68,17 +68,17 @@ struct avb_det {
     int32_t *label;
     int64_t *acc;               /* 4 sums per class */
     int32_t *count;
-    struct avb_det_box *groups; /* AVB_DET_MAX_GROUPS grouped boxes before the depth check */
-    int (*run)(const struct avb_det *d, int x, int y); /* Haar or LBP window evaluator */
+    struct det_box *groups; /* DET_MAX_GROUPS grouped boxes before the depth check */
+    int (*run)(const struct det *d, int x, int y); /* Haar or LBP window evaluator */
 };
 
 /* det_scan.c */
-int det_build_layer(struct avb_det *d, const uint8_t *grey, int w, int h, int stride, int lw, int lh);
-int det_run_window_haar(const struct avb_det *d, int x, int y);
-int det_run_window_haar2(const struct avb_det *d, int x, int y); /* every tree has 2 nodes */
-int det_run_window_lbp(const struct avb_det *d, int x, int y);
+int det_build_layer(struct det *d, const uint8_t *grey, int w, int h, int stride, int lw, int lh);
+int det_run_window_haar(const struct det *d, int x, int y);
+int det_run_window_haar2(const struct det *d, int x, int y); /* every tree has 2 nodes */
+int det_run_window_lbp(const struct det *d, int x, int y);
 /* The cascade at layer window (x, y), through the model's evaluator. */
-static inline int det_run_window(const struct avb_det *d, int x, int y) { return d->run(d, x, y); }
+static inline int det_run_window(const struct det *d, int x, int y) { return d->run(d, x, y); }
 /* det_group.c: groups d->cand, writes at most max_out boxes, returns their count. */
-int det_group(struct avb_det *d, int min_neighbors, struct avb_det_box *out, int max_out);
+int det_group(struct det *d, int min_neighbors, struct det_box *out, int max_out);
 #endif

@@ -74,7 +74,7 @@ static int check_header(const uint32_t *h, size_t len, const char *name)
 }
 
 /* Structural checks of the unpacked model: every index stays inside its table. */
-static int check_model(const struct avb_det_model *m, const char *name)
+static int check_model(const struct det_model *m, const char *name)
 {
     uint32_t t = 0, nd = 0, lf = 0;
     for (uint32_t s = 0; s < m->n_stages; s++) {
@@ -142,8 +142,8 @@ static int check_model(const struct avb_det_model *m, const char *name)
     return 0;
 }
 
-int avb_det_model_load(struct avb_det_model **out, const void *blob, size_t len, const char *name,
-                       struct avb_arena *a)
+int det_model_load(const void *blob, size_t len, const char *name,
+                       struct avb_arena *a, struct det_model **out)
 {
     const uint8_t *b = blob;
     uint32_t h[DET_H_WORDS];
@@ -162,7 +162,7 @@ int avb_det_model_load(struct avb_det_model **out, const void *blob, size_t len,
         LOG_E(MOD, "%s: CRC32 0x%08x, header says 0x%08x (corrupt file)", name, crc, h[DET_H_CRC]);
         return -EBADMSG;
     }
-    struct avb_det_model *m = AVB_ARENA_NEW(a, struct avb_det_model, 1, "det model");
+    struct det_model *m = AVB_ARENA_NEW(a, struct det_model, 1, "det model");
     if (!m) return -ENOMEM;
     m->win_w = (int)h[DET_H_WIN_W];
     m->win_h = (int)h[DET_H_WIN_H];
@@ -224,7 +224,7 @@ int avb_det_model_load(struct avb_det_model **out, const void *blob, size_t len,
     return 0;
 }
 
-int avb_det_model_load_file(struct avb_det_model **out, const char *path, struct avb_arena *a)
+int det_model_load_file(const char *path, struct avb_arena *a, struct det_model **out)
 {
     *out = NULL;
     int fd = open(path, O_RDONLY | O_CLOEXEC);
@@ -255,10 +255,10 @@ int avb_det_model_load_file(struct avb_det_model **out, const char *path, struct
         got += (size_t)r;
     }
     close(fd);
-    return avb_det_model_load(out, buf, len, path, a);
+    return det_model_load(buf, len, path, a, out);
 }
 
-void avb_det_model_window(const struct avb_det_model *m, int *win_w, int *win_h)
+void det_model_window(const struct det_model *m, int *win_w, int *win_h)
 {
     *win_w = m->win_w;
     *win_h = m->win_h;

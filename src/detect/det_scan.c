@@ -18,21 +18,21 @@ static void rect_ofs(int32_t o[4], int x, int y, int w, int h, int stride)
     o[3] = (y + h) * stride + x + w;
 }
 
-int avb_det_init(struct avb_det **out, const struct avb_det_model *m, struct avb_arena *a, int max_w, int max_h)
+int det_init(const struct det_model *m, struct avb_arena *a, int max_w, int max_h, struct det **out)
 {
     *out = NULL;
     if (!m || max_w < m->win_w || max_h < m->win_h || max_w > 4096 || max_h > 4096) {
         LOG_E(MOD, "init: max image %dx%d must be window size..4096", max_w, max_h);
         return -EINVAL;
     }
-    struct avb_det *d = AVB_ARENA_NEW(a, struct avb_det, 1, "det state");
+    struct det *d = AVB_ARENA_NEW(a, struct det, 1, "det state");
     if (!d) return -ENOMEM;
     d->m = m;
     d->max_w = max_w;
     d->max_h = max_h;
     d->stride = max_w + 1;
     size_t isz = (size_t)d->stride * (size_t)(max_h + 1);
-    int bw = (max_w + AVB_DET_BLOCK - 1) / AVB_DET_BLOCK, bh = (max_h + AVB_DET_BLOCK - 1) / AVB_DET_BLOCK;
+    int bw = (max_w + DET_BLOCK - 1) / DET_BLOCK, bh = (max_h + DET_BLOCK - 1) / DET_BLOCK;
     if (m->lbp) d->lnodes = avb_arena_alloc(a, sizeof(struct det_lbp_node) * m->n_nodes, 64, "det lbp nodes");
     else d->nodes = avb_arena_alloc(a, sizeof(struct det_node) * m->n_nodes, 64, "det opt nodes");
     d->sum = AVB_ARENA_NEW(a, int32_t, isz, "det integral");
@@ -43,11 +43,11 @@ int avb_det_init(struct avb_det **out, const struct avb_det_model *m, struct avb
     d->xalpha = AVB_ARENA_NEW(a, int32_t, max_w, "det resize weights");
     d->blk = AVB_ARENA_NEW(a, uint16_t, (size_t)bw * bh, "det depth blocks");
     d->zhist = AVB_ARENA_NEW(a, uint32_t, 160, "det depth histogram");
-    d->cand = AVB_ARENA_NEW(a, struct det_cand, AVB_DET_MAX_CANDIDATES, "det candidates");
-    d->label = AVB_ARENA_NEW(a, int32_t, AVB_DET_MAX_CANDIDATES, "det labels");
-    d->acc = AVB_ARENA_NEW(a, int64_t, 4 * AVB_DET_MAX_CANDIDATES, "det group sums");
-    d->count = AVB_ARENA_NEW(a, int32_t, AVB_DET_MAX_CANDIDATES, "det group counts");
-    d->groups = AVB_ARENA_NEW(a, struct avb_det_box, AVB_DET_MAX_GROUPS, "det groups");
+    d->cand = AVB_ARENA_NEW(a, struct det_cand, DET_MAX_CANDIDATES, "det candidates");
+    d->label = AVB_ARENA_NEW(a, int32_t, DET_MAX_CANDIDATES, "det labels");
+    d->acc = AVB_ARENA_NEW(a, int64_t, 4 * DET_MAX_CANDIDATES, "det group sums");
+    d->count = AVB_ARENA_NEW(a, int32_t, DET_MAX_CANDIDATES, "det group counts");
+    d->groups = AVB_ARENA_NEW(a, struct det_box, DET_MAX_GROUPS, "det groups");
     if (!(d->nodes || d->lnodes) || !d->sum || !d->sq || !d->hrow[1] || !d->xalpha || !d->blk || !d->zhist || !d->cand ||
         !d->label || !d->acc || !d->count || !d->groups)
         return -ENOMEM;
@@ -80,12 +80,12 @@ int avb_det_init(struct avb_det **out, const struct avb_det_model *m, struct avb
     int all2 = 1;
     for (uint32_t i = 0; i < m->n_trees; i++) all2 &= m->tree_nodes[i] == 2;
     d->run = m->lbp ? det_run_window_lbp : all2 ? det_run_window_haar2 : det_run_window_haar;
-    avb_det_reset_sweep(d);
+    det_reset_sweep(d);
     *out = d;
     return 0;
 }
 
-void avb_det_reset_sweep(struct avb_det *d)
+void det_reset_sweep(struct det *d)
 {
     d->level = 0;
     d->factor_q32 = 1ull << 32;
@@ -113,7 +113,7 @@ static int tap(int i, double scale, int src_n, int32_t *ofs, int32_t *w1)
 }
 
 /* Horizontal pass of one source row into Q8 values (pixel * 256 at the borders). */
-static void hresize_row(const struct avb_det *d, const uint8_t *src, int lw, int32_t *dst)
+static void hresize_row(const struct det *d, const uint8_t *src, int lw, int32_t *dst)
 {
     for (int x = 0; x < lw; x++) {
         int s = d->xofs[x], w1 = d->xalpha[x];
@@ -121,7 +121,7 @@ static void hresize_row(const struct avb_det *d, const uint8_t *src, int lw, int
     }
 }
 
-int det_build_layer(struct avb_det *d, const uint8_t *grey, int w, int h, int stride, int lw, int lh)
+int det_build_layer(struct det *d, const uint8_t *grey, int w, int h, int stride, int lw, int lh)
 {
     if (lw > d->max_w || lh > d->max_h || lw < 1 || lh < 1) return -EINVAL;
     const double sx = 1.0 / ((double)lw / w), sy_scale = 1.0 / ((double)lh / h); /* OpenCV: 1 / (dst / src) */
@@ -210,9 +210,9 @@ static inline unsigned lbp_code(const int32_t *p, const int32_t *o)
 
 /* LBP cascade at one window: no variance normalisation (OpenCV's LBP setWindow accepts every
  * window inside the layer), categorical split: left when the code's bit is set in the subset. */
-int det_run_window_lbp(const struct avb_det *d, int x, int y)
+int det_run_window_lbp(const struct det *d, int x, int y)
 {
-    const struct avb_det_model *m = d->m;
+    const struct det_model *m = d->m;
     const int32_t *p = d->sum + (size_t)y * d->stride + (size_t)x;
     const struct det_lbp_node *nodes = d->lnodes;
     const int32_t *leaves = m->leaves_q22;
@@ -246,7 +246,7 @@ static inline int haar_node(const struct det_node *n, const int32_t *p, int64_t 
 }
 
 /* Window normalisation: nf_q8 = 256 * sqrt(area * sqsum - sum^2), or -1 for a refused window. */
-static inline int64_t haar_norm(const struct avb_det *d, const int32_t *p, const uint32_t *q)
+static inline int64_t haar_norm(const struct det *d, const int32_t *p, const uint32_t *q)
 {
     int32_t vsum = rect_sum(p, d->nofs);
     uint32_t vsq = q[d->nofs[0]] - q[d->nofs[1]] - q[d->nofs[2]] + q[d->nofs[3]];
@@ -257,9 +257,9 @@ static inline int64_t haar_norm(const struct avb_det *d, const int32_t *p, const
 }
 
 /* Haar cascades whose trees all have two nodes (alt2): the tree walk unrolled. */
-int det_run_window_haar2(const struct avb_det *d, int x, int y)
+int det_run_window_haar2(const struct det *d, int x, int y)
 {
-    const struct avb_det_model *m = d->m;
+    const struct det_model *m = d->m;
     const size_t base = (size_t)y * d->stride + (size_t)x;
     const int32_t *p = d->sum + base;
     int64_t nf_q8 = haar_norm(d, p, d->sq + base);
@@ -282,9 +282,9 @@ int det_run_window_haar2(const struct avb_det *d, int x, int y)
 /* OpenCV runAt semantics: -1 = window refused (flat: stddev <= 10 or zero variance),
  * 0 = rejected by stage 0 (the caller then skips one extra step), -k = rejected by stage k,
  * 1 = accepted by every stage. */
-int det_run_window_haar(const struct avb_det *d, int x, int y)
+int det_run_window_haar(const struct det *d, int x, int y)
 {
-    const struct avb_det_model *m = d->m;
+    const struct det_model *m = d->m;
     const size_t base = (size_t)y * d->stride + (size_t)x;
     const int32_t *p = d->sum + base;
     /* nf = sqrt(nf2) in Q8: node test f / nf < thr  <=>  f * 2^36 < thr_q28 * nf_q8 */

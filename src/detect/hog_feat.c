@@ -85,7 +85,7 @@ void hog_resize_float(const struct avb_grey *in, uint8_t *out, int ow, int oh)
  * held in Q16, the four-pixel blend is exact in 64 bits (Q32) and rounded like dlib (its scalar tail
  * columns truncate). Pixels differ from the float layer only where dlib's value lies within
  * ~1e-5 of a rounding boundary. */
-void hog_resize_fixed(struct avb_hog *d, const struct avb_grey *in, uint8_t *out, int ow, int oh)
+void hog_resize_fixed(struct hog *d, const struct avb_grey *in, uint8_t *out, int ow, int oh)
 {
     const long iw = in->w, ih = in->h;
     const double xs = (double)(iw - 1) / (double)(ow - 1 > 1 ? ow - 1 : 1);
@@ -139,7 +139,7 @@ void hog_resize_fixed(struct avb_hog *d, const struct avb_grey *in, uint8_t *out
     }
 }
 
-void hog_map_size(const struct avb_hog_model *m, int w, int h, struct hog_map *map)
+void hog_map_size(const struct hog_model *m, int w, int h, struct hog_map *map)
 {
     const int cnr = (int)((double)((float)h / (float)m->cell) + 0.5);
     const int cnc = (int)((double)((float)w / (float)m->cell) + 0.5);
@@ -181,9 +181,9 @@ static inline int bin_fixed(int32_t gx, int32_t gy)
 static inline float sum4(const float v[4]) { return (v[0] + v[2]) + (v[1] + v[3]); }
 static inline float minf(float a, float b) { return a < b ? a : b; }
 
-void hog_fhog_float(struct avb_hog *d, const struct avb_grey *img, const struct hog_map *map)
+void hog_fhog_float(struct hog *d, const struct avb_grey *img, const struct hog_map *map)
 {
-    const struct avb_hog_model *m = d->m;
+    const struct hog_model *m = d->m;
     const int cell = m->cell;
     const int cnr = map->hog_nr + 2, cnc = map->hog_nc + 2, hs = cnc + 2;
     float *hist = d->hist, *norm = d->norm;
@@ -280,9 +280,9 @@ void hog_fhog_float(struct avb_hog *d, const struct avb_grey *img, const struct 
         }
 }
 
-void hog_fhog_fixed(struct avb_hog *d, const struct avb_grey *img, const struct hog_map *map)
+void hog_fhog_fixed(struct hog *d, const struct avb_grey *img, const struct hog_map *map)
 {
-    const struct avb_hog_model *m = d->m;
+    const struct hog_model *m = d->m;
     const int cnr = map->hog_nr + 2, cnc = map->hog_nc + 2, hs = cnc + 2;
     int32_t *hist = d->hist_q;
     int64_t *norm = d->norm_q;

@@ -16,7 +16,7 @@ struct hog_filter {
     const int16_t *w_q;             /* rows x cols x HOG_PLANES_PAD, Q(w_frac) */
 };
 
-struct avb_hog_model {
+struct hog_model {
     int n_filters, rows, cols, cell, padding, win_w, win_h, pyr_n, min_w, min_h, w_frac;
     uint32_t max_levels;
     double iou_thresh, cov_thresh;
@@ -28,8 +28,8 @@ struct hog_map { int ph, pw, hog_nr, hog_nc; };
 
 struct hog_cand { double conf; float score; int32_t filter, level, r, c; };
 
-struct avb_hog {
-    const struct avb_hog_model *m;
+struct hog {
+    const struct hog_model *m;
     int max_w, max_h, max_up;
     size_t img_bytes, plane_floats, cells;
     uint8_t *up, *lay[2];           /* upsampled image, layer ping-pong */
@@ -46,16 +46,16 @@ struct avb_hog {
     uint8_t *xr;
     struct hog_cand *cand;
     uint32_t n_cand, n_dropped;
-    struct avb_hog_box *kept;
+    struct hog_box *kept;
 };
 
 /* hog_feat.c */
 void hog_resize_float(const struct avb_grey *in, uint8_t *out, int ow, int oh);
-void hog_resize_fixed(struct avb_hog *d, const struct avb_grey *in, uint8_t *out, int ow, int oh);
-void hog_map_size(const struct avb_hog_model *m, int w, int h, struct hog_map *map);
-void hog_fhog_float(struct avb_hog *d, const struct avb_grey *img, const struct hog_map *map);
-void hog_fhog_fixed(struct avb_hog *d, const struct avb_grey *img, const struct hog_map *map);
+void hog_resize_fixed(struct hog *d, const struct avb_grey *in, uint8_t *out, int ow, int oh);
+void hog_map_size(const struct hog_model *m, int w, int h, struct hog_map *map);
+void hog_fhog_float(struct hog *d, const struct avb_grey *img, const struct hog_map *map);
+void hog_fhog_fixed(struct hog *d, const struct avb_grey *img, const struct hog_map *map);
 /* hog_scan.c */
-void hog_scan_float(struct avb_hog *d, const struct hog_map *map, int level, double adjust, uint32_t *positions);
-void hog_scan_fixed(struct avb_hog *d, const struct hog_map *map, int level, double adjust, uint32_t *positions);
+void hog_scan_float(struct hog *d, const struct hog_map *map, int level, double adjust, uint32_t *positions);
+void hog_scan_fixed(struct hog *d, const struct hog_map *map, int level, double adjust, uint32_t *positions);
 #endif

@@ -51,8 +51,8 @@ static int check_header(const uint32_t *h, size_t len, const char *name)
     return 0;
 }
 
-int avb_hog_model_load(struct avb_hog_model **out, const void *blob, size_t len, const char *name,
-                       struct avb_arena *a)
+int hog_model_load(const void *blob, size_t len, const char *name,
+                       struct avb_arena *a, struct hog_model **out)
 {
     *out = NULL;
     const uint8_t *b = blob;
@@ -77,7 +77,7 @@ int avb_hog_model_load(struct avb_hog_model **out, const void *blob, size_t len,
     const uint64_t need = 16 + 16ull * nf + (uint64_t)n_terms * term_bytes + 2ull * fixed_elems;
     if (n_terms > (uint32_t)nf * HOG_PLANES * HOG_MAX_FILT || need != h[HOG_H_PAYLOAD])
         return bad(name, "payload_bytes", "does not match the counts of filters and terms", h[HOG_H_PAYLOAD]);
-    struct avb_hog_model *m = AVB_ARENA_NEW(a, struct avb_hog_model, 1, "hog model");
+    struct hog_model *m = AVB_ARENA_NEW(a, struct hog_model, 1, "hog model");
     struct hog_term *terms = AVB_ARENA_NEW(a, struct hog_term, n_terms ? n_terms : 1, "hog terms");
     float *tv = AVB_ARENA_NEW(a, float, (size_t)n_terms * (rows + cols) + 1, "hog term values");
     int16_t *wq = avb_arena_alloc(a, fixed_elems * 2, 64, "hog fixed filters");
@@ -144,7 +144,7 @@ int avb_hog_model_load(struct avb_hog_model **out, const void *blob, size_t len,
     return 0;
 }
 
-int avb_hog_model_load_file(struct avb_hog_model **out, const char *path, struct avb_arena *a)
+int hog_model_load_file(const char *path, struct avb_arena *a, struct hog_model **out)
 {
     *out = NULL;
     int fd = open(path, O_RDONLY | O_CLOEXEC);
@@ -174,7 +174,7 @@ int avb_hog_model_load_file(struct avb_hog_model **out, const char *path, struct
         got += (size_t)r;
     }
     close(fd);
-    return avb_hog_model_load(out, buf, len, path, a);
+    return hog_model_load(buf, len, path, a, out);
 }
 
-int avb_hog_model_filters(const struct avb_hog_model *m) { return m->n_filters; }
+int hog_model_filters(const struct hog_model *m) { return m->n_filters; }

@@ -28,9 +28,9 @@
 
 #define MOD "hog"
 
-void avb_hog_params_default(struct avb_hog_params *p)
+void hog_params_default(struct hog_params *p)
 {
-    p->path = AVB_HOG_FIXED;
+    p->path = HOG_FIXED;
     p->upsample = 0;
     p->adjust = 0;
 }
@@ -44,7 +44,7 @@ static void up_size(int w, int h, int *uw, int *uh)
 
 struct hog_sizes { size_t img, cells_h, norm, plane; };
 
-static void sizes_for(const struct avb_hog_model *m, int max_w, int max_h, int max_up, struct hog_sizes *s)
+static void sizes_for(const struct hog_model *m, int max_w, int max_h, int max_up, struct hog_sizes *s)
 {
     int w = max_w, h = max_h;
     if (max_up) up_size(max_w, max_h, &w, &h);
@@ -57,22 +57,22 @@ static void sizes_for(const struct avb_hog_model *m, int max_w, int max_h, int m
     s->plane = (size_t)(map.ph ? map.ph : 1) * (size_t)(map.pw ? map.pw : 1);
 }
 
-size_t avb_hog_arena_bytes(const struct avb_hog_model *m, int max_w, int max_h, int max_upsample)
+size_t hog_arena_bytes(const struct hog_model *m, int max_w, int max_h, int max_upsample)
 {
     struct hog_sizes s;
     sizes_for(m, max_w, max_h, max_upsample, &s);
-    size_t b = sizeof(struct avb_hog) + 64 * 16;
+    size_t b = sizeof(struct hog) + 64 * 16;
     b += (max_upsample ? s.img : 0) + 2 * s.img;
     b += s.cells_h * 8 + s.norm * 12;
     b += s.plane * 4 * (HOG_PLANES + 2) + s.plane * 2 * HOG_PLANES_PAD;
     b += ((size_t)(max_upsample ? 2 * max_w + 2 : max_w) + 8) * 9 + 3 * 64;
     b += 12 * ((size_t)(max_upsample ? 2 * max_w + 2 : max_w) / 8 + HOG_MAX_FILT + 8) + 2 * (HOG_LEN_MAX + 1) + 128;
-    b += sizeof(struct hog_cand) * AVB_HOG_MAX_CANDIDATES + sizeof(struct avb_hog_box) * AVB_HOG_MAX_KEPT;
+    b += sizeof(struct hog_cand) * HOG_MAX_CANDIDATES + sizeof(struct hog_box) * HOG_MAX_KEPT;
     return b;
 }
 
-int avb_hog_init(struct avb_hog **out, const struct avb_hog_model *m, struct avb_arena *a, int max_w, int max_h,
-                 int max_upsample)
+int hog_init(const struct hog_model *m, struct avb_arena *a, int max_w, int max_h,
+                 int max_upsample, struct hog **out)
 {
     *out = NULL;
     if (!m || max_w < 1 || max_h < 1 || max_w > 8192 || max_h > 8192 || max_upsample < 0 || max_upsample > 1) {
@@ -81,7 +81,7 @@ int avb_hog_init(struct avb_hog **out, const struct avb_hog_model *m, struct avb
     }
     struct hog_sizes s;
     sizes_for(m, max_w, max_h, max_upsample, &s);
-    struct avb_hog *d = AVB_ARENA_NEW(a, struct avb_hog, 1, "hog");
+    struct hog *d = AVB_ARENA_NEW(a, struct hog, 1, "hog");
     if (!d) return -ENOMEM;
     d->m = m;
     d->max_w = max_w;
@@ -106,8 +106,8 @@ int avb_hog_init(struct avb_hog **out, const struct avb_hog_model *m, struct avb
     d->xl = AVB_ARENA_NEW(a, int32_t, maxcols, "hog resize cols");
     d->xw = AVB_ARENA_NEW(a, uint32_t, maxcols, "hog resize weights");
     d->xr = AVB_ARENA_NEW(a, uint8_t, maxcols, "hog resize rounding");
-    d->cand = AVB_ARENA_NEW(a, struct hog_cand, AVB_HOG_MAX_CANDIDATES, "hog candidates");
-    d->kept = AVB_ARENA_NEW(a, struct avb_hog_box, AVB_HOG_MAX_KEPT, "hog kept");
+    d->cand = AVB_ARENA_NEW(a, struct hog_cand, HOG_MAX_CANDIDATES, "hog candidates");
+    d->kept = AVB_ARENA_NEW(a, struct hog_box, HOG_MAX_KEPT, "hog kept");
     if ((max_upsample && !d->up) || !d->lay[0] || !d->lay[1] || !d->hist || !d->norm || !d->feat || !d->scratch ||
         !d->sal || !d->acc || !d->sqrt_q6 || !d->hist_q || !d->norm_q || !d->feat_q || !d->xl || !d->xw || !d->xr || !d->cand || !d->kept)
         return -ENOMEM;
@@ -116,9 +116,9 @@ int avb_hog_init(struct avb_hog **out, const struct avb_hog_model *m, struct avb
     return 0;
 }
 
-static void add_cand(struct avb_hog *d, int filter, int level, int r, int c, float score, double conf)
+static void add_cand(struct hog *d, int filter, int level, int r, int c, float score, double conf)
 {
-    if (d->n_cand >= AVB_HOG_MAX_CANDIDATES) {
+    if (d->n_cand >= HOG_MAX_CANDIDATES) {
         d->n_dropped++;
         return;
     }
@@ -196,9 +196,9 @@ static void sep_term(const float *in, int ph, int pw, const float *rowf, int nk,
     }
 }
 
-void hog_scan_float(struct avb_hog *d, const struct hog_map *map, int level, double adjust, uint32_t *positions)
+void hog_scan_float(struct hog *d, const struct hog_map *map, int level, double adjust, uint32_t *positions)
 {
-    const struct avb_hog_model *m = d->m;
+    const struct hog_model *m = d->m;
     if (!map->ph) return;
     const int first_row = m->rows / 2, first_col = m->cols / 2;
     const int last_row = map->ph - (m->rows - 1) / 2, last_col = map->pw - (m->cols - 1) / 2;
@@ -228,9 +228,9 @@ static inline int32_t dot_cell(const int16_t *a, const int16_t *b)
     return s;
 }
 
-void hog_scan_fixed(struct avb_hog *d, const struct hog_map *map, int level, double adjust, uint32_t *positions)
+void hog_scan_fixed(struct hog *d, const struct hog_map *map, int level, double adjust, uint32_t *positions)
 {
-    const struct avb_hog_model *m = d->m;
+    const struct hog_model *m = d->m;
     if (!map->ph) return;
     const int first_row = m->rows / 2, first_col = m->cols / 2;
     const int last_row = map->ph - (m->rows - 1) / 2, last_col = map->pw - (m->cols - 1) / 2;
@@ -273,7 +273,7 @@ static long fhog_to_image_1(long p, int len, int cell)
 
 static long round_half_up(double v) { return (long)floor(v + 0.5); }
 
-static void cand_rect(const struct avb_hog_model *m, const struct hog_cand *k, int upsample, struct avb_hog_box *b)
+static void cand_rect(const struct hog_model *m, const struct hog_cand *k, int upsample, struct hog_box *b)
 {
     const long dw = m->cols - 2 * m->padding, dh = m->rows - 2 * m->padding;
     const long l = k->c - dw / 2, t = k->r - dh / 2, r = l + dw - 1, bt = t + dh - 1;
@@ -304,7 +304,7 @@ static void cand_rect(const struct avb_hog_model *m, const struct hog_cand *k, i
 
 static double rect_area(long l, long t, long r, long b) { return (r < l || b < t) ? 0.0 : (double)(r - l + 1) * (double)(b - t + 1); }
 
-static int overlaps(const struct avb_hog_model *m, const struct avb_hog_box *a, const struct avb_hog_box *b)
+static int overlaps(const struct hog_model *m, const struct hog_box *a, const struct hog_box *b)
 {
     const long il = a->left > b->left ? a->left : b->left, ir = a->right < b->right ? a->right : b->right;
     const long it = a->top > b->top ? a->top : b->top, ib = a->bottom < b->bottom ? a->bottom : b->bottom;
@@ -317,18 +317,18 @@ static int overlaps(const struct avb_hog_model *m, const struct avb_hog_box *a, 
            inner / rect_area(b->left, b->top, b->right, b->bottom) > m->cov_thresh;
 }
 
-int avb_hog_detect(struct avb_hog *d, const struct avb_grey *img, const struct avb_hog_params *p,
-                   struct avb_hog_box *out, int max_out, struct avb_hog_stats *stats)
+int hog_detect(struct hog *d, const struct avb_grey *img, const struct hog_params *p,
+                   struct hog_box *out, int max_out, struct hog_stats *stats)
 {
-    struct avb_hog_stats st = { 0, 0, 0, 0 };
+    struct hog_stats st = { 0, 0, 0, 0 };
     if (!d || !img || !img->px || !p || (max_out > 0 && !out) || max_out < 0 || img->w < 1 || img->h < 1 ||
         img->stride < img->w || img->w > d->max_w || img->h > d->max_h || p->upsample < 0 || p->upsample > d->max_up ||
-        (p->path != AVB_HOG_FLOAT && p->path != AVB_HOG_FIXED) || !isfinite(p->adjust)) {
+        (p->path != HOG_FLOAT && p->path != HOG_FIXED) || !isfinite(p->adjust)) {
         if (stats) *stats = st;
         return -EINVAL;
     }
-    const struct avb_hog_model *m = d->m;
-    const int fixed = p->path == AVB_HOG_FIXED;
+    const struct hog_model *m = d->m;
+    const int fixed = p->path == HOG_FIXED;
     struct avb_grey cur = *img;
     if (p->upsample) {
         int uw, uh;
@@ -379,8 +379,8 @@ int avb_hog_detect(struct avb_hog *d, const struct avb_grey *img, const struct a
     st.dropped = d->n_dropped;
     qsort(d->cand, d->n_cand, sizeof d->cand[0], cand_cmp);
     int n_kept = 0;
-    for (uint32_t i = 0; i < d->n_cand && n_kept < AVB_HOG_MAX_KEPT; i++) {
-        struct avb_hog_box b;
+    for (uint32_t i = 0; i < d->n_cand && n_kept < HOG_MAX_KEPT; i++) {
+        struct hog_box b;
         cand_rect(m, &d->cand[i], p->upsample, &b);
         int hit = 0;
         for (int k = 0; k < n_kept && !hit; k++) hit = overlaps(m, &d->kept[k], &b);

@@ -12,13 +12,13 @@ struct faces {
     struct faces_settings s;
     int w, h;
     struct lm_model *lm;
-    struct avb_det_model *dm;
-    struct avb_det *det;
-    struct avb_det_params dp;
-    struct avb_det *det_roi;          /* re-anchoring's own detector */
-    struct avb_hog_model *hm;  /* faces.detector = hog */
-    struct avb_hog *hog;
-    struct avb_hog_params hp;
+    struct det_model *dm;
+    struct det *det;
+    struct det_params dp;
+    struct det *det_roi;          /* re-anchoring's own detector */
+    struct hog_model *hm;  /* faces.detector = hog */
+    struct hog *hog;
+    struct hog_params hp;
     struct trk trk;
     struct pose_params pp;
     struct pose_camera cam;
@@ -65,11 +65,11 @@ int faces_arena_bytes(const struct faces_settings *s, int w, int h, size_t *byte
         size_t scratch = 3 * (size_t)hb + 4096;
         void *mem = malloc(scratch);
         struct avb_arena t;
-        struct avb_hog_model *hm;
+        struct hog_model *hm;
         if (!mem) return -ENOMEM;
         avb_arena_init(&t, "faces hog sizing", mem, scratch);
-        r = avb_hog_model_load_file(&hm, path, &t);
-        if (!r) *bytes += scratch + avb_hog_arena_bytes(hm, w, h, s->hog_upsample);
+        r = hog_model_load_file(path, &t, &hm);
+        if (!r) *bytes += scratch + hog_arena_bytes(hm, w, h, s->hog_upsample);
         free(mem);
     }
     return r;
@@ -87,16 +87,16 @@ int faces_open(const struct faces_settings *s, struct avb_arena *a, int w, int h
     int r = faces_model_path(s, FACES_LM_MODEL, path, sizeof path);
     if (r || (r = lm_model_load(path, a, &f->lm)) != 0) return r;
     if ((r = faces_model_path(s, FACES_DET_MODEL, path, sizeof path)) != 0) return r;
-    if ((r = avb_det_model_load_file(&f->dm, path, a)) != 0) return r;
-    if ((r = avb_det_init(&f->det, f->dm, a, w, h)) != 0) return r;
-    if ((r = avb_det_init(&f->det_roi, f->dm, a, w, h)) != 0) return r;
-    avb_det_params_default(&f->dp, f->dm);
+    if ((r = det_model_load_file(path, a, &f->dm)) != 0) return r;
+    if ((r = det_init(f->dm, a, w, h, &f->det)) != 0) return r;
+    if ((r = det_init(f->dm, a, w, h, &f->det_roi)) != 0) return r;
+    det_params_default(&f->dp, f->dm);
     f->dp.window_budget = (uint32_t)s->detect_budget;
     if (s->detector == FACES_DET_HOG) {
         if ((r = faces_model_path(s, FACES_HOG_MODEL, path, sizeof path)) != 0) return r;
-        if ((r = avb_hog_model_load_file(&f->hm, path, a)) != 0) return r;
-        if ((r = avb_hog_init(&f->hog, f->hm, a, w, h, s->hog_upsample)) != 0) return r;
-        avb_hog_params_default(&f->hp);
+        if ((r = hog_model_load_file(path, a, &f->hm)) != 0) return r;
+        if ((r = hog_init(f->hm, a, w, h, s->hog_upsample, &f->hog)) != 0) return r;
+        hog_params_default(&f->hp);
         f->hp.upsample = s->hog_upsample;
     }
     struct trk_params tp;
@@ -109,6 +109,7 @@ int faces_open(const struct faces_settings *s, struct avb_arena *a, int w, int h
     if ((r = trk_init(&f->trk, &tp)) != 0) return r;
     pose_params_default(&f->pp);
     pose_camera_kinect(&f->cam);
+    f->dp.fx_q4 = (uint32_t)(f->cam.fx_q8 >> 4); /* the detector's depth gating uses the same camera */
     *out = f;
     return 0;
 }
@@ -116,14 +117,14 @@ int faces_open(const struct faces_settings *s, struct avb_arena *a, int w, int h
 void faces_reset(struct faces *f)
 {
     trk_reset(&f->trk);
-    avb_det_reset_sweep(f->det);
+    det_reset_sweep(f->det);
 }
 
 void faces_set_detect_budget(struct faces *f, uint32_t windows) { f->dp.window_budget = windows; }
 
 void faces_set_min_size(struct faces *f, int px)
 {
-    avb_det_params_default(&f->dp, f->dm);
+    det_params_default(&f->dp, f->dm);
     f->dp.window_budget = (uint32_t)f->s.detect_budget;
     if (px > 0) f->dp.min_size = px;
 }
@@ -138,12 +139,12 @@ static int image_ok(const struct faces *f, const struct avb_grey *luma, const st
 }
 
 /* HOG boxes (dlib's rectangles, already the landmark model's convention) as detector boxes. */
-static int detect_hog(struct faces *f, const struct avb_grey *luma, struct avb_det_box *boxes, int max,
+static int detect_hog(struct faces *f, const struct avb_grey *luma, struct det_box *boxes, int max,
                       struct faces_out *out)
 {
-    struct avb_hog_box hb[FACES_MAX_OUT];
-    struct avb_hog_stats hs;
-    int n = avb_hog_detect(f->hog, luma, &f->hp, hb, max < FACES_MAX_OUT ? max : FACES_MAX_OUT, &hs);
+    struct hog_box hb[FACES_MAX_OUT];
+    struct hog_stats hs;
+    int n = hog_detect(f->hog, luma, &f->hp, hb, max < FACES_MAX_OUT ? max : FACES_MAX_OUT, &hs);
     memset(&out->det, 0, sizeof out->det);
     out->det.windows = hs.positions;
     out->det.scales = hs.levels;
@@ -152,35 +153,34 @@ static int detect_hog(struct faces *f, const struct avb_grey *luma, struct avb_d
     out->det.sweep_done = 1;
     out->detected = 1;
     for (int k = 0; k < n; k++)
-        boxes[k] = (struct avb_det_box){ hb[k].left, hb[k].top, hb[k].right - hb[k].left + 1, hb[k].bottom - hb[k].top + 1,
+        boxes[k] = (struct det_box){ hb[k].left, hb[k].top, hb[k].right - hb[k].left + 1, hb[k].bottom - hb[k].top + 1,
                                          0, 0 };
     return n;
 }
 
 /* Detections of this call (0 while a budgeted sweep is partial), boxes in detector order. */
 static int detect(struct faces *f, const struct avb_grey *luma, const struct avb_depth *depth,
-                  struct avb_det_box *boxes, int max, struct faces_out *out)
+                  struct det_box *boxes, int max, struct faces_out *out)
 {
     if (f->hog) return detect_hog(f, luma, boxes, max, out);
     int gated = avb_depth_present(depth) && f->s.depth_gating;
-    struct avb_det_depth dd = { gated ? depth->mm : NULL, gated ? depth->stride : 0, (uint32_t)(f->cam.fx_q8 >> 4) };
-    int n = avb_det_detect(f->det, luma->px, luma->w, luma->h, luma->stride, gated ? &dd : NULL, &f->dp, boxes, max,
+    int n = det_detect(f->det, luma, gated ? depth : NULL, &f->dp, boxes, max,
                            &out->det);
     out->detected = 1;
     return n;
 }
 
-static struct lm_box landmark_box(const struct faces *f, const struct avb_det_box *det)
+static struct lm_box landmark_box(const struct faces *f, const struct det_box *det)
 {
-    struct avb_det_box d = *det; /* HOG: already the dlib box */
-    if (!f->hog) avb_det_box_to_dlib(f->dm, det, &d);
+    struct det_box d = *det; /* HOG: already the dlib box */
+    if (!f->hog) det_box_to_dlib(f->dm, det, &d);
     struct lm_box b = { d.x, d.y, d.x + d.w - 1, d.y + d.h - 1 };
     return b;
 }
 
 static void pose_of(const struct faces *f, const struct avb_depth *depth, struct faces_face *o)
 {
-    struct pose_depth pd = { avb_depth_present(depth) ? depth->mm : NULL, depth ? depth->w : 0, depth ? depth->h : 0,
+    struct avb_depth pd = { avb_depth_present(depth) ? depth->mm : NULL, depth ? depth->w : 0, depth ? depth->h : 0,
                              depth ? depth->stride : 0 };
     o->pose_ok = pose_estimate(&pose_canon68, &f->pp, &f->cam, o->pts, pd.mm ? &pd : NULL, &o->pose) == 0;
 }
@@ -190,12 +190,12 @@ int faces_frame(struct faces *f, const struct avb_grey *luma, const struct avb_g
 {
     int r = image_ok(f, luma, avg, depth);
     if (r) return r;
-    struct trk_depth td = { avb_depth_present(depth) ? depth->mm : NULL, luma->w, luma->h,
+    struct avb_depth td = { avb_depth_present(depth) ? depth->mm : NULL, luma->w, luma->h,
                             avb_depth_present(depth) ? depth->stride : 0 };
-    const struct trk_depth *tdp = td.mm ? &td : NULL;
+    const struct avb_depth *tdp = td.mm ? &td : NULL;
     struct lm_shape s;
     struct lm_box b;
-    struct avb_det_box found[TRK_MAX_FACES];
+    struct det_box found[TRK_MAX_FACES];
     memset(found, 0, sizeof found);
     if ((r = trk_begin(&f->trk, t_ns)) != 0) return r;
     for (int i = 0; i < TRK_MAX_FACES; i++) {
@@ -207,7 +207,7 @@ int faces_frame(struct faces *f, const struct avb_grey *luma, const struct avb_g
     memset(&out->det, 0, sizeof out->det);
     out->detected = 0;
     if (trk_detect_wanted(&f->trk)) {
-        struct avb_det_box boxes[16];
+        struct det_box boxes[16];
         int n = detect(f, luma, depth, boxes, 16, out);
         for (int k = 0, fitted = 0; k < n && fitted < FACES_MAX_NEW; k++) {
             struct lm_box nb = landmark_box(f, &boxes[k]);
@@ -242,10 +242,10 @@ int faces_still(struct faces *f, const struct avb_grey *luma, const struct avb_g
 {
     int r = image_ok(f, luma, avg, depth);
     if (r) return r;
-    struct avb_det_box boxes[FACES_MAX_OUT];
+    struct det_box boxes[FACES_MAX_OUT];
     uint32_t budget = f->dp.window_budget;
     f->dp.window_budget = 0; /* one image, one chance: the whole sweep */
-    avb_det_reset_sweep(f->det);
+    det_reset_sweep(f->det);
     memset(&out->det, 0, sizeof out->det);
     int n = detect(f, luma, depth, boxes, FACES_MAX_OUT, out);
     f->dp.window_budget = budget;

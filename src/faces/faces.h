@@ -21,7 +21,7 @@
  * Detector (faces.detector): hog = dlib's HOG detector, fixed path (faces from ~80 px, or ~40 px
  * with faces.hog_upsample = 1), a whole pyramid per detection frame, its box used directly as the
  * landmark box (the model was trained on those boxes), no depth gating; haar = the depth-gated,
- * budgeted cascade, its box mapped by avb_det_box_to_dlib; auto (default) = hog for photographs and
+ * budgeted cascade, its box mapped by det_box_to_dlib; auto (default) = hog for photographs and
  * video files, haar for the Kinect loop (which needs the per-frame budget and depth gating): the
  * caller resolves it with faces_settings_resolve.
  * Models: the stage owns their names: FACES_LM_MODEL and FACES_DET_MODEL in the faces.models
@@ -71,7 +71,7 @@ struct faces_face {
     int state;                 /* TRK_ACTIVE (fitted this frame) or TRK_COASTING */
     uint32_t age;
     struct lm_box box;         /* the box the landmarks were fitted in (dlib convention) */
-    struct avb_det_box det;    /* the detection that found the face this frame (w = 0: none) */
+    struct det_box det;    /* the detection that found the face this frame (w = 0: none) */
     struct lm_px_q8 pts[LM_POINTS];   /* one-euro smoothed landmarks, pixel Q8 (faces_still: raw) */
     int pose_ok;
     struct pose_result pose;
@@ -80,7 +80,7 @@ struct faces_out {
     uint64_t t_ns;
     int n;
     struct faces_face face[FACES_MAX_OUT];
-    struct avb_det_stats det;  /* the detector's work in this frame */
+    struct det_stats det;  /* the detector's work in this frame */
     int detected;              /* the detector ran this frame */
 };
 
@@ -113,9 +113,9 @@ uint32_t faces_reanchor_count(const struct faces *f);
  * Images: w x h, stride w. */
 struct faces_anchor {
     struct trk *trk;
-    struct avb_det *det;                /* a detector of its own (the main one keeps its sweep) */
-    const struct avb_det_model *dm;
-    const struct avb_det_params *dp;
+    struct det *det;                /* a detector of its own (the main one keeps its sweep) */
+    const struct det_model *dm;
+    const struct det_params *dp;
     const struct lm_model *lm;
     int w, h;                           /* image size; stride = w */
     bool depth_gating;                  /* the region's detector is depth-gated (with depth) */

@@ -13,25 +13,27 @@ int faces_anchor_frame(const struct faces_anchor *a, const uint8_t *luma, const 
     struct lm_box roi, tb;
     if (trk_search_box(a->trk, slot, &roi) || trk_box(a->trk, slot, &tb)) return 0;
     int32_t haar = (int32_t)(((int64_t)(tb.right - tb.left) << 16) / DLIB_PER_HAAR_Q16);
-    struct avb_det_params p = *a->dp;
+    struct det_params p = *a->dp;
     p.window_budget = 0; /* the region is small: one whole sweep */
     int recover = a->trk->face[slot].state == TRK_COASTING;
     p.min_size = haar * (recover ? 6 : 7) / 10; /* a slid box may have shrunk or grown */
     p.max_size = haar * (recover ? 17 : 14) / 10;
     int rw = roi.right - roi.left + 1, rh = roi.bottom - roi.top + 1;
     size_t off = (size_t)roi.top * (size_t)a->w + (size_t)roi.left;
-    struct avb_det_depth dd = { reg_mm ? reg_mm + off : NULL, a->w, fx_q4 };
-    struct avb_det_box boxes[8];
-    struct avb_det_stats st;
-    struct trk_depth td = { reg_mm, a->w, a->h, a->w };
-    const struct trk_depth *tdp = reg_mm ? &td : NULL;
+    p.fx_q4 = fx_q4;
+    const struct avb_grey rg = { luma + off, rw, rh, a->w };
+    const struct avb_depth rd = { reg_mm && a->depth_gating ? reg_mm + off : NULL, rw, rh, a->w };
+    struct det_box boxes[8];
+    struct det_stats st;
+    struct avb_depth td = { reg_mm, a->w, a->h, a->w };
+    const struct avb_depth *tdp = reg_mm ? &td : NULL;
     int win_w, win_h;
-    avb_det_model_window(a->dm, &win_w, &win_h);
+    det_model_window(a->dm, &win_w, &win_h);
     if (p.min_size < win_w) p.min_size = win_w;
     if (p.max_size > rw) p.max_size = rw; /* a face filling the frame: the region is the image */
     if (p.max_size > rh) p.max_size = rh;
     int n = p.max_size >= p.min_size
-                ? avb_det_detect(a->det, luma + off, rw, rh, a->w, reg_mm && a->depth_gating ? &dd : NULL, &p, boxes, 8, &st)
+                ? det_detect(a->det, &rg, &rd, &p, boxes, 8, &st)
                 : 0;
     /* an accepted track: the detection on its box; a track that went bad this frame (its box may
      * have slid off the face): the detection nearest its box that no other track claims */
@@ -40,10 +42,10 @@ int faces_anchor_frame(const struct faces_anchor *a, const uint8_t *luma, const 
     int64_t best_key = 0;
     struct lm_box bb = { 0, 0, 0, 0 };
     for (int k = 0; k < n; k++) {
-        struct avb_det_box d;
+        struct det_box d;
         boxes[k].x += roi.left;
         boxes[k].y += roi.top;
-        avb_det_box_to_dlib(a->dm, &boxes[k], &d);
+        det_box_to_dlib(a->dm, &boxes[k], &d);
         struct lm_box b = { d.x, d.y, d.x + d.w - 1, d.y + d.h - 1 };
         int iou = trk_iou_pct(&b, &tb), other = 0;
         for (int i = 0; i < TRK_MAX_FACES; i++)

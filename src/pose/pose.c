@@ -31,7 +31,7 @@ void pose_camera_kinect(struct pose_camera *c)
 }
 
 /* Median (mm Q4) of the valid readings of the window, 0 when fewer than a third are valid. */
-static int32_t window_median_q4(const struct pose_params *p, const struct pose_depth *d, int u, int v)
+static int32_t window_median_q4(const struct pose_params *p, const struct avb_depth *d, int u, int v)
 {
     uint16_t buf[(2 * POSE_MAX_RADIUS + 1) * (2 * POSE_MAX_RADIUS + 1)];
     int n = 0, r = p->depth_radius, total = (2 * r + 1) * (2 * r + 1);
@@ -63,7 +63,7 @@ static int32_t median_i32(int32_t *v, int n)
 }
 
 int pose_lift(const struct pose_params *p, const struct pose_camera *c, const struct lm_px_q8 *pts,
-              const struct pose_depth *d, struct pose_result *out)
+              const struct avb_depth *d, struct pose_result *out)
 {
     if (!p || !c || !pts || !out || p->depth_radius < 0 || p->depth_radius > POSE_MAX_RADIUS || c->fx_q8 <= 0 ||
         c->fy_q8 <= 0)
@@ -141,7 +141,7 @@ static void classify(const struct pose_model *m, const struct pose_params *p, st
 }
 
 int pose_estimate(const struct pose_model *m, const struct pose_params *p, const struct pose_camera *c,
-                  const struct lm_px_q8 *pts, const struct pose_depth *d, struct pose_result *out)
+                  const struct lm_px_q8 *pts, const struct avb_depth *d, struct pose_result *out)
 {
     if (!m || !out) return -EINVAL;
     int rc = pose_lift(p, c, pts, d, out);

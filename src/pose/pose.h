@@ -2,7 +2,7 @@
  *
  *   struct pose_params pp; pose_params_default(&pp);                         (init)
  *   struct pose_camera cam; pose_camera_kinect(&cam);                        (init)
- *   struct pose_depth d = { pre.depth.reg_mm, 640, 480, 640 };                 (per frame; NULL = none)
+ *   struct avb_depth d = { pre.depth.reg_mm, 640, 480, 640 };                 (per frame; NULL = none)
  *   struct pose_result r; pose_estimate(&pose_canon68, &pp, &cam, shape.q8, &d, &r);   (per face)
  *   r.yaw_q16 == 11438 means 0.1745 rad (10 degrees); r.t_mm_q4[2] == 11200 means 700 mm.
  *
@@ -74,6 +74,7 @@
 #define AVB_POSE_H
 #include <stdint.h>
 #include "core/fixed.h"
+#include "core/view.h"
 #include "landmarks/landmarks.h"
 
 #define POSE_POINTS LM_POINTS
@@ -91,8 +92,7 @@ extern const double pose_canon68_mm[POSE_POINTS][3];
 
 struct pose_camera { int32_t fx_q8, fy_q8, cx_q8, cy_q8; };
 
-/* A depth map registered to the landmark image: mm, 0 = no reading. */
-struct pose_depth { const uint16_t *mm; int w, h, stride; };
+/* Depth maps registered to the landmark image: struct avb_depth (core/view.h), mm, 0 = no reading. */
 
 struct pose_params {
     int depth_radius;           /* median window half-size, 0..3 (2: 5x5) */
@@ -131,13 +131,13 @@ void pose_camera_kinect(struct pose_camera *c);
 
 /* The whole stage for one face: pts = 68 landmarks in pixel Q8 (lm_shape.q8), depth may be NULL. */
 int pose_estimate(const struct pose_model *m, const struct pose_params *p, const struct pose_camera *c,
-                  const struct lm_px_q8 *pts, const struct pose_depth *depth, struct pose_result *out);
+                  const struct lm_px_q8 *pts, const struct avb_depth *depth, struct pose_result *out);
 
 /* Steps, exposed for tests and for stages that want only part of it. */
 /* Step 1+2: fills out->pt_mm_q4, flags (DEPTH, provisional OCCLUDED / OFF_SURFACE from the gate)
  * and face_z; returns the number of points with depth inside the gate. */
 int pose_lift(const struct pose_params *p, const struct pose_camera *c, const struct lm_px_q8 *pts,
-              const struct pose_depth *depth, struct pose_result *out);
+              const struct avb_depth *depth, struct pose_result *out);
 /* Weighted rigid fit meas ~ R model + t over n <= POSE_POINTS points (mm_q4), w in Q15 (0 = unused).
  * rms_q8 (may be NULL): weighted 3D residual RMS, mm Q8. -ERANGE with fewer than 3 weighted points. */
 int pose_kabsch(const mm_q4 (*model)[3], const mm_q4 (*meas)[3], const q15_t *w, int n,

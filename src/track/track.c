@@ -133,7 +133,7 @@ static void box_shift(struct lm_box *b, const int32_t vel_q8[2])
 }
 
 /* Median depth (mm) at the inner landmarks (single pixels), 0 when none is valid. */
-static int32_t shape_depth(const struct trk_params *p, const struct lm_px_q8 *pts, const struct trk_depth *d)
+static int32_t shape_depth(const struct trk_params *p, const struct lm_px_q8 *pts, const struct avb_depth *d)
 {
     uint16_t v[LM_POINTS];
     int n = 0;
@@ -156,7 +156,7 @@ static int64_t iod_q8(const struct lm_px_q8 *pts)
 }
 
 /* Depth checks shared by observe and add; 0 or TRK_BAD_DEPTH. */
-static int depth_check(const struct trk_params *p, const struct lm_px_q8 *pts, const struct trk_depth *d, int32_t *z)
+static int depth_check(const struct trk_params *p, const struct lm_px_q8 *pts, const struct avb_depth *d, int32_t *z)
 {
     *z = 0;
     if (!d || !d->mm) return 0;
@@ -289,7 +289,7 @@ static uint32_t lost_match(struct trk *t, const int32_t c[2], int32_t side, int3
     return id;
 }
 
-int trk_observe(struct trk *t, int slot, const struct lm_shape *s, const struct trk_depth *d)
+int trk_observe(struct trk *t, int slot, const struct lm_shape *s, const struct avb_depth *d)
 {
     if (!t || !s || slot < 0 || slot >= TRK_MAX_FACES || !t->in_frame) return -EINVAL;
     struct trk_face *f = &t->face[slot];
@@ -347,7 +347,7 @@ int trk_is_new(struct trk *t, const struct lm_box *det)
     return is_new;
 }
 
-int trk_add(struct trk *t, const struct lm_box *box, const struct lm_shape *s, const struct trk_depth *d)
+int trk_add(struct trk *t, const struct lm_box *box, const struct lm_shape *s, const struct avb_depth *d)
 {
     if (!t || !box || !s) return -EINVAL;
     if (trk_count(t) >= t->p.max_faces) return -ENOSPC;
@@ -439,7 +439,7 @@ int trk_search_box(const struct trk *t, int slot, struct lm_box *roi)
     return roi->right > roi->left && roi->bottom > roi->top ? 0 : -ENOENT;
 }
 
-int trk_reanchor(struct trk *t, int slot, const struct lm_box *det, const struct lm_shape *fresh, const struct trk_depth *d)
+int trk_reanchor(struct trk *t, int slot, const struct lm_box *det, const struct lm_shape *fresh, const struct avb_depth *d)
 {
     if (!t || slot < 0 || slot >= TRK_MAX_FACES) return -EINVAL;
     struct trk_face *f = &t->face[slot];

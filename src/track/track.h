@@ -14,9 +14,9 @@
  *   if (k >= 0) { trk_search_box(&trk, k, &roi); detect in roi, fit the best box -> s;
  *                 trk_reanchor(&trk, k, &det_box_or_NULL, &s, &depth); }     (faces_anchor.c)
  *   if (trk_detect_wanted(&trk)) {                                  new faces: budgeted detector
- *       n = avb_det_detect(det, grey, ..., &dp, boxes, 16, &st);     (0 while a sweep is partial)
+ *       n = det_detect(det, grey, ..., &dp, boxes, 16, &st);     (0 while a sweep is partial)
  *       for (k = 0; k < n; k++) {
- *           struct avb_det_box d; avb_det_box_to_dlib(det_model, &boxes[k], &d);
+ *           struct det_box d; det_box_to_dlib(det_model, &boxes[k], &d);
  *           struct lm_box b = { d.x, d.y, d.x + d.w - 1, d.y + d.h - 1 };
  *           if (trk_is_new(&trk, &b) && !lm_fit_fixed(m, grey, ..., &b, &s)) trk_add(&trk, &b, &s, &depth);
  *       }
@@ -75,6 +75,7 @@
 #define AVB_TRACK_H
 #include <stdint.h>
 #include "core/fixed.h"
+#include "core/view.h"
 #include "landmarks/landmarks.h"
 
 #define TRK_MAX_FACES 4
@@ -109,8 +110,7 @@ struct trk_params {
     q16_t reid_dist_q16;      /* ... whose centre is within this many box sides of where it was lost (1.5) */
 };
 
-/* A registered depth map (mm, 0 = none), same pixels as the landmarks. */
-struct trk_depth { const uint16_t *mm; int w, h, stride; };
+/* Depth maps registered to the landmark image: struct avb_depth (core/view.h), mm, 0 = no reading. */
 
 struct trk_face {
     uint32_t id;              /* 1, 2, 3, ... never reused; 0 = empty slot */
@@ -159,14 +159,14 @@ int trk_begin(struct trk *t, uint64_t t_ns);
 /* 0 and the box to fit for an occupied slot, -ENOENT for an empty one. */
 int trk_box(const struct trk *t, int slot, struct lm_box *box);
 /* The fit of slot's box. 0 if accepted, 1 if the frame was bad (why: face[slot].last_bad). */
-int trk_observe(struct trk *t, int slot, const struct lm_shape *s, const struct trk_depth *d);
+int trk_observe(struct trk *t, int slot, const struct lm_shape *s, const struct avb_depth *d);
 /* 1 if the detector should run this frame (a free slot, or a track awaiting confirmation). */
 int trk_detect_wanted(const struct trk *t);
 /* 1 if the detection box is a new face; 0 if it overlaps a track (which counts as confirmation). */
 int trk_is_new(struct trk *t, const struct lm_box *det);
 /* Starts a track from a detection's box and its first fit: the slot index, -ENOSPC (max_faces
  * tracks already), -EBADMSG (the fit fails the depth/outside checks: not a face). */
-int trk_add(struct trk *t, const struct lm_box *box, const struct lm_shape *s, const struct trk_depth *d);
+int trk_add(struct trk *t, const struct lm_box *box, const struct lm_shape *s, const struct avb_depth *d);
 /* Ends the frame: unobserved slots count a bad frame, lost/unconfirmed/duplicate tracks are
  * dropped. Returns the number of occupied slots. */
 int trk_end(struct trk *t);
@@ -186,7 +186,7 @@ int trk_search_box(const struct trk *t, int slot, struct lm_box *roi);
  * that was bad this frame, if fresh passes its depth-jump check) the track takes the fresh fit
  * (box, landmarks, smoothing restarted, accepted this frame; the id stays). 1 re-anchored, 0 consistent,
  * -EINVAL, -ENOENT (empty slot), -EBADMSG (fresh fails the depth/outside checks: kept as is). */
-int trk_reanchor(struct trk *t, int slot, const struct lm_box *det, const struct lm_shape *fresh, const struct trk_depth *d);
+int trk_reanchor(struct trk *t, int slot, const struct lm_box *det, const struct lm_shape *fresh, const struct avb_depth *d);
 
 /* The box rule above without the velocity term. */
 void trk_box_from_shape(const struct lm_px_q8 *pts, struct lm_box *box);

@@ -23,10 +23,10 @@ static double median(std::vector<double> t)
 static void bench_frame(det_env &e, det_env *lbp, const char *name, const cv::Mat &grey, const cv::Mat &depth,
                         int reps)
 {
-    avb_det_params p;
-    avb_det_params_default(&p, nullptr);
-    avb_det_depth dp = { (const uint16_t *)depth.data, (int)(depth.step / 2), 8400 };
-    avb_det_stats sf, sg;
+    det_params p;
+    det_params_default(&p, nullptr);
+    avb_depth dp = { (const uint16_t *)depth.data, depth.cols, depth.rows, (int)(depth.step / 2) };
+    det_stats sf, sg;
     size_t nf = 0, ng = 0, nc = 0;
     /* Interleaved: each repetition runs all four, so load from other processes hits all alike. */
     std::vector<double> tf, tg, tc1, tcn;
@@ -54,9 +54,9 @@ static void bench_frame(det_env &e, det_env *lbp, const char *name, const cv::Ma
     printf("  opencv 1 thread       %8.2f ms                              %zu faces\n", median(tc1), nc);
     printf("  opencv %d threads     %8.2f ms\n", cv::getNumThreads(), median(tcn));
     if (lbp) {
-        avb_det_params_default(&p, lbp->model); /* the LBP box is tighter: its own size range */
+        det_params_default(&p, lbp->model); /* the LBP box is tighter: its own size range */
         std::vector<double> tl, tlg, tlc;
-        avb_det_stats sl, slg;
+        det_stats sl, slg;
         size_t nl = 0, nlg = 0, nlc = 0;
         for (int r = 0; r < reps; r++) {
             double t0 = now_ms();
@@ -76,16 +76,16 @@ static void bench_frame(det_env &e, det_env *lbp, const char *name, const cv::Ma
                slg.scales, nlg);
         printf("  LBP opencv 1 thread   %8.2f ms                              %zu faces\n", median(tlc), nlc);
     }
-    avb_det_params_default(&p, nullptr);
+    det_params_default(&p, nullptr);
     p.window_budget = 20000;
-    avb_det_stats sb;
-    std::vector<avb_det_box> out(64);
-    avb_det_reset_sweep(e.det);
+    det_stats sb;
+    std::vector<det_box> out(64);
+    det_reset_sweep(e.det);
     int calls = 0;
     double worst = 0;
     do {
         double t0 = now_ms();
-        avb_det_detect(e.det, grey.data, grey.cols, grey.rows, (int)grey.step, nullptr, &p, out.data(), 64, &sb);
+        det_detect_mat(e.det, grey, nullptr, &p, out.data(), 64, &sb);
         worst = std::max(worst, now_ms() - t0);
         calls++;
     } while (!sb.sweep_done && calls < 1000);

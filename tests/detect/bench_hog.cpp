@@ -25,26 +25,26 @@ static double median(std::vector<double> t)
     return t[t.size() / 2];
 }
 
-static void bench(avb_hog *h, dlib::frontal_face_detector &det, const char *name, const cv::Mat &g, int up, int reps)
+static void bench(hog *h, dlib::frontal_face_detector &det, const char *name, const cv::Mat &g, int up, int reps)
 {
     dlib::array2d<unsigned char> img(g.rows, g.cols);
     for (int y = 0; y < g.rows; y++)
         for (int x = 0; x < g.cols; x++) img[y][x] = g.at<uint8_t>(y, x);
     avb_grey v = { g.data, g.cols, g.rows, (int)g.step };
-    avb_hog_params p;
-    avb_hog_params_default(&p);
+    hog_params p;
+    hog_params_default(&p);
     p.upsample = up;
-    avb_hog_box out[64];
-    avb_hog_stats st;
+    hog_box out[64];
+    hog_stats st;
     std::vector<double> tf, tq, td;
     int nf = 0, nq = 0, nd = 0;
     for (int r = 0; r < reps; r++) {
         double t0 = now_ms();
-        p.path = AVB_HOG_FLOAT;
-        nf = avb_hog_detect(h, &v, &p, out, 64, &st);
+        p.path = HOG_FLOAT;
+        nf = hog_detect(h, &v, &p, out, 64, &st);
         double t1 = now_ms();
-        p.path = AVB_HOG_FIXED;
-        nq = avb_hog_detect(h, &v, &p, out, 64, &st);
+        p.path = HOG_FIXED;
+        nq = hog_detect(h, &v, &p, out, 64, &st);
         double t2 = now_ms();
         if (up) {
             dlib::pyramid_down<2> pyr;
@@ -79,13 +79,13 @@ int main(void)
     static std::vector<unsigned char> mem(1u << 20);
     avb_arena a;
     avb_arena_init(&a, "bench hog model", mem.data(), mem.size());
-    avb_hog_model *m;
-    if (avb_hog_model_load(&m, blob.data(), blob.size(), "face_hog.bin", &a)) return 1;
-    static std::vector<unsigned char> mem2(avb_hog_arena_bytes(m, 640, 480, 1) + 4096);
+    hog_model *m;
+    if (hog_model_load(blob.data(), blob.size(), "face_hog.bin", &a, &m)) return 1;
+    static std::vector<unsigned char> mem2(hog_arena_bytes(m, 640, 480, 1) + 4096);
     avb_arena b;
     avb_arena_init(&b, "bench hog", mem2.data(), mem2.size());
-    avb_hog *h;
-    if (avb_hog_init(&h, m, &b, 640, 480, 1)) return 1;
+    hog *h;
+    if (hog_init(m, &b, 640, 480, 1, &h)) return 1;
     dlib::frontal_face_detector det = dlib::get_frontal_face_detector();
     det_scene s;
     if (det_make_scene(data, s, 1100, 3500) == 0) {

@@ -23,8 +23,8 @@ extern "C" {
 struct det_env {
     std::vector<unsigned char> mem;
     struct avb_arena arena;
-    struct avb_det_model *model = nullptr;
-    struct avb_det *det = nullptr;
+    struct det_model *model = nullptr;
+    struct det *det = nullptr;
     cv::CascadeClassifier cv;
     int max_w = 0, max_h = 0;
 };
@@ -36,8 +36,8 @@ static inline int det_env_open(det_env &e, int max_w, int max_h, const char *mod
     size_t need = (size_t)(max_w + 1) * (max_h + 1) * 8 + (8u << 20);
     e.mem.assign(need, 0);
     avb_arena_init(&e.arena, "det test", e.mem.data(), e.mem.size());
-    if (avb_det_model_load_file(&e.model, model, &e.arena)) return -1;
-    if (avb_det_init(&e.det, e.model, &e.arena, max_w, max_h)) return -1;
+    if (det_model_load_file(model, &e.arena, &e.model)) return -1;
+    if (det_init(e.model, &e.arena, max_w, max_h, &e.det)) return -1;
     if (!e.cv.load(xml)) return -1;
     e.max_w = max_w;
     e.max_h = max_h;
@@ -51,18 +51,25 @@ static inline double det_iou(const cv::Rect &a, const cv::Rect &b)
     return un > 0 ? in / un : 0;
 }
 
-static inline cv::Rect det_rect(const avb_det_box &b) { return cv::Rect(b.x, b.y, b.w, b.h); }
+static inline cv::Rect det_rect(const det_box &b) { return cv::Rect(b.x, b.y, b.w, b.h); }
+
+/* det_detect on an 8-bit grey cv::Mat (the view of its pixels). */
+static inline int det_detect_mat(det *d, const cv::Mat &grey, const avb_depth *depth, const det_params *p, det_box *out,
+                                 int max_out, det_stats *st)
+{
+    const avb_grey v = { grey.data, grey.cols, grey.rows, (int)grey.step };
+    return det_detect(d, &v, depth, p, out, max_out, st);
+}
 
 /* Runs ours (one whole sweep) on grey; returns boxes; stats optional. */
-static inline std::vector<cv::Rect> det_ours(det_env &e, const cv::Mat &grey, const avb_det_params &p,
-                                             const avb_det_depth *depth = nullptr,
-                                             avb_det_stats *st = nullptr)
+static inline std::vector<cv::Rect> det_ours(det_env &e, const cv::Mat &grey, const det_params &p,
+                                             const avb_depth *depth = nullptr,
+                                             det_stats *st = nullptr)
 {
-    std::vector<avb_det_box> out(AVB_DET_MAX_CANDIDATES);
-    avb_det_stats s;
-    avb_det_reset_sweep(e.det);
-    int n = avb_det_detect(e.det, grey.data, grey.cols, grey.rows, (int)grey.step, depth, &p, out.data(),
-                           (int)out.size(), &s);
+    std::vector<det_box> out(DET_MAX_CANDIDATES);
+    det_stats s;
+    det_reset_sweep(e.det);
+    int n = det_detect_mat(e.det, grey, depth, &p, out.data(), (int)out.size(), &s);
     std::vector<cv::Rect> r;
     for (int i = 0; i < n; i++) r.push_back(det_rect(out[i]));
     if (st) *st = s;

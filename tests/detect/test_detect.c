@@ -52,12 +52,12 @@ TEST(real_blob_loads)
     if (!g_blob_len) SKIP(MODEL " not built (opencv-data missing?)");
     struct avb_arena a;
     avb_arena_init(&a, "t", g_mem, sizeof g_mem);
-    struct avb_det_model *m;
-    CHECK_EQ_INT(avb_det_model_load(&m, g_blob, g_blob_len, "blob", &a), 0);
+    struct det_model *m;
+    CHECK_EQ_INT(det_model_load(g_blob, g_blob_len, "blob", &a, &m), 0);
     CHECK(m != NULL);
     if (!m) return;
     int w, h;
-    avb_det_model_window(m, &w, &h);
+    det_model_window(m, &w, &h);
     CHECK_EQ_INT(w, 20);
     CHECK_EQ_INT(h, 20);
     CHECK_EQ_INT(m->n_stages, 20);   /* haarcascade_frontalface_alt2: 20 stages */
@@ -75,10 +75,10 @@ static int load_copy(const uint8_t *b, size_t len)
     static uint8_t mem[4 << 20];
     struct avb_arena a;
     avb_arena_init(&a, "t", mem, sizeof mem);
-    struct avb_det_model *m;
+    struct det_model *m;
     g_last_log[0] = 0;
     avb_log_set_sink(capture, NULL);
-    int rc = avb_det_model_load(&m, b, len, "blob", &a);
+    int rc = det_model_load(b, len, "blob", &a, &m);
     avb_log_set_sink(NULL, NULL);
     return rc;
 }
@@ -198,17 +198,17 @@ TEST(tiny_cascade_known_windows)
     size_t n = make_tiny_blob(b);
     struct avb_arena a;
     avb_arena_init(&a, "t", g_mem, sizeof g_mem);
-    struct avb_det_model *m;
-    struct avb_det *d;
-    CHECK_EQ_INT(avb_det_model_load(&m, b, n, "tiny", &a), 0);
-    CHECK_EQ_INT(avb_det_init(&d, m, &a, 64, 48), 0);
+    struct det_model *m;
+    struct det *d;
+    CHECK_EQ_INT(det_model_load(b, n, "tiny", &a, &m), 0);
+    CHECK_EQ_INT(det_init(m, &a, 64, 48, &d), 0);
     avb_arena_seal(&a); /* the steady state must not allocate */
-    struct avb_det_params p;
-    avb_det_params_default(&p, m);
+    struct det_params p;
+    det_params_default(&p, m);
     p.min_neighbors = 0; /* raw hits */
     p.max_size = 8;      /* factor 1 only: step 2 */
-    struct avb_det_box out[256];
-    struct avb_det_stats st;
+    struct det_box out[256];
+    struct det_stats st;
     /* Mid grey with a bright-over-dark 8x8 patch at (20, 12), then a pseudo-random texture. */
     for (int pass = 0; pass < 3; pass++) {
         uint32_t seed = 12345;
@@ -221,7 +221,7 @@ TEST(tiny_cascade_known_windows)
                 g_img[(12 + y) * 64 + 20 + x] = (uint8_t)((y < 4) == (pass != 1) ? 200 : 20);
         int hx[256], hy[256];
         int want = tiny_reference(g_img, 64, 48, hx, hy, 256);
-        int k = avb_det_detect(d, g_img, 64, 48, 64, NULL, &p, out, 256, &st);
+        int k = det_detect(d, &(struct avb_grey){ g_img, 64, 48, 64 }, NULL, &p, out, 256, &st);
         NOTE("pass %d: reference %d hits, ours %d, %u windows", pass, want, k, st.windows);
         CHECK_EQ_INT(k, want);
         CHECK_EQ_INT(st.scales, 1);
@@ -247,10 +247,10 @@ TEST(group_rectangles)
     size_t n = make_tiny_blob(b);
     struct avb_arena a;
     avb_arena_init(&a, "t", g_mem, sizeof g_mem);
-    struct avb_det_model *m;
-    struct avb_det *d;
-    CHECK_EQ_INT(avb_det_model_load(&m, b, n, "tiny", &a), 0);
-    CHECK_EQ_INT(avb_det_init(&d, m, &a, 64, 48), 0);
+    struct det_model *m;
+    struct det *d;
+    CHECK_EQ_INT(det_model_load(b, n, "tiny", &a, &m), 0);
+    CHECK_EQ_INT(det_init(m, &a, 64, 48, &d), 0);
     /* Five similar 100x100 hits (edges within 0.1 * (100 + 100) = 20), two lone ones, and a
      * 4-hit group of small boxes inside the big group. */
     const struct det_cand c[] = {
@@ -260,7 +260,7 @@ TEST(group_rectangles)
     };
     memcpy(d->cand, c, sizeof c);
     d->n_cand = AVB_COUNTOF(c);
-    struct avb_det_box out[8];
+    struct det_box out[8];
     int k = det_group(d, 3, out, 8);
     CHECK_EQ_INT(k, 1); /* the small group (4 hits, inside a 5-hit group) is dropped: 5 > max(3, 4) */
     CHECK_EQ_INT(out[0].x, 101); /* mean 506 / 5 = 101.2 */
@@ -285,15 +285,15 @@ TEST(group_rectangles)
 
 TEST(dlib_box_map)
 {
-    struct avb_det_box h = { 100, 200, 120, 120, 5, 0 }, o;
-    avb_det_box_to_dlib(NULL, &h, &o); /* NULL model: the Haar map */
+    struct det_box h = { 100, 200, 120, 120, 5, 0 }, o;
+    det_box_to_dlib(NULL, &h, &o); /* NULL model: the Haar map */
     CHECK_EQ_INT(o.x, 104); /* + 0.035 * 120 = 4.2 */
     CHECK_EQ_INT(o.y, 217); /* + 0.139 * 120 = 16.68 */
     CHECK_EQ_INT(o.w, 111); /* 0.926 * 120 = 111.12 */
     CHECK_EQ_INT(o.h, 111);
     CHECK_EQ_INT(o.neighbors, 5);
-    struct avb_det_box h2 = { 0, 0, 200, 200, 1, 0 };
-    avb_det_box_to_dlib(NULL, &h2, &o);
+    struct det_box h2 = { 0, 0, 200, 200, 1, 0 };
+    det_box_to_dlib(NULL, &h2, &o);
     CHECK_EQ_INT(o.x, 7);   /* 7.0 */
     CHECK_EQ_INT(o.y, 28);  /* 27.8 */
     CHECK_EQ_INT(o.w, 185); /* 185.2 */
@@ -305,27 +305,31 @@ TEST(bad_arguments)
     size_t n = make_tiny_blob(b);
     struct avb_arena a;
     avb_arena_init(&a, "t", g_mem, sizeof g_mem);
-    struct avb_det_model *m;
-    struct avb_det *d;
-    CHECK_EQ_INT(avb_det_model_load(&m, b, n, "tiny", &a), 0);
+    struct det_model *m;
+    struct det *d;
+    CHECK_EQ_INT(det_model_load(b, n, "tiny", &a, &m), 0);
     avb_log_set_sink(capture, NULL);
-    CHECK_EQ_INT(avb_det_init(&d, m, &a, 4, 4), -EINVAL); /* smaller than the window */
-    CHECK_EQ_INT(avb_det_init(&d, m, &a, 32, 24), 0);
-    struct avb_det_params p;
-    avb_det_params_default(&p, m);
-    struct avb_det_box out[4];
-    CHECK_EQ_INT(avb_det_detect(d, g_img, 64, 48, 64, NULL, &p, out, 4, NULL), -EINVAL); /* > max */
-    CHECK_EQ_INT(avb_det_detect(d, g_img, 32, 24, 16, NULL, &p, out, 4, NULL), -EINVAL); /* stride < w */
+    CHECK_EQ_INT(det_init(m, &a, 4, 4, &d), -EINVAL); /* smaller than the window */
+    CHECK_EQ_INT(det_init(m, &a, 32, 24, &d), 0);
+    struct det_params p;
+    det_params_default(&p, m);
+    struct det_box out[4];
+    CHECK_EQ_INT(det_detect(d, &(struct avb_grey){ g_img, 64, 48, 64 }, NULL, &p, out, 4, NULL), -EINVAL); /* > max */
+    CHECK_EQ_INT(det_detect(d, &(struct avb_grey){ g_img, 32, 24, 16 }, NULL, &p, out, 4, NULL), -EINVAL); /* stride < w */
     p.scale_q24 = 1u << 24;
-    CHECK_EQ_INT(avb_det_detect(d, g_img, 32, 24, 64, NULL, &p, out, 4, NULL), -EINVAL); /* scale 1 */
-    avb_det_params_default(&p, m);
-    struct avb_det_depth dp = { NULL, 32, 8400 };
-    CHECK_EQ_INT(avb_det_detect(d, g_img, 32, 24, 64, &dp, &p, out, 4, NULL), -EINVAL);
+    CHECK_EQ_INT(det_detect(d, &(struct avb_grey){ g_img, 32, 24, 64 }, NULL, &p, out, 4, NULL), -EINVAL); /* scale 1 */
+    det_params_default(&p, m);
+    static const uint16_t zmap[24 * 32];
+    struct avb_depth dp = { zmap, 32, 24, 32 };
+    uint32_t fx = p.fx_q4;
+    p.fx_q4 = 0; /* depth without a focal length */
+    CHECK_EQ_INT(det_detect(d, &(struct avb_grey){ g_img, 32, 24, 64 }, &dp, &p, out, 4, NULL), -EINVAL);
+    p.fx_q4 = fx;
     avb_log_set_sink(NULL, NULL);
-    CHECK_EQ_INT(avb_det_detect(d, g_img, 32, 24, 64, NULL, &p, out, 4, NULL) >= 0, 1);
-    struct avb_det_model *m2;
+    CHECK_EQ_INT(det_detect(d, &(struct avb_grey){ g_img, 32, 24, 64 }, NULL, &p, out, 4, NULL) >= 0, 1);
+    struct det_model *m2;
     avb_log_set_sink(capture, NULL);
-    CHECK_EQ_INT(avb_det_model_load_file(&m2, "/nonexistent/face.bin", &a), -ENOENT);
+    CHECK_EQ_INT(det_model_load_file("/nonexistent/face.bin", &a, &m2), -ENOENT);
     CHECK(strstr(g_last_log, "/nonexistent/face.bin") != NULL);
     avb_log_set_sink(NULL, NULL);
 }
@@ -338,8 +342,8 @@ TEST(lbp_blob)
     if (!n) SKIP("build/models/face_cascade_lbp.bin not built");
     struct avb_arena a;
     avb_arena_init(&a, "t", g_mem, sizeof g_mem);
-    struct avb_det_model *m;
-    CHECK_EQ_INT(avb_det_model_load(&m, b, n, "lbp", &a), 0);
+    struct det_model *m;
+    CHECK_EQ_INT(det_model_load(b, n, "lbp", &a, &m), 0);
     if (!m) return;
     CHECK_EQ_INT(m->lbp, 1);
     CHECK_EQ_INT(m->win_w, 45);      /* lbpcascade_frontalface_improved: 45x45, 19 stages */
@@ -347,8 +351,8 @@ TEST(lbp_blob)
     CHECK_EQ_INT(m->n_nodes, 149);   /* stumps */
     CHECK_EQ_INT(m->subsets[0], 0xFFFFFFFFu); /* first subset word -1 */
     CHECK_EQ_INT(m->subsets[2], (uint32_t)-17409);
-    struct avb_det *d;
-    CHECK_EQ_INT(avb_det_init(&d, m, &a, 320, 240), 0);
+    struct det *d;
+    CHECK_EQ_INT(det_init(m, &a, 320, 240, &d), 0);
     det_wr32(b + 4 * DET_H_CAT_WORDS, 0);
     fix_crc(b, n);
     CHECK_EQ_INT(load_copy(b, n), -EINVAL);

@@ -31,8 +31,8 @@ static void photos_match(det_env *env, int min_faces)
 {
     need_env();
     if (!env) SKIP("LBP blob or cascade missing");
-    avb_det_params p;
-    avb_det_params_default(&p, nullptr);
+    det_params p;
+    det_params_default(&p, nullptr);
     int total_cv = 0, total_ours = 0, matched = 0, extra = 0, images = 0;
     double iou_sum = 0;
     for (const char *ph : k_photos) {
@@ -77,8 +77,8 @@ static void raw_hits_match(det_env *env)
     if (!env) SKIP("blob or cascade missing");
     const char *imgs[] = { "lfpw-train/image_0002.png", "lfpw-train/image_0003.png", "dlib-examples/2008_002470.jpg",
                            "dlib-examples/bald_guys.jpg", "dlib-examples/dogs.jpg" };
-    avb_det_params p;
-    avb_det_params_default(&p, nullptr);
+    det_params p;
+    det_params_default(&p, nullptr);
     p.min_neighbors = 0;
     size_t total_ref = 0, total_ours = 0, same = 0;
     for (const char *im : imgs) {
@@ -109,19 +109,19 @@ TEST(budgeted_sweep_matches_full)
     need_env();
     cv::Mat g = cv::imread(std::string(g_data) + "/faces/dlib-examples/2008_002470.jpg", cv::IMREAD_GRAYSCALE);
     if (g.empty()) SKIP("2008_002470.jpg missing");
-    avb_det_params p;
-    avb_det_params_default(&p, nullptr);
-    avb_det_stats full;
+    det_params p;
+    det_params_default(&p, nullptr);
+    det_stats full;
     std::vector<cv::Rect> a = det_ours(*g_env, g, p, nullptr, &full);
     p.window_budget = 5000;
-    std::vector<avb_det_box> out(64);
-    avb_det_reset_sweep(g_env->det);
+    std::vector<det_box> out(64);
+    det_reset_sweep(g_env->det);
     uint64_t windows = 0;
     uint32_t max_call = 0;
     int calls = 0, n = 0;
-    avb_det_stats st;
+    det_stats st;
     do {
-        n = avb_det_detect(g_env->det, g.data, g.cols, g.rows, (int)g.step, nullptr, &p, out.data(), 64, &st);
+        n = det_detect_mat(g_env->det, g, nullptr, &p, out.data(), 64, &st);
         CHECK(n >= 0);
         if (!st.sweep_done) CHECK_EQ_INT(n, 0);
         windows += st.windows;
@@ -146,10 +146,10 @@ static void gating_synthetic(det_env *env, int want_fp)
     if (!env) SKIP("LBP blob or cascade missing");
     det_scene s;
     if (det_make_scene(g_data, s, 1100, 3500)) SKIP("scene photos missing");
-    avb_det_params p;
-    avb_det_params_default(&p, env->model);
-    avb_det_depth dp = { (const uint16_t *)s.depth.data, (int)(s.depth.step / 2), 8400 };
-    avb_det_stats full, gated;
+    det_params p;
+    det_params_default(&p, env->model);
+    avb_depth dp = { (const uint16_t *)s.depth.data, s.depth.cols, s.depth.rows, (int)(s.depth.step / 2) };
+    det_stats full, gated;
     std::vector<cv::Rect> a = det_ours(*env, s.grey, p, nullptr, &full);
     std::vector<cv::Rect> b = det_ours(*env, s.grey, p, &dp, &gated);
     std::vector<cv::Rect> ref = det_opencv(*env, s.grey);
@@ -180,10 +180,10 @@ static void gating_synthetic(det_env *env, int want_fp)
     CHECK_EQ_INT(head_a, 1);
     CHECK_EQ_INT(head_b, 1);
     /* max_out 1: the depth check runs before the output limit, so the head still comes out. */
-    avb_det_box one;
-    avb_det_stats s1;
-    avb_det_reset_sweep(env->det);
-    int k1 = avb_det_detect(env->det, s.grey.data, 640, 480, (int)s.grey.step, &dp, &p, &one, 1, &s1);
+    det_box one;
+    det_stats s1;
+    det_reset_sweep(env->det);
+    int k1 = det_detect_mat(env->det, s.grey, &dp, &p, &one, 1, &s1);
     CHECK_EQ_INT(k1, 1);
     CHECK(k1 == 1 && is_head(det_rect(one)));
     CHECK(k1 == 1 && one.z_mm >= s.head_mm - 60 && one.z_mm <= s.head_mm + 60);
@@ -203,10 +203,10 @@ TEST(depth_gating_distances)
     for (int z : dist) {
         det_scene s;
         if (det_make_scene(g_data, s, z, 3500)) SKIP("scene photos missing");
-        avb_det_params p;
-        avb_det_params_default(&p, nullptr);
-        avb_det_depth dp = { (const uint16_t *)s.depth.data, (int)(s.depth.step / 2), 8400 };
-        avb_det_stats st;
+        det_params p;
+        det_params_default(&p, nullptr);
+        avb_depth dp = { (const uint16_t *)s.depth.data, s.depth.cols, s.depth.rows, (int)(s.depth.step / 2) };
+        det_stats st;
         std::vector<cv::Rect> b = det_ours(*g_env, s.grey, p, &dp, &st);
         int head = 0;
         for (const cv::Rect &r : b) {
@@ -228,10 +228,10 @@ TEST(depth_gating_rejects_wrong_size)
     det_scene s;
     if (det_make_scene(g_data, s, 1100, 3500)) SKIP("scene photos missing");
     s.depth.setTo(cv::Scalar(450)); /* everything at 0.45 m: a 70 px box would be 60 mm wide */
-    avb_det_params p;
-    avb_det_params_default(&p, nullptr);
-    avb_det_depth dp = { (const uint16_t *)s.depth.data, (int)(s.depth.step / 2), 8400 };
-    avb_det_stats st;
+    det_params p;
+    det_params_default(&p, nullptr);
+    avb_depth dp = { (const uint16_t *)s.depth.data, s.depth.cols, s.depth.rows, (int)(s.depth.step / 2) };
+    det_stats st;
     std::vector<cv::Rect> b = det_ours(*g_env, s.grey, p, &dp, &st);
     NOTE("all at 450 mm: %zu boxes, %u windows, %u levels searched", b.size(), st.windows, st.scales);
     /* at 450 mm only boxes of 120..260 mm = 140..303 px may survive; the 69 px head may not */
@@ -254,10 +254,10 @@ TEST(depth_gating_webnect)
     need_env();
     cv::Mat grey, depth;
     if (det_load_webnect(g_data, grey, depth)) SKIP("webnect frames missing");
-    avb_det_params p;
-    avb_det_params_default(&p, nullptr);
-    avb_det_depth dp = { (const uint16_t *)depth.data, (int)(depth.step / 2), 8400 };
-    avb_det_stats a, b;
+    det_params p;
+    det_params_default(&p, nullptr);
+    avb_depth dp = { (const uint16_t *)depth.data, depth.cols, depth.rows, (int)(depth.step / 2) };
+    det_stats a, b;
     std::vector<cv::Rect> full = det_ours(*g_env, grey, p, nullptr, &a), gated = det_ours(*g_env, grey, p, &dp, &b);
     std::vector<cv::Rect> ref = det_opencv(*g_env, grey);
     for (const cv::Rect &r : full) NOTE("webnect full: %d,%d %dx%d", r.x, r.y, r.width, r.height);

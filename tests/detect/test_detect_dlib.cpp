@@ -1,4 +1,4 @@
-/* test_detect_dlib — checks avb_det_box_to_dlib against the box the landmark model was trained
+/* test_detect_dlib — checks det_box_to_dlib against the box the landmark model was trained
  * on: dlib's own HOG face detector (get_frontal_face_detector, no upsampling) on the shared
  * photos. For every HOG face that our detector also finds, the converted box must overlap the
  * HOG box better than the raw Haar box does, and well in absolute terms. */
@@ -25,8 +25,8 @@ static void box_conversion(det_env *env, int min_pairs)
     if (!g_data) SKIP("../shared/data is absent");
     if (!env) SKIP("the blob or the OpenCV cascade is missing");
     dlib::frontal_face_detector hog = dlib::get_frontal_face_detector();
-    avb_det_params p;
-    avb_det_params_default(&p, nullptr);
+    det_params p;
+    det_params_default(&p, nullptr);
     int pairs = 0, better = 0;
     double iou_raw = 0, iou_conv = 0, dx = 0, dy = 0, ds = 0;
     std::vector<double> vdx, vdy, vds;
@@ -37,23 +37,23 @@ static void box_conversion(det_env *env, int min_pairs)
         for (int y = 0; y < g.rows; y++)
             for (int x = 0; x < g.cols; x++) img[y][x] = g.at<uint8_t>(y, x);
         std::vector<dlib::rectangle> dets = hog(img);
-        std::vector<avb_det_box> out(256);
-        avb_det_reset_sweep(env->det);
-        avb_det_stats st;
-        int n = avb_det_detect(env->det, g.data, g.cols, g.rows, (int)g.step, nullptr, &p, out.data(), 256, &st);
+        std::vector<det_box> out(256);
+        det_reset_sweep(env->det);
+        det_stats st;
+        int n = det_detect_mat(env->det, g, nullptr, &p, out.data(), 256, &st);
         for (const dlib::rectangle &r : dets) {
             cv::Rect h((int)r.left(), (int)r.top(), (int)r.width(), (int)r.height());
             int best = -1;
             double bi = 0;
             for (int i = 0; i < n; i++) {
-                avb_det_box c;
-                avb_det_box_to_dlib(env->model, &out[i], &c);
+                det_box c;
+                det_box_to_dlib(env->model, &out[i], &c);
                 double v = det_iou(h, det_rect(c));
                 if (v > bi) { bi = v; best = i; }
             }
             if (best < 0 || bi < 0.3) continue; /* a face only one of the two detectors finds */
-            avb_det_box c;
-            avb_det_box_to_dlib(env->model, &out[best], &c);
+            det_box c;
+            det_box_to_dlib(env->model, &out[best], &c);
             double a = det_iou(h, det_rect(out[best])), b = det_iou(h, det_rect(c));
             pairs++;
             better += b > a;

@@ -24,8 +24,8 @@ extern "C" {
 static const char *g_data;
 static std::vector<unsigned char> g_mem;
 static avb_arena g_arena;
-static avb_hog_model *g_model;
-static avb_hog *g_hog;
+static hog_model *g_model;
+static hog *g_hog;
 static dlib::frontal_face_detector *g_dlib;
 
 static const char *k_photos[] = {
@@ -59,16 +59,16 @@ static dlib::array2d<unsigned char> to_dlib(const cv::Mat &g)
     return img;
 }
 
-static std::vector<avb_hog_box> ours(const cv::Mat &g, avb_hog_path path, int up, avb_hog_stats *st = nullptr)
+static std::vector<hog_box> ours(const cv::Mat &g, hog_path path, int up, hog_stats *st = nullptr)
 {
-    avb_hog_params p;
-    avb_hog_params_default(&p);
+    hog_params p;
+    hog_params_default(&p);
     p.path = path;
     p.upsample = up;
-    std::vector<avb_hog_box> out(AVB_HOG_MAX_KEPT);
+    std::vector<hog_box> out(HOG_MAX_KEPT);
     avb_grey view = { g.data, g.cols, g.rows, (int)g.step };
-    avb_hog_stats s;
-    int n = avb_hog_detect(g_hog, &view, &p, out.data(), (int)out.size(), &s);
+    hog_stats s;
+    int n = hog_detect(g_hog, &view, &p, out.data(), (int)out.size(), &s);
     CHECK(n >= 0);
     out.resize(n > 0 ? n : 0);
     if (st) *st = s;
@@ -92,7 +92,7 @@ static std::vector<dlib::rect_detection> theirs(const cv::Mat &g, int up)
     return dets;
 }
 
-static double iou(const avb_hog_box &a, const avb_hog_box &b)
+static double iou(const hog_box &a, const hog_box &b)
 {
     cv::Rect ra(a.left, a.top, a.right - a.left + 1, a.bottom - a.top + 1), rb(b.left, b.top, b.right - b.left + 1, b.bottom - b.top + 1);
     return det_iou(ra, rb);
@@ -108,7 +108,7 @@ static void float_exact(int up)
     double worst = 0;
     for (const photo &p : ph) {
         std::vector<dlib::rect_detection> t = theirs(p.grey, up);
-        std::vector<avb_hog_box> o = ours(p.grey, AVB_HOG_FLOAT, up);
+        std::vector<hog_box> o = ours(p.grey, HOG_FLOAT, up);
         n_dlib += (int)t.size();
         n_ours += (int)o.size();
         int same = 0;
@@ -143,11 +143,11 @@ static void fixed_agrees(int up)
     int n_float = 0, n_fixed = 0, matched = 0, extra = 0;
     double iou_sum = 0;
     for (const photo &p : ph) {
-        std::vector<avb_hog_box> f = ours(p.grey, AVB_HOG_FLOAT, up), q = ours(p.grey, AVB_HOG_FIXED, up);
+        std::vector<hog_box> f = ours(p.grey, HOG_FLOAT, up), q = ours(p.grey, HOG_FIXED, up);
         n_float += (int)f.size();
         n_fixed += (int)q.size();
         std::vector<int> used(q.size(), 0);
-        for (const avb_hog_box &b : f) {
+        for (const hog_box &b : f) {
             int best = -1;
             double bi = 0;
             for (size_t k = 0; k < q.size(); k++)
@@ -232,23 +232,23 @@ TEST(hog_recall_vs_haar)
         if (det_read_pts(d + "/faces/" + n + ".pts", pts) == 0) labels.push_back({ std::string(n) + ".png", pts_bbox(pts) });
     }
     CHECK(labels.size() >= 45);
-    avb_det_params hp;
-    avb_det_params_default(&hp, nullptr);
+    det_params hp;
+    det_params_default(&hp, nullptr);
     int found_h0 = 0, found_h1 = 0, found_haar = 0, hog_not_haar = 0, haar_not_hog = 0, large = 0, large_h0 = 0, large_haar = 0;
     std::string last;
-    std::vector<avb_hog_box> b0, b1;
+    std::vector<hog_box> b0, b1;
     std::vector<cv::Rect> bh;
     for (const face_label &L : labels) {
         if (L.image != last) {
             cv::Mat g = cv::imread(d + "/faces/" + L.image, cv::IMREAD_GRAYSCALE);
             if (g.empty()) { CHECK(0); continue; }
-            b0 = ours(g, AVB_HOG_FIXED, 0);
-            b1 = ours(g, AVB_HOG_FIXED, 1);
+            b0 = ours(g, HOG_FIXED, 0);
+            b1 = ours(g, HOG_FIXED, 1);
             bh = det_ours(env, g, hp);
             last = L.image;
         }
-        auto hog_hit = [&](const std::vector<avb_hog_box> &v) {
-            for (const avb_hog_box &b : v)
+        auto hog_hit = [&](const std::vector<hog_box> &v) {
+            for (const hog_box &b : v)
                 if (det_iou(L.pts_box, cv::Rect(b.left, b.top, b.right - b.left + 1, b.bottom - b.top + 1)) >= 0.5) return true;
             return false;
         };
@@ -282,19 +282,19 @@ TEST(hog_blob_checks)
     std::vector<uint8_t> blob((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
     std::vector<unsigned char> mem(4 << 20);
     avb_arena a;
-    avb_hog_model *m;
+    hog_model *m;
     avb_arena_init(&a, "blob test", mem.data(), mem.size());
-    CHECK_EQ_INT(avb_hog_model_load(&m, blob.data(), blob.size(), "ok", &a), 0);
-    CHECK_EQ_INT(avb_hog_model_filters(m), 5);
+    CHECK_EQ_INT(hog_model_load(blob.data(), blob.size(), "ok", &a, &m), 0);
+    CHECK_EQ_INT(hog_model_filters(m), 5);
     avb_arena_reset(&a);
-    CHECK_EQ_INT(avb_hog_model_load(&m, blob.data(), blob.size() - 1, "short", &a), -ENODATA);
-    CHECK_EQ_INT(avb_hog_model_load(&m, blob.data(), 40, "header", &a), -ENODATA);
+    CHECK_EQ_INT(hog_model_load(blob.data(), blob.size() - 1, "short", &a, &m), -ENODATA);
+    CHECK_EQ_INT(hog_model_load(blob.data(), 40, "header", &a, &m), -ENODATA);
     std::vector<uint8_t> b = blob;
     b[HOG_BLOB_HDR_BYTES + 100] ^= 1;
-    CHECK_EQ_INT(avb_hog_model_load(&m, b.data(), b.size(), "flipped", &a), -EBADMSG);
+    CHECK_EQ_INT(hog_model_load(b.data(), b.size(), "flipped", &a, &m), -EBADMSG);
     b = blob;
     b[0] ^= 0xff;
-    CHECK_EQ_INT(avb_hog_model_load(&m, b.data(), b.size(), "magic", &a), -EINVAL);
+    CHECK_EQ_INT(hog_model_load(b.data(), b.size(), "magic", &a, &m), -EINVAL);
     /* A valid CRC over a bad field: the first term's plane set to 31. */
     b = blob;
     const uint32_t nf = hog_rd32(&b[4 * HOG_H_FILTERS]);
@@ -302,13 +302,13 @@ TEST(hog_blob_checks)
     uint32_t crc = avb_crc32(0, b.data(), 4 * HOG_H_CRC);
     crc = avb_crc32(crc, b.data() + HOG_BLOB_HDR_BYTES, b.size() - HOG_BLOB_HDR_BYTES);
     hog_wr32(&b[4 * HOG_H_CRC], crc);
-    CHECK_EQ_INT(avb_hog_model_load(&m, b.data(), b.size(), "plane", &a), -EINVAL);
+    CHECK_EQ_INT(hog_model_load(b.data(), b.size(), "plane", &a, &m), -EINVAL);
     b = blob;
     hog_wr32(&b[4 * HOG_H_CELL], 4);
     crc = avb_crc32(0, b.data(), 4 * HOG_H_CRC);
     crc = avb_crc32(crc, b.data() + HOG_BLOB_HDR_BYTES, b.size() - HOG_BLOB_HDR_BYTES);
     hog_wr32(&b[4 * HOG_H_CRC], crc);
-    CHECK_EQ_INT(avb_hog_model_load(&m, b.data(), b.size(), "cell", &a), -ENOTSUP);
+    CHECK_EQ_INT(hog_model_load(b.data(), b.size(), "cell", &a, &m), -ENOTSUP);
 }
 
 /* No allocation per frame: the arena is sealed after init and detection still works; a frame
@@ -318,33 +318,33 @@ TEST(hog_sealed_arena)
     std::ifstream f(HOG_MODEL_PATH, std::ios::binary);
     if (!f) SKIP("build/models/face_hog.bin is missing (make)");
     std::vector<uint8_t> blob((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-    avb_hog_model *m;
-    avb_hog *h;
+    hog_model *m;
+    hog *h;
     std::vector<unsigned char> mem(24u << 20);
     avb_arena a;
     avb_arena_init(&a, "sealed", mem.data(), mem.size());
-    CHECK_EQ_INT(avb_hog_model_load(&m, blob.data(), blob.size(), "model", &a), 0);
+    CHECK_EQ_INT(hog_model_load(blob.data(), blob.size(), "model", &a, &m), 0);
     const size_t before = a.used;
-    CHECK_EQ_INT(avb_hog_init(&h, m, &a, 320, 240, 1), 0);
-    CHECK(a.used - before <= avb_hog_arena_bytes(m, 320, 240, 1));
+    CHECK_EQ_INT(hog_init(m, &a, 320, 240, 1, &h), 0);
+    CHECK(a.used - before <= hog_arena_bytes(m, 320, 240, 1));
     avb_arena_seal(&a);
     std::vector<uint8_t> img(320 * 240);
     for (int y = 0; y < 240; y++)
         for (int x = 0; x < 320; x++) img[(size_t)y * 320 + x] = (uint8_t)((x * 7 + y * 3) ^ (x * y >> 5));
     avb_grey v = { img.data(), 320, 240, 320 };
-    avb_hog_params p;
-    avb_hog_params_default(&p);
-    avb_hog_box out[8];
-    avb_hog_stats st;
+    hog_params p;
+    hog_params_default(&p);
+    hog_box out[8];
+    hog_stats st;
     for (int path = 0; path < 2; path++)
         for (int up = 0; up < 2; up++) {
-            p.path = path ? AVB_HOG_FIXED : AVB_HOG_FLOAT;
+            p.path = path ? HOG_FIXED : HOG_FLOAT;
             p.upsample = up;
-            CHECK(avb_hog_detect(h, &v, &p, out, 8, &st) >= 0);
+            CHECK(hog_detect(h, &v, &p, out, 8, &st) >= 0);
             CHECK(st.levels > 0 && st.positions > 0);
         }
     avb_grey big = { img.data(), 321, 240, 321 };
-    CHECK_EQ_INT(avb_hog_detect(h, &big, &p, out, 8, &st), -EINVAL);
+    CHECK_EQ_INT(hog_detect(h, &big, &p, out, 8, &st), -EINVAL);
 }
 
 int main(void)
@@ -356,12 +356,12 @@ int main(void)
         blob.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
         g_mem.assign((1u << 20) + 2 * blob.size(), 0);
         avb_arena_init(&g_arena, "hog test", g_mem.data(), g_mem.size());
-        if (avb_hog_model_load(&g_model, blob.data(), blob.size(), HOG_MODEL_PATH, &g_arena) == 0) {
-            static std::vector<unsigned char> mem2(avb_hog_arena_bytes(g_model, 2000, 1600, 1) + 4096);
+        if (hog_model_load(blob.data(), blob.size(), HOG_MODEL_PATH, &g_arena, &g_model) == 0) {
+            static std::vector<unsigned char> mem2(hog_arena_bytes(g_model, 2000, 1600, 1) + 4096);
             avb_arena_init(&g_arena, "hog test detector", mem2.data(), mem2.size());
         }
         if (!g_model ||
-            avb_hog_init(&g_hog, g_model, &g_arena, 2000, 1600, 1) != 0)
+            hog_init(g_model, &g_arena, 2000, 1600, 1, &g_hog) != 0)
             g_hog = nullptr;
     }
     static dlib::frontal_face_detector det = dlib::get_frontal_face_detector();

@@ -82,8 +82,8 @@ int main(void)
                 }
                 syn_occlude(depth, x0 - 6, y0 - 6, x1 + 7, y1 + 7, (uint16_t)(c.t[2] - 150));
             }
-            struct pose_depth d = { depth, SYN_W, SYN_H, SYN_W };
-            const struct pose_depth *dp = mode == 1 ? NULL : &d;
+            struct avb_depth d = { depth, SYN_W, SYN_H, SYN_W };
+            const struct avb_depth *dp = mode == 1 ? NULL : &d;
             struct pose_result res;
             struct ref_pose ref;
             int reps = 20, rc = 0;

@@ -250,7 +250,7 @@ static void ref_classify(const double (*m)[3], const struct pose_params *p, int 
 }
 
 int ref_estimate(const double (*m)[3], const struct pose_params *p, const double cam[4], const double (*px)[2],
-                 const struct pose_depth *d, struct ref_pose *o)
+                 const struct avb_depth *d, struct ref_pose *o)
 {
     memset(o, 0, sizeof *o);
     double zs[POSE_POINTS] = { 0 }, inner[POSE_POINTS], all[POSE_POINTS], w[POSE_POINTS];

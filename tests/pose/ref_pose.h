@@ -25,7 +25,7 @@ void ref_euler(const double r[3][3], double *yaw, double *pitch, double *roll);
 void ref_rot_from_euler(double yaw, double pitch, double roll, double r[3][3]);
 /* The whole stage like pose_estimate (model in mm, landmarks in pixels, cam = fx fy cx cy). */
 int ref_estimate(const double (*model)[3], const struct pose_params *p, const double cam[4], const double (*px)[2],
-                 const struct pose_depth *d, struct ref_pose *out);
+                 const struct avb_depth *d, struct ref_pose *out);
 /* Angle between two rotations, radians. */
 double ref_rot_angle(const double a[3][3], const double b[3][3]);
 #endif

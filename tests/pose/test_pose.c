@@ -248,8 +248,8 @@ TEST(kabsch_exact_and_weighted)
 static void run_capture(const struct scene *s, int with_depth, struct pose_result *res, struct ref_pose *ref,
                         double *deg, double *mm)
 {
-    struct pose_depth d = { depth, SYN_W, SYN_H, SYN_W };
-    const struct pose_depth *dp = with_depth ? &d : NULL;
+    struct avb_depth d = { depth, SYN_W, SYN_H, SYN_W };
+    const struct avb_depth *dp = with_depth ? &d : NULL;
     CHECK_EQ_INT(pose_estimate(&pose_canon68, &pp, &pcam, s->q8, dp, res), 0);
     CHECK_EQ_INT(ref_estimate(pose_canon68_mm, &pp, cam, s->px, dp, ref), 0);
     double rd[3][3];
@@ -426,7 +426,7 @@ TEST(pose_depth_missing_falls_back)
     struct scene s;
     make_scene(&s, 15 * DEG, -10 * DEG, 5 * DEG, 30, -20, 800, 0.3, &seed);
     memset(depth, 0, sizeof depth);
-    struct pose_depth d = { depth, SYN_W, SYN_H, SYN_W };
+    struct avb_depth d = { depth, SYN_W, SYN_H, SYN_W };
     struct pose_result res;
     CHECK_EQ_INT(pose_estimate(&pose_canon68, &pp, &pcam, s.q8, &d, &res), 0);
     CHECK_EQ_INT(res.method, POSE_PNP);
@@ -444,7 +444,7 @@ TEST(pose_no_allocation)
     struct scene s;
     make_scene(&s, -20 * DEG, 8 * DEG, -6 * DEG, -40, 25, 700, 0.5, &seed);
     syn_render(depth, &mesh, s.r, s.t, cam, 0, 1.5, 0.02, &seed);
-    struct pose_depth d = { depth, SYN_W, SYN_H, SYN_W };
+    struct avb_depth d = { depth, SYN_W, SYN_H, SYN_W };
     struct pose_result a, b;
     alloc_count_arm();
     int ra = pose_estimate(&pose_canon68, &pp, &pcam, s.q8, &d, &a);

@@ -108,8 +108,8 @@ TEST(box_rule)
 static void run_frame(struct trk *t, struct sim_scene *s, int frame, int use_depth, int detect_every)
 {
     sim_render(s);
-    struct trk_depth d = { s->depth, SIM_W, SIM_H, SIM_W };
-    const struct trk_depth *dp = use_depth ? &d : NULL;
+    struct avb_depth d = { s->depth, SIM_W, SIM_H, SIM_W };
+    const struct avb_depth *dp = use_depth ? &d : NULL;
     trk_begin(t, (uint64_t)frame * FRAME_NS);
     for (int i = 0; i < TRK_MAX_FACES; i++) {
         struct lm_box b;
@@ -377,7 +377,7 @@ TEST(reanchor_fixes_a_slid_fit)
     sim_shape(&sc.f[0], &slid, 0.3, &sc.seed);
     for (int i = 0; i < LM_POINTS; i++) slid.q8[i].y += (int32_t)(0.3 * 50 * 256);
     sim_render(&sc);
-    struct trk_depth d = { sc.depth, SIM_W, SIM_H, SIM_W };
+    struct avb_depth d = { sc.depth, SIM_W, SIM_H, SIM_W };
     trk_begin(&t, (uint64_t)fr * FRAME_NS);
     CHECK_EQ_INT(trk_observe(&t, 0, &slid, &d), 0);
     t.face[0].since_anchor = (uint32_t)tp.reanchor_frames; /* the check is due */
@@ -454,7 +454,7 @@ TEST(depth_rejects_and_drops_background)
     trk_init(&t, &tp);
     sim_init(&sc, 11);
     sim_render(&sc); /* empty scene: wall at 2500 mm */
-    struct trk_depth d = { sc.depth, SIM_W, SIM_H, SIM_W };
+    struct avb_depth d = { sc.depth, SIM_W, SIM_H, SIM_W };
     struct lm_box b = { 250, 150, 350, 250 };
     struct lm_shape sh;
     CHECK_EQ_INT(sim_fit(&sc, &b, &sh), -1);

@@ -72,13 +72,13 @@ TEST(real_clip_one_stable_id)
     struct avb_arena a;
     avb_arena_init(&a, "trkvideo", mem, size);
     struct lm_model *lm;
-    struct avb_det_model *dm;
-    struct avb_det *det;
+    struct det_model *dm;
+    struct det *det;
     CHECK_EQ_INT(lm_model_load(lm_path, &a, &lm), 0);
-    if (avb_det_model_load_file(&dm, det_path, &a)) SKIP("build/models/face_cascade.bin absent");
-    CHECK_EQ_INT(avb_det_init(&det, dm, &a, W, H), 0);
-    struct avb_det_params dp;
-    avb_det_params_default(&dp, dm);
+    if (det_model_load_file(det_path, &a, &dm)) SKIP("build/models/face_cascade.bin absent");
+    CHECK_EQ_INT(det_init(dm, &a, W, H, &det), 0);
+    struct det_params dp;
+    det_params_default(&dp, dm);
     dp.min_size = 60;
     struct trk_params tp;
     trk_params_default(&tp);
@@ -105,12 +105,12 @@ TEST(real_clip_one_stable_id)
         }
         /* detector: every frame while nothing is tracked, else every 10th (confirmation figures) */
         if (trk_count(&t) == 0 || fr % 10 == 0) {
-            struct avb_det_box boxes[8];
-            struct avb_det_stats st;
-            int n = avb_det_detect(det, g, W, H, W, NULL, &dp, boxes, 8, &st);
+            struct det_box boxes[8];
+            struct det_stats st;
+            int n = det_detect(det, &(struct avb_grey){ g, W, H, W }, NULL, &dp, boxes, 8, &st);
             for (int k = 0; k < n; k++) {
-                struct avb_det_box d;
-                avb_det_box_to_dlib(dm, &boxes[k], &d);
+                struct det_box d;
+                det_box_to_dlib(dm, &boxes[k], &d);
                 struct lm_box b = { d.x, d.y, d.x + d.w - 1, d.y + d.h - 1 };
                 for (int i = 0; i < TRK_MAX_FACES; i++)
                     if (t.face[i].id) {

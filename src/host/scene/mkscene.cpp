@@ -138,10 +138,10 @@ int read_pts(const char *path, double *x, double *y)
 }
 
 // Our landmark model on img inside the dlib box made from a Haar box (x, y, w, h).
-int fit_landmarks(const struct lm_model *lm, const struct avb_det_model *dm, const cv::Mat &img, const cv::Rect &haar, double *x, double *y)
+int fit_landmarks(const struct lm_model *lm, const struct det_model *dm, const cv::Mat &img, const cv::Rect &haar, double *x, double *y)
 {
-    struct avb_det_box hb = { haar.x, haar.y, haar.width, haar.height, 0, 0 }, db;
-    avb_det_box_to_dlib(dm, &hb, &db);
+    struct det_box hb = { haar.x, haar.y, haar.width, haar.height, 0, 0 }, db;
+    det_box_to_dlib(dm, &hb, &db);
     struct lm_box box = { db.x, db.y, db.x + db.w - 1, db.y + db.h - 1 };
     std::vector<uint8_t> avg((size_t)img.cols * img.rows);
     for (int r = 0; r < img.rows; r++)
@@ -290,9 +290,9 @@ int main(int argc, char **argv)
     avb_arena_init(&arena, "mkscene", arena_mem.data(), arena_mem.size());
     struct blend_basis basis;
     struct lm_model *lm;
-    struct avb_det_model *dm;
+    struct det_model *dm;
     if (blend_basis_load(&arena, o.basis.c_str(), &basis)) return 1;
-    if (lm_model_load(lm_path.c_str(), &arena, &lm) || avb_det_model_load_file(&dm, det_path.c_str(), &arena)) return 1;
+    if (lm_model_load(lm_path.c_str(), &arena, &lm) || det_model_load_file(det_path.c_str(), &arena, &dm)) return 1;
     struct ss_script script;
     memset(&script, 0, sizeof script);
     if (o.script && ss_load(&script, o.script, basis_has, &basis)) return 1;
