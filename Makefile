@@ -133,7 +133,7 @@ tests-build: $(PROG_BINS) $(TEST_BINS) $(EXTRA_ALL) $(EXTRA_TEST)
 # inputs by src/host/scene/module.mk) through the appliance loop. RUN_ARGS passes options to `avatarbox run`.
 run: deps-build
 	@$(MAKE) --no-print-directory all
-	$(B)/avatarbox run --overlay $(B)/overlay.png $(RUN_ARGS)
+	$(B)/avatarbox run --overlay $(B)/overlay.png --au-csv $(B)/run-au.csv $(RUN_ARGS)
 	@$(MAKE) --no-print-directory run-after
 
 test: deps-test

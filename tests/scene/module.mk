@@ -6,3 +6,4 @@ TESTS += test_scene
 test_scene_SRCS := tests/scene/test_scene.c
 test_scene_DEPS := blend core
 SCRIPT_TESTS += tests/scene/test_au_eval.sh
+SCRIPT_TESTS += tests/scene/test_au_plot.sh

@@ -30,6 +30,20 @@ PROGS += avb-au-plot
 avb-au-plot_SRCS := src/host/scene/au_plot.cpp src/host/scene/au_csv.c
 avb-au-plot_DEPS :=
 avb-au-plot_LDLIBS := $(shell pkg-config --libs opencv4 2>/dev/null)
+# The video frames at the peaks of an estimate, as thumbnails with the landmarks (decoded through src/host/input).
+PROGS += avb-au-frames
+avb-au-frames_SRCS := src/host/scene/au_frames.cpp src/host/scene/au_csv.c
+avb-au-frames_DEPS := input core
+avb-au-frames_LDLIBS := $(shell pkg-config --libs opencv4 2>/dev/null)
+
+# `make run`, after the loop: the AUs of $(B)/run-au.csv (the run target's --au-csv) against the
+# default scene's truth, plotted to $(B)/au-plot.png, with one line of r per scripted target from
+# avb-au-eval. Skipped, saying so, when RUN_ARGS names another source (the truth would not apply).
+RUN_AU_CSV := $(B)/run-au.csv
+.PHONY: run-au-plot
+run-au-plot:
+	@src/host/scene/run-au-plot.sh $(B) $(RUN_AU_CSV) $(B)/au-plot.png $(RUN_ARGS)
+RUN_AFTER += run-au-plot
 
 # Expression sequences with ground truth for the astronaut and the LFPW photographs (shared data;
 # skipped with a message without it): make expr-sequences [EXPR_N=5] [CAPTURE=1]
