@@ -7,3 +7,4 @@ test_scene_SRCS := tests/scene/test_scene.c
 test_scene_DEPS := blend core
 SCRIPT_TESTS += tests/scene/test_au_eval.sh
 SCRIPT_TESTS += tests/scene/test_au_plot.sh
+BENCH_SCRIPTS += tests/scene/bench_au_video.sh

@@ -1,7 +1,8 @@
 /* run_input.c — `avatarbox run --input FILE_OR_DIR`: the face stages on ordinary video, images or a
  * webcam (src/input, OpenCV at the edge) instead of a Kinect, through the stage runner: no depth,
  * so the detector searches fully and the pose comes from PnP. Frames are processed as fast as they decode (a webcam paces
- * itself). The decoder may allocate; the stages do not (arena sealed before the first frame). */
+ * itself); a video file's frames carry the video's time (frame n at n / fps), a webcam's and
+ * images' the clock. The decoder may allocate; the stages do not (arena sealed before the first frame). */
 #include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -41,6 +42,7 @@ int avb_run_input(const struct avb_settings *s, const char *spec, const char *ov
     uint64_t t0 = avb_now_ns(), t_next = t0 + (uint64_t)s->run.stats_interval_ms * 1000000ull, fsum = 0;
     uint32_t n = 0, n_prev = 0, with_face = 0, max_id = 0;
     double fps = 0;
+    int video_time = 0;
     const char *name = NULL;
     const struct rn_result *res = NULL;
     const struct avb_rgb view = { rgb, PRE_W, PRE_H, PRE_W * 3 };
@@ -48,10 +50,15 @@ int avb_run_input(const struct avb_settings *s, const char *spec, const char *ov
         int got = inp_next(src, rgb, &name, &fps);
         if (got < 0) { r = got; break; }
         if (got == 0) break;
+        if (n == 0) video_time = !name && fps > 0 && strncmp(spec, "/dev/video", 10) != 0;
         /* image folders: every image is its own scene (no tracking across unrelated photos), and
          * one image is one chance: searched whole */
         unsigned flags = name ? RN_SCENE_CUT | RN_FULL_SEARCH : 0;
-        if (rn_image_frame(rn, &view, NULL, avb_now_ns(), flags, &res) < 0) continue;
+        /* a video file is stamped with its own time (frame n at n / fps), so the AU engine's
+         * filters and the CSV's timestamps follow the video, not how fast it decodes; webcams and
+         * images keep the clock */
+        uint64_t t_frame = video_time ? t0 + (uint64_t)((double)n * 1e9 / fps + 0.5) : avb_now_ns();
+        if (rn_image_frame(rn, &view, NULL, t_frame, flags, &res) < 0) continue;
         fsum += res->faces_ns;
         if (csv) avb_au_csv_result(csv, res);
         n++;

@@ -182,7 +182,7 @@ int main(int argc, char **argv)
                 snprintf(label, sizeof label, "%s %.2f  #%d", short_name(p.column).c_str(), p.value, p.frame);
                 cv::rectangle(crop, cv::Point(0, crop.rows - 16), cv::Point(crop.cols, crop.rows), cv::Scalar(0, 0, 0), -1);
                 cv::putText(crop, label, cv::Point(3, crop.rows - 4), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
-                if (!cv::imwrite(p.png, crop)) { fprintf(stderr, "avb-au-frames: %s: cannot write\n", p.png.c_str()); goto done; }
+                if (!cv::imwrite(p.png, crop, { cv::IMWRITE_PNG_COMPRESSION, 9 })) { fprintf(stderr, "avb-au-frames: %s: cannot write\n", p.png.c_str()); goto done; }
                 written++;
             }
         }
@@ -201,7 +201,7 @@ int main(int argc, char **argv)
             for (const peak *p : shown) fprintf(f, " %s |", short_name(p->column).c_str());
             fprintf(f, "\n|---|");
             for (size_t i = 0; i < shown.size(); i++) fprintf(f, "---|");
-            fprintf(f, "\n| frame |");
+            fprintf(f, "\n| picture |");
             for (const peak *p : shown)
                 fprintf(f, " ![%s at frame %d](%s/%s_%s.png) |", p->column.c_str(), p->frame, link.c_str(), prefix.c_str(), short_name(p->column).c_str());
             fprintf(f, "\n| frame, t |");

@@ -10,7 +10,8 @@
 //                               whose estimate column is listed),
 //          --fps F              estimate alone: time = (frame - 1) / F (default: the timestamp column;
 //                               `run --input` stamps processing time, not the video's),
-//          --mark F[:LABEL],... estimate alone: a vertical line at each frame F, labelled.
+//          --mark F[:LABEL],... estimate alone: a vertical line at frame F, labelled "LABEL #F"; a
+//                               LABEL naming a drawn column (AU12_r, or AU12) marks that panel only.
 // With a truth: one panel per scripted target (its primary estimate column, au_csv.h's mapping),
 // 0..1 on the vertical axis (AUnn_r / 5), the commanded activation dashed and the estimate solid in
 // the same colour, then a panel with the commanded head yaw and pitch (degrees, +/-45). An estimate
@@ -122,6 +123,18 @@ void solid(cv::Mat &img, const std::vector<cv::Point2d> &pts, const cv::Scalar &
         run.emplace_back((int)std::lround(p.x), (int)std::lround(p.y));
     }
     flush();
+}
+
+// Whether a --mark label names column c: "AU12_r" or "AU12" for AU12_r.
+bool marks_panel(const std::string &label, const std::string &c)
+{
+    return label == c || (c.size() > 2 && c.compare(c.size() - 2, 2, "_r") == 0 && label == c.substr(0, c.size() - 2));
+}
+
+// PNG at the highest compression: the figures are committed.
+bool write_png(const char *path, const cv::Mat &img)
+{
+    return cv::imwrite(path, img, { cv::IMWRITE_PNG_COMPRESSION, 9 });
 }
 
 int usage()
@@ -262,7 +275,7 @@ int plot_truth(const opts &o, const char *truth, const char *estimate, const cha
             }
         }
         pg.time_axis();
-        if (!cv::imwrite(out, pg.img)) { fprintf(stderr, "avb-au-plot: %s: cannot write\n", out); goto done; }
+        if (!write_png(out, pg.img)) { fprintf(stderr, "avb-au-plot: %s: cannot write\n", out); goto done; }
         fprintf(stderr, "avb-au-plot: %d panels, %d frames, face %d -> %s\n", pg.panels, n, face, out);
         rc = 0;
     }
@@ -314,12 +327,22 @@ int plot_estimate(const opts &o, const char *estimate, const char *out)
         for (int p = 0; p < pg.panels; p++) {
             const int y0 = pg.y0(p), y1 = pg.y1(p);
             pg.frame(p);
+            // a mark labelled with a drawn column's name (AU12_r, or AU12 for it) goes in that panel
+            // only; any other mark crosses every panel, labelled in the first
             for (const auto &m : o.marks) {
+                bool named = false;
+                for (const std::string &c : names) named = named || marks_panel(m.second, c);
+                if (named && !(p < (int)cols.size() && marks_panel(m.second, names[p]))) continue;
                 double x = pg.X(o.fps > 0 ? (m.first - 1) / o.fps : NAN);
                 for (int j : rows) if (o.fps <= 0 && au_table_at(&est, j, cf) == m.first) x = pg.X(au_table_at(&est, j, cts));
                 if (std::isnan(x)) continue;
                 cv::line(pg.img, cv::Point2d(x, y0), cv::Point2d(x, y1), cv::Scalar(150, 150, 150), 1, cv::LINE_AA);
-                if (p == 0) pg.text(m.second.c_str(), cv::Point2d(x + 2, y0 + 10), 0.33, cv::Scalar(80, 80, 80));
+                if (named || p == 0) {
+                    snprintf(label, sizeof label, "%s #%d", m.second.c_str(), m.first);
+                    int base = 0, tw = cv::getTextSize(label, cv::FONT_HERSHEY_SIMPLEX, 0.35, 1, &base).width;
+                    double lx = x + 3 + tw > pg.width - pg.right ? x - 3 - tw : x + 3;   // left of the line at the right edge
+                    pg.text(label, cv::Point2d(lx, y0 + 11), 0.35, cv::Scalar(80, 80, 80));
+                }
             }
             std::vector<cv::Point2d> e, e2;
             if (p < (int)cols.size()) {
@@ -340,7 +363,7 @@ int plot_estimate(const opts &o, const char *estimate, const char *out)
                 }
                 solid(pg.img, e, col);
                 pg.text(names[p].c_str(), cv::Point(8, y0 + 30), 0.5, col);
-                snprintf(label, sizeof label, "peak %.2f, frame %d", peak, peak_frame);
+                snprintf(label, sizeof label, "max %.2f, frame %d", peak, peak_frame);
                 pg.text(label, cv::Point(8, y0 + 50), 0.38, cv::Scalar(80, 80, 80));
                 pg.text(r05 ? "5" : "1", cv::Point(pg.left - 14, (int)Y(top) + 4), 0.35, cv::Scalar(0, 0, 0));
                 pg.text("0", cv::Point(pg.left - 14, (int)Y(0.0) + 4), 0.35, cv::Scalar(0, 0, 0));
@@ -364,7 +387,7 @@ int plot_estimate(const opts &o, const char *estimate, const char *out)
             }
         }
         pg.time_axis();
-        if (!cv::imwrite(out, pg.img)) { fprintf(stderr, "avb-au-plot: %s: cannot write\n", out); goto done; }
+        if (!write_png(out, pg.img)) { fprintf(stderr, "avb-au-plot: %s: cannot write\n", out); goto done; }
         fprintf(stderr, "avb-au-plot: %d panels, %d rows of face %d -> %s\n", pg.panels, (int)rows.size(), face, out);
         rc = 0;
     }
