@@ -44,7 +44,6 @@ struct au_person {
     q16_t c_q16[AU_N_MEAS][3];    /* min, rest, max centroids */
     q16_t filt_q16[AU_N_MEAS];    /* filtered two-sided weight */
     q16_t sigw_q16[AU_N_MEAS];    /* the last sample's uncertainty in weight units */
-    q16_t eprev_q16[AU_N_MEAS];   /* the filter's last innovation */
     q16_t sig_q16[AU_N_MEAS];     /* the last sample's uncertainty, measurement units */
     int filt_init;
     uint32_t hw[AU_N_LEARN][AU_BINS];  /* bin weight (q10 x gain) */
@@ -61,8 +60,8 @@ struct au {
     uint64_t prior_q10;           /* prior mass of the min and max clusters, q10 frames */
     uint64_t prior_rest_q10;      /* prior mass of the rest cluster */
     uint32_t learn_gate_frames;   /* expressive samples are down-weighted after this many frames */
-    q16_t span_floor_q16, dead_q16, fmin_q16, ffast_q16, conf_min_q16;
-    q16_t yaw_max_q16, pitch_max_q16, noise_px_q16, attack_q16, noise_dz_q16, expr_w_q16;
+    q16_t span_floor_q16, dead_q16, fmin_q16, conf_min_q16;
+    q16_t yaw_max_q16, pitch_max_q16, noise_px_q16, attack_q16, noise_dz_q16, expr_w_q16, turn_sig_q16;
     q16_t g_q16[AU_N_MEAS];       /* sqrt(1/|A| + 1/|B|): noise gain of a row's two group means */
     uint64_t retain_ns;
     q16_t lo_q16[AU_N_LEARN], width_q16[AU_N_LEARN];
@@ -148,7 +147,6 @@ int au_open(const struct au_settings *s, const struct pose_camera *cam, struct a
     au->span_floor_q16 = q16_from_double(s->span_floor);
     au->dead_q16 = q16_from_double(s->dead_zone);
     au->fmin_q16 = q16_from_double(s->filter_min_hz);
-    au->ffast_q16 = q16_from_double(s->filter_fast_hz);
     au->conf_min_q16 = q16_from_double(s->conf_min);
     au->yaw_max_q16 = q16_from_double(s->yaw_max_deg * M_PI / 180.0);
     au->pitch_max_q16 = q16_from_double(s->pitch_max_deg * M_PI / 180.0);
@@ -157,6 +155,7 @@ int au_open(const struct au_settings *s, const struct pose_camera *cam, struct a
     au->attack_q16 = q16_from_double(s->attack_sigmas);
     au->noise_dz_q16 = q16_from_double(s->noise_dead_zone);
     au->expr_w_q16 = q16_from_double(s->expressive_weight);
+    au->turn_sig_q16 = q16_from_double(s->turn_sigma);
     for (int m = 0; m < AU_N_MEAS; m++) {
         int na = 0, nb = 0;
         for (int k = 0; k < 3; k++) { na += au_measures[m].a[k] >= 0; nb += au_measures[m].b[k] >= 0; }
@@ -184,23 +183,24 @@ static void point_head(const struct au *au, const struct pose_result *ps, const 
     const q30_t (*R)[3] = (const q30_t (*)[3])ps->r_q30;
     int64_t P[3], t[3];
     for (int k = 0; k < 3; k++) t[k] = (int64_t)ps->t_mm_q4[k] * 256;
+    int64_t dx = avb_div_round((int64_t)(pt->x - au->cam.cx_q8) * 65536, au->cam.fx_q8);   /* ray, Q16 */
+    int64_t dy = avb_div_round((int64_t)(pt->y - au->cam.cy_q8) * 65536, au->cam.fy_q8);
+    int64_t z;
     if (ps->method == POSE_KABSCH && (ps->flags[i] & POSE_PT_DEPTH) && !(ps->flags[i] & POSE_PT_OCCLUDED)) {
-        for (int k = 0; k < 3; k++) P[k] = (int64_t)ps->pt_mm_q4[i][k] * 256;
+        z = (int64_t)ps->pt_mm_q4[i][2] * 256;   /* the lifted point's depth, mm Q12 */
     } else {
         const mm_q4 *m = pose_canon68.pt_mm_q4[i];
         int64_t p0[3];
         for (int r = 0; r < 3; r++)
             p0[r] = avb_rshift_round((int64_t)R[r][0] * m[0] + (int64_t)R[r][1] * m[1] + (int64_t)R[r][2] * m[2], 22) + t[r];
-        int64_t dx = avb_div_round((int64_t)(pt->x - au->cam.cx_q8) * 65536, au->cam.fx_q8);
-        int64_t dy = avb_div_round((int64_t)(pt->y - au->cam.cy_q8) * 65536, au->cam.fy_q8);
         /* plane through p0 with normal n = R e_z (the head's z axis) */
         int64_t num = avb_rshift_round(R[0][2] * p0[0] + R[1][2] * p0[1] + R[2][2] * p0[2], 30);   /* mm Q12 */
         int64_t den = avb_rshift_round(R[0][2] * dx + R[1][2] * dy + (int64_t)R[2][2] * 65536, 30); /* Q16 */
-        int64_t z = den > 16384 ? avb_div_round(num * 65536, den) : p0[2]; /* grazing: model depth */
-        P[0] = avb_rshift_round(dx * z, 16);
-        P[1] = avb_rshift_round(dy * z, 16);
-        P[2] = z;
+        z = den > 16384 ? avb_div_round(num * 65536, den) : p0[2]; /* grazing: model depth */
     }
+    P[0] = avb_rshift_round(dx * z, 16);
+    P[1] = avb_rshift_round(dy * z, 16);
+    P[2] = z;
     for (int k = 0; k < 3; k++) cam_out[k] = avb_sat_i32(avb_rshift_round(P[k], 8));
     int64_t d[3] = { P[0] - t[0], P[1] - t[1], P[2] - t[2] };
     for (int k = 0; k < 3; k++)
@@ -261,34 +261,34 @@ static void person_decay(const struct au *au, struct au_person *p)
 }
 
 /* Weighted 1-D k-means with 3 clusters (min / rest / max) over the histogram plus the population
- * priors (each prior point belongs to its own cluster: an anchor of mass prior_frames, or
- * prior_rest_frames for the rest). Seeded at the histogram's mode (the heaviest 5-bin window:
- * people rest more than they express), then kmeans_iters Lloyd steps in which the rest cluster's
- * boundaries are rest -/+ half the floor spans instead of the midpoints to the other centroids:
- * with midpoints a frequent expression pulls the rest centroid into itself and the neutral data
- * fall to the min cluster. */
+ * priors. Seed: the rest moves towards the histogram's mode (the heaviest 5-bin window: people
+ * rest more than they express). Then kmeans_iters Lloyd steps in which the rest cluster's
+ * boundaries are rest -/+ min(half the floor spans, 3 sigma) instead of the midpoints to the
+ * other centroids (with midpoints a frequent expression pulls the rest centroid into itself). The
+ * priors are relative to the person's rest: anchors of mass prior_frames at rest + (p_min -
+ * p_rest) and rest + (p_max - p_rest) (a face whose rest sits far from the population's keeps
+ * the population's excursions), and prior_rest_frames at the seeded rest itself (the rest cluster
+ * never empties). */
 static void kmeans_refresh(const struct au *au, struct au_person *p, int m)
 {
     const struct au_measure_info *mi = &au_measures[m];
     q16_t lo = au->lo_q16[m];
     int64_t pm = (int64_t)((au->prior_q10 * p->gain_q32) >> 32);
     int64_t pr = (int64_t)((au->prior_rest_q10 * p->gain_q32) >> 32);
-    q16_t prior[3] = { mi->p_min_q16, mi->p_rest_q16, mi->p_max_q16 };
     q16_t *c = p->c_q16[m];
     const uint32_t *hw = p->hw[m];
     const int64_t *hm = p->hm[m];
-    int pb = (int)(((int64_t)prior[1] - lo) / au->width_q16[m]);
-    /* seed: the rest moves towards the histogram's mode (heaviest 5-bin window) by a share
-     * that grows smoothly with how much heavier that window is than the one around the current
-     * rest: 0 up to 1.25x, all of the way from 2x (1.5x and 3x once the person is known,
-     * learn_gate_s): a rest captured by an early expression is recovered, near-equal modes do
-     * not make it hop, and the centroid stays continuous in the data */
+    /* seed: the rest moves towards the histogram's mode by a share that grows smoothly with how
+     * much heavier that window is than the one around the current rest: 0 up to 1.25x, all of
+     * the way from 2x (1.5x and 3x once the person is known, learn_gate_s): a rest captured by an
+     * early expression is recovered, near-equal modes do not make it hop */
     int64_t best = -1, cur = 0;
-    int bb = 0, cb = (int)(((int64_t)c[1] - lo) / au->width_q16[m]);
+    int64_t cbl = ((int64_t)c[1] - lo) / au->width_q16[m];
+    int bb = 0, cb = (int)(cbl < 0 ? 0 : cbl >= AU_BINS ? AU_BINS - 1 : cbl);
     for (int b = 0; b < AU_BINS; b++) {
         int64_t sum = 0;
         for (int j = b - 2; j <= b + 2; j++)
-            if (j >= 0 && j < AU_BINS) sum += hw[j] + (j == pb ? pr : 0);
+            if (j >= 0 && j < AU_BINS) sum += hw[j];
         if (sum > best) { best = sum; bb = b; }
         if (b == cb) cur = sum;
     }
@@ -300,7 +300,7 @@ static void kmeans_refresh(const struct au *au, struct au_person *p, int m)
             int b = mi->ch_pos >= 0 ? k : AU_BINS - 1 - k;
             int64_t sum = 0;
             for (int j = b - 2; j <= b + 2; j++)
-                if (j >= 0 && j < AU_BINS) sum += hw[j] + (j == pb ? pr : 0);
+                if (j >= 0 && j < AU_BINS) sum += hw[j];
             if (sum * 2 >= best) { bb = b; best = sum; break; }
         }
     }
@@ -310,10 +310,7 @@ static void kmeans_refresh(const struct au *au, struct au_person *p, int m)
     if (ratio > r0 && bb != cb) {
         int64_t W = 0, M = 0;
         for (int j = bb - 2; j <= bb + 2; j++)
-            if (j >= 0 && j < AU_BINS) {
-                W += hw[j]; M += hm[j];
-                if (j == pb) { W += pr; M += pr * ((int64_t)prior[1] - lo); }
-            }
+            if (j >= 0 && j < AU_BINS) { W += hw[j]; M += hm[j]; }
         int64_t t = ratio >= r1 ? 65536 : avb_div_round((ratio - r0) * 65536, r1 - r0);
         int64_t sh = (t * t >> 16) * (3 * 65536 - 2 * t) >> 16; /* smoothstep, Q16 */
         if (W > 0) {
@@ -321,6 +318,7 @@ static void kmeans_refresh(const struct au *au, struct au_person *p, int m)
             c[1] = avb_sat_i32(c[1] + avb_rshift_round((mode - c[1]) * sh, 16));
         }
     }
+    q16_t prior[3] = { c[1] + (mi->p_min_q16 - mi->p_rest_q16), c[1], c[1] + (mi->p_max_q16 - mi->p_rest_q16) };
     /* the rest cluster spans rest -/+ min(half the floor span, 3 sigma of the last sample), at
      * least one bin: wide spans (the lip gap's 15 mm) would otherwise take in the onsets */
     int64_t hdn = q16_mul(au->span_floor_q16, mi->p_rest_q16 - mi->p_min_q16) / 2;
@@ -472,7 +470,8 @@ static void measure_face(const struct au *au, const struct au_face_in *f, struct
 {
     const struct pose_result *ps = f->pose;
     int32_t h[POSE_POINTS][3];
-    for (int i = 0; i < POSE_POINTS; i++) point_head(au, ps, &f->pts[i], i, o->pt_cam_mm_q4[i], h[i]);
+    const struct lm_px_q8 *pts = f->pts_raw ? f->pts_raw : f->pts;
+    for (int i = 0; i < POSE_POINTS; i++) point_head(au, ps, &pts[i], i, o->pt_cam_mm_q4[i], h[i]);
     /* eye centres from the corners, doubled (no rounding) */
     int64_t ex = ((int64_t)h[42][0] + h[45][0]) - ((int64_t)h[36][0] + h[39][0]);
     int64_t ey = ((int64_t)h[42][1] + h[45][1]) - ((int64_t)h[36][1] + h[39][1]);
@@ -497,6 +496,9 @@ static void measure_face(const struct au *au, const struct au_face_in *f, struct
     /* landmark noise in IOD units at this distance: sigma_px x (z / fx) / IOD */
     q16_t mmpp = avb_sat_i32(avb_div_round(z * 16 * 65536, au->cam.fx_q8));
     q16_t base = fm->valid ? q16_div(q16_mul(au->noise_px_q16, mmpp), avb_sat_i32(iod2 * 8)) : 0;
+    q16_t sp = q16_sin(ps->pitch_q16);
+    q16_t turn = q16_mul(au->turn_sig_q16, q16_mul(sy, sy) + q16_mul(sp, sp));
+    int64_t turn2 = (int64_t)turn * turn;
     for (int m = 0; m < AU_N_MEAS; m++) {
         const struct au_measure_info *mi = &au_measures[m];
         q16_t v = 0, w = wb, sig = 0;
@@ -513,6 +515,7 @@ static void measure_face(const struct au *au, const struct au_face_in *f, struct
             w = q16_mul(wd, fs);
             if (iod_occ || group_occluded(ps, mi->a) || group_occluded(ps, mi->b)) w = 0;
             sig = q16_div(q16_mul(base, au->g_q16[m]), q16_sqrt(fs > 1024 ? fs : 1024));
+            sig = (q16_t)avb_isqrt64((uint64_t)((int64_t)sig * sig + turn2));
             break;
         }
         case AU_K_YAW: v = ps->yaw_q16; w = Q16_ONE; break;
@@ -528,32 +531,24 @@ static void measure_face(const struct au *au, const struct au_face_in *f, struct
     }
 }
 
-/* One step of the fast-attack filter. Base cutoff fmin, lowered to fmin x 0.1 / sigma_w for noisy
- * samples (the jitter of the output stays about the same); the attack statistic is the smaller of
- * this and the last innovation when both have the same sign (one-frame outliers never open the
- * filter, a real onset opens it on its second frame): cutoff += ffast (m / (attack x sigma_w +
- * 0.05))^8, the ratio capped at 2. */
-static q16_t filter_step(const struct au *au, q16_t y, q16_t x, q16_t sigw, q16_t *eprev, uint64_t dt_ns)
+/* One step of the weight filter: the part of the innovation beyond a noise band of attack_sigmas
+ * x sigma_w + 0.01 passes at once (an onset is followed within the frame, noise inside the band
+ * is not), then a first-order pull towards the sample at the base cutoff fmin (lowered to fmin x
+ * 0.1 / sigma_w for noisy samples) settles the rest of it. Continuous in its inputs: no decision
+ * a rounding difference could flip. */
+static q16_t filter_step(const struct au *au, q16_t y, q16_t x, q16_t sigw, uint64_t dt_ns)
 {
     if (dt_ns < 1000000) dt_ns = 1000000;
     if (dt_ns > 200000000) dt_ns = 200000000;
     q16_t dt = (q16_t)((dt_ns * 65536 + 500000000) / 1000000000);
-    q16_t e = x - y, ep = *eprev;
-    *eprev = e;
-    q16_t m = 0;
-    if ((e > 0 && ep > 0) || (e < 0 && ep < 0)) {
-        q16_t a = e < 0 ? -e : e, b = ep < 0 ? -ep : ep;
-        m = a < b ? a : b;
-    }
-    q16_t eref = q16_add(q16_mul(au->attack_q16, sigw), 3277); /* + 0.05 */
-    q16_t zr = q16_div(m, eref);
-    if (zr > 2 * Q16_ONE) zr = 2 * Q16_ONE;
-    q16_t z2 = q16_mul(zr, zr), z4 = q16_mul(z2, z2);
+    q16_t band = q16_add(q16_mul(au->attack_q16, sigw), 655); /* + 0.01 */
+    q16_t e = x - y;
+    if (e > band) y = x - band;
+    else if (e < -band) y = x + band;
     q16_t fb = sigw > 6554 ? q16_mul(au->fmin_q16, q16_div(6554, sigw)) : au->fmin_q16;
-    q16_t fc = q16_add(fb, q16_mul(au->ffast_q16, q16_mul(z4, z4)));
-    q16_t r = q16_mul(q16_mul(411775 /* 2 pi */, fc), dt);
+    q16_t r = q16_mul(q16_mul(411775 /* 2 pi */, fb), dt);
     q16_t alpha = q16_div(r, q16_add(Q16_ONE, r));
-    return y + q16_mul(alpha, e);
+    return y + q16_mul(alpha, x - y);
 }
 
 static void outputs(const struct au *au, const struct au_person *p, const struct face_meas *fm, struct au_face_out *o)
@@ -608,6 +603,14 @@ int au_frame(struct au *au, const struct au_face_in *faces, int n, uint64_t t_ns
         p->observed = 1;
         p->frames++;
         person_decay(au, p);
+        if (p->frames == 1)   /* a new face: its first sample is its rest until its data say otherwise */
+            for (int m = 0; m < AU_N_LEARN; m++) {
+                if (fm[k].w[m] < au->conf_min_q16) continue;
+                q16_t v = fm[k].v[m];
+                p->c_q16[m][0] = v + (au_measures[m].p_min_q16 - au_measures[m].p_rest_q16);
+                p->c_q16[m][1] = v;
+                p->c_q16[m][2] = v + (au_measures[m].p_max_q16 - au_measures[m].p_rest_q16);
+            }
         for (int m = 0; m < AU_N_LEARN; m++) {
             if (fm[k].w[m] < au->conf_min_q16) continue;
             p->sig_q16[m] = fm[k].sig[m];
@@ -650,9 +653,9 @@ int au_frame(struct au *au, const struct au_face_in *faces, int n, uint64_t t_ns
                 q16_t x = two_sided(r, fm[k].v[m]);
                 q16_t span = x >= 0 ? r[2] - r[1] : r[1] - r[0];
                 q16_t sigw = q16_div(fm[k].sig[m], span);
-                if (!p->filt_init) { p->filt_q16[m] = m < AU_N_LEARN ? 0 : x; p->sigw_q16[m] = sigw; p->eprev_q16[m] = 0; }
+                if (!p->filt_init) { p->filt_q16[m] = m < AU_N_LEARN ? 0 : x; p->sigw_q16[m] = sigw; }
                 else if (fm[k].w[m] >= au->conf_min_q16) {
-                    p->filt_q16[m] = filter_step(au, p->filt_q16[m], x, sigw, &p->eprev_q16[m], dt);
+                    p->filt_q16[m] = filter_step(au, p->filt_q16[m], x, sigw, dt);
                     p->sigw_q16[m] = sigw;
                 }
             }

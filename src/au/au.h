@@ -106,14 +106,14 @@ struct au_settings {
     double retain_s;          /* a person unseen this long is forgotten */
     double dead_zone;         /* |w2| below this reads 0 (rescaled so 1 stays 1) */
     double filter_min_hz;     /* weight filter cutoff for small changes */
-    double filter_fast_hz;    /* added cutoff at a change of one attack unit, ^8 (fast attack) */
     int near_mm;              /* full distance weight up to here, then (near/z)^2 */
     double yaw_max_deg;       /* frontality weight 0 at this yaw */
     double pitch_max_deg;     /* frontality weight 0 at this pitch */
     double conf_min;          /* below this sample weight: no learning, the weight is held */
     double landmark_noise_px; /* expected landmark noise (px rms): the samples' uncertainty */
-    double attack_sigmas;     /* two same-sign changes of this many sigmas (+0.05) open the filter */
+    double attack_sigmas;     /* the part of a change beyond this many sigmas (+0.01) passes at once */
     double noise_dead_zone;   /* the dead zone grows by this x the weight's sigma */
+    double turn_sigma;        /* uncertainty added per unit of sin^2 yaw + sin^2 pitch (IOD): pose and landmark errors of a turned head */
     double expressive_weight; /* learning weight of samples read as expressive (|w2| 0.2..0.4 smoothstep) */
 };
 extern const struct avb_cfg_key au_cfg_keys[];
@@ -123,9 +123,11 @@ void au_settings_default(struct au_settings *s);
 struct au_face_in {
     uint32_t id;                    /* track id, stable while tracked (0 = none) */
     int active;                     /* landmarks fitted this frame (0: the track coasts) */
-    const struct lm_px_q8 *pts;     /* 68 landmarks, pixel Q8 (smoothed) */
+    const struct lm_px_q8 *pts;     /* 68 landmarks, pixel Q8 (those the pose was fitted to) */
     const struct pose_result *pose; /* method POSE_KABSCH (depth) or POSE_PNP */
     int pose_ok;
+    const struct lm_px_q8 *pts_raw; /* the unsmoothed fit, pixel Q8, measured instead of pts (NULL: pts);
+                                     * with depth each raw point is lifted at its pts point's depth */
 };
 
 struct au_face_out {

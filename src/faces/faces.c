@@ -232,6 +232,7 @@ int faces_frame(struct faces *f, const struct avb_grey *luma, const struct avb_g
         o->box = tf->box;
         o->det = found[i];
         memcpy(o->pts, tf->smooth, sizeof o->pts);
+        memcpy(o->pts_raw, tf->raw.q8, sizeof o->pts_raw);
         pose_of(f, depth, o);
     }
     return out->n;
@@ -262,6 +263,7 @@ int faces_still(struct faces *f, const struct avb_grey *luma, const struct avb_g
         o->state = TRK_ACTIVE;
         o->det = boxes[k];
         memcpy(o->pts, s.q8, sizeof o->pts);
+        memcpy(o->pts_raw, s.q8, sizeof o->pts_raw);
         pose_of(f, depth, o);
         out->n++;
     }

@@ -73,6 +73,8 @@ struct faces_face {
     struct lm_box box;         /* the box the landmarks were fitted in (dlib convention) */
     struct avb_det_box det;    /* the detection that found the face this frame (w = 0: none) */
     struct lm_px_q8 pts[LM_POINTS];   /* one-euro smoothed landmarks, pixel Q8 (faces_still: raw) */
+    struct lm_px_q8 pts_raw[LM_POINTS]; /* the last accepted fit, unsmoothed, pixel Q8 (a coasting track:
+                                         * its last accepted fit); for stages that filter themselves (au) */
     int pose_ok;
     struct pose_result pose;
 };

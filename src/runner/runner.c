@@ -140,7 +140,7 @@ static void run_au(struct rn *r, uint64_t t_ns, struct rn_result *res)
     int n = res->faces.n < AU_MAX_FACES ? res->faces.n : AU_MAX_FACES;
     for (int i = 0; i < n; i++) {
         const struct faces_face *f = &res->faces.face[i];
-        r->au_in[i] = (struct au_face_in){ f->id, f->state == TRK_ACTIVE, f->pts, &f->pose, f->pose_ok };
+        r->au_in[i] = (struct au_face_in){ f->id, f->state == TRK_ACTIVE, f->pts, &f->pose, f->pose_ok, f->pts_raw };
     }
     res->au_on = au_frame(r->au, r->au_in, n, t_ns, &res->au) == 0;
     if (!res->au_on) res->au.n = 0;

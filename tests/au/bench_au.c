@@ -48,7 +48,7 @@ static void run(int budget, int depth)
     static struct au_out out;
     for (int f = 0; f < NF; f++) {
         struct au_face_in in[4];
-        for (int k = 0; k < 4; k++) in[k] = (struct au_face_in){ 1u + (uint32_t)k, 1, allpts[f][k], &pose[f][k], 1 };
+        for (int k = 0; k < 4; k++) in[k] = (struct au_face_in){ 1u + (uint32_t)k, 1, allpts[f][k], &pose[f][k], 1, NULL };
         uint64_t t0 = cpu_ns();
         au_frame(au, in, 4, (uint64_t)(f + 1) * 33333333ull, &out);
         double us = (cpu_ns() - t0) / 1e3;

@@ -53,15 +53,14 @@ static void range_of(const struct ref_au *r, const struct ref_person *p, int m, 
 static void kmeans(const struct ref_au *r, struct ref_person *p, int m)
 {
     const struct au_measure_info *mi = &au_measures[m];
-    double prior[3] = { mi->p_min, mi->p_rest, mi->p_max }, *c = p->c[m];
+    double *c = p->c[m];
     double pm = r->s.prior_frames, pr = r->s.prior_rest_frames;
-    int pb = (int)((mi->p_rest_q16 / 65536.0 - r->lo[m]) / r->width[m]);
     double best = -1, cur = 0;
-    int bb = 0, cb = (int)((c[1] - r->lo[m]) / r->width[m]);
+    int bb = 0, cb = (int)fmin(AU_BINS - 1, fmax(0, floor((c[1] - r->lo[m]) / r->width[m])));
     for (int b = 0; b < AU_BINS; b++) {
         double sum = 0;
         for (int j = b - 2; j <= b + 2; j++)
-            if (j >= 0 && j < AU_BINS) sum += p->hw[m][j] + (j == pb ? pr : 0);
+            if (j >= 0 && j < AU_BINS) sum += p->hw[m][j];
         if (sum > best + 1e-12) { best = sum; bb = b; }
         if (b == cb) cur = sum;
     }
@@ -70,7 +69,7 @@ static void kmeans(const struct ref_au *r, struct ref_person *p, int m)
             int b = mi->ch_pos >= 0 ? k : AU_BINS - 1 - k;
             double sum = 0;
             for (int j = b - 2; j <= b + 2; j++)
-                if (j >= 0 && j < AU_BINS) sum += p->hw[m][j] + (j == pb ? pr : 0);
+                if (j >= 0 && j < AU_BINS) sum += p->hw[m][j];
             if (sum * 2 >= best) { bb = b; best = sum; break; }
         }
     }
@@ -82,11 +81,11 @@ static void kmeans(const struct ref_au *r, struct ref_person *p, int m)
         for (int j = bb - 2; j <= bb + 2; j++)
             if (j >= 0 && j < AU_BINS) {
                 W += p->hw[m][j]; M += p->hw[m][j] * r->lo[m] + p->hm[m][j];
-                if (j == pb) { W += pr; M += pr * prior[1]; }
             }
         double t = ratio >= r1 ? 1 : (ratio - r0) / (r1 - r0), sh = t * t * (3 - 2 * t);
         if (W > 0) c[1] += (M / W - c[1]) * sh;
     }
+    double prior[3] = { c[1] + mi->p_min - mi->p_rest, c[1], c[1] + mi->p_max - mi->p_rest };
     double hdn = r->s.span_floor * (mi->p_rest - mi->p_min) / 2, hup = r->s.span_floor * (mi->p_max - mi->p_rest) / 2;
     double h3 = fmax(3 * p->sig[m], r->width[m]);
     hdn = fmin(hdn, h3);
@@ -128,6 +127,7 @@ static int measure(const struct ref_au *r, const struct au_face_in *f, double v[
                    double sig[AU_N_MEAS], double h[POSE_POINTS][3])
 {
     const struct pose_result *ps = f->pose;
+    const struct lm_px_q8 *pts = f->pts_raw ? f->pts_raw : f->pts;
     double R[3][3], t[3];
     for (int i = 0; i < 3; i++) {
         t[i] = ps->t_mm_q4[i] / 16.0;
@@ -135,12 +135,13 @@ static int measure(const struct ref_au *r, const struct au_face_in *f, double v[
     }
     for (int i = 0; i < POSE_POINTS; i++) {
         double P[3];
+        double d[3] = { (pts[i].x / 256.0 - r->cx) / r->fx, (pts[i].y / 256.0 - r->cy) / r->fy, 1 };
         if (ps->method == POSE_KABSCH && (ps->flags[i] & POSE_PT_DEPTH) && !(ps->flags[i] & POSE_PT_OCCLUDED)) {
-            for (int k = 0; k < 3; k++) P[k] = ps->pt_mm_q4[i][k] / 16.0;
+            for (int k = 0; k < 3; k++) P[k] = d[k] * (ps->pt_mm_q4[i][2] / 16.0);
         } else {
             /* the model the loop uses (mm_q4) */
             double m[3] = { pose_canon68.pt_mm_q4[i][0] / 16.0, pose_canon68.pt_mm_q4[i][1] / 16.0, pose_canon68.pt_mm_q4[i][2] / 16.0 };
-            double p0[3], d[3] = { (f->pts[i].x / 256.0 - r->cx) / r->fx, (f->pts[i].y / 256.0 - r->cy) / r->fy, 1 };
+            double p0[3];
             for (int k = 0; k < 3; k++) p0[k] = R[k][0] * m[0] + R[k][1] * m[1] + R[k][2] * m[2] + t[k];
             double num = R[0][2] * p0[0] + R[1][2] * p0[1] + R[2][2] * p0[2];
             double den = R[0][2] * d[0] + R[1][2] * d[1] + R[2][2] * d[2];
@@ -161,6 +162,7 @@ static int measure(const struct ref_au *r, const struct au_face_in *f, double v[
     double sy = sin(yaw), sl = 1 - (sy < 0 ? -sy : 0), sr = 1 - (sy > 0 ? sy : 0);
     int valid = iod > 20 && z > 0;
     double base = valid ? r->s.landmark_noise_px * (z / r->fx) / iod : 0;
+    double turn = r->s.turn_sigma * (sin(yaw) * sin(yaw) + sin(pitch) * sin(pitch));
     for (int m = 0; m < AU_N_MEAS; m++) {
         const struct au_measure_info *mi = &au_measures[m];
         double val = 0, ww = wd * wf, sg = 0;
@@ -177,6 +179,7 @@ static int measure(const struct ref_au *r, const struct au_face_in *f, double v[
             int na = 0, nb = 0;
             for (int k = 0; k < 3; k++) { na += mi->a[k] >= 0; nb += mi->b[k] >= 0; }
             sg = base * sqrt(1.0 / na + 1.0 / nb) / sqrt(fmax(fs, 1.0 / 64));
+            sg = sqrt(sg * sg + turn * turn);
         } else {
             val = mi->kind == AU_K_YAW ? yaw : mi->kind == AU_K_PITCH ? pitch : roll;
             ww = 1;
@@ -233,6 +236,14 @@ void ref_au_frame(struct ref_au *r, const struct au_face_in *faces, int n, uint6
         p->frames++;
         for (int m = 0; m < NL; m++)
             for (int b = 0; b < AU_BINS; b++) { p->hw[m][b] *= r->decay; p->hm[m][b] *= r->decay; }
+        if (p->frames == 1)
+            for (int m = 0; m < NL; m++) {
+                if (w[k][m] < r->s.conf_min) continue;
+                const struct au_measure_info *mi = &au_measures[m];
+                p->c[m][0] = v[k][m] + mi->p_min - mi->p_rest;
+                p->c[m][1] = v[k][m];
+                p->c[m][2] = v[k][m] + mi->p_max - mi->p_rest;
+            }
         for (int m = 0; m < NL; m++) {
             if (w[k][m] < r->s.conf_min) continue;
             p->sig[m] = sig[k][m];
@@ -272,17 +283,15 @@ void ref_au_frame(struct ref_au *r, const struct au_face_in *faces, int n, uint6
                 double x = d >= 0 ? d / (rg[2] - rg[1]) : d / (rg[1] - rg[0]);
                 x = fmin(1, fmax(-1, x));
                 double sigw = sig[k][m] / (x >= 0 ? rg[2] - rg[1] : rg[1] - rg[0]);
-                if (!p->filt_init) { p->filt[m] = m < NL ? 0 : x; p->sigw[m] = sigw; p->eprev[m] = 0; }
+                if (!p->filt_init) { p->filt[m] = m < NL ? 0 : x; p->sigw[m] = sigw; }
                 else if (w[k][m] >= r->s.conf_min) {
-                    double e = x - p->filt[m], ep = p->eprev[m];
-                    p->eprev[m] = e;
-                    double mm = (e > 0 && ep > 0) || (e < 0 && ep < 0) ? fmin(fabs(e), fabs(ep)) : 0;
-                    double zr = fmin(2, mm / (r->s.attack_sigmas * sigw + 0.05));
+                    double band = r->s.attack_sigmas * sigw + 0.01, y = p->filt[m];
+                    if (x - y > band) y = x - band;
+                    else if (x - y < -band) y = x + band;
                     double fb = sigw > 0.1 ? r->s.filter_min_hz * 0.1 / sigw : r->s.filter_min_hz;
-                    double fc = fb + r->s.filter_fast_hz * pow(zr, 8);
+                    double rr = 2 * M_PI * fb * dt;
+                    p->filt[m] = y + rr / (1 + rr) * (x - y);
                     p->sigw[m] = sigw;
-                    double rr = 2 * M_PI * fc * dt;
-                    p->filt[m] += rr / (1 + rr) * e;
                 }
                 out->meas[k][m] = v[k][m];
             }

@@ -1,0 +1,44 @@
+#!/bin/sh
+# SPDX-License-Identifier: Apache-2.0
+# test_au_scene.sh — the whole pipeline on the default scene: `avatarbox run --au-csv` replays
+# build/default-capture.pcap (the astronaut photograph playing a smile, a brow raise, a frown, a jaw
+# drop, blinks, a wink and +-30 degree head turns) and build/avb-au-eval scores the CSV against
+# build/default-scene/truth.csv. The thresholds are the figures of docs/au.md ("The default
+# scene") with a margin for frames the loaded build host skips; the engine of before (smoothed
+# landmarks, absolute priors, two-frame attack filter) fails every one of them.
+set -u
+B=${B:-build}
+CAP=$B/default-capture.pcap
+TRUTH=$B/default-scene/truth.csv
+if [ ! -f "$CAP" ] || [ ! -f "$TRUTH" ]; then echo "ok - # SKIP $CAP or $TRUTH missing (make builds them)"; exit 0; fi
+T=$(mktemp -d "${TMPDIR:-/tmp}/avb-au-scene.XXXXXX")
+trap 'rm -rf "$T"' EXIT
+check() { if eval "$2"; then echo "ok - $1"; else echo "not ok - $1"; fi; }
+
+"$B/avatarbox" run --capture "$CAP" --au-csv "$T/est.csv" > "$T/run.log" 2>&1
+rc=$?
+check "avatarbox run --au-csv on the default capture exits 0" "[ $rc -eq 0 ]"
+[ $rc -eq 0 ] || tail -5 "$T/run.log" | sed 's/^/# /'
+rows=$(($(wc -l < "$T/est.csv") - 1))
+check "the CSV has a row for most of the 420 frames ($rows)" "[ $rows -ge 360 ]"
+
+ev() { "$B/avb-au-eval" "$TRUTH" "$T/est.csv" --face 1 "$@" > "$T/ev.txt" 2>&1; }
+ev
+sed 's/^/# /' "$T/ev.txt"
+# per-AU correlation of every scripted target (the wink's arkit_eyeBlinkLeft is the weakest)
+ev --min-r 0.35
+check "every scripted target correlates (r >= 0.35; AU1, AU2, AU4, AU26 >= 0.9 below)" "[ $? -eq 0 ]"
+for au in AU01_r AU02_r AU04_r AU26_r; do
+    r=$(awk -v c="$au" '$2 == c { print $4; exit }' "$T/ev.txt")
+    check "$au r $r >= 0.9" "awk -v r='$r' 'BEGIN { exit !(r >= 0.9) }'"
+done
+r=$(awk '$2 == "AU12_r" { print $4; exit }' "$T/ev.txt")
+check "AU12_r r $r >= 0.8" "awk -v r='$r' 'BEGIN { exit !(r >= 0.8) }'"
+ev --min-neutral 0.9
+check "neutral stability >= 0.9 of settled neutral frames" "[ $? -eq 0 ]"
+ev --max-blink-brow 0.05 --max-wink 0.1
+check "blink isolation (brows <= 0.05) and wink leak (<= 0.1)" "[ $? -eq 0 ]"
+ev --max-turn-leak 0.8
+check "head-turn leak below the old engine's 0.96 (<= 0.8)" "[ $? -eq 0 ]"
+ev --max-jitter 0.06
+check "jitter p95 on held expressions <= 0.06" "[ $? -eq 0 ]"
