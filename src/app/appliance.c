@@ -162,6 +162,7 @@ int avb_app_run(struct avb_app *app, const struct avb_app_hooks *hooks, int prin
 {
     struct avb_app_stats *st = &app->stats;
     if (app->cfg->run.realtime) avb_rt_enter(AVB_RT_DEFAULT_PRIO);
+    app->end = AVB_END_ERROR;
     int r = kin_start_streams(app->dev);
     if (r) return r;
     avb_arena_seal(&app->arena); /* from here on nothing may be carved */
@@ -177,6 +178,8 @@ int avb_app_run(struct avb_app *app, const struct avb_app_hooks *hooks, int prin
     if (interval) t_next_stats += interval;
     struct avb_app_stats prev = *st;
     int result = 0;
+    uint32_t wd_frames = 0;
+    app->end = AVB_END_SIGNAL;
     while (!avb_sig_stop_requested()) {
         int got = 0;
         struct kin_frame f;
@@ -207,6 +210,13 @@ int avb_app_run(struct avb_app *app, const struct avb_app_hooks *hooks, int prin
         }
         uint64_t now = avb_now_ns();
         if (got) t_last_frame = now;
+        if (app->wd) {
+            if (st->depth_frames + st->video_frames != wd_frames) {
+                wd_frames = st->depth_frames + st->video_frames;
+                avb_wd_feed(app->wd, AVB_WD_FRAMES, now);
+            }
+            avb_wd_tick(app->wd, now);
+        }
         if (interval && now >= t_next_stats) {
             kin_stats(app->dev, 0, &st->kin[0]);
             kin_stats(app->dev, 1, &st->kin[1]);
@@ -214,6 +224,7 @@ int avb_app_run(struct avb_app *app, const struct avb_app_hooks *hooks, int prin
                 char line[320];
                 avb_app_format_stats(st, &prev, (now - t_start) / 1e9, interval / 1e9, line, sizeof line);
                 LOG_I(M, "%s", line);
+                if (app->wd) avb_wd_status(app->wd, line);
                 if (app->last && st->faces_frames != prev.faces_frames) {
                     uint32_t fn = st->faces_frames - prev.faces_frames;
                     int k = avb_app_format_faces(&app->last->faces, line, sizeof line);
@@ -230,9 +241,15 @@ int avb_app_run(struct avb_app *app, const struct avb_app_hooks *hooks, int prin
             prev = *st;
             t_next_stats += interval;
         }
-        if (app->max_frames && st->depth_frames >= app->max_frames) break;
-        if (atomic_load(&et.result) == -ENODEV) { result = -ENODEV; LOG_W(M, "the Kinect left"); break; }
+        if (app->max_frames && st->depth_frames >= app->max_frames) { app->end = AVB_END_FRAMES; break; }
+        if (atomic_load(&et.result) == -ENODEV) {
+            result = -ENODEV;
+            app->end = AVB_END_GONE;
+            LOG_W(M, "the Kinect left");
+            break;
+        }
         if (app->idle_ms > 0 && now - t_last_frame > (uint64_t)app->idle_ms * 1000000ull) {
+            app->end = AVB_END_IDLE;
             LOG_I(M, "no frame for %d ms: end of input", app->idle_ms);
             break;
         }

@@ -7,12 +7,14 @@
  * threads, timing, statistics and the caller's hooks. Memory: one arena of AVB_APP_ARENA_BYTES obtained once at
  * avb_app_open, sealed before streaming starts, so nothing is allocated while frames flow.
  * The loop ends on SIGINT/SIGTERM, after max_frames depth frames, when the device leaves, or when no
- * frame has arrived for idle_ms (replays end that way). */
+ * frame has arrived for idle_ms (replays end that way); app->end says which. With app->wd set, every
+ * processed frame feeds the health gate (core/watchdog.h) and each pass of the loop ticks it. */
 #ifndef AVB_APPLIANCE_H
 #define AVB_APPLIANCE_H
 #include <stdint.h>
 #include "app/settings.h"
 #include "core/arena.h"
+#include "core/watchdog.h"
 #include "kinect/kinect.h"
 #include "faces/faces.h"
 #include "preprocess/preprocess.h"
@@ -46,6 +48,9 @@ struct avb_app_stats {
     uint64_t blend_sum_ns, blend_max_ns;
 };
 
+/* Why avb_app_run returned (cmd_run maps it to the exit status). */
+enum avb_app_end { AVB_END_ERROR, AVB_END_SIGNAL, AVB_END_FRAMES, AVB_END_IDLE, AVB_END_GONE };
+
 struct avb_app {
     const struct avb_settings *cfg;
     struct usb_ctx *usb;
@@ -63,6 +68,9 @@ struct avb_app {
      * handled on the processing thread between frames, so the driver never gets ahead of the
      * consumer and no frame is dropped for lack of a slot. Not for the appliance (no overlap). */
     int fifo;
+    /* Set after avb_app_open: the health gate fed and ticked by the loop (NULL = none). */
+    struct avb_wd *wd;
+    enum avb_app_end end;                    /* set by avb_app_run */
 };
 
 /* Optional open-time wiring (recording): a tap that sees every USB event from the start, and a

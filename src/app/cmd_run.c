@@ -30,7 +30,27 @@ static void usage(FILE *f)
         "  --frames N      stop after N depth frames (run.max_frames)\n"
         "  --overlay F.png at the end, the last camera frame with each face's box, 68 points and pose axes\n"
         "Prints one statistics line per run.stats_interval_ms; stops on SIGINT/SIGTERM, at the end of\n"
-        "a replay (run.idle_timeout_ms without a frame) or when the Kinect leaves.\n");
+        "a replay (run.idle_timeout_ms without a frame) or when the Kinect leaves.\n"
+        "Under systemd (Type=notify) it sends READY=1 at the first frame and WATCHDOG=1 while frames flow.\n"
+        "Exit status: 0 stopped by SIGTERM/SIGINT, --frames reached or the replay ended; 1 failed to start\n"
+        "or to run; 2 usage or settings error; 3 sensor lost (the Kinect left, or a live Kinect sent no\n"
+        "frame for run.idle_timeout_ms).\n");
+}
+
+/* The exit status for a supervisor (README, "Exit statuses"; board/common/avatarbox.service restarts
+ * on any status but 0 and 2). */
+#define RUN_EXIT_FAILED 1
+#define RUN_EXIT_SENSOR_LOST 3
+static int exit_status(const struct avb_app *app, const struct avb_settings *s, int r, const char **why)
+{
+    if (r == -ENODEV || (!r && app->end == AVB_END_GONE)) { *why = "sensor lost: the Kinect left"; return RUN_EXIT_SENSOR_LOST; }
+    if (r) { *why = "failed"; return RUN_EXIT_FAILED; }
+    if (app->end == AVB_END_IDLE && s->run.source == AVB_SOURCE_KINECT) {
+        *why = "sensor lost: the Kinect stopped sending frames";
+        return RUN_EXIT_SENSOR_LOST;
+    }
+    *why = app->end == AVB_END_IDLE ? "the replay ended" : app->end == AVB_END_FRAMES ? "frame count reached" : "stopped by a signal";
+    return 0;
 }
 
 /* After the loop: the last video frame and the last face set (no per-frame cost). */
@@ -93,11 +113,23 @@ int cmd_run(int argc, char **argv)
     }
     if (s.run.source == AVB_SOURCE_REPLAY && avb_replay_exec(s.run.capture, "1", argv - 1) != 0) return 1;
     if (avb_sig_install()) return 1;
+    static struct avb_wd wd;
+    if (avb_wd_open(&wd, &s.watchdog)) {
+        avb_wd_stop(&wd, "failed: hardware watchdog");
+        return RUN_EXIT_FAILED;
+    }
     static struct avb_app app;
     int r = avb_app_open(&app, &s, NULL);
-    if (!r) r = avb_app_run(&app, NULL, 1);
+    if (!r) {
+        app.wd = &wd;
+        r = avb_app_run(&app, NULL, 1);
+    }
     if (overlay && app.stats.video_frames) write_overlay(&app, overlay);
     avb_app_close(&app);
-    if (r && r != -ENODEV) return 1;
-    return 0;
+    const char *why;
+    int status = exit_status(&app, &s, r, &why);
+    if (status) LOG_E("run", "exit status %d: %s", status, why);
+    else LOG_I("run", "exit status 0: %s", why);
+    avb_wd_stop(&wd, why);
+    return status;
 }

@@ -12,6 +12,7 @@
 #define AVB_SETTINGS_H
 #include <stdbool.h>
 #include "core/config.h"
+#include "core/watchdog.h"
 #include "blend/blend_cfg.h"
 #include "faces/faces.h"
 
