@@ -1,11 +1,15 @@
 #!/bin/sh
-# ensure-deps.sh SET — install the Debian packages of SET (build|test) listed in config/packages.debian
-# that are missing. Idempotent: when everything is present it only runs dpkg-query (well under a second).
+# ensure-deps.sh SET — install the Debian packages of SET (build|test|aarch64) listed in
+# config/packages.debian that are missing. Idempotent: when everything is present it only runs
+# dpkg-query (well under a second). test and aarch64 include build; aarch64 (the cross toolchain,
+# arm64 libraries and qemu-user for make test-aarch64) first adds the arm64 architecture to dpkg
+# when a package of it ("name:arm64") is wanted and dpkg does not know arm64 yet.
 set -eu
 set_name=${1:-build}
 top=$(cd "$(dirname "$0")/../.." && pwd)
 list="$top/config/packages.debian"
-want=$(awk -v s="$set_name" '!/^#/ && NF>=2 { if ($1=="build" || (s=="test" && $1=="test")) print $2 }' "$list")
+case "$set_name" in build|test|aarch64) ;; *) echo "ensure-deps: unknown set '$set_name' (build, test or aarch64)" >&2; exit 2 ;; esac
+want=$(awk -v s="$set_name" '!/^#/ && NF>=2 { if ($1=="build" || (s!="build" && $1==s)) print $2 }' "$list")
 missing=""
 for p in $want; do
     st=$(dpkg-query -W -f='${Status}' "$p" 2>/dev/null || true)
@@ -21,6 +25,18 @@ if [ "$(id -u)" != 0 ]; then
     exit 1
 fi
 export DEBIAN_FRONTEND=noninteractive
+foreign_update=0
+for p in $missing; do
+    case "$p" in *:*)
+        a=${p#*:}
+        if [ "$a" != "$(dpkg --print-architecture)" ] && ! dpkg --print-foreign-architectures | grep -qx "$a"; then
+            echo "ensure-deps: dpkg --add-architecture $a" >&2
+            dpkg --add-architecture "$a"
+            foreign_update=1
+        fi ;;
+    esac
+done
+[ $foreign_update -eq 1 ] && apt-get update -q -o DPkg::Lock::Timeout=300 >/dev/null
 # A stale or empty package list makes apt-get fail to find packages: update once, then install.
 apt-get install -y -q -o DPkg::Lock::Timeout=300 --no-install-recommends $missing >/dev/null 2>&1 || {
     apt-get update -q -o DPkg::Lock::Timeout=300 >/dev/null
