@@ -2,10 +2,13 @@
  * (docs/reference/kinect-v1-protocol.md#camera-commands, #start-and-stop-sequences). Streams start
  * like libfreenect: iso transfers first, then the register writes. */
 #include <errno.h>
+#include <stdio.h>
 #include <string.h>
 
 #include "core/log.h"
 #include "kinect/kin_priv.h"
+
+#define KIN_USBFS_MEMORY_MB "/sys/module/usbcore/parameters/usbfs_memory_mb"
 
 /* Firmware quirk before high-res IR: start and stop depth once. */
 static const struct kin_regval depth_cycle[] = {
@@ -73,6 +76,31 @@ int kin_cam_fetch_calib(struct kin_dev *dev)
     return 0;
 }
 
+void kin_explain_iso_error(const struct kin_dev *dev, const struct kin_strm *s, int err, const char *when)
+{
+    const struct kin_settings *k = &dev->set;
+    if (err != -ENOMEM) {
+        LOG_E("kinect", "%s: isochronous %s on ep 0x%02x failed: %s (%u of %u transfers lost)", s->mode->name, when,
+              s->mode->ep, usb_strerror(err), s->xfers_lost, k->iso_xfers);
+        return;
+    }
+    /* usbfs charges every submitted transfer against one limit for all its users: the refusal says
+     * nothing about free RAM (libusb issues #956, #119) */
+    char cur[48] = "unreadable here";
+    FILE *f = fopen(KIN_USBFS_MEMORY_MB, "r");
+    if (f) {
+        if (fgets(cur, sizeof cur - 4, f)) { cur[strcspn(cur, "\n")] = 0; strcat(cur, " MiB"); }
+        fclose(f);
+    }
+    uint32_t slot = dev->iso_slot ? dev->iso_slot : KIN_ISO_SLOT_BYTES;
+    double need_mib = 2.0 * k->iso_xfers * k->iso_pkts * slot / (1024.0 * 1024.0);
+    LOG_E("kinect", "%s: isochronous %s on ep 0x%02x refused with ENOMEM: the usbfs memory limit %s is %s "
+          "(shared by every usbfs user; the Kinect needs about %.1f MiB for 2 streams of %u x %u x %u bytes), not "
+          "the RAM: raise it with `echo 64 > %s` or usbcore.usbfs_memory_mb=64 on the kernel command line "
+          "(board/common/avatarbox-usbfs.conf)", s->mode->name, when, s->mode->ep, KIN_USBFS_MEMORY_MB, cur,
+          need_mib, k->iso_xfers, k->iso_pkts, slot, KIN_USBFS_MEMORY_MB);
+}
+
 int kin_cam_start(struct kin_dev *dev, struct kin_strm *s)
 {
     const struct kin_mode *m = s->mode;
@@ -87,9 +115,10 @@ int kin_cam_start(struct kin_dev *dev, struct kin_strm *s)
     kin_pool_reset(&s->pool);
     kin_sm_start(&s->sm);
     atomic_store(&s->stopping, 0);
+    s->xfers_lost = 0;
     int r = usb_iso_start(s->iso);
     if (r) {
-        LOG_E("kinect", "mode %s: iso start on ep 0x%02x: %s", m->name, m->ep, usb_strerror(r));
+        kin_explain_iso_error(dev, s, r, "submit at stream start");
         kin_sm_stop(&s->sm);
         return r;
     }

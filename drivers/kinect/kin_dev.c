@@ -1,9 +1,12 @@
 /* kin_dev.c — open/close, streams, the event loop hook and the consumer API (kinect.h). */
 #include <errno.h>
 #include <string.h>
+#include <time.h>
 
 #include "core/log.h"
 #include "kinect/kin_priv.h"
+
+#define KIN_CLAIM_RETRY_MS 250
 
 void kin_settings_default(struct kin_settings *s)
 {
@@ -18,6 +21,7 @@ void kin_settings_default(struct kin_settings *s)
     s->cmd_read_tries = 1000;
     s->cmd_retry_us = 100;    /* 1000 x 100 us = 0.1 s for a reply to show up */
     s->stop_timeout_ms = 2000;
+    s->claim_busy_ms = 3000;  /* a killed predecessor releases the interface within a second or two */
 }
 
 /* ---- callbacks from the USB backend (event thread) ---- */
@@ -43,6 +47,15 @@ static void on_xfer(void *ctx, int status, int resubmit_err)
         /* unasked-for cancellation is a disconnect too (libfreenect, OS X) */
         if (!atomic_exchange(&s->dev->gone, 1))
             LOG_E("kinect", "device gone (%s stream: %s)", s->mode->name, usb_strerror(status ? status : resubmit_err));
+    } else if (resubmit_err && !atomic_load(&s->stopping)) {
+        /* the transfer is out of the rotation for good; once all are, the stream is dead */
+        s->xfers_lost++;
+        if (s->xfers_lost == 1 || s->xfers_lost == s->dev->set.iso_xfers)
+            kin_explain_iso_error(s->dev, s, resubmit_err, "resubmit");
+        if (s->xfers_lost >= s->dev->set.iso_xfers) {
+            int expected = 0;
+            atomic_compare_exchange_strong(&s->dev->failed, &expected, resubmit_err);
+        }
     } else if (status && status != -ECONNRESET) {
         if (s->xfer_errors++ % 1000 == 0) /* rate-limited: the first, then every 1000th */
             LOG_W("kinect", "%s: iso transfer status %s (resubmitted; %u so far)", s->mode->name, usb_strerror(status),
@@ -69,6 +82,7 @@ static int setup_stream(struct kin_dev *dev, enum kin_mode_id id, struct avb_are
         int mx = usb_max_iso_packet(dev->cam, m->ep);
         slot = mx > 0 ? (uint32_t)mx : KIN_ISO_SLOT_BYTES; /* 2 x 960-byte transactions per microframe */
     }
+    dev->iso_slot = slot;
     struct usb_iso_cfg cfg = { m->ep, dev->set.iso_xfers, dev->set.iso_pkts, slot, on_packet, on_xfer, s };
     r = usb_iso_init(dev->cam, &cfg, a, &s->iso);
     if (r) return r;
@@ -93,6 +107,35 @@ static void open_siblings(struct kin_dev *dev)
         }
     } else if (d->model != KIN_MODEL_1414) {
         LOG_W("kinect", "%s: audio firmware not running; motor, LED and accelerometer unavailable", kin_model_name(d->model));
+    }
+}
+
+/* Interface 0 of the camera. EBUSY means another process holds it: typically the previous instance,
+ * still exiting after a kill (its usbfs file is closed last), or libfreenect. It is retried for up to
+ * claim_busy_ms before giving up with a message that says how to find the holder. */
+static int claim_camera(struct kin_dev *dev)
+{
+    const struct usb_dev_info *in = &dev->desc.camera;
+    uint32_t waited_ms = 0;
+    for (;;) {
+        int r = usb_claim(dev->cam, KIN_CAM_IFACE);
+        if (r != -EBUSY || waited_ms >= dev->set.claim_busy_ms) {
+            if (r == -EBUSY)
+                LOG_E("kinect", "camera %03u/%03u: interface 0 still busy after %u ms: another process holds the Kinect "
+                      "(a previous avatarbox not yet gone after an unclean exit, or a libfreenect program); "
+                      "find it with: fuser -v /dev/bus/usb/%03u/%03u", in->bus, in->address, waited_ms, in->bus,
+                      in->address);
+            else if (r)
+                LOG_E("kinect", "camera: claim interface 0: %s", usb_strerror(r));
+            else if (waited_ms)
+                LOG_I("kinect", "camera: interface 0 was busy, claimed after %u ms", waited_ms);
+            return r;
+        }
+        if (!waited_ms) LOG_W("kinect", "camera %03u/%03u: interface 0 busy; retrying for up to %u ms", in->bus,
+                              in->address, dev->set.claim_busy_ms);
+        struct timespec ts = { 0, KIN_CLAIM_RETRY_MS * 1000000L };
+        nanosleep(&ts, NULL);
+        waited_ms += KIN_CLAIM_RETRY_MS;
     }
 }
 
@@ -122,8 +165,8 @@ int kin_open(struct usb_ctx *usb, const char *serial, int index, const struct ki
     r = usb_detach_kernel(dev->cam, KIN_CAM_IFACE); /* gspca_kinect */
     if (r < 0) goto fail;
     dev->kernel_detached = r == 1;
-    r = usb_claim(dev->cam, KIN_CAM_IFACE);
-    if (r) { LOG_E("kinect", "camera: claim interface 0: %s", usb_strerror(r)); goto fail; }
+    r = claim_camera(dev);
+    if (r) goto fail;
     if (dev->desc.model == KIN_MODEL_K4W) {
         r = usb_set_alt(dev->cam, KIN_CAM_IFACE, KIN_K4W_ALT); /* K4W streams on alternate setting 1 */
         if (r) { LOG_E("kinect", "K4W camera: alt setting 1: %s", usb_strerror(r)); goto fail; }
@@ -184,6 +227,7 @@ const struct kin_desc *kin_dev_desc(const struct kin_dev *dev) { return &dev->de
 const struct kin_calib *kin_calibration(const struct kin_dev *dev) { return dev->cal_ok ? &dev->cal : NULL; }
 const struct kin_reg *kin_registration(const struct kin_dev *dev) { return dev->reg_ok ? &dev->reg : NULL; }
 int kin_dev_gone(const struct kin_dev *dev) { return atomic_load(&((struct kin_dev *)dev)->gone); }
+int kin_dev_failed(const struct kin_dev *dev) { return atomic_load(&((struct kin_dev *)dev)->failed); }
 
 int kin_start_streams(struct kin_dev *dev)
 {
@@ -215,6 +259,8 @@ int kin_poll(struct kin_dev *dev, int timeout_ms)
         for (int i = 0; i < 2; i++) kin_cam_stop(dev, &dev->s[i]);
         return -ENODEV;
     }
+    int f = atomic_load(&dev->failed);
+    if (f) return f;
     int r = usb_handle_events(dev->usb, timeout_ms);
     if (r == -EINTR) r = 0;
     return r;

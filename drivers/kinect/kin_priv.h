@@ -23,6 +23,7 @@ struct kin_strm {
     _Atomic int running;
     _Atomic int stopping; /* our own cancellation in progress (not a disconnect) */
     uint32_t xfer_errors; /* event thread: transfer errors seen (log rate limit) */
+    uint16_t xfers_lost;  /* event thread: transfers whose resubmission failed since the start */
     struct kin_dev *dev;
 };
 
@@ -38,6 +39,7 @@ struct kin_dev {
     uint32_t alt_tag;    /* audio-device motor command tag */
     int kernel_detached;
     _Atomic int gone;
+    _Atomic int failed;  /* -errno once a stream lost every transfer (kin_poll returns it) */
     uint32_t iso_slot;
     struct kin_strm s[2];
     /* DMA-safe command buffers inside the device (like the kernel driver's struct sd) */
@@ -56,6 +58,9 @@ int kin_cam_fetch_calib(struct kin_dev *dev);
 int kin_cam_start(struct kin_dev *dev, struct kin_strm *s);
 int kin_cam_stop(struct kin_dev *dev, struct kin_strm *s);
 int kin_write_regs(struct kin_dev *dev, const struct kin_regval *rv, unsigned n);
+/* Logs once why an isochronous submission failed; for -ENOMEM names the usbfs memory limit with
+ * its current value and what the streams need. */
+void kin_explain_iso_error(const struct kin_dev *dev, const struct kin_strm *s, int err, const char *when);
 /* Publishes the stream's counters to kin_stats (the single writer of that triple buffer at the time). */
 void kin_publish_stats(struct kin_strm *s);
 #endif

@@ -146,6 +146,7 @@ struct kin_settings {
     unsigned cmd_read_tries;      /* reads of a reply that come back 0 or 512 bytes */
     unsigned cmd_retry_us;        /* sleep between those reads */
     unsigned stop_timeout_ms;     /* waiting for cancelled transfers */
+    unsigned claim_busy_ms;       /* retrying a camera interface another process holds (EBUSY) */
 };
 void kin_settings_default(struct kin_settings *s);
 
@@ -172,7 +173,9 @@ const struct kin_reg *kin_registration(const struct kin_dev *dev);
 /* Starts the streams chosen at open (iso transfers first, then the register writes). */
 int kin_start_streams(struct kin_dev *dev);
 int kin_stop_streams(struct kin_dev *dev);
-/* Event thread: handles USB events for up to timeout_ms. -ENODEV once the device is gone. */
+/* Event thread: handles USB events for up to timeout_ms. -ENODEV once the device is gone; the
+ * resubmission error (-ENOMEM: usbfs memory limit, -EIO...) once a stream has lost every transfer
+ * (logged with the cause): the stream is dead, the device must be closed and opened again. */
 int kin_poll(struct kin_dev *dev, int timeout_ms);
 /* Consumer: the newest complete frame of a stream (older queued ones go back, counted stale), or
  * -EAGAIN. The frame stays valid until kin_frame_release. */
@@ -181,6 +184,8 @@ void kin_frame_release(struct kin_dev *dev, int stream, const struct kin_frame *
 /* Latest published counters (any one thread). */
 void kin_stats(struct kin_dev *dev, int stream, struct kin_stream_stats *out);
 int kin_dev_gone(const struct kin_dev *dev);
+/* 0, or the -errno that killed a stream (see kin_poll). */
+int kin_dev_failed(const struct kin_dev *dev);
 /* While a tap records: reads the enumeration descriptors of the open camera/motor/audio devices
  * (usb_record_descriptors) so the recording can be replayed. Needs the usb module (kin_record.c). */
 int kin_record_enumeration(struct kin_dev *dev);

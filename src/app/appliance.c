@@ -84,7 +84,7 @@ static void *event_main(void *arg)
     struct event_thread *et = arg;
     while (!atomic_load_explicit(&et->stop, memory_order_acquire)) {
         int r = kin_poll(et->app->dev, POLL_MS);
-        if (r == -ENODEV) {
+        if (r == -ENODEV || (r && kin_dev_failed(et->app->dev))) {
             atomic_store(&et->result, r);
             break;
         }
@@ -185,7 +185,7 @@ int avb_app_run(struct avb_app *app, const struct avb_app_hooks *hooks, int prin
         struct kin_frame f;
         if (app->fifo) {
             int pr = kin_poll(app->dev, 10);
-            if (pr == -ENODEV) atomic_store(&et.result, pr);
+            if (pr == -ENODEV || (pr && kin_dev_failed(app->dev))) atomic_store(&et.result, pr);
         }
         if (kin_frame_get(app->dev, KIN_STREAM_DEPTH, &f) == 0) {
             if (rn_depth_frame(app->rn, &f, avb_now_ns()) == 0) {
@@ -246,6 +246,11 @@ int avb_app_run(struct avb_app *app, const struct avb_app_hooks *hooks, int prin
             result = -ENODEV;
             app->end = AVB_END_GONE;
             LOG_W(M, "the Kinect left");
+            break;
+        }
+        if (atomic_load(&et.result)) {
+            result = atomic_load(&et.result);
+            LOG_E(M, "the Kinect's streams stopped: %s", usb_strerror(result));
             break;
         }
         if (app->idle_ms > 0 && now - t_last_frame > (uint64_t)app->idle_ms * 1000000ull) {

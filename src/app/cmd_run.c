@@ -33,8 +33,8 @@ static void usage(FILE *f)
         "a replay (run.idle_timeout_ms without a frame) or when the Kinect leaves.\n"
         "Under systemd (Type=notify) it sends READY=1 at the first frame and WATCHDOG=1 while frames flow.\n"
         "Exit status: 0 stopped by SIGTERM/SIGINT, --frames reached or the replay ended; 1 failed to start\n"
-        "or to run; 2 usage or settings error; 3 sensor lost (the Kinect left, or a live Kinect sent no\n"
-        "frame for run.idle_timeout_ms).\n");
+        "or to run (a live Kinect that sent no frame for run.idle_timeout_ms too); 2 usage or settings\n"
+        "error; 3 sensor lost (the Kinect left).\n");
 }
 
 /* The exit status for a supervisor (README, "Exit statuses"; board/common/avatarbox.service restarts
@@ -46,8 +46,8 @@ static int exit_status(const struct avb_app *app, const struct avb_settings *s, 
     if (r == -ENODEV || (!r && app->end == AVB_END_GONE)) { *why = "sensor lost: the Kinect left"; return RUN_EXIT_SENSOR_LOST; }
     if (r) { *why = "failed"; return RUN_EXIT_FAILED; }
     if (app->end == AVB_END_IDLE && s->run.source == AVB_SOURCE_KINECT) {
-        *why = "sensor lost: the Kinect stopped sending frames";
-        return RUN_EXIT_SENSOR_LOST;
+        *why = "failed: the Kinect stopped sending frames"; /* still there: a restart may bring it back */
+        return RUN_EXIT_FAILED;
     }
     *why = app->end == AVB_END_IDLE ? "the replay ended" : app->end == AVB_END_FRAMES ? "frame count reached" : "stopped by a signal";
     return 0;

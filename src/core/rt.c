@@ -1,10 +1,13 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* rt.c — mlockall + SCHED_FIFO with graceful refusal (rt.h). */
 #include "core/rt.h"
 #include "core/log.h"
 #include <errno.h>
 #include <sched.h>
+#include <stdio.h>
 #include <string.h>
 #include <sys/mman.h>
+#include <sys/resource.h>
 
 int avb_rt_enter(int prio)
 {
@@ -14,14 +17,26 @@ int avb_rt_enter(int prio)
         return -EINVAL;
     }
     if (mlockall(MCL_CURRENT | MCL_FUTURE)) {
-        result = -errno;
-        LOG_W("rt", "mlockall refused (%s): pages may be swapped or faulted, going on", strerror(errno));
+        int e = errno;
+        result = -e;
+        struct rlimit rl = { 0, 0 };
+        getrlimit(RLIMIT_MEMLOCK, &rl);
+        char lim[32];
+        if (rl.rlim_cur == RLIM_INFINITY) snprintf(lim, sizeof lim, "unlimited");
+        else snprintf(lim, sizeof lim, "%llu KiB", (unsigned long long)rl.rlim_cur / 1024);
+        LOG_W("rt", "mlockall refused (%s; RLIMIT_MEMLOCK %s, the arena alone needs tens of MiB): pages may be "
+              "swapped or faulted, going on; allow it with LimitMEMLOCK=infinity (systemd) or CAP_IPC_LOCK",
+              strerror(e), lim);
     }
     struct sched_param sp = { .sched_priority = prio };
     if (sched_setscheduler(0, SCHED_FIFO, &sp)) {
         int e = errno;
         if (!result) result = -e;
-        LOG_W("rt", "SCHED_FIFO %d refused (%s): running with the normal scheduler", prio, strerror(e));
+        struct rlimit rl = { 0, 0 };
+        getrlimit(RLIMIT_RTPRIO, &rl);
+        LOG_W("rt", "SCHED_FIFO %d refused (%s; RLIMIT_RTPRIO %llu): running with the normal scheduler; allow it "
+              "with LimitRTPRIO=%d (systemd) or CAP_SYS_NICE", prio, strerror(e),
+              (unsigned long long)(rl.rlim_cur == RLIM_INFINITY ? 99 : rl.rlim_cur), prio);
     }
     if (!result) LOG_I("rt", "real-time: SCHED_FIFO %d, memory locked", prio);
     return result;

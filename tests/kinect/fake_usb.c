@@ -176,7 +176,12 @@ int usb_get_string(struct usb_dev *dev, uint8_t index, char *buf, size_t len)
     snprintf(buf, len, "%s", devs[dev->id].serial);
     return (int)strlen(buf);
 }
-int usb_claim(struct usb_dev *dev, int iface) { op("claim:%d.%d ", dev->id, iface); return fake_fault.gone ? -ENODEV : 0; }
+int usb_claim(struct usb_dev *dev, int iface)
+{
+    op("claim:%d.%d ", dev->id, iface);
+    if (fake_fault.claim_busy) { fake_fault.claim_busy--; return -EBUSY; }
+    return fake_fault.gone ? -ENODEV : 0;
+}
 int usb_release(struct usb_dev *dev, int iface) { op("release:%d.%d ", dev->id, iface); return 0; }
 int usb_set_alt(struct usb_dev *dev, int iface, int alt) { op("alt:%d=%d ", dev->id, iface * 100 + alt); return 0; }
 int usb_detach_kernel(struct usb_dev *dev, int iface) { op("detach:%d.%d ", dev->id, iface); return 1; }
@@ -310,6 +315,7 @@ int usb_iso_init(struct usb_dev *dev, const struct usb_iso_cfg *cfg, struct avb_
 int usb_iso_start(struct usb_iso *iso)
 {
     if (fake_fault.gone) return -ENODEV;
+    if (fake_fault.iso_start_err) { int e = fake_fault.iso_start_err; fake_fault.iso_start_err = 0; return e; }
     iso->stopping = 0;
     for (int k = 0; k < iso->cfg.n_xfers; k++) iso->submitted[k] = 1;
     op("iso_start:%d@%d ", iso->cfg.ep, fake_cmds_n); /* commands the camera had seen by then */
@@ -362,7 +368,13 @@ static int complete_one(struct usb_iso *iso)
         q->tail++;
     }
     for (int i = 0; i < iso->cfg.n_pkts; i++) iso->cfg.on_packet(iso->cfg.cb_ctx, buf + (size_t)i * iso->cfg.slot, lens[i], st[i]);
-    if (iso->cfg.on_xfer) iso->cfg.on_xfer(iso->cfg.cb_ctx, 0, 0);
+    int resub = 0;
+    if (fake_fault.resubmit_fail) { /* like libusb: the transfer is no longer submitted */
+        fake_fault.resubmit_fail--;
+        resub = fake_fault.resubmit_err;
+        iso->submitted[k] = 0;
+    }
+    if (iso->cfg.on_xfer) iso->cfg.on_xfer(iso->cfg.cb_ctx, 0, resub);
     return 1;
 }
 

@@ -30,6 +30,9 @@ struct fake_faults {
     int short_reply;                               /* next reply cut to this many bytes (0 = off) */
     int stall_out, stall_in;                       /* next OUT / IN control fails with -EPIPE */
     int gone;                                      /* everything -ENODEV from now on */
+    int claim_busy;                                /* next N claims fail with -EBUSY */
+    int iso_start_err;                             /* the next usb_iso_start fails with it (once) */
+    int resubmit_fail, resubmit_err;               /* next N completed transfers fail to resubmit */
 };
 struct fake_ctrl {
     int dev_id;

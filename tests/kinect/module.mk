@@ -38,3 +38,7 @@ TESTS += test_kin_faults
 test_kin_faults_SRCS := tests/kinect/test_kin_faults.c
 test_kin_faults_DEPS := kinect usb capsynth
 $(B)/tests/test_kin_faults: $(B)/libusb-replay.so
+# USB failures of a kiosk over the fake backend: busy interface, usbfs ENOMEM, failed resubmits
+TESTS += test_kin_errors
+test_kin_errors_SRCS := tests/kinect/test_kin_errors.c tests/kinect/fake_usb.c
+test_kin_errors_DEPS := kinect core

@@ -2,9 +2,9 @@
 # SPDX-License-Identifier: Apache-2.0
 # test_run_exit.sh — exit statuses of `avatarbox run` for a supervisor (README "Exit statuses"):
 # 0 for the end of a replay, --frames reached and SIGTERM; 3 (sensor lost) when the Kinect leaves
-# mid-stream (a synthesised capture with an unplug) and when a live Kinect stops sending frames (the
-# shim preloaded by hand, so the app believes it is a real device); 1 for a start that fails; 2 for
-# usage and settings errors. Prints ok/not ok/skip lines.
+# mid-stream (a synthesised capture with an unplug); 1 for a start that fails and for a live Kinect
+# that stops sending frames (the shim preloaded by hand, so the app believes it is a real device);
+# 2 for usage and settings errors. Prints ok/not ok/skip lines.
 B=${B:-build}
 bin=$B/avatarbox
 shim=$B/libusb-replay.so
@@ -35,7 +35,7 @@ expect run_exit_replay_end_0 0 "exit status 0: the replay ended" -- "$bin" run -
 expect run_exit_frames_0 0 "exit status 0: frame count reached" -- "$bin" run --capture "$tmp/ok.pcap" $quick --frames 5
 expect run_exit_device_left_3 3 "exit status 3: sensor lost: the Kinect left" -- "$bin" run --capture "$tmp/unplug.pcap" $quick
 # a "live" Kinect that goes quiet: the shim under a run with source = kinect
-expect run_exit_live_kinect_silent_3 3 "exit status 3: sensor lost: the Kinect stopped sending frames" -- \
+expect run_exit_live_kinect_silent_1 1 "exit status 1: failed: the Kinect stopped sending frames" -- \
     env LD_PRELOAD="$shim" AVATARBOX_REPLAY="$tmp/ok.pcap" "$bin" run --kinect $quick
 expect run_exit_missing_capture_1 1 "exit status 1\|nope.pcap" -- "$bin" run --capture "$tmp/nope.pcap" $quick
 expect run_exit_bad_setting_2 2 "run.idle_timeout_ms\|idle_timeout_ms" -- "$bin" run --capture "$tmp/ok.pcap" --set run.idle_timeout_ms=-4
