@@ -13,6 +13,7 @@
 #include <stdbool.h>
 #include "core/config.h"
 #include "au/au.h"
+#include "core/watchdog.h"
 #include "blend/blend_cfg.h"
 #include "faces/faces.h"
 #include "out/out_cfg.h"

@@ -216,7 +216,7 @@ TEST(outputs_run_with_the_loop_and_allocate_nothing)
     CHECK(vmc_dgrams >= 2 * P.results);      /* 63 Blend/Val do not fit one datagram */
     CHECK(vmc_max <= VMC_DGRAM_MAX);
     CHECK_EQ_INT(vmc_bad, 0);
-    CHECK_EQ_INT(ifm_dgrams, P.results);
+    CHECK_EQ_INT(ifm_dgrams, c.results);
     CHECK_EQ_INT(ifm_bad, 0);
     NOTE("ifm sample: %.120s...", ifm_last);
     avb_app_close(&app);
