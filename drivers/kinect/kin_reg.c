@@ -141,6 +141,10 @@ int kin_reg_init(struct kin_reg *r, const struct kin_calib *c, struct avb_arena 
     int e = kin_reg_mm_table(c, r->raw_to_mm);
     if (!e) e = kin_reg_shift_table(c, r->shift_q8);
     if (e) return e;
+    for (int raw = 0; raw < 2048; raw++) {
+        uint16_t mm = r->raw_to_mm[raw];
+        r->raw_shift_q8[raw] = (mm == 0 || mm >= KIN_MM_MAX) ? KIN_SHIFT_NONE : r->shift_q8[mm];
+    }
     r->x_q8 = AVB_ARENA_NEW(a, int32_t, KIN_DEPTH_W * KIN_DEPTH_H, "kinect reg x");
     r->y = AVB_ARENA_NEW(a, int16_t, KIN_DEPTH_W * KIN_DEPTH_H, "kinect reg y");
     if (!r->x_q8 || !r->y) return -ENOMEM;

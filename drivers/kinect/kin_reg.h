@@ -29,11 +29,16 @@
 #define KIN_DEPTH_H 480
 #define KIN_MM_MAX 10000  /* FREENECT_DEPTH_MM_MAX_VALUE */
 #define KIN_RAW_NONE 2047 /* FREENECT_DEPTH_RAW_NO_VALUE */
+#define KIN_SHIFT_NONE (-(1 << 30)) /* raw_shift_q8 of a raw value that does not register */
 #define KIN_RCMOS_F32 0x4019999Au /* 2.4f: libfreenect/OpenNI override of dcmos_rcmos_dist */
 
 struct kin_reg {
     uint16_t raw_to_mm[2048];
     int32_t shift_q8[KIN_MM_MAX];
+    /* shift_q8[raw_to_mm[raw]] for the raw values that register (0 < mm < KIN_MM_MAX), else
+     * KIN_SHIFT_NONE, whose target column is negative (so never inside the image): one lookup
+     * per pixel in the fused decoder (kin_decode.h) instead of two dependent ones */
+    int32_t raw_shift_q8[2048];
     int32_t *x_q8; /* 640*480 target x in 1/256 px, 1280*256 = outside */
     int16_t *y;    /* 640*480 target row (before the pad offset) */
     uint32_t target_offset;

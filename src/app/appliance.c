@@ -31,7 +31,8 @@ int avb_app_open(struct avb_app *app, const struct avb_settings *s, const struct
     app->max_frames = (uint32_t)s->run.max_frames;
     app->idle_ms = s->run.idle_timeout_ms;
     app->arena_bytes = AVB_APP_ARENA_BASE_BYTES;
-    struct rn_config rc = { .faces = &s->faces, .blend = &s->blend, .w = PRE_W, .h = PRE_H, .kinect = 1 };
+    struct rn_config rc = { .faces = &s->faces, .blend = &s->blend, .w = PRE_W, .h = PRE_H, .kinect = 1,
+                            .pre_outputs = io ? io->pre_outputs : 0 };
     size_t rn_bytes = 0;
     int r = rn_arena_bytes(&rc, &rn_bytes);
     if (r) { LOG_E(M, "the stage runner cannot be sized (faces.enabled = false runs without models)"); return r; }

@@ -71,6 +71,7 @@ struct avb_app_io {
     usb_tap_fn tap;
     void *tapctx;
     int (*pre_open)(void *tapctx, struct usb_ctx *usb, const struct avb_settings *s);
+    unsigned pre_outputs;  /* preprocess images the caller reads besides the stages' (PRE_OUT_*) */
 };
 /* Opens the Kinect chosen by the settings (usb_init, kin_open, preprocess buffers). io may be NULL.
  * 0 or -errno (logged). */

@@ -101,7 +101,7 @@ int cmd_record(int argc, char **argv)
     if (cap_pcap_create(out, 0, &w)) return 1;
     if (avb_sig_install()) return 1;
     static struct avb_app app;
-    struct avb_app_io io = { cap_pcap_tap, w, pre_open };
+    struct avb_app_io io = { .tap = cap_pcap_tap, .tapctx = w, .pre_open = pre_open };
     int r = avb_app_open(&app, &s, &io);
     if (!r) r = avb_app_run(&app, NULL, 1);
     avb_app_close(&app);  /* the stop sequence and the cancelled transfers are recorded too */

@@ -37,7 +37,9 @@ static void usage(FILE *f)
 static void write_overlay(const struct avb_app *app, const char *path)
 {
     if (!app->last) return;
-    struct pv_image im = { PRE_W, PRE_H, PRE_W * 3, rn_images(app->rn)->video.rgb };
+    uint8_t *rgb = (uint8_t *)rn_video_rgb(app->rn);
+    if (!rgb) return;
+    struct pv_image im = { PRE_W, PRE_H, PRE_W * 3, rgb };
     struct pose_camera cam;
     pose_camera_kinect(&cam);
     pv_overlay_faces(&im, &app->last->faces, &cam);
@@ -94,7 +96,8 @@ int cmd_run(int argc, char **argv)
     if (s.run.source == AVB_SOURCE_REPLAY && avb_replay_exec(s.run.capture, "1", argv - 1) != 0) return 1;
     if (avb_sig_install()) return 1;
     static struct avb_app app;
-    int r = avb_app_open(&app, &s, NULL);
+    struct avb_app_io io = { .pre_outputs = overlay ? PRE_OUT_RGB_LAZY : 0 }; /* RGB of the last frame only */
+    int r = avb_app_open(&app, &s, &io);
     if (!r) r = avb_app_run(&app, NULL, 1);
     if (overlay && app.stats.video_frames) write_overlay(&app, overlay);
     avb_app_close(&app);

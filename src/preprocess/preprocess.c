@@ -1,41 +1,48 @@
 #include "preprocess/preprocess.h"
 #include <errno.h>
 #include <string.h>
-#include "kinect/kin_unpack.h"
+#include "kinect/kin_decode.h"
 
 #define NPIX (PRE_W * PRE_H)
+#define ALIGN_SLACK 64 /* per image: the arena's alignment padding, at most */
 
-int pre_init(struct pre_ctx *p, const struct kin_reg *reg, struct avb_arena *a)
+size_t pre_arena_bytes(int with_reg, unsigned outputs)
+{
+    size_t n = 2 * (NPIX + ALIGN_SLACK);                           /* grey, grey_avg */
+    if (with_reg) n += 2 * NPIX + ALIGN_SLACK;                      /* reg_mm */
+    if (outputs & PRE_OUT_RAW) n += 2 * NPIX + ALIGN_SLACK;
+    if (with_reg && (outputs & PRE_OUT_MM)) n += 2 * NPIX + ALIGN_SLACK;
+    if (outputs & (PRE_OUT_RGB | PRE_OUT_RGB_LAZY)) n += 3 * NPIX + ALIGN_SLACK;
+    if (outputs & PRE_OUT_RGB_LAZY) n += NPIX + ALIGN_SLACK;
+    return n;
+}
+
+int pre_init(struct pre_ctx *p, const struct kin_reg *reg, unsigned outputs, struct avb_arena *a)
 {
     memset(p, 0, sizeof *p);
     p->reg = reg;
-    p->depth.raw = AVB_ARENA_NEW(a, uint16_t, NPIX, "pre depth raw");
-    p->video.grey = AVB_ARENA_NEW(a, uint8_t, NPIX, "pre grey");
-    p->video.grey_avg = AVB_ARENA_NEW(a, uint8_t, NPIX, "pre grey avg");
-    p->video.rgb = AVB_ARENA_NEW(a, uint8_t, NPIX * 3, "pre rgb");
+    p->outputs = outputs;
+    int bad = 0;
+#define NEW(ptr, type, n, what) do { (ptr) = AVB_ARENA_NEW(a, type, (n), what); bad |= !(ptr); } while (0)
+    NEW(p->video.grey, uint8_t, NPIX, "pre grey");
+    NEW(p->video.grey_avg, uint8_t, NPIX, "pre grey avg");
+    if (outputs & PRE_OUT_RAW) NEW(p->depth.raw, uint16_t, NPIX, "pre depth raw");
+    if (outputs & (PRE_OUT_RGB | PRE_OUT_RGB_LAZY)) NEW(p->video.rgb, uint8_t, NPIX * 3, "pre rgb");
+    if (outputs & PRE_OUT_RGB_LAZY) NEW(p->bayer, uint8_t, NPIX, "pre bayer");
     if (reg) {
-        p->depth.mm = AVB_ARENA_NEW(a, uint16_t, NPIX, "pre depth mm");
-        p->depth.reg_mm = AVB_ARENA_NEW(a, uint16_t, NPIX, "pre depth registered");
+        NEW(p->depth.reg_mm, uint16_t, NPIX, "pre depth registered");
+        if (outputs & PRE_OUT_MM) NEW(p->depth.mm, uint16_t, NPIX, "pre depth mm");
     }
-    if (!p->depth.raw || !p->video.grey || !p->video.grey_avg || !p->video.rgb || (reg && (!p->depth.mm || !p->depth.reg_mm)))
-        return -ENOMEM;
-    return 0;
+#undef NEW
+    return bad ? -ENOMEM : 0;
 }
 
 int pre_depth_frame(struct pre_ctx *p, const struct kin_frame *f)
 {
     if (f->mode->id != KIN_DEPTH_11BIT) return -ENOTSUP;
-    int r = kin_unpack11(f->data, f->bytes, p->depth.raw, NPIX);
+    int r = kin_depth_decode(p->reg, f->data, f->bytes, f->info, p->depth.raw, p->depth.mm, p->depth.reg_mm);
     if (r) return r;
     p->depth.damaged_rows = f->info->damaged ? f->info->damaged_rows : 0;
-    if (f->info->damaged)
-        for (unsigned y = 0; y < PRE_H; y++)
-            if (kin_row_damaged(f->info, y))
-                for (unsigned x = 0; x < PRE_W; x++) p->depth.raw[y * PRE_W + x] = KIN_RAW_NONE;
-    if (p->reg) {
-        kin_depth_to_mm(p->reg, p->depth.raw, p->depth.mm, NPIX);
-        kin_depth_register(p->reg, p->depth.raw, p->depth.reg_mm);
-    }
     p->depth.timestamp = f->info->timestamp;
     return 0;
 }
@@ -44,15 +51,25 @@ int pre_video_frame(struct pre_ctx *p, const struct kin_frame *f)
 {
     if (f->mode->id != KIN_VIDEO_BAYER) return -ENOTSUP;
     if (f->bytes < NPIX) return -EINVAL;
-    int r = kin_bayer_to_rgb(f->data, p->video.rgb, PRE_W, PRE_H);
+    uint8_t *rgb = (p->outputs & PRE_OUT_RGB) ? p->video.rgb : NULL;
+    int r = kin_bayer_decode(f->data, PRE_W, PRE_H, rgb, p->video.grey, p->video.grey_avg);
     if (r) return r;
-    /* grey = BT.601 luma of the RGB just made: the same bytes kin_bayer_to_grey gives (it
-     * demosaics again), at a tenth of the cost */
-    pre_rgb_to_luma(p->video.rgb, p->video.grey, NPIX);
-    pre_rgb_to_avg(p->video.rgb, p->video.grey_avg, NPIX);
+    if (p->bayer) { memcpy(p->bayer, f->data, NPIX); p->have_bayer = 1; }
+    p->rgb_fresh = rgb != NULL;
     p->video.damaged_rows = f->info->damaged ? f->info->damaged_rows : 0;
     p->video.timestamp = f->info->timestamp;
-    return r;
+    return 0;
+}
+
+const uint8_t *pre_video_rgb(struct pre_ctx *p)
+{
+    if (!p->video.rgb) return NULL;
+    if (!p->rgb_fresh) {
+        if (!p->have_bayer) return NULL;
+        if (kin_bayer_decode(p->bayer, PRE_W, PRE_H, p->video.rgb, NULL, NULL)) return NULL;
+        p->rgb_fresh = 1;
+    }
+    return p->video.rgb;
 }
 
 void pre_rgb_to_luma(const uint8_t *rgb, uint8_t *grey, size_t n)

@@ -37,7 +37,7 @@ int rn_arena_bytes(const struct rn_config *c, size_t *bytes)
 {
     size_t n = sizeof(struct rn) + 4096;
     size_t npix = (size_t)c->w * (size_t)c->h;
-    if (c->kinect) n += (size_t)PRE_W * PRE_H * 10 + 4096; /* raw, mm, registered (u16), grey x2, rgb */
+    if (c->kinect) n += pre_arena_bytes(1, c->pre_outputs); /* the calibration arrives after sizing: counted */
     else n += 2 * npix + 128;
     if (faces_on(c)) {
         size_t fb;
@@ -81,7 +81,7 @@ int rn_open(const struct rn_config *c, struct avb_arena *a, struct rn **out)
     r->c = *c;
     int e = 0;
     if (c->kinect) {
-        if ((e = pre_init(&r->pre, c->reg, a)) != 0) return e;
+        if ((e = pre_init(&r->pre, c->reg, c->pre_outputs, a)) != 0) return e;
         r->have_pre = 1;
     } else {
         r->luma = AVB_ARENA_NEW(a, uint8_t, (size_t)c->w * c->h, "runner luma");
@@ -177,6 +177,7 @@ int rn_image_frame(struct rn *r, const struct avb_rgb *rgb, const struct avb_dep
 }
 
 const struct pre_ctx *rn_images(const struct rn *r) { return r->have_pre ? &r->pre : NULL; }
+const uint8_t *rn_video_rgb(struct rn *r) { return r->have_pre ? pre_video_rgb(&r->pre) : NULL; }
 struct faces *rn_faces(struct rn *r) { return r->faces; }
 int rn_blend_targets(const struct rn *r) { return r->blend_on ? r->basis.n_targets : 0; }
 const struct blend_basis *rn_blend_basis(const struct rn *r) { return r->blend_on ? &r->basis : NULL; }

@@ -51,6 +51,7 @@ struct rn_config {
     int kinect;               /* Kinect frames arrive (rn_depth_frame / rn_video_frame) */
     const struct kin_reg *reg; /* the device's registration (NULL: raw depth only, no mm) */
     int still;                /* photographs: every image alone (faces_still), no tracking */
+    unsigned pre_outputs;     /* Kinect: preprocess images beyond what the stages read (PRE_OUT_*) */
 };
 
 /* The published result of one video frame. */
@@ -81,6 +82,8 @@ int rn_image_frame(struct rn *r, const struct avb_rgb *rgb, const struct avb_dep
                    unsigned flags, const struct rn_result **out);
 /* The newest preprocessed Kinect images (NULL without kinect). */
 const struct pre_ctx *rn_images(const struct rn *r);
+/* RGB of the newest Kinect video frame (PRE_OUT_RGB, or made now with PRE_OUT_RGB_LAZY), or NULL. */
+const uint8_t *rn_video_rgb(struct rn *r);
 /* Face i's avatar mesh of the last frame (blend_eval layout, mm Q10 x,y,z per vertex) and the
  * weights that drove it (Q15 per basis target), or NULL. */
 const int32_t *rn_blend_mesh(const struct rn *r, int i);

@@ -3,7 +3,7 @@
  *   bench_decode CAPTURE FRAMES raw|full
  * raw : depth unpacked to 16-bit values, Bayer handed over as it is (what libfreenect's
  *       FREENECT_DEPTH_11BIT + FREENECT_VIDEO_BAYER deliver)
- * full: the preprocess stage: depth -> raw, mm and registered mm; Bayer -> RGB and grey
+ * full: the preprocess stage: depth -> registered mm; Bayer -> RGB and both greys
  *       (compare with libfreenect's FREENECT_DEPTH_REGISTERED + FREENECT_VIDEO_RGB)
  * Runs the USB events and the consumer on one thread (like libfreenect's process_events loop) with
  * the shim at AVATARBOX_REPLAY_SPEED=0, so the figure is decode work, not the recorded frame rate.
@@ -67,7 +67,7 @@ int main(int argc, char **argv)
     if (usb_init(&usb) || kin_open(usb, NULL, 0, &ks, KIN_DEPTH_11BIT, KIN_VIDEO_BAYER, &a, &dev)) return 1;
     struct pre_ctx pre;
     uint16_t *raw = AVB_ARENA_NEW(&a, uint16_t, 640 * 480, "raw");
-    if (!raw || pre_init(&pre, kin_registration(dev), &a)) return 1;
+    if (!raw || pre_init(&pre, kin_registration(dev), PRE_OUT_RGB, &a)) return 1;
     if (kin_start_streams(dev)) return 1;
     long frames = 0, idle = 0;
     uint64_t t0 = 0;

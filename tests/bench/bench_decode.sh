@@ -25,7 +25,7 @@ for mode in raw full; do
     oc=$(v cpu_s "$T/ours"); fc=$(v cpu_s "$T/fn")
     what_o="avatarbox"; what_f="libfreenect 0.5.3"
     [ $mode = raw ] && { what_o="$what_o (11-bit -> u16, Bayer)"; what_f="$what_f (DEPTH_11BIT, BAYER)"; }
-    [ $mode = full ] && { what_o="$what_o (mm, registered, RGB, grey)"; what_f="$what_f (REGISTERED, RGB)"; }
+    [ $mode = full ] && { what_o="$what_o (registered, RGB, 2 greys)"; what_f="$what_f (REGISTERED, RGB)"; }
     printf "%-6s %-34s %10s %10s %12s\n" $mode "$what_o" "$o" "$oc" "$(echo "$o $f" | awk '{printf "%.2fx", $1/$2}')"
     printf "%-6s %-34s %10s %10s\n" "" "$what_f" "$f" "$fc"
     echo "       our latency frame ready -> decoded: mean $(v latency_mean_us "$T/ours") us, p99 $(v latency_p99_us "$T/ours") us, max $(v latency_max_us "$T/ours") us"

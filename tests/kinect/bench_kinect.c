@@ -10,6 +10,7 @@
 #include "core/clock.h"
 #include "core/log.h"
 #include "kin_synth.h"
+#include "kinect/kin_decode.h"
 #include "kinect/kin_reg.h"
 #include "kinect/kin_stream.h"
 #include "kinect/kin_unpack.h"
@@ -134,6 +135,39 @@ int main(void)
     for (int r = 0; r < 20; r++) kin_bayer_to_grey(bayer, rgbbuf, 640, 480);
     b = ms_since(t, 20);
     printf("per frame: bayer->rgb %.3f ms   bayer->grey %.3f ms   (30 fps budget 33.3 ms)\n", a, b);
+    /* The preprocess stage per frame: the step-by-step reference (what it ran before the fused
+     * decoders) vs the one-pass decoders (what it runs now), best of 30 (the host is shared). */
+    static uint16_t mm2[640 * 480], regd[640 * 480];
+    static uint8_t luma[640 * 480], avg[640 * 480];
+    double best[6] = { 1e9, 1e9, 1e9, 1e9, 1e9, 1e9 };
+    for (int r = 0; r < 30; r++) {
+        uint64_t t1 = avb_now_ns();
+        kin_unpack11(packed, sizeof packed, px, 640 * 480);
+        kin_depth_to_mm(&reg, px, mm2, 640 * 480);
+        kin_depth_register(&reg, px, regd);
+        uint64_t t2 = avb_now_ns();
+        kin_depth_decode_scalar(&reg, packed, sizeof packed, NULL, NULL, NULL, regd);
+        uint64_t t3 = avb_now_ns();
+        kin_depth_decode(&reg, packed, sizeof packed, NULL, NULL, NULL, regd);
+        uint64_t t4 = avb_now_ns();
+        kin_bayer_to_rgb(bayer, rgbbuf, 640, 480);
+        for (int i = 0; i < 640 * 480; i++) {
+            const uint8_t *q = rgbbuf + 3 * i;
+            luma[i] = (uint8_t)((77 * q[0] + 150 * q[1] + 29 * q[2] + 128) >> 8);
+            avg[i] = (uint8_t)((q[0] + q[1] + q[2]) / 3);
+        }
+        uint64_t t5 = avb_now_ns();
+        kin_bayer_decode_scalar(bayer, 640, 480, NULL, luma, avg);
+        uint64_t t6 = avb_now_ns();
+        kin_bayer_decode(bayer, 640, 480, NULL, luma, avg);
+        uint64_t t7 = avb_now_ns();
+        const uint64_t d[6] = { t2 - t1, t3 - t2, t4 - t3, t5 - t4, t6 - t5, t7 - t6 };
+        for (int k = 0; k < 6; k++) if (d[k] / 1e6 < best[k]) best[k] = d[k] / 1e6;
+    }
+    printf("preprocess depth per frame (%s): reference unpack+mm+register %.3f ms   fused scalar %.3f ms   fused %s %.3f ms (%.1fx)\n",
+           kin_decode_simd_name(), best[0], best[1], kin_decode_simd_name(), best[2], best[0] / best[2]);
+    printf("preprocess video per frame: reference rgb+luma+avg %.3f ms   fused scalar %.3f ms   fused %s %.3f ms (%.1fx)\n",
+           best[3], best[4], kin_decode_simd_name(), best[5], best[3] / best[5]);
     free(slot);
     (void)sink_d;
     if (shd[1200] != sh[1200]) printf("(double shift[1200] %d vs %d)\n", shd[1200], sh[1200]);

@@ -38,3 +38,7 @@ TESTS += test_kin_faults
 test_kin_faults_SRCS := tests/kinect/test_kin_faults.c
 test_kin_faults_DEPS := kinect usb capsynth
 $(B)/tests/test_kin_faults: $(B)/libusb-replay.so
+# the one-pass decoders against the step-by-step reference (tests/simd builds it again with -mavx2)
+TESTS += test_kin_decode
+test_kin_decode_SRCS := tests/kinect/test_kin_decode.c
+test_kin_decode_DEPS := kinect capsynth core

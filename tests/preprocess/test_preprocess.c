@@ -31,7 +31,7 @@ TEST(depth_and_video_match_the_driver_converters)
     static struct kin_reg reg;
     CHECK_EQ_INT(kin_reg_init(&reg, &c, &a), 0);
     struct pre_ctx p;
-    CHECK_EQ_INT(pre_init(&p, &reg, &a), 0);
+    CHECK_EQ_INT(pre_init(&p, &reg, PRE_OUT_RAW | PRE_OUT_MM | PRE_OUT_RGB, &a), 0);
     unsigned seed = 1;
     for (int i = 0; i < 640 * 480; i++) { seed = seed * 1103515245u + 12345u; px[i] = (uint16_t)(500 + (seed >> 16) % 700); }
     px[7] = 2047;
@@ -59,6 +59,53 @@ TEST(depth_and_video_match_the_driver_converters)
     }
     CHECK_EQ_INT(bad_avg, 0);
     CHECK(p.video.grey_avg[1000] != p.video.grey[1000] || p.video.grey_avg[2000] != p.video.grey[2000]);
+    static uint8_t rgb_ref[640 * 480 * 3];
+    kin_bayer_to_rgb(bayer, rgb_ref, 640, 480);
+    CHECK(!memcmp(p.video.rgb, rgb_ref, sizeof rgb_ref));
+    CHECK(pre_video_rgb(&p) == p.video.rgb);
+}
+
+/* Only the images the stages read, unless asked: no raw, no unregistered mm, no RGB; the lazy RGB
+ * of the newest frame is the same bytes as the eager one; the arena figure covers what is carved. */
+TEST(outputs_are_made_only_when_asked_for)
+{
+    struct avb_arena a;
+    avb_arena_init(&a, "t", mem, sizeof mem);
+    struct kin_calib c;
+    calib(&c);
+    static struct kin_reg reg;
+    CHECK_EQ_INT(kin_reg_init(&reg, &c, &a), 0);
+    size_t before = a.used;
+    struct pre_ctx p;
+    CHECK_EQ_INT(pre_init(&p, &reg, 0, &a), 0);
+    CHECK(a.used - before <= pre_arena_bytes(1, 0));
+    CHECK(p.depth.raw == NULL && p.depth.mm == NULL && p.video.rgb == NULL && p.depth.reg_mm != NULL);
+    unsigned seed = 7;
+    for (int i = 0; i < 640 * 480; i++) { seed = seed * 1103515245u + 12345u; px[i] = (uint16_t)(450 + (seed >> 16) % 900); }
+    cap_depth_pack11(px, packed);
+    struct kin_frame_info info = { 0 };
+    struct kin_frame fd = frame_of(packed, sizeof packed, KIN_DEPTH_11BIT, &info);
+    CHECK_EQ_INT(pre_depth_frame(&p, &fd), 0);
+    kin_depth_register(&reg, px, reg_ref);
+    CHECK(!memcmp(p.depth.reg_mm, reg_ref, sizeof reg_ref));
+    for (int i = 0; i < 640 * 480; i++) { seed = seed * 1103515245u + 12345u; bayer[i] = (uint8_t)(seed >> 20); }
+    struct kin_frame fv = frame_of(bayer, sizeof bayer, KIN_VIDEO_BAYER, &info);
+    CHECK_EQ_INT(pre_video_frame(&p, &fv), 0);
+    CHECK(pre_video_rgb(&p) == NULL);
+    kin_bayer_to_grey(bayer, grey_ref, 640, 480);
+    CHECK(!memcmp(p.video.grey, grey_ref, sizeof grey_ref));
+
+    before = a.used;
+    struct pre_ctx q;
+    CHECK_EQ_INT(pre_init(&q, &reg, PRE_OUT_RGB_LAZY, &a), 0);
+    CHECK(a.used - before <= pre_arena_bytes(1, PRE_OUT_RGB_LAZY));
+    CHECK(pre_video_rgb(&q) == NULL); /* no frame yet */
+    CHECK_EQ_INT(pre_video_frame(&q, &fv), 0);
+    static uint8_t rgb_ref[640 * 480 * 3];
+    kin_bayer_to_rgb(bayer, rgb_ref, 640, 480);
+    memset(bayer, 0, sizeof bayer); /* the driver's slot is reused: the kept copy must be used */
+    const uint8_t *rgb = pre_video_rgb(&q);
+    CHECK(rgb != NULL && !memcmp(rgb, rgb_ref, sizeof rgb_ref));
 }
 
 TEST(damaged_rows_read_no_reading)
@@ -66,7 +113,7 @@ TEST(damaged_rows_read_no_reading)
     struct avb_arena a;
     avb_arena_init(&a, "t", mem, sizeof mem);
     struct pre_ctx p;
-    CHECK_EQ_INT(pre_init(&p, NULL, &a), 0);
+    CHECK_EQ_INT(pre_init(&p, NULL, PRE_OUT_RAW | PRE_OUT_MM, &a), 0);
     for (int i = 0; i < 640 * 480; i++) px[i] = 900;
     cap_depth_pack11(px, packed);
     struct kin_frame_info info = { 0 };
@@ -89,7 +136,7 @@ TEST(other_modes_are_refused)
     struct avb_arena a;
     avb_arena_init(&a, "t", mem, sizeof mem);
     struct pre_ctx p;
-    CHECK_EQ_INT(pre_init(&p, NULL, &a), 0);
+    CHECK_EQ_INT(pre_init(&p, NULL, 0, &a), 0);
     struct kin_frame_info info = { 0 };
     struct kin_frame f = frame_of(packed, sizeof packed, KIN_DEPTH_10BIT, &info);
     CHECK_EQ_INT(pre_depth_frame(&p, &f), -ENOTSUP);
@@ -100,6 +147,7 @@ TEST(other_modes_are_refused)
 int main(void)
 {
     RUN(depth_and_video_match_the_driver_converters);
+    RUN(outputs_are_made_only_when_asked_for);
     RUN(damaged_rows_read_no_reading);
     RUN(other_modes_are_refused);
     return test_summary();

@@ -171,7 +171,8 @@ int cmd_dump(int argc, char **argv)
     if (avb_sig_install()) return 1;
     static struct avb_app app;
     struct avb_app_hooks hooks = { &c, on_depth, on_video, NULL };
-    int r = avb_app_open(&app, &s, NULL);
+    struct avb_app_io io = { .pre_outputs = PRE_OUT_RGB | (c.depth_kind == 0 ? PRE_OUT_RAW : c.depth_kind == 1 ? PRE_OUT_MM : 0) };
+    int r = avb_app_open(&app, &s, &io);
     app.fifo = 1;
     if (!r) r = avb_app_run(&app, &hooks, 0);
     if (app.dev) {

@@ -1,0 +1,123 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* simd.h — the few 128-bit vector operations the pixel decoders use, one spelling for SSE2 (x86-64
+ * baseline), SSSE3/SSE4.1/AVX2 (when the compiler targets them: -mavx2, -march=...) and NEON
+ * (aarch64), selected at compile time. No run-time dispatch: the build's -m flags decide.
+ *
+ *   AVB_SIMD        1 when a vector unit is used, 0 for plain C (callers keep a scalar loop)
+ *   AVB_SIMD_NAME   "sse2", "sse4.1", "avx2", "neon" or "scalar" (printed by benchmarks)
+ *   AVB_SIMD_TBL    1 when avb_tbl_u8 / the u32 operations exist (SSSE3 + SSE4.1, or NEON)
+ *
+ * Types: avb_v8 (16 x uint8), avb_v16 (8 x uint16), avb_v32 (4 x uint32); all are the same register
+ * on x86 (__m128i) and distinct types on NEON, so the code must convert explicitly (avb_lo16 ...).
+ * Semantics are exact integer ones, identical on every target (the tests compare each vector
+ * routine with its scalar twin bit for bit):
+ *   avb_avgt8(a, b)     (a + b) >> 1 per byte, truncating (NEON vhadd; x86 pavgb - ((a ^ b) & 1))
+ *   avb_sel8(m, a, b)   m ? a : b per bit (m lanes all-ones or zero)
+ *   avb_lo16/hi16(v)    bytes 0..7 / 8..15 widened to uint16
+ *   avb_pack16(lo, hi)  16 x uint16 (each <= 255) -> 16 bytes
+ *   avb_mulhi16(v, k)   (v * k) >> 16 per uint16 lane
+ *   avb_tbl8(v, idx)    byte shuffle: out[i] = idx[i] < 16 ? v[idx[i]] : 0 (idx >= 0x80 gives 0)
+ * Example: avb_avgt8 of bytes 3 and 6 is 4; avb_mulhi16(765, 21846) = 255 (= 765 / 3). */
+#ifndef AVB_SIMD_H
+#define AVB_SIMD_H
+#include <stdint.h>
+
+#if defined(__ARM_NEON) && defined(__aarch64__) && !defined(AVB_SIMD_OFF)
+#include <arm_neon.h>
+#define AVB_SIMD 1
+#define AVB_SIMD_TBL 1
+#define AVB_SIMD_NAME "neon"
+typedef uint8x16_t avb_v8;
+typedef uint16x8_t avb_v16;
+typedef uint32x4_t avb_v32;
+static inline avb_v8 avb_ld8(const uint8_t *p) { return vld1q_u8(p); }
+static inline void avb_st8(uint8_t *p, avb_v8 v) { vst1q_u8(p, v); }
+static inline avb_v8 avb_dup8(uint8_t k) { return vdupq_n_u8(k); }
+static inline avb_v8 avb_avgt8(avb_v8 a, avb_v8 b) { return vhaddq_u8(a, b); }
+static inline avb_v8 avb_sel8(avb_v8 m, avb_v8 a, avb_v8 b) { return vbslq_u8(m, a, b); }
+static inline avb_v16 avb_lo16(avb_v8 v) { return vmovl_u8(vget_low_u8(v)); }
+static inline avb_v16 avb_hi16(avb_v8 v) { return vmovl_u8(vget_high_u8(v)); }
+static inline avb_v8 avb_pack16(avb_v16 lo, avb_v16 hi) { return vcombine_u8(vmovn_u16(lo), vmovn_u16(hi)); }
+static inline avb_v16 avb_add16(avb_v16 a, avb_v16 b) { return vaddq_u16(a, b); }
+static inline avb_v16 avb_mul16(avb_v16 a, uint16_t k) { return vmulq_n_u16(a, k); }
+static inline avb_v16 avb_dup16(uint16_t k) { return vdupq_n_u16(k); }
+#define avb_shr16(v, n) vshrq_n_u16((v), (n))
+static inline avb_v16 avb_mulhi16(avb_v16 v, uint16_t k)
+{
+    uint32x4_t lo = vmull_n_u16(vget_low_u16(v), k), hi = vmull_n_u16(vget_high_u16(v), k);
+    return vcombine_u16(vshrn_n_u32(lo, 16), vshrn_n_u32(hi, 16));
+}
+static inline void avb_st3_8(uint8_t *p, avb_v8 a, avb_v8 b, avb_v8 c)
+{
+    uint8x16x3_t t = { { a, b, c } };
+    vst3q_u8(p, t);
+}
+static inline avb_v8 avb_tbl8(avb_v8 v, avb_v8 idx) { return vqtbl1q_u8(v, idx); }
+static inline avb_v32 avb_as32(avb_v8 v) { return vreinterpretq_u32_u8(v); }
+static inline avb_v32 avb_mul32(avb_v32 a, avb_v32 b) { return vmulq_u32(a, b); }
+static inline avb_v32 avb_and32(avb_v32 a, uint32_t k) { return vandq_u32(a, vdupq_n_u32(k)); }
+#define avb_shr32(v, n) vshrq_n_u32((v), (n))
+static inline avb_v32 avb_ld32(const uint32_t *p) { return vld1q_u32(p); }
+/* 8 x uint32 (each < 65536) -> 8 x uint16 */
+static inline void avb_st16_from32(uint16_t *p, avb_v32 lo, avb_v32 hi) { vst1q_u16(p, vcombine_u16(vmovn_u32(lo), vmovn_u32(hi))); }
+
+#elif defined(__SSE2__) && !defined(AVB_SIMD_OFF)
+#include <emmintrin.h>
+#if defined(__SSSE3__) && defined(__SSE4_1__)
+#include <smmintrin.h>
+#include <tmmintrin.h>
+#define AVB_SIMD_TBL 1
+#ifdef __AVX2__
+#define AVB_SIMD_NAME "avx2"
+#else
+#define AVB_SIMD_NAME "sse4.1"
+#endif
+#else
+#define AVB_SIMD_TBL 0
+#define AVB_SIMD_NAME "sse2"
+#endif
+#define AVB_SIMD 1
+typedef __m128i avb_v8;
+typedef __m128i avb_v16;
+typedef __m128i avb_v32;
+static inline avb_v8 avb_ld8(const uint8_t *p) { return _mm_loadu_si128((const __m128i *)(const void *)p); }
+static inline void avb_st8(uint8_t *p, avb_v8 v) { _mm_storeu_si128((__m128i *)(void *)p, v); }
+static inline avb_v8 avb_dup8(uint8_t k) { return _mm_set1_epi8((char)k); }
+static inline avb_v8 avb_avgt8(avb_v8 a, avb_v8 b)
+{
+    return _mm_sub_epi8(_mm_avg_epu8(a, b), _mm_and_si128(_mm_xor_si128(a, b), _mm_set1_epi8(1)));
+}
+static inline avb_v8 avb_sel8(avb_v8 m, avb_v8 a, avb_v8 b) { return _mm_or_si128(_mm_and_si128(m, a), _mm_andnot_si128(m, b)); }
+static inline avb_v16 avb_lo16(avb_v8 v) { return _mm_unpacklo_epi8(v, _mm_setzero_si128()); }
+static inline avb_v16 avb_hi16(avb_v8 v) { return _mm_unpackhi_epi8(v, _mm_setzero_si128()); }
+static inline avb_v8 avb_pack16(avb_v16 lo, avb_v16 hi) { return _mm_packus_epi16(lo, hi); }
+static inline avb_v16 avb_add16(avb_v16 a, avb_v16 b) { return _mm_add_epi16(a, b); }
+static inline avb_v16 avb_mul16(avb_v16 a, uint16_t k) { return _mm_mullo_epi16(a, _mm_set1_epi16((short)k)); }
+static inline avb_v16 avb_dup16(uint16_t k) { return _mm_set1_epi16((short)k); }
+#define avb_shr16(v, n) _mm_srli_epi16((v), (n))
+static inline avb_v16 avb_mulhi16(avb_v16 v, uint16_t k) { return _mm_mulhi_epu16(v, _mm_set1_epi16((short)k)); }
+static inline void avb_st3_8(uint8_t *p, avb_v8 a, avb_v8 b, avb_v8 c)
+{
+    /* SSE2 has no 3-way byte interleave: through memory (the compiler keeps it in L1) */
+    _Alignas(16) uint8_t t[3][16];
+    _mm_store_si128((__m128i *)(void *)t[0], a);
+    _mm_store_si128((__m128i *)(void *)t[1], b);
+    _mm_store_si128((__m128i *)(void *)t[2], c);
+    for (int i = 0; i < 16; i++) { p[3 * i] = t[0][i]; p[3 * i + 1] = t[1][i]; p[3 * i + 2] = t[2][i]; }
+}
+#if AVB_SIMD_TBL
+static inline avb_v8 avb_tbl8(avb_v8 v, avb_v8 idx) { return _mm_shuffle_epi8(v, idx); }
+static inline avb_v32 avb_as32(avb_v8 v) { return v; }
+static inline avb_v32 avb_mul32(avb_v32 a, avb_v32 b) { return _mm_mullo_epi32(a, b); }
+static inline avb_v32 avb_and32(avb_v32 a, uint32_t k) { return _mm_and_si128(a, _mm_set1_epi32((int)k)); }
+#define avb_shr32(v, n) _mm_srli_epi32((v), (n))
+static inline avb_v32 avb_ld32(const uint32_t *p) { return _mm_loadu_si128((const __m128i *)(const void *)p); }
+static inline void avb_st16_from32(uint16_t *p, avb_v32 lo, avb_v32 hi) { _mm_storeu_si128((__m128i *)(void *)p, _mm_packus_epi32(lo, hi)); }
+#endif
+
+#else
+#define AVB_SIMD 0
+#define AVB_SIMD_TBL 0
+#define AVB_SIMD_NAME "scalar"
+#endif
+#endif
