@@ -1,6 +1,10 @@
 /* kin_dev.c — open/close, streams, the event loop hook and the consumer API (kinect.h). */
 #include <errno.h>
+#include <poll.h>
+#include <stdint.h>
 #include <string.h>
+#include <sys/eventfd.h>
+#include <unistd.h>
 
 #include "core/log.h"
 #include "kinect/kin_priv.h"
@@ -41,8 +45,10 @@ static void on_xfer(void *ctx, int status, int resubmit_err)
     struct kin_strm *s = ctx;
     if (status == -ENODEV || resubmit_err == -ENODEV || (status == -ECONNRESET && s->running && !atomic_load(&s->stopping))) {
         /* unasked-for cancellation is a disconnect too (libfreenect, OS X) */
-        if (!atomic_exchange(&s->dev->gone, 1))
+        if (!atomic_exchange(&s->dev->gone, 1)) {
             LOG_E("kinect", "device gone (%s stream: %s)", s->mode->name, usb_strerror(status ? status : resubmit_err));
+            if (s->dev->wake_fd >= 0) kin_pool_wake(s->dev->wake_fd); /* a waiting consumer sees it now */
+        }
     } else if (status && status != -ECONNRESET) {
         if (s->xfer_errors++ % 1000 == 0) /* rate-limited: the first, then every 1000th */
             LOG_W("kinect", "%s: iso transfer status %s (resubmitted; %u so far)", s->mode->name, usb_strerror(status),
@@ -60,6 +66,7 @@ static int setup_stream(struct kin_dev *dev, enum kin_mode_id id, struct avb_are
     s->dev = dev;
     int r = kin_pool_init(&s->pool, dev->set.frame_slots, m->frame_bytes, a);
     if (r) return r;
+    s->pool.wake_fd = dev->wake_fd;
     struct kin_sm_sink sink = { sink_acquire, sink_deliver, s };
     r = kin_sm_init(&s->sm, m, dev->set.damage_policy, &sink);
     if (r) return r;
@@ -74,6 +81,35 @@ static int setup_stream(struct kin_dev *dev, enum kin_mode_id id, struct avb_are
     if (r) return r;
     LOG_I("kinect", "%s on ep 0x%02x: %u transfers x %u packets x %u bytes", m->name, m->ep, cfg.n_xfers, cfg.n_pkts, slot);
     return 0;
+}
+
+#define USB2_MAX_ISO_PACKET 3072u /* 3 x 1024-byte high-bandwidth transactions per microframe */
+
+static size_t stream_arena_bytes(const struct kin_settings *set, enum kin_mode_id id)
+{
+    const struct kin_mode *m = kin_mode_get(id);
+    if (!m) return 0;
+    uint32_t cap = 2;
+    while (cap < set->frame_slots) cap <<= 1;
+    size_t n = (size_t)set->frame_slots * m->frame_bytes + 64;          /* frame slots */
+    n += (size_t)set->frame_slots * sizeof(struct kin_frame_info) + 64; /* their info */
+    n += 2 * ((size_t)cap * sizeof(int32_t) + 64);                     /* full and free rings */
+    struct usb_iso_cfg cfg = { m->ep, set->iso_xfers, set->iso_pkts,
+                               set->iso_slot ? set->iso_slot : USB2_MAX_ISO_PACKET, NULL, NULL, NULL };
+    return n + usb_iso_arena_bytes(&cfg);
+}
+
+size_t kin_arena_bytes(const struct kin_settings *s, enum kin_mode_id depth_mode, enum kin_mode_id video_mode)
+{
+    struct kin_settings d;
+    if (!s) { kin_settings_default(&d); s = &d; }
+    size_t n = sizeof(struct kin_dev) + 64;
+    if (depth_mode != KIN_MODE_NONE) {
+        n += (size_t)KIN_DEPTH_W * KIN_DEPTH_H * (sizeof(int32_t) + sizeof(int16_t)) + 2 * 64; /* registration */
+        n += stream_arena_bytes(s, depth_mode);
+    }
+    if (video_mode != KIN_MODE_NONE) n += stream_arena_bytes(s, video_mode);
+    return n;
 }
 
 static void open_siblings(struct kin_dev *dev)
@@ -117,8 +153,10 @@ int kin_open(struct usb_ctx *usb, const char *serial, int index, const struct ki
     dev->desc = list[pick];
     if (set) dev->set = *set; else kin_settings_default(&dev->set);
     atomic_init(&dev->gone, 0);
+    dev->wake_fd = eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
+    if (dev->wake_fd < 0) { int e = -errno; LOG_E("kinect", "eventfd: %s", strerror(-e)); return e; }
     int r = usb_open(usb, &dev->desc.camera, &dev->cam);
-    if (r) { LOG_E("kinect", "camera open: %s", usb_strerror(r)); return r; }
+    if (r) { LOG_E("kinect", "camera open: %s", usb_strerror(r)); close(dev->wake_fd); dev->wake_fd = -1; return r; }
     r = usb_detach_kernel(dev->cam, KIN_CAM_IFACE); /* gspca_kinect */
     if (r < 0) goto fail;
     dev->kernel_detached = r == 1;
@@ -164,6 +202,8 @@ void kin_close(struct kin_dev *dev)
 {
     if (!dev) return;
     if (dev->cam) kin_stop_streams(dev);
+    if (dev->wake_fd >= 0) close(dev->wake_fd);
+    dev->wake_fd = -1;
     for (int i = 0; i < 2; i++) {
         if (dev->s[i].iso) usb_iso_free(dev->s[i].iso);
         dev->s[i].iso = NULL;
@@ -232,6 +272,22 @@ int kin_frame_get(struct kin_dev *dev, int stream, struct kin_frame *f)
     f->info = &s->pool.info[slot];
     f->mode = s->mode;
     return 0;
+}
+
+int kin_frame_wait(struct kin_dev *dev, int other_fd, int timeout_ms)
+{
+    if (atomic_load(&dev->gone)) return -ENODEV;
+    struct pollfd pf[2] = { { dev->wake_fd, POLLIN, 0 }, { other_fd, POLLIN, 0 } };
+    int r = poll(pf, other_fd >= 0 ? 2 : 1, timeout_ms);
+    if (r < 0) return errno == EINTR ? -EINTR : -errno;
+    if (pf[0].revents & POLLIN) {
+        uint64_t n;
+        ssize_t rd = read(dev->wake_fd, &n, sizeof n); /* reset: the frames are on the rings already */
+        (void)rd;
+    }
+    if (atomic_load(&dev->gone)) return -ENODEV;
+    if (r == 0) return -ETIMEDOUT;
+    return (pf[0].revents & POLLIN) ? 0 : 1;
 }
 
 void kin_frame_release(struct kin_dev *dev, int stream, const struct kin_frame *f)

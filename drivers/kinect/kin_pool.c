@@ -3,7 +3,9 @@
 #include "core/clock.h"
 
 #include <errno.h>
+#include <stdint.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "core/log.h"
 
@@ -12,6 +14,7 @@ static uint32_t pow2_at_least(uint32_t n) { uint32_t c = 2; while (c < n) c <<= 
 int kin_pool_init(struct kin_pool *p, uint32_t n, uint32_t slot_bytes, struct avb_arena *a)
 {
     memset(p, 0, sizeof *p);
+    p->wake_fd = -1;
     if (n < 2 || n > 64 || !slot_bytes) {
         LOG_E("kinect", "frame pool: %u slots of %u bytes (2..64 slots needed)", n, slot_bytes);
         return -EINVAL;
@@ -51,6 +54,14 @@ void kin_pool_deliver(struct kin_pool *p, uint8_t *buf, const struct kin_frame_i
     p->info[s].t_ready_ns = avb_now_ns(); /* latency figures: frame ready -> consumer done */
     if (avb_ring_push(&p->full, &s)) /* cannot happen: the ring holds every slot */
         LOG_E("kinect", "frame pool: full ring overflow (slot %d)", (int)s);
+    if (p->wake_fd >= 0) kin_pool_wake(p->wake_fd);
+}
+
+void kin_pool_wake(int fd)
+{
+    const uint64_t one = 1;
+    ssize_t w = write(fd, &one, sizeof one); /* EAGAIN only if the counter is near 2^64: still readable */
+    (void)w;
 }
 
 int kin_pool_get(struct kin_pool *p)

@@ -6,7 +6,10 @@
  * pushes the older ones back on the `free` ring (counted stale: the oldest frames are the ones
  * dropped when the consumer is behind), kin_pool_release pushes the slot it held. Both rings hold
  * n entries, so pushes never fail. When no slot is free the producer gets NULL and the state
- * machine counts frames_no_slot. kin_pool_reset only while neither thread uses the pool. */
+ * machine counts frames_no_slot. kin_pool_reset only while neither thread uses the pool.
+ * Wake-up: when wake_fd >= 0 (an eventfd, set by the owner after init; kin_dev shares one between
+ * its two streams) every delivery adds 1 to it, after the slot is on the full ring, so a consumer
+ * blocked in poll() on it wakes with the frame already there (kin_frame_wait). */
 #ifndef AVB_KIN_POOL_H
 #define AVB_KIN_POOL_H
 #include <stdatomic.h>
@@ -23,6 +26,7 @@ struct kin_pool {
     int32_t *full_store, *free_store;
     struct avb_ring full, free;
     _Atomic uint32_t stale;
+    int wake_fd;            /* -1: nobody to wake */
 };
 
 int kin_pool_init(struct kin_pool *p, uint32_t n, uint32_t slot_bytes, struct avb_arena *a);
@@ -32,6 +36,8 @@ uint8_t *kin_pool_acquire(struct kin_pool *p);
 void kin_pool_deliver(struct kin_pool *p, uint8_t *buf, const struct kin_frame_info *info);
 /* Consumer side: slot index of the newest full frame, or -EAGAIN. */
 int kin_pool_get(struct kin_pool *p);
+/* Adds 1 to an eventfd (the wake-up of kin_pool_deliver; also used for "device gone"). */
+void kin_pool_wake(int fd);
 void kin_pool_release(struct kin_pool *p, int slot);
 static inline uint8_t *kin_pool_slot(const struct kin_pool *p, int slot) { return p->mem + (size_t)slot * p->slot_bytes; }
 #endif

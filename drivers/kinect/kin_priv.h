@@ -38,6 +38,7 @@ struct kin_dev {
     uint32_t alt_tag;    /* audio-device motor command tag */
     int kernel_detached;
     _Atomic int gone;
+    int wake_fd;         /* eventfd: frames delivered or device gone (kin_frame_wait) */
     uint32_t iso_slot;
     struct kin_strm s[2];
     /* DMA-safe command buffers inside the device (like the kernel driver's struct sd) */

@@ -90,7 +90,7 @@ static void finish_frame(struct kin_sm *sm, uint32_t ts)
     }
     sm->state = KIN_SM_GAP;
     sm->idx = 0;
-    if (!sm->buf) { sm->st.frames_no_slot++; sm->st.frames_dropped++; return; }
+    if (!sm->buf) { sm->st.frames_no_slot++; return; } /* counted there only, never also as dropped */
     if (f->damaged && sm->policy == KIN_DAMAGE_DROP) { sm->st.frames_dropped++; return; } /* slot reused */
     if (f->damaged) sm->st.frames_damaged++; else sm->st.frames_complete++;
     sm->sink.deliver(sm->sink.ctx, sm->buf, f);

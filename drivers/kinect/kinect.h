@@ -97,8 +97,10 @@ struct kin_stream_stats {
     uint32_t pkts_idle;     /* zero-length iso packets (idle microframes) */
     uint32_t pkts_hunting;  /* discarded while waiting for a start of frame */
     uint32_t pkts_usb_err;  /* per-packet USB status != 0 */
-    uint32_t frames_complete, frames_damaged, frames_dropped;
-    uint32_t frames_no_slot;  /* dropped because every slot was queued or held (consumer behind) */
+    uint32_t frames_complete, frames_damaged;
+    uint32_t frames_dropped;  /* abandoned (resync, stop mid-frame) or damaged under KIN_DAMAGE_DROP */
+    uint32_t frames_no_slot;  /* not stored because every slot was queued or held (consumer behind);
+                                 not also in frames_dropped: each lost frame is counted once */
     uint32_t frames_stale;    /* delivered but overtaken by a newer one before the consumer took it */
     uint32_t resyncs;
 };
@@ -164,6 +166,11 @@ int kin_open(struct usb_ctx *usb, const char *serial, int index, const struct ki
              enum kin_mode_id depth_mode, enum kin_mode_id video_mode, struct avb_arena *arena,
              struct kin_dev **out);
 void kin_close(struct kin_dev *dev);
+/* Arena bytes kin_open takes for these settings and modes, alignment included (an upper bound:
+ * with iso_slot = 0 the endpoint's packet size is taken as the USB 2.0 maximum, 3072). E.g. the
+ * defaults (16 x 16 x 1920 iso, 4 slots) with 11-bit depth and Bayer: about 6.5 MB, of which 1.8 MB
+ * are the 640x480 registration tables, 2.9 MB frame slots and 1.6 MB iso buffers. */
+size_t kin_arena_bytes(const struct kin_settings *s, enum kin_mode_id depth_mode, enum kin_mode_id video_mode);
 const struct kin_desc *kin_dev_desc(const struct kin_dev *dev);
 const struct kin_calib *kin_calibration(const struct kin_dev *dev);
 /* The mm / registration tables built at open for an 11-bit depth mode (kin_reg.h), or NULL. */
@@ -178,6 +185,12 @@ int kin_poll(struct kin_dev *dev, int timeout_ms);
  * -EAGAIN. The frame stays valid until kin_frame_release. */
 int kin_frame_get(struct kin_dev *dev, int stream, struct kin_frame *out);
 void kin_frame_release(struct kin_dev *dev, int stream, const struct kin_frame *f);
+/* Consumer thread: blocks until a frame was delivered on either stream since the last call (then
+ * kin_frame_get has it), other_fd (-1: none; e.g. avb_sig_fd()) is readable, the device leaves or
+ * timeout_ms passes (-1: forever). Returns 0 (frames), 1 (other_fd), -ETIMEDOUT, -ENODEV, -EINTR.
+ * No polling: the event thread's delivery writes an eventfd (kin_pool.h). A frame delivered while
+ * the consumer runs makes the next call return at once, so no frame waits for a timeout. */
+int kin_frame_wait(struct kin_dev *dev, int other_fd, int timeout_ms);
 /* Latest published counters (any one thread). */
 void kin_stats(struct kin_dev *dev, int stream, struct kin_stream_stats *out);
 int kin_dev_gone(const struct kin_dev *dev);

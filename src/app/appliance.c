@@ -13,7 +13,6 @@
 
 #define M "run"
 #define POLL_MS 50          /* event thread: one libusb wait at most this long, then re-check stop */
-#define IDLE_SLEEP_NS 500000 /* processing thread: nap when no stream has a new frame */
 
 static enum kin_mode_id depth_mode_of(const struct avb_kinect_settings *k)
 {
@@ -30,7 +29,15 @@ int avb_app_open(struct avb_app *app, const struct avb_settings *s, const struct
     app->cfg = s;
     app->max_frames = (uint32_t)s->run.max_frames;
     app->idle_ms = s->run.idle_timeout_ms;
-    app->arena_bytes = AVB_APP_ARENA_BASE_BYTES;
+    struct kin_settings ks;
+    kin_settings_default(&ks);
+    ks.iso_xfers = (uint16_t)s->kinect.transfers;
+    ks.iso_pkts = (uint16_t)s->kinect.packets_per_transfer;
+    ks.frame_slots = (uint8_t)s->kinect.frame_slots;
+    ks.damage_policy = s->kinect.damaged_frames == AVB_DAMAGED_MARK ? KIN_DAMAGE_MARK : KIN_DAMAGE_DROP;
+    ks.open_motor = s->kinect.led != AVB_LED_KEEP;
+    size_t kin_bytes = kin_arena_bytes(&ks, depth_mode_of(&s->kinect), video_mode_of(&s->kinect));
+    app->arena_bytes = kin_bytes + AVB_APP_ARENA_SLACK_BYTES;
     struct rn_config rc = { .faces = &s->faces, .blend = &s->blend, .w = PRE_W, .h = PRE_H, .kinect = 1,
                             .pre_outputs = io ? io->pre_outputs : 0 };
     size_t rn_bytes = 0;
@@ -51,13 +58,6 @@ int avb_app_open(struct avb_app *app, const struct avb_settings *s, const struct
     if (io && io->tap) usb_set_tap(app->usb, io->tap, io->tapctx);
     if (io && io->pre_open && (r = io->pre_open(io->tapctx, app->usb, s)) != 0) return r;
 
-    struct kin_settings ks;
-    kin_settings_default(&ks);
-    ks.iso_xfers = (uint16_t)s->kinect.transfers;
-    ks.iso_pkts = (uint16_t)s->kinect.packets_per_transfer;
-    ks.frame_slots = (uint8_t)s->kinect.frame_slots;
-    ks.damage_policy = s->kinect.damaged_frames == AVB_DAMAGED_MARK ? KIN_DAMAGE_MARK : KIN_DAMAGE_DROP;
-    ks.open_motor = s->kinect.led != AVB_LED_KEEP;
     r = kin_open(app->usb, s->kinect.serial[0] ? s->kinect.serial : NULL, s->kinect.index, &ks,
                  depth_mode_of(&s->kinect), video_mode_of(&s->kinect), &app->arena, &app->dev);
     if (r) return r;
@@ -70,7 +70,8 @@ int avb_app_open(struct avb_app *app, const struct avb_settings *s, const struct
     }
     rc.reg = kin_registration(app->dev);
     if ((r = rn_open(&rc, &app->arena, &app->rn)) != 0) return r;
-    LOG_D(M, "arena: %zu of %zu bytes used at init", app->arena.used, app->arena_bytes);
+    LOG_I(M, "arena: %.1f MiB mapped (driver %.1f, stages %.1f), %.1f MiB used at init", app->arena_bytes / 1048576.0,
+          kin_bytes / 1048576.0, rn_bytes / 1048576.0, app->arena.used / 1048576.0);
     return 0;
 }
 
@@ -124,6 +125,23 @@ int avb_app_format_stats(const struct avb_app_stats *st, const struct avb_app_st
                     st->video_frames, (st->video_frames - prev->video_frames) / interval, lost, bad,
                     d->frames_damaged + v->frames_damaged, damaged_dropped, behind, dlat,
                     st->lat_max_ns[0] / 1e3, vlat, st->lat_max_ns[1] / 1e3);
+}
+
+/* Processing thread, nothing to do: block until a frame is delivered (the driver's eventfd), a stop
+ * is requested (the signal eventfd), the device leaves, or the next deadline (statistics line, idle
+ * timeout) comes. No periodic wake-ups. */
+static void wait_for_frame(struct avb_app *app, uint64_t now, uint64_t t_last_frame, uint64_t t_next_stats)
+{
+    uint64_t deadline = UINT64_MAX;
+    if (app->idle_ms > 0) deadline = t_last_frame + (uint64_t)app->idle_ms * 1000000ull + 1000000ull;
+    if (t_next_stats && t_next_stats < deadline) deadline = t_next_stats;
+    int ms = -1;
+    if (deadline != UINT64_MAX) {
+        uint64_t left = deadline > now ? deadline - now : 0;
+        ms = (int)((left + 999999ull) / 1000000ull); /* round up: never wake before the deadline */
+    }
+    app->stats.waits++;
+    kin_frame_wait(app->dev, avb_sig_fd(), ms);
 }
 
 /* The stage runner's result of one video frame: statistics, then the caller's hook. */
@@ -237,10 +255,7 @@ int avb_app_run(struct avb_app *app, const struct avb_app_hooks *hooks, int prin
             LOG_I(M, "no frame for %d ms: end of input", app->idle_ms);
             break;
         }
-        if (!got && !app->fifo) {
-            struct timespec ts = { 0, IDLE_SLEEP_NS };
-            nanosleep(&ts, NULL);
-        }
+        if (!got && !app->fifo) wait_for_frame(app, now, t_last_frame, interval ? t_next_stats : 0);
     }
     atomic_store_explicit(&et.stop, 1, memory_order_release);
     if (!app->fifo) pthread_join(th, NULL);
@@ -251,6 +266,8 @@ int avb_app_run(struct avb_app *app, const struct avb_app_hooks *hooks, int prin
         char line[320];
         avb_app_format_stats(st, NULL, (avb_now_ns() - t_start) / 1e9, 0, line, sizeof line);
         LOG_I(M, "total: %s", line);
+        double secs = (avb_now_ns() - t_start) / 1e9;
+        LOG_I(M, "processing thread blocked %u times for a frame (%.1f/s)", st->waits, secs > 0 ? st->waits / secs : 0.0);
     }
     return result;
 }

@@ -4,7 +4,7 @@
  * pools); the calling thread is the processing thread: it takes the newest frame of each stream
  * (older ones are dropped and counted by the driver) and hands it to the stage runner
  * (runner/runner.h), which runs every stage and publishes the result; the appliance keeps the
- * threads, timing, statistics and the caller's hooks. Memory: one arena of AVB_APP_ARENA_BYTES obtained once at
+ * threads, timing, statistics and the caller's hooks. Memory: one arena (sized below) obtained once at
  * avb_app_open, sealed before streaming starts, so nothing is allocated while frames flow.
  * The loop ends on SIGINT/SIGTERM, after max_frames depth frames, when the device leaves, or when no
  * frame has arrived for idle_ms (replays end that way). */
@@ -19,9 +19,11 @@
 #include "runner/runner.h"
 #include "usb/usb.h"
 
-/* The arena: this much for the driver (iso buffers, frame slots, rings, registration tables), plus
- * what the stage runner says it needs (rn_arena_bytes: preprocess, models, meshes). */
-#define AVB_APP_ARENA_BASE_BYTES (24u << 20)
+/* The arena: what the driver says it takes for the [kinect] settings (kin_arena_bytes: iso buffers
+ * = transfers x packets x slot, frame slots, rings, registration tables), plus what the stage
+ * runner says it needs (rn_arena_bytes: preprocess, models, meshes), plus this slack. The figures
+ * are logged at open ("arena: ... MiB mapped"). */
+#define AVB_APP_ARENA_SLACK_BYTES (256u << 10)
 
 struct avb_app;
 struct avb_app_hooks {
@@ -44,6 +46,7 @@ struct avb_app_stats {
     uint32_t faces_seen;                     /* distinct track ids seen */
     uint32_t blend_frames;                   /* frames the blendshape meshes were evaluated */
     uint64_t blend_sum_ns, blend_max_ns;
+    uint32_t waits;                          /* times the processing thread blocked for a frame */
 };
 
 struct avb_app {

@@ -1,6 +1,8 @@
 /* test_kin_dev.c — streams end to end over the fake backend: start order, frames through the
  * pool, stop/cancel, device gone, and no allocation on the packet/frame path (malloc wrapped). */
 #include <errno.h>
+#include <sys/eventfd.h>
+#include <unistd.h>
 #include <stdlib.h>
 
 #include "../support/test.h"
@@ -132,6 +134,36 @@ TEST(frames_flow_to_the_consumer_without_allocation)
     kin_close(dev);
 }
 
+/* The consumer blocks on the driver's eventfd: nothing before a delivery, ready after one, drained
+ * by the wait itself; another fd wakes it too. kin_open takes no more than kin_arena_bytes says. */
+TEST(frame_wait_and_arena_figure)
+{
+    fx_1414();
+    struct kin_settings s = fx_settings();
+    size_t used0 = fx_arena.used;
+    dev = NULL;
+    CHECK_EQ_INT(kin_open(NULL, NULL, 0, &s, KIN_DEPTH_11BIT, KIN_VIDEO_BAYER, &fx_arena, &dev), 0);
+    if (!dev) SKIP("open failed");
+    size_t used = fx_arena.used - used0, bound = kin_arena_bytes(&s, KIN_DEPTH_11BIT, KIN_VIDEO_BAYER);
+    NOTE("kin_open took %zu bytes, kin_arena_bytes says %zu", used, bound);
+    CHECK(used <= bound);
+    CHECK(used >= bound / 2); /* a bound, not a guess: the iso slot bound (3072) is the only slack */
+    CHECK_EQ_INT(kin_start_streams(dev), 0);
+    CHECK_EQ_INT(kin_frame_wait(dev, -1, 0), -ETIMEDOUT);
+    uint8_t dseq = 3;
+    queue_frame(kin_mode_get(KIN_DEPTH_11BIT), NULL, 0, &dseq, 1000);
+    for (int i = 0; i < 100 && fake_iso_queued(0x82); i++) kin_poll(dev, 10);
+    CHECK_EQ_INT(kin_frame_wait(dev, -1, 1000), 0);
+    struct kin_frame f;
+    CHECK_EQ_INT(kin_frame_get(dev, KIN_STREAM_DEPTH, &f), 0);
+    kin_frame_release(dev, KIN_STREAM_DEPTH, &f);
+    CHECK_EQ_INT(kin_frame_wait(dev, -1, 0), -ETIMEDOUT); /* the wake-up was consumed */
+    int other = eventfd(1, EFD_CLOEXEC);
+    CHECK_EQ_INT(kin_frame_wait(dev, other, 1000), 1);
+    close(other);
+    kin_close(dev);
+}
+
 TEST(device_gone_while_streaming)
 {
     CHECK_EQ_INT(open_streams(KIN_DEPTH_11BIT, KIN_MODE_NONE), 0);
@@ -221,6 +253,7 @@ int main(void)
     if (!getenv("TEST_VERBOSE")) avb_log_threshold = -1;
     RUN(start_submits_iso_then_writes_registers);
     RUN(frames_flow_to_the_consumer_without_allocation);
+    RUN(frame_wait_and_arena_figure);
     RUN(device_gone_while_streaming);
     RUN(unasked_cancellation_means_disconnect);
     RUN(high_res_ir_quirk_and_refusal);

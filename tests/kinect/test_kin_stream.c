@@ -323,6 +323,7 @@ TEST(no_free_slot_counts_and_keeps_sync)
     feed_frame(1); /* slot still held by the consumer */
     CHECK_EQ_INT(n_got, 1);
     CHECK_EQ_INT(sm.st.frames_no_slot, 1);
+    CHECK_EQ_INT(sm.st.frames_dropped, 0); /* one lost frame, one counter */
     t_release(got_buf[0]);
     feed_frame(2);
     CHECK_EQ_INT(n_got, 2);
