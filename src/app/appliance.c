@@ -44,14 +44,11 @@ int avb_app_open(struct avb_app *app, const struct avb_settings *s, const struct
     int r = rn_arena_bytes(&rc, &rn_bytes);
     if (r) { LOG_E(M, "the stage runner cannot be sized (faces.enabled = false runs without models)"); return r; }
     app->arena_bytes += rn_bytes;
-    /* One mapping for the whole steady state; MAP_POPULATE prefaults it (no page faults later). */
-    app->arena_mem = mmap(NULL, app->arena_bytes, PROT_READ | PROT_WRITE,
-                          MAP_PRIVATE | MAP_ANONYMOUS | MAP_POPULATE, -1, 0);
-    if (app->arena_mem == MAP_FAILED) {
-        app->arena_mem = NULL;
-        LOG_E(M, "cannot map the %zu MiB arena: %s", app->arena_bytes >> 20, strerror(errno));
-        return -ENOMEM;
-    }
+    /* One mapping for the whole steady state, on huge pages where the kernel gives them, prefaulted
+     * (no page faults later). */
+    size_t want = app->arena_bytes;
+    app->arena_mem = avb_arena_map(want, &app->arena_bytes);
+    if (!app->arena_mem) return -ENOMEM;
     avb_arena_init(&app->arena, "appliance", app->arena_mem, app->arena_bytes);
     r = usb_init(&app->usb);
     if (r) { LOG_E(M, "USB init failed: %s", usb_strerror(r)); return r; }
@@ -276,7 +273,7 @@ void avb_app_close(struct avb_app *app)
 {
     if (app->dev) kin_close(app->dev);
     if (app->usb) usb_exit(app->usb);
-    if (app->arena_mem) munmap(app->arena_mem, app->arena_bytes);
+    avb_arena_unmap(app->arena_mem, app->arena_bytes);
     app->dev = NULL;
     app->usb = NULL;
     app->arena_mem = NULL;

@@ -1,6 +1,8 @@
 #include "core/arena.h"
 #include "core/log.h"
+#include <errno.h>
 #include <string.h>
+#include <sys/mman.h>
 
 void avb_arena_init(struct avb_arena *a, const char *name, void *mem, size_t size)
 {
@@ -44,4 +46,31 @@ void avb_arena_reset(struct avb_arena *a)
 {
     a->used = 0;
     a->sealed = 0;
+}
+
+#define HUGE_PAGE (2u << 20)
+
+void *avb_arena_map(size_t size, size_t *mapped)
+{
+    size_t len = (size + HUGE_PAGE - 1) & ~(size_t)(HUGE_PAGE - 1);
+    uint8_t *raw = mmap(NULL, len + HUGE_PAGE, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (raw == MAP_FAILED) {
+        LOG_E("arena", "cannot map %zu MiB: %s", len >> 20, strerror(errno));
+        return NULL;
+    }
+    /* keep the 2 MiB-aligned part only, so every huge page of it can be a huge page */
+    uint8_t *mem = (uint8_t *)(((uintptr_t)raw + HUGE_PAGE - 1) & ~(uintptr_t)(HUGE_PAGE - 1));
+    if (mem > raw) munmap(raw, (size_t)(mem - raw));
+    if (mem + len < raw + len + HUGE_PAGE) munmap(mem + len, (size_t)(raw + len + HUGE_PAGE - (mem + len)));
+#ifdef MADV_HUGEPAGE
+    madvise(mem, len, MADV_HUGEPAGE); /* a hint: refused (no THP) it changes nothing else */
+#endif
+    memset(mem, 0, len);              /* prefault */
+    *mapped = len;
+    return mem;
+}
+
+void avb_arena_unmap(void *mem, size_t mapped)
+{
+    if (mem) munmap(mem, mapped);
 }

@@ -28,5 +28,13 @@ void avb_arena_seal(struct avb_arena *a);
 void avb_arena_reset(struct avb_arena *a);
 static inline size_t avb_arena_free_bytes(const struct avb_arena *a) { return a->size - a->used; }
 
+/* Memory for an arena: one private anonymous mapping of at least `size` bytes, 2 MiB aligned and
+ * marked for transparent huge pages (madvise: with THP in "madvise" or "always" mode the large
+ * read-mostly tables — the landmark leaves, 33 MB read at random — need 17 TLB entries instead of
+ * 8,000), then prefaulted (every page written now, so none faults in the loop). Returns NULL
+ * (logged) on failure; *mapped gets the mapping's size for avb_arena_unmap. Init time only. */
+void *avb_arena_map(size_t size, size_t *mapped);
+void avb_arena_unmap(void *mem, size_t mapped);
+
 #define AVB_ARENA_NEW(a, type, n, tag) ((type *)avb_arena_alloc((a), sizeof(type) * (size_t)(n), _Alignof(type), (tag)))
 #endif

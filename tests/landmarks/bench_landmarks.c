@@ -25,9 +25,10 @@ static const char *shared_data(void)
 static struct lm_model *load_timed(const char *path, void **mem, size_t *need, double ms[3])
 {
     struct lm_model *m = NULL;
-    if (lm_model_arena_bytes(path, need) != 0 || !(*mem = malloc(*need)))
-        return NULL;
-    memset(*mem, 0x5A, *need);                        /* pre-touched, like the appliance arena */
+    size_t mapped;
+    if (lm_model_arena_bytes(path, need) != 0 || !(*mem = avb_arena_map(*need, &mapped)))
+        return NULL;                                  /* the appliance's mapping: huge pages, prefaulted */
+    *need = mapped;
     for (int i = 0; i < 3; i++) {
         struct avb_arena a;
         avb_arena_init(&a, "bench", *mem, *need);
@@ -114,7 +115,7 @@ int main(void)
            set.dlib_us_pass / fx_pass, set.dlib_us_warm / fx_warm, set.dlib_us_pass / fl_pass,
            set.dlib_us_warm / fl_warm);
     lmt_free(&set);
-    free(fmem);
-    free(rmem);
+    avb_arena_unmap(fmem, fneed);
+    avb_arena_unmap(rmem, rneed);
     return 0;
 }

@@ -1,12 +1,13 @@
 # Landmark tests (tests/landmarks): unit tests on synthetic models and the converted blob, and the
-# dlib oracle comparison on ../shared/data/faces. lm_oracle is the C++ dlib side (a test tool).
+# dlib oracle comparison on ../shared/data/faces. lm_oracle is the C++ dlib side (a test tool; dlib is
+# header-only here, so -O3 -DNDEBUG builds dlib itself that way: the peer of the benchmark).
 LM_ORACLE := $(B)/tools/lm_oracle
 EXTRA_TEST += $(LM_ORACLE)
 tests_landmarks_CFLAGS += -DLM_BUILD_DIR='"$(B)"' -DLM_DAT_PATH='"$(LM_DAT)"'
 
 $(LM_ORACLE): tests/landmarks/lm_oracle.cpp
 	@mkdir -p $(@D)
-	$(CXX) -std=c++17 $(OPT) -Wall -Wextra -Werror $$(pkg-config --cflags dlib-1 opencv4) -o $@ $< \
+	$(CXX) -std=c++17 -O3 -DNDEBUG -Wall -Wextra -Werror $$(pkg-config --cflags dlib-1 opencv4) -o $@ $< \
 	    $$(pkg-config --libs dlib-1 opencv4)
 
 TESTS += test_landmarks
