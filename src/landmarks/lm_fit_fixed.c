@@ -7,7 +7,7 @@
  *  2. Pool pixels: p = box(sR*delta + cur[anchor]) in pixel Q16, rounded like dlib (floor(v + 0.5));
  *     outside the image reads 0. The box map is folded into sR (M = diag(bw, bh) * sR) and into the
  *     68 anchor positions, so each feature costs 4 multiplies and no division.
- *  3. Trees: all leaf indices first (features and splits of the cascade stay in L1/L2), then the
+ *  3. Trees: all leaf indices first (splits prefetched 8 trees ahead: in the loop they are cold), then the
  *     leaves (int16 at their own Q s_l) are summed into an int32 accumulator at the cascade's Q q_c
  *     (leaf * 2^(q_c - s_l)), with a software prefetch a few trees ahead: the leaves are the only
  *     large stream (2 MB per face) and each is read once.
@@ -22,6 +22,8 @@
 #define LM_PREFETCH_AHEAD 12   /* trees ahead: 12 x 272-byte leaves in flight (no prefetch: 440-500 us/face,
                                   4: ~300-350, 8-24: ~270 on the 2-core EPYC host) */
 
+#define LM_SPLIT_AHEAD 8      /* trees ahead for the split prefetch */
+
 static inline int64_t clamp64(int64_t v, int64_t lim) { return v > lim ? lim : v < -lim ? -lim : v; }
 
 static void leaves_of_cascade(const struct lm_model *m, int c, const uint8_t *feat, uint8_t *leaf)
@@ -29,6 +31,13 @@ static void leaves_of_cascade(const struct lm_model *m, int c, const uint8_t *fe
     const struct lm_split *sp = m->split + (size_t)c * m->trees * m->nodes;
     const int depth = m->depth, nodes = m->nodes;
     for (int t = 0; t < m->trees; t++, sp += nodes) {
+        /* the splits are read once per frame and are cold in the loop (the other stages evict them
+         * between frames): fetch the tree LM_SPLIT_AHEAD ahead (90 bytes, 2 lines at most) */
+        if ((c * m->trees + t + LM_SPLIT_AHEAD) < m->cascades * m->trees) { /* into the next cascade too */
+            const char *pf = (const char *)(sp + LM_SPLIT_AHEAD * nodes);
+            __builtin_prefetch(pf, 0, 0);
+            __builtin_prefetch(pf + nodes * (int)sizeof *sp - 1, 0, 0);
+        }
         int i = 0;
         for (int d = 0; d < depth; d++) {
             const struct lm_split *s = &sp[i];

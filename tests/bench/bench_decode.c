@@ -20,7 +20,7 @@
 #include "core/arena.h"
 #include "core/clock.h"
 #include "core/log.h"
-#include "kinect/kin_unpack.h"
+#include "kinect/kin_decode.h"
 #include "kinect/kinect.h"
 #include "preprocess/preprocess.h"
 
@@ -85,7 +85,7 @@ int main(int argc, char **argv)
                 if (s == 0) pre_depth_frame(&pre, &f);
                 else pre_video_frame(&pre, &f);
             } else if (s == 0) {
-                kin_unpack11(f.data, f.bytes, raw, 640 * 480);
+                kin_depth_decode(NULL, f.data, f.bytes, f.info, raw, NULL, NULL); /* the one-pass unpack */
             }
             uint64_t lat = avb_now_ns() - f.info->t_ready_ns;
             if (nlat < MAXLAT) lat_us[nlat++] = (uint32_t)(lat / 1000);

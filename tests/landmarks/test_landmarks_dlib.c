@@ -2,8 +2,8 @@
  * shape_predictor on the same grey bytes and boxes), on ../shared/data/faces: 43 dlib-example faces
  * (XML boxes) + 5 LFPW faces (boxes derived from the human labels, see lm_testdata.h).
  * Checks: float path reproduces dlib's integer points exactly on >= 95% of faces; fixed path mean
- * deviation <= 0.5 px and <= 0.3% of the inter-ocular distance, max <= 2 px; NME vs the LFPW human
- * labels within 0.1% (absolute, of the IOD) of dlib's own. Figures are printed as NOTE lines. */
+ * deviation <= 0.1 px and <= 0.3% of the inter-ocular distance, max <= 2 px; NME vs the LFPW human
+ * labels within 0.1% (float) and 0.05% (fixed; absolute, of the IOD) of dlib's own. Figures are printed as NOTE lines. */
 #include "../support/test.h"
 #include "lm_testdata.h"
 #include "landmarks/lm_internal.h"
@@ -128,7 +128,7 @@ TEST(fixed_path_close_to_dlib)
     NOTE("fixed path vs dlib (integer points): mean %.4f px, mean %.4f%% of IOD, max %.2f px, %d/%d points equal",
          sum / n, 100 * sum_rel / n, maxd, equal, n);
     NOTE("fixed path vs float path (Q8, sub-pixel): mean %.4f px, max %.4f px", sum_sub / n, max_sub);
-    CHECK(sum / n <= 0.5);
+    CHECK(sum / n <= 0.1);
     CHECK(sum_rel / n <= 0.003);
     CHECK(maxd <= 2.0);
 }
@@ -162,7 +162,7 @@ TEST(nme_vs_human_labels_matches_dlib)
     nd /= k; nf /= k; nx /= k;
     NOTE("mean NME (inter-ocular, 5 LFPW faces): dlib %.3f%%, float %.3f%%, fixed %.3f%%", 100 * nd, 100 * nf, 100 * nx);
     CHECK(fabs(nf - nd) <= 0.001);
-    CHECK(fabs(nx - nd) <= 0.001);
+    CHECK(fabs(nx - nd) <= 0.0005);
     CHECK(nd < 0.05);                       /* sanity: dlib itself is ~2% on these training faces */
 }
 
