@@ -19,8 +19,11 @@ const char *kin_decode_simd_name(void) { return AVB_SIMD_NAME; }
 static void unpack_groups_scalar(const uint8_t *in, uint16_t *out, int groups)
 {
     for (int g = 0; g < groups; g++, in += 11, out += 8) {
-        uint64_t hi = 0;
-        for (int i = 0; i < 8; i++) hi = hi << 8 | in[i];
+        uint64_t hi;
+        memcpy(&hi, in, 8); /* one load; the bit stream is MSB-first: big-endian */
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+        hi = __builtin_bswap64(hi);
+#endif
         uint32_t lo = (uint32_t)in[8] << 16 | (uint32_t)in[9] << 8 | in[10];
         out[0] = (uint16_t)(hi >> 53);
         out[1] = (uint16_t)(hi >> 42 & 0x7FF);

@@ -37,6 +37,17 @@ loop_runs four "$B/test-data/loop4-150.pcap" 140
 /usr/bin/time -f "%M %e" -o "$T/rss_one" "$B/avatarbox" run --frames 1 --set run.stats_interval_ms=0 >/dev/null 2>&1 || true
 RUN_RSS_MB=$(awk '{ printf "%.0f", $1 / 1024 }' "$T/rss_full")
 RUN1_S=$(awk '{ print $2 }' "$T/rss_one")
+# the kiosk binary (make BOARD=host-kiosk: libc and libusb only), when it was built
+KIOSK=$B/host-kiosk/avatarbox
+if [ -x "$KIOSK" ]; then
+    export AVATARBOX_REPLAY_LIB="$PWD/$B/libusb-replay.so"
+    /usr/bin/time -f "%M %e" -o "$T/krss_full" "$KIOSK" run --set run.stats_interval_ms=0 >/dev/null 2>&1 || true
+    /usr/bin/time -f "%M %e" -o "$T/krss_one" "$KIOSK" run --frames 1 --set run.stats_interval_ms=0 >/dev/null 2>&1 || true
+    K_RSS="$(awk '{ printf "%.0f", $1 / 1024 }' "$T/krss_full") MB"
+    K_RUN1="$(awk '{ printf "%.0f", $2 * 1000 }' "$T/krss_one") ms"
+else
+    K_RSS="not built (make BOARD=host-kiosk)"; K_RUN1=$K_RSS
+fi
 
 # ---- peers ----
 echo "bench_report: decode vs libfreenect (bench_decode.sh)"
@@ -103,10 +114,14 @@ below.
 | peak RSS of \`avatarbox run\` (default capture, to the end) | $RUN_RSS_MB MB | 64 MB |
 | peak RSS of \`bench_loop\` (the loop in one process, no re-exec, no OpenCV) | $(calc "%.0f" "$(o rss_kb) / 1024") MB | |
 | \`avatarbox run --frames 1\` whole command (start, re-exec under the shim, models, first frame, exit) | $(calc "%.0f" "$RUN1_S * 1000") ms | 150 ms |
+| peak RSS of the kiosk binary \`$B/host-kiosk/avatarbox run\` (default capture, to the end) | $K_RSS | 64 MB |
+| kiosk binary \`run --frames 1\` whole command | $K_RUN1 | 150 ms |
 | bench_loop: process start -> first result published (includes the replay's first frame at 30 fps) | $(o first_result_ms) ms | |
 
-The arena is sized from the settings and the stages (\`arena: ... MiB mapped\` at start); RSS
-above it is the replay shim's capture mapping and the shared libraries.
+The arena is sized from the settings and the stages (\`arena: ... MiB mapped\` at start: about
+50 MiB, of which 33.5 MB are the landmark model); RSS above it is the replay shim's mapping of the
+whole capture (about 120 MB for these captures) and, for the host binary, the OpenCV libraries it
+loads twice (once before the re-exec under the shim). "Whole command" times include the exit.
 
 ## Peers, same run
 

@@ -139,6 +139,17 @@ int main(void)
      * decoders) vs the one-pass decoders (what it runs now), best of 30 (the host is shared). */
     static uint16_t mm2[640 * 480], regd[640 * 480];
     static uint8_t luma[640 * 480], avg[640 * 480];
+    double ub[2] = { 1e9, 1e9 };
+    for (int r = 0; r < 30; r++) {
+        uint64_t t1 = avb_now_ns();
+        kin_unpack11(packed, sizeof packed, px, 640 * 480);
+        uint64_t t2 = avb_now_ns();
+        kin_depth_decode(NULL, packed, sizeof packed, NULL, px, NULL, NULL);
+        uint64_t t3 = avb_now_ns();
+        if ((t2 - t1) / 1e6 < ub[0]) ub[0] = (t2 - t1) / 1e6;
+        if ((t3 - t2) / 1e6 < ub[1]) ub[1] = (t3 - t2) / 1e6;
+    }
+    printf("unpack only (raw) per frame: reference %.3f ms   decoder (%s) %.3f ms\n", ub[0], kin_decode_simd_name(), ub[1]);
     double best[6] = { 1e9, 1e9, 1e9, 1e9, 1e9, 1e9 };
     for (int r = 0; r < 30; r++) {
         uint64_t t1 = avb_now_ns();
