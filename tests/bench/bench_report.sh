@@ -71,6 +71,7 @@ cpu_pct() { calc "%.1f" "$1 / 33333.3 * 100"; }
 ms() { calc "%.2f" "$1 / 1000"; }
 LM_OURS=$(lmrow "ours fixed"); LM_DLIB=$(lmrow "dlib 19.24")
 LM_PASS=${LM_OURS%% *}; LM_DLIB_PASS=${LM_DLIB%% *}
+LM_COLD=$(sed -n 's/.*cold caches before each fit.*median \([0-9.]*\) us.*/\1/p' "$T/lm")
 RAW=$(dec raw); FULL=$(dec full)
 {
 cat <<EOF
@@ -130,7 +131,12 @@ loads twice (once before the re-exec under the shim). "Whole command" times incl
 | decode "raw" over the shim, frames/s (11-bit -> u16, Bayer) | $(echo "$RAW" | cut -d' ' -f1) | $(echo "$RAW" | cut -d' ' -f2) (libfreenect 0.5.3) | $(echo "$RAW" | cut -d' ' -f3) | 2x |
 | decode "full" over the shim, frames/s (registered mm, RGB; ours also both greys) | $(echo "$FULL" | cut -d' ' -f1) | $(echo "$FULL" | cut -d' ' -f2) (libfreenect 0.5.3) | $(echo "$FULL" | cut -d' ' -f3) | 2x |
 | landmarks per face, us ("pass") | $LM_PASS | $LM_DLIB_PASS (dlib 19.24, -O3 -DNDEBUG, lm_oracle) | $(calc "%.1fx" "$LM_DLIB_PASS / $LM_PASS") | 6x |
-| landmarks per face in the loop, us (1 face) | $(o lm_us_per_fit) | $LM_DLIB_PASS | $(calc "%.1fx" "$LM_DLIB_PASS / $(o lm_us_per_fit)") | 6x |
+| landmarks per face, us, caches evicted before each fit (bench_landmarks "cold") | ${LM_COLD:-?} | $LM_DLIB_PASS ("pass", not evicted) | $(calc "%.1fx" "$LM_DLIB_PASS / ${LM_COLD:-1}") | |
+| landmarks per face in the loop, us (1 face; cold caches, as above) | $(o lm_us_per_fit) | $LM_DLIB_PASS ("pass", not evicted) | $(calc "%.1fx" "$LM_DLIB_PASS / $(o lm_us_per_fit)") | 6x |
+
+dlib is timed by \`lm_oracle\` (a separate process, the same grey bytes and boxes); its "pass" is
+the figure to compare with ours in the loop only as a lower bound for dlib: in the loop its 65 MB of
+float leaves would meet the same cold caches as our 33 MB.
 
 Decode figures are whole-process throughput with the shim at full speed (\`bench_decode.sh\`, median
 of 3): the shim's own packet delivery is part of both sides.

@@ -80,6 +80,34 @@ static void time_path(const struct lm_model *m, const struct lmt_set *s, int use
         printf(" ");
 }
 
+/* cold = each fit after 48 MB were written (L1, L2 and the shared L3 evicted, as the other stages
+ * and other processes do between two frames of the loop): median over every face, 3 times. */
+static int cmp_dbl(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+static double time_cold(const struct lm_model *m, const struct lmt_set *s)
+{
+    enum { EVICT = 48 << 20, ROUNDS = 3 };
+    static double t[ROUNDS * LMT_MAX_CASES];
+    volatile uint8_t *ev = malloc(EVICT);
+    long sink = 0;
+    int n = 0;
+    if (!ev) return 0;
+    for (int r = 0; r < ROUNDS; r++)
+        for (int i = 0; i < s->n; i++) {
+            for (size_t k = 0; k < EVICT; k += 64) ev[k]++;
+            uint64_t t0 = avb_now_ns();
+            fit(m, s, i, 0, &sink);
+            t[n++] = (double)(avb_now_ns() - t0) / 1e3;
+        }
+    free((void *)ev);
+    qsort(t, (size_t)n, sizeof t[0], cmp_dbl);
+    if (sink == 42) printf(" ");
+    return t[n / 2];
+}
+
 int main(void)
 {
     static struct lmt_set set;
@@ -111,6 +139,7 @@ int main(void)
     printf("  ours float  %8.1f  %8.1f\n", fl_pass, fl_warm);
     printf("  dlib 19.24  %8.1f  %8.1f   (dlib deserialize: %.0f ms)\n", set.dlib_us_pass, set.dlib_us_warm,
            set.dlib_load_ms);
+    printf("  ours fixed, cold caches before each fit (what the loop meets): median %.1f us\n", time_cold(fm, &set));
     printf("  speed-up vs dlib: fixed %.2fx pass, %.2fx warm; float %.2fx pass, %.2fx warm\n",
            set.dlib_us_pass / fx_pass, set.dlib_us_warm / fx_warm, set.dlib_us_pass / fl_pass,
            set.dlib_us_warm / fl_warm);
