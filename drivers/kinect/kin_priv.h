@@ -40,6 +40,7 @@ struct kin_dev {
     int kernel_detached;
     _Atomic int gone;
     _Atomic int failed;  /* -errno once a stream lost every transfer (kin_poll returns it) */
+    int wake_fd;         /* eventfd: frames delivered or device gone (kin_frame_wait) */
     uint32_t iso_slot;
     struct kin_strm s[2];
     /* DMA-safe command buffers inside the device (like the kernel driver's struct sd) */

@@ -62,7 +62,9 @@ static int exit_status(const struct avb_app *app, const struct avb_settings *s, 
 static void write_overlay(const struct avb_app *app, const char *path)
 {
     if (!app->last) return;
-    struct pv_image im = { PRE_W, PRE_H, PRE_W * 3, rn_images(app->rn)->video.rgb };
+    uint8_t *rgb = (uint8_t *)rn_video_rgb(app->rn);
+    if (!rgb) return;
+    struct pv_image im = { PRE_W, PRE_H, PRE_W * 3, rgb };
     struct pose_camera cam;
     pose_camera_kinect(&cam);
     pv_overlay_faces(&im, &app->last->faces, &cam);
@@ -134,7 +136,8 @@ int cmd_run(int argc, char **argv)
         return RUN_EXIT_FAILED;
     }
     static struct avb_app app;
-    struct avb_app_io io = { .au_csv = au_csv };
+    /* RGB of the last frame only, for the overlay */
+    struct avb_app_io io = { .au_csv = au_csv, .pre_outputs = overlay ? PRE_OUT_RGB_LAZY : 0 };
     int r = avb_app_open(&app, &s, &io);
     if (!r) {
         app.wd = &wd;

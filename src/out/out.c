@@ -177,6 +177,8 @@ static int open_gpio(struct out *o)
     return 0;
 }
 
+size_t out_arena_bytes(void) { return sizeof(struct out) + 64; }
+
 int out_open(const struct out_settings *s, struct avb_arena *a, struct out **out)
 {
     *out = NULL;

@@ -77,6 +77,8 @@ void out_faces_from_result(const struct rn_result *res, struct out_memo *memo, s
 void out_serial_budget(const struct out_serial_settings *s, int max_faces, uint32_t *need_Bps, uint32_t *line_Bps);
 
 struct out;
+/* Arena bytes out_open takes (the output state: frame buffers, encoder, links). */
+size_t out_arena_bytes(void);
 int out_open(const struct out_settings *s, struct avb_arena *a, struct out **out);
 /* NULL-safe: without an output configured nothing is started. */
 int out_start(struct out *o, struct rn *rn);

@@ -42,3 +42,8 @@ $(B)/tests/test_kin_faults: $(B)/libusb-replay.so
 TESTS += test_kin_errors
 test_kin_errors_SRCS := tests/kinect/test_kin_errors.c tests/kinect/fake_usb.c
 test_kin_errors_DEPS := kinect core
+
+# the one-pass decoders against the step-by-step reference (tests/simd builds it again with -mavx2)
+TESTS += test_kin_decode
+test_kin_decode_SRCS := tests/kinect/test_kin_decode.c
+test_kin_decode_DEPS := kinect capsynth core
