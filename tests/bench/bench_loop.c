@@ -92,11 +92,11 @@ int __wrap_lm_fit_fixed(const struct lm_model *m, const uint8_t *img, int w, int
     return r;
 }
 int __real_pose_estimate(const struct pose_model *m, const struct pose_params *p, const struct pose_camera *c,
-                         const struct lm_px_q8 *pts, const struct pose_depth *depth, struct pose_result *out);
+                         const struct lm_px_q8 *pts, const struct avb_depth *depth, struct pose_result *out);
 int __wrap_pose_estimate(const struct pose_model *m, const struct pose_params *p, const struct pose_camera *c,
-                         const struct lm_px_q8 *pts, const struct pose_depth *depth, struct pose_result *out);
+                         const struct lm_px_q8 *pts, const struct avb_depth *depth, struct pose_result *out);
 int __wrap_pose_estimate(const struct pose_model *m, const struct pose_params *p, const struct pose_camera *c,
-                         const struct lm_px_q8 *pts, const struct pose_depth *depth, struct pose_result *out)
+                         const struct lm_px_q8 *pts, const struct avb_depth *depth, struct pose_result *out)
 {
     double t0 = thread_us();
     int r = __real_pose_estimate(m, p, c, pts, depth, out);
