@@ -466,9 +466,39 @@ struct face_meas {
     q16_t sig[AU_N_MEAS];  /* uncertainty, measurement units */
 };
 
+/* The head frame for the measurements, with depth: the rigid fit of the lifted points that no
+ * expression moves (eye corners, nose bridge, nose wings and base) to the canonical model. The
+ * pose stage fits all 68 points and refines on the 2D reprojection; on a turned head the contour
+ * points (lifted off the silhouette) and the landmark model's lean to the frontal shape make it
+ * under-read the turn (about 20 of 30 degrees on the default scene), which rotates the lower face
+ * by the difference in the head frame: the mouth corners, 10..25 mm behind the nose, move
+ * sideways by 3..5 mm. Without depth, or with fewer than 6 of these points lifted, the pose's. */
+static const int8_t au_rigid_pts[] = { 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 39, 42, 45 };
+#define AU_N_RIGID ((int)sizeof au_rigid_pts)
+
+static void head_frame(const struct pose_result *ps, struct pose_result *hf)
+{
+    *hf = *ps;
+    if (ps->method != POSE_KABSCH) return;
+    mm_q4 model[AU_N_RIGID][3], meas[AU_N_RIGID][3];
+    q15_t w[AU_N_RIGID];
+    int n = 0;
+    for (int k = 0; k < AU_N_RIGID; k++) {
+        int i = au_rigid_pts[k];
+        int ok = (ps->flags[i] & POSE_PT_DEPTH) && !(ps->flags[i] & POSE_PT_OCCLUDED);
+        for (int j = 0; j < 3; j++) { model[k][j] = pose_canon68.pt_mm_q4[i][j]; meas[k][j] = ps->pt_mm_q4[i][j]; }
+        w[k] = ok ? Q15_MAX : 0;
+        n += ok;
+    }
+    if (n < 6) return;
+    if (pose_kabsch((const mm_q4 (*)[3])model, (const mm_q4 (*)[3])meas, w, AU_N_RIGID, hf->r_q30, hf->t_mm_q4, NULL) != 0) *hf = *ps;
+}
+
 static void measure_face(const struct au *au, const struct au_face_in *f, struct face_meas *fm, struct au_face_out *o)
 {
-    const struct pose_result *ps = f->pose;
+    struct pose_result hf;
+    head_frame(f->pose, &hf);
+    const struct pose_result *ps = &hf;
     int32_t h[POSE_POINTS][3];
     const struct lm_px_q8 *pts = f->pts_raw ? f->pts_raw : f->pts;
     for (int i = 0; i < POSE_POINTS; i++) point_head(au, ps, &pts[i], i, o->pt_cam_mm_q4[i], h[i]);

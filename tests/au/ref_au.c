@@ -122,6 +122,63 @@ static int gocc(const struct pose_result *ps, const int8_t *g)
     return 0;
 }
 
+/* The head frame with depth (docs/au.md 2): the rigid fit of the lifted eye corners and nose
+ * points to the canonical model, Horn's quaternion (largest eigenvector by shifted power
+ * iteration) in double; the pose's frame without depth or with fewer than 6 such points. */
+static void ref_head_frame(const struct pose_result *ps, double R[3][3], double t[3])
+{
+    static const int idx[] = { 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 39, 42, 45 };
+    const int ni = (int)(sizeof idx / sizeof idx[0]);
+    for (int i = 0; i < 3; i++) {
+        t[i] = ps->t_mm_q4[i] / 16.0;
+        for (int j = 0; j < 3; j++) R[i][j] = ps->r_q30[i][j] / 1073741824.0;
+    }
+    if (ps->method != POSE_KABSCH) return;
+    double A[16][3], B[16][3], ca[3] = { 0 }, cb[3] = { 0 };
+    int n = 0;
+    for (int k = 0; k < ni; k++) {
+        int i = idx[k];
+        if (!(ps->flags[i] & POSE_PT_DEPTH) || (ps->flags[i] & POSE_PT_OCCLUDED)) continue;
+        for (int j = 0; j < 3; j++) { A[n][j] = pose_canon68.pt_mm_q4[i][j] / 16.0; B[n][j] = ps->pt_mm_q4[i][j] / 16.0; }
+        n++;
+    }
+    if (n < 6) return;
+    for (int k = 0; k < n; k++)
+        for (int j = 0; j < 3; j++) { ca[j] += A[k][j] / n; cb[j] += B[k][j] / n; }
+    double S[3][3] = { { 0 } };
+    for (int k = 0; k < n; k++)
+        for (int a = 0; a < 3; a++)
+            for (int b = 0; b < 3; b++) S[a][b] += (A[k][a] - ca[a]) * (B[k][b] - cb[b]);
+    double N[4][4] = {
+        { S[0][0] + S[1][1] + S[2][2], S[1][2] - S[2][1], S[2][0] - S[0][2], S[0][1] - S[1][0] },
+        { S[1][2] - S[2][1], S[0][0] - S[1][1] - S[2][2], S[0][1] + S[1][0], S[2][0] + S[0][2] },
+        { S[2][0] - S[0][2], S[0][1] + S[1][0], -S[0][0] + S[1][1] - S[2][2], S[1][2] + S[2][1] },
+        { S[0][1] - S[1][0], S[2][0] + S[0][2], S[1][2] + S[2][1], -S[0][0] - S[1][1] + S[2][2] },
+    };
+    double sh = 0;
+    for (int a = 0; a < 4; a++)
+        for (int b = 0; b < 4; b++) sh += fabs(N[a][b]);
+    double q[4] = { 1, 0, 0, 0 };
+    for (int it = 0; it < 2000; it++) {
+        double nq[4], nn = 0;
+        for (int a = 0; a < 4; a++) {
+            nq[a] = sh * q[a];
+            for (int b = 0; b < 4; b++) nq[a] += N[a][b] * q[b];
+            nn += nq[a] * nq[a];
+        }
+        nn = sqrt(nn);
+        for (int a = 0; a < 4; a++) q[a] = nq[a] / nn;
+    }
+    double w = q[0], x = q[1], y = q[2], z = q[3];
+    double Q[3][3] = { { w * w + x * x - y * y - z * z, 2 * (x * y - w * z), 2 * (x * z + w * y) },
+                       { 2 * (x * y + w * z), w * w - x * x + y * y - z * z, 2 * (y * z - w * x) },
+                       { 2 * (x * z - w * y), 2 * (y * z + w * x), w * w - x * x - y * y + z * z } };
+    for (int a = 0; a < 3; a++) {
+        t[a] = cb[a];
+        for (int b = 0; b < 3; b++) { R[a][b] = Q[a][b]; t[a] -= Q[a][b] * ca[b]; }
+    }
+}
+
 /* measurements and sample weights of one face; 0 if not a face */
 static int measure(const struct ref_au *r, const struct au_face_in *f, double v[AU_N_MEAS], double w[AU_N_MEAS],
                    double sig[AU_N_MEAS], double h[POSE_POINTS][3])
@@ -129,10 +186,7 @@ static int measure(const struct ref_au *r, const struct au_face_in *f, double v[
     const struct pose_result *ps = f->pose;
     const struct lm_px_q8 *pts = f->pts_raw ? f->pts_raw : f->pts;
     double R[3][3], t[3];
-    for (int i = 0; i < 3; i++) {
-        t[i] = ps->t_mm_q4[i] / 16.0;
-        for (int j = 0; j < 3; j++) R[i][j] = ps->r_q30[i][j] / 1073741824.0;
-    }
+    ref_head_frame(ps, R, t);
     for (int i = 0; i < POSE_POINTS; i++) {
         double P[3];
         double d[3] = { (pts[i].x / 256.0 - r->cx) / r->fx, (pts[i].y / 256.0 - r->cy) / r->fy, 1 };
