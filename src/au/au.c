@@ -492,6 +492,7 @@ static void head_frame(const struct pose_result *ps, struct pose_result *hf)
     }
     if (n < 6) return;
     if (pose_kabsch((const mm_q4 (*)[3])model, (const mm_q4 (*)[3])meas, w, AU_N_RIGID, hf->r_q30, hf->t_mm_q4, NULL) != 0) *hf = *ps;
+    else pose_euler(hf->r_q30, &hf->yaw_q16, &hf->pitch_q16, &hf->roll_q16); /* weights, sigma, head angles */
 }
 
 static void measure_face(const struct au *au, const struct au_face_in *f, struct face_meas *fm, struct au_face_out *o)

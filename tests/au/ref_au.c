@@ -125,8 +125,9 @@ static int gocc(const struct pose_result *ps, const int8_t *g)
 /* The head frame with depth (docs/au.md 2): the rigid fit of the lifted eye corners and nose
  * points to the canonical model, Horn's quaternion (largest eigenvector by shifted power
  * iteration) in double; the pose's frame without depth or with fewer than 6 such points. */
-static void ref_head_frame(const struct pose_result *ps, double R[3][3], double t[3])
+static void ref_head_frame(const struct pose_result *ps, double R[3][3], double t[3], double ang[3])
 {
+    ang[0] = ps->yaw_q16 / 65536.0; ang[1] = ps->pitch_q16 / 65536.0; ang[2] = ps->roll_q16 / 65536.0;
     static const int idx[] = { 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 39, 42, 45 };
     const int ni = (int)(sizeof idx / sizeof idx[0]);
     for (int i = 0; i < 3; i++) {
@@ -177,6 +178,10 @@ static void ref_head_frame(const struct pose_result *ps, double R[3][3], double 
         t[a] = cb[a];
         for (int b = 0; b < 3; b++) { R[a][b] = Q[a][b]; t[a] -= Q[a][b] * ca[b]; }
     }
+    /* R = Ry Rx Rz */
+    ang[0] = atan2(R[0][2], R[2][2]);
+    ang[1] = atan2(-R[1][2], sqrt(R[1][0] * R[1][0] + R[1][1] * R[1][1]));
+    ang[2] = atan2(R[1][0], R[1][1]);
 }
 
 /* measurements and sample weights of one face; 0 if not a face */
@@ -185,8 +190,8 @@ static int measure(const struct ref_au *r, const struct au_face_in *f, double v[
 {
     const struct pose_result *ps = f->pose;
     const struct lm_px_q8 *pts = f->pts_raw ? f->pts_raw : f->pts;
-    double R[3][3], t[3];
-    ref_head_frame(ps, R, t);
+    double R[3][3], t[3], ang[3];
+    ref_head_frame(ps, R, t, ang);
     for (int i = 0; i < POSE_POINTS; i++) {
         double P[3];
         double d[3] = { (pts[i].x / 256.0 - r->cx) / r->fx, (pts[i].y / 256.0 - r->cy) / r->fy, 1 };
@@ -210,7 +215,7 @@ static int measure(const struct ref_au *r, const struct au_face_in *f, double v[
     static const int8_t c1[3] = { 36, 39, -1 }, c2[3] = { 42, 45, -1 };
     int iod_occ = gocc(ps, c1) || gocc(ps, c2);
     double z = t[2], wd = z > r->s.near_mm ? pow(r->s.near_mm / z, 2) : 1;
-    double yaw = ps->yaw_q16 / 65536.0, pitch = ps->pitch_q16 / 65536.0, roll = ps->roll_q16 / 65536.0;
+    double yaw = ang[0], pitch = ang[1], roll = ang[2];
     double ym = r->s.yaw_max_deg * M_PI / 180, pm = r->s.pitch_max_deg * M_PI / 180;
     double wf = fmax(0, 1 - pow(yaw / ym, 2)) * fmax(0, 1 - pow(pitch / pm, 2));
     double sy = sin(yaw), sl = 1 - (sy < 0 ? -sy : 0), sr = 1 - (sy > 0 ? sy : 0);
