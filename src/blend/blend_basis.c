@@ -1,11 +1,9 @@
 /* blend_basis.c — parse and load the basis blob (format in blend_basis.h). */
 #include "blend/blend_basis.h"
 #include <errno.h>
-#include <fcntl.h>
 #include <string.h>
-#include <sys/stat.h>
-#include <unistd.h>
 #include "core/bytes.h"
+#include "core/arena_file.h"
 #include "core/log.h"
 
 size_t blend_blob_size(int nv, int nt, int ntri, int nlm)
@@ -131,38 +129,11 @@ int blend_basis_parse(const void *blob, size_t len, const char *what, struct ble
 
 int blend_basis_load(struct avb_arena *a, const char *path, struct blend_basis *b)
 {
-    int fd = open(path, O_RDONLY | O_CLOEXEC);
-    if (fd < 0) {
-        int e = errno;
-        LOG_E("blend", "%s: cannot open basis: %s (made by `avatarbox basis`, see docs/blendshapes.md)", path, strerror(e));
-        return -e;
-    }
-    struct stat st;
-    if (fstat(fd, &st) < 0 || st.st_size <= 0 || st.st_size > (1 << 24)) {
-        LOG_E("blend", "%s: not a regular file of 1 byte .. 16 MiB", path);
-        close(fd);
-        return -EINVAL;
-    }
-    size_t len = (size_t)st.st_size;
-    uint8_t *buf = avb_arena_alloc(a, len, 8, "blend basis");
-    if (!buf) {
-        close(fd);
-        return -ENOMEM;
-    }
-    size_t got = 0;
-    while (got < len) {
-        ssize_t r = read(fd, buf + got, len - got);
-        if (r < 0 && errno == EINTR) continue;
-        if (r <= 0) {
-            int e = r < 0 ? errno : EIO;
-            LOG_E("blend", "%s: read failed at byte %zu: %s", path, got, strerror(e));
-            close(fd);
-            return -e;
-        }
-        got += (size_t)r;
-    }
-    close(fd);
-    return blend_basis_parse(buf, len, path, b);
+    uint8_t *buf;
+    size_t len;
+    int rc = avb_arena_read_file(a, path, 1 << 24, 8, "blend", "made by `avatarbox basis`, see docs/blendshapes.md",
+                                 &buf, &len);
+    return rc ? rc : blend_basis_parse(buf, len, path, b);
 }
 
 int blend_basis_find(const struct blend_basis *b, const char *name)

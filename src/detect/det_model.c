@@ -1,11 +1,9 @@
 /* det_model.c — checks a face-cascade blob (det_blob.h) and unpacks it into arena memory. */
 #include "detect/det_internal.h"
+#include "core/arena_file.h"
 #include "core/log.h"
 #include <errno.h>
-#include <fcntl.h>
 #include <string.h>
-#include <sys/stat.h>
-#include <unistd.h>
 
 #define MOD "detect"
 
@@ -227,35 +225,11 @@ int det_model_load(const void *blob, size_t len, const char *name,
 int det_model_load_file(const char *path, struct avb_arena *a, struct det_model **out)
 {
     *out = NULL;
-    int fd = open(path, O_RDONLY | O_CLOEXEC);
-    if (fd < 0) {
-        int e = errno;
-        LOG_E(MOD, "%s: cannot open: %s (run make to build the model)", path, strerror(e));
-        return -e;
-    }
-    struct stat st;
-    if (fstat(fd, &st) || st.st_size <= 0 || st.st_size > (64 << 20)) {
-        LOG_E(MOD, "%s: bad size", path);
-        close(fd);
-        return -EINVAL;
-    }
-    size_t len = (size_t)st.st_size, got = 0;
+    uint8_t *buf;
+    size_t len;
     /* The raw file bytes are only needed while unpacking; they stay in the arena (init time). */
-    uint8_t *buf = avb_arena_alloc(a, len, 16, "det blob file");
-    if (!buf) { close(fd); return -ENOMEM; }
-    while (got < len) {
-        ssize_t r = read(fd, buf + got, len - got);
-        if (r < 0 && errno == EINTR) continue;
-        if (r <= 0) {
-            int e = r < 0 ? errno : EIO;
-            LOG_E(MOD, "%s: read failed: %s", path, strerror(e));
-            close(fd);
-            return -e;
-        }
-        got += (size_t)r;
-    }
-    close(fd);
-    return det_model_load(buf, len, path, a, out);
+    int rc = avb_arena_read_file(a, path, 64 << 20, 16, MOD, "run make to build the model", &buf, &len);
+    return rc ? rc : det_model_load(buf, len, path, a, out);
 }
 
 void det_model_window(const struct det_model *m, int *win_w, int *win_h)

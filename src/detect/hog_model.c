@@ -3,12 +3,10 @@
  * the scan indexes with or divides by is checked here; errors name the field. */
 #include "detect/hog_internal.h"
 #include <errno.h>
-#include <fcntl.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
-#include <sys/stat.h>
-#include <unistd.h>
+#include "core/arena_file.h"
 #include "core/log.h"
 
 #define MOD "hog"
@@ -147,34 +145,10 @@ int hog_model_load(const void *blob, size_t len, const char *name,
 int hog_model_load_file(const char *path, struct avb_arena *a, struct hog_model **out)
 {
     *out = NULL;
-    int fd = open(path, O_RDONLY | O_CLOEXEC);
-    if (fd < 0) {
-        int e = errno;
-        LOG_E(MOD, "%s: cannot open: %s (run make to build the model)", path, strerror(e));
-        return -e;
-    }
-    struct stat st;
-    if (fstat(fd, &st) || st.st_size <= 0 || st.st_size > (16 << 20)) {
-        LOG_E(MOD, "%s: bad size", path);
-        close(fd);
-        return -EINVAL;
-    }
-    size_t len = (size_t)st.st_size, got = 0;
-    uint8_t *buf = avb_arena_alloc(a, len, 16, "hog blob file");
-    if (!buf) { close(fd); return -ENOMEM; }
-    while (got < len) {
-        ssize_t r = read(fd, buf + got, len - got);
-        if (r < 0 && errno == EINTR) continue;
-        if (r <= 0) {
-            int e = r < 0 ? errno : EIO;
-            LOG_E(MOD, "%s: read failed: %s", path, strerror(e));
-            close(fd);
-            return -e;
-        }
-        got += (size_t)r;
-    }
-    close(fd);
-    return hog_model_load(buf, len, path, a, out);
+    uint8_t *buf;
+    size_t len;
+    int rc = avb_arena_read_file(a, path, 16 << 20, 16, MOD, "run make to build the model", &buf, &len);
+    return rc ? rc : hog_model_load(buf, len, path, a, out);
 }
 
 int hog_model_filters(const struct hog_model *m) { return m->n_filters; }
