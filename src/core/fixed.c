@@ -19,22 +19,6 @@ static const int64_t atan_q32[32] = {
 #define HALF_PI_Q32 6746518852ll  /* round(pi/2 * 2^32) */
 #define CORDIC_K_Q40 667681663043ll /* round(prod 1/sqrt(1 + 2^-2i) * 2^40) = 0.60725293500888 */
 
-uint16_t avb_isqrt32(uint32_t n)
-{
-    if (n == 0) return 0;
-    uint32_t res = 0, bit = 1u << ((31 - __builtin_clz(n)) & ~1); /* highest power of 4 <= n */
-    while (bit) {
-        if (n >= res + bit) {
-            n -= res + bit;
-            res = (res >> 1) + bit;
-        } else {
-            res >>= 1;
-        }
-        bit >>= 2;
-    }
-    return (uint16_t)res;
-}
-
 uint32_t avb_isqrt64(uint64_t n)
 {
     if (n == 0) return 0;
@@ -50,6 +34,9 @@ uint32_t avb_isqrt64(uint64_t n)
     }
     return (uint32_t)res;
 }
+
+/* floor(sqrt(n)) < 2^16 for every 32-bit n, so the 64-bit digit-by-digit root gives it exactly. */
+uint16_t avb_isqrt32(uint32_t n) { return (uint16_t)avb_isqrt64(n); }
 
 q16_t q16_sqrt(q16_t x)
 {
