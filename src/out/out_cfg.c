@@ -18,6 +18,17 @@ const struct avb_cfg_key out_serial_cfg_keys[] = {
 };
 #undef SS
 
+int out_serial_cfg_validate(const void *p, const char *file)
+{
+    const struct out_serial_settings *s = p;
+    if (!ser_speed(s->baud)) {
+        LOG_E("config", "%s: [serial] baud = %d is not a termios rate (1200 ... 115200, 230400, 460800, 500000, "
+              "576000, 921600, 1000000, ... 4000000)", file, s->baud);
+        return -EINVAL;
+    }
+    return 0;
+}
+
 #define GS struct out_gpio_settings
 const struct avb_cfg_key out_gpio_cfg_keys[] = {
     AVB_CFG_STRING(GS, chip, "board", "GPIO chip, found by its label (gpiodetect); board = the board's (board.h; none on linux-pc); empty = no GPIO; fake = in-memory lines (tests)"),
@@ -36,17 +47,6 @@ const struct avb_cfg_key out_udp_cfg_keys[] = {
     { 0 },
 };
 #undef US
-
-int out_serial_cfg_validate(const void *p, const char *file)
-{
-    const struct out_serial_settings *s = p;
-    if (!ser_speed(s->baud)) {
-        LOG_E("config", "%s: [serial] baud = %d is not a termios rate (1200 ... 115200, 230400, 460800, 500000, "
-              "576000, 921600, 1000000, ... 4000000)", file, s->baud);
-        return -EINVAL;
-    }
-    return 0;
-}
 
 static int check_hostport(const char *v, const char *key, const char *file)
 {
