@@ -30,6 +30,7 @@
 #include <map>
 #include <string>
 #include <vector>
+#include "au_tool.hpp"
 extern "C" {
 #include "au_csv.h"
 #include "input/input.h"
@@ -38,31 +39,6 @@ extern "C" {
 namespace {
 const char *const MAIN_AUS = "AU01_r,AU02_r,AU04_r,AU12_r,AU25_r,AU26_r,AU45_r";
 const int W = 640, H = 480, N_PTS = 68;
-
-std::vector<std::string> split(const char *s, char sep)
-{
-    std::vector<std::string> out;
-    std::string cur;
-    for (const char *p = s;; p++) {
-        if (*p == sep || !*p) {
-            out.push_back(cur);
-            cur.clear();
-            if (!*p) break;
-        } else cur += *p;
-    }
-    return out;
-}
-
-int busiest_face(const au_table &est, int fid, int ok)
-{
-    if (fid < 0) return 0;
-    std::map<int, int> count;
-    for (int j = 0; j < est.n_rows; j++)
-        if (ok < 0 || au_table_at(&est, j, ok) != 0) count[(int)au_table_at(&est, j, fid)]++;
-    int best = 0, n = -1;
-    for (const auto &kv : count) if (kv.second > n) { best = kv.first; n = kv.second; }
-    return best;
-}
 
 // "AU12_r" -> "AU12"; other names unchanged, characters outside [A-Za-z0-9_] replaced.
 std::string short_name(const std::string &c)
@@ -88,14 +64,14 @@ int main(int argc, char **argv)
     }
     const char *video = argv[1], *outdir = argv[3], *md = nullptr;
     std::string prefix = "au_peak", link = outdir;
-    std::vector<std::string> names = split(MAIN_AUS, ',');
+    std::vector<std::string> names = au_split(MAIN_AUS, ',');
     int face = -1, height = 200;
     for (int a = 4; a < argc; a += 2) {
         if (a + 1 >= argc) { fprintf(stderr, "avb-au-frames: %s needs a value\n", argv[a]); return 2; }
         const char *k = argv[a], *v = argv[a + 1];
         char *end;
         if (!strcmp(k, "--columns")) {
-            names = split(v, ',');
+            names = au_split(v, ',');
             for (const std::string &c : names) if (c.empty()) { fprintf(stderr, "avb-au-frames: --columns '%s': an empty name\n", v); return 2; }
         } else if (!strcmp(k, "--face") || !strcmp(k, "--height")) {
             long x = strtol(v, &end, 10);
@@ -118,7 +94,7 @@ int main(int argc, char **argv)
     std::vector<uint8_t> rgb((size_t)W * H * 3);
     double fps = 0;
     if (cf < 0) { fprintf(stderr, "%s: no 'frame' column\n", est.path); goto done; }
-    if (face < 0) face = busiest_face(est, fid, ok);
+    if (face < 0) face = au_busiest_face(est);
     for (const std::string &c : names) {
         peak p;
         p.column = c;

@@ -30,6 +30,7 @@
 #include <map>
 #include <string>
 #include <vector>
+#include "au_tool.hpp"
 extern "C" {
 #include "au_csv.h"
 }
@@ -78,6 +79,14 @@ struct page {
     void text(const char *s, cv::Point at, double scale, const cv::Scalar &c)
     {
         cv::putText(img, s, at, cv::FONT_HERSHEY_SIMPLEX, scale, c, 1, cv::LINE_AA);
+    }
+    // The head-pose panel's labels: yaw and pitch in their colours, and the +-45 degree scale.
+    void pose_labels(int p, const char *yaw, const char *pitch, double scale)
+    {
+        text(yaw, cv::Point(8, y0(p) + 30), scale, COLOURS[0]);
+        text(pitch, cv::Point(8, y0(p) + 50), scale, COLOURS[1]);
+        text("+45", cv::Point(left - 30, y0(p) + 10), 0.35, cv::Scalar(0, 0, 0));
+        text("-45", cv::Point(left - 30, y1(p)), 0.35, cv::Scalar(0, 0, 0));
     }
     void time_axis()
     {
@@ -144,20 +153,6 @@ int usage()
     return 2;
 }
 
-std::vector<std::string> split(const char *s, char sep)
-{
-    std::vector<std::string> out;
-    std::string cur;
-    for (const char *p = s;; p++) {
-        if (*p == sep || !*p) {
-            out.push_back(cur);
-            cur.clear();
-            if (!*p) break;
-        } else cur += *p;
-    }
-    return out;
-}
-
 // A whole-string number; 0 or -1 with a message naming the option.
 int number(const char *opt, const char *s, double lo, double hi, double *v)
 {
@@ -183,11 +178,11 @@ int parse(int argc, char **argv, opts *o)
         else if (!strcmp(k, "--width")) { if (number(k, v, 300, 8000, &x)) return -1; o->width = (int)x; }
         else if (!strcmp(k, "--fps")) { if (number(k, v, 0.1, 1000, &x)) return -1; o->fps = x; }
         else if (!strcmp(k, "--columns")) {
-            o->columns = split(v, ',');
+            o->columns = au_split(v, ',');
             for (const std::string &c : o->columns)
                 if (c.empty()) { fprintf(stderr, "avb-au-plot: --columns '%s': an empty name\n", v); return -1; }
         } else if (!strcmp(k, "--mark")) {
-            for (const std::string &m : split(v, ',')) {
+            for (const std::string &m : au_split(v, ',')) {
                 size_t colon = m.find(':');
                 std::string f = m.substr(0, colon);
                 if (number(k, f.c_str(), 1, 1e9, &x)) return -1;
@@ -198,19 +193,6 @@ int parse(int argc, char **argv, opts *o)
     return 0;
 }
 
-// The face_id with the most successful rows (0 when the estimate has no face_id column).
-int busiest_face(const au_table &est)
-{
-    const int fid = au_table_col(&est, "face_id"), ok = au_table_col(&est, "success");
-    if (fid < 0) return 0;
-    std::map<int, int> count;
-    for (int j = 0; j < est.n_rows; j++)
-        if (ok < 0 || au_table_at(&est, j, ok) != 0) count[(int)au_table_at(&est, j, fid)]++;
-    int best = 0, n = -1;
-    for (const auto &kv : count) if (kv.second > n) { best = kv.first; n = kv.second; }
-    return best;
-}
-
 int plot_truth(const opts &o, const char *truth, const char *estimate, const char *out)
 {
     struct au_table gt, est;
@@ -218,7 +200,7 @@ int plot_truth(const opts &o, const char *truth, const char *estimate, const cha
     if (au_table_load(estimate, &est)) { au_table_free(&gt); return 2; }
     int first, end, rc = 2;
     const int ts = au_table_col(&gt, "timestamp_s"), cy = au_table_col(&gt, "yaw_deg"), cp = au_table_col(&gt, "pitch_deg");
-    const int face = o.face >= 0 ? o.face : busiest_face(est);
+    const int face = o.face >= 0 ? o.face : au_busiest_face(est);
     std::vector<int> row_of(gt.n_rows > 0 ? gt.n_rows : 1);
     std::vector<au_pair> pairs(AU_MAX_PAIRS), prim;
     if (au_gt_targets(&gt, &first, &end) || cp < 0) goto done;
@@ -268,10 +250,7 @@ int plot_truth(const opts &o, const char *truth, const char *estimate, const cha
                 }
                 dashed(pg.img, cmd, COLOURS[0]);
                 dashed(pg.img, pitch, COLOURS[1]);
-                pg.text("yaw (blue)", cv::Point(8, y0 + 30), 0.45, COLOURS[0]);
-                pg.text("pitch (orange)", cv::Point(8, y0 + 50), 0.45, COLOURS[1]);
-                pg.text("+45", cv::Point(pg.left - 30, y0 + 10), 0.35, cv::Scalar(0, 0, 0));
-                pg.text("-45", cv::Point(pg.left - 30, y1), 0.35, cv::Scalar(0, 0, 0));
+                pg.pose_labels(p, "yaw (blue)", "pitch (orange)", 0.45);
             }
         }
         pg.time_axis();
@@ -292,8 +271,8 @@ int plot_estimate(const opts &o, const char *estimate, const char *out)
     int rc = 2;
     const int cf = au_table_col(&est, "frame"), fid = au_table_col(&est, "face_id"), ok = au_table_col(&est, "success");
     const int cts = au_table_col(&est, "timestamp"), cry = au_table_col(&est, "pose_Ry"), crx = au_table_col(&est, "pose_Rx");
-    const int face = o.face >= 0 ? o.face : busiest_face(est);
-    std::vector<std::string> names = o.columns.empty() ? split(MAIN_AUS, ',') : o.columns;
+    const int face = o.face >= 0 ? o.face : au_busiest_face(est);
+    std::vector<std::string> names = o.columns.empty() ? au_split(MAIN_AUS, ',') : o.columns;
     std::vector<int> cols, rows;      // the estimate's columns drawn; its rows of that face, in frame order
     if (cf < 0) { fprintf(stderr, "%s: no 'frame' column\n", est.path); goto done; }
     if (o.fps <= 0 && cts < 0) { fprintf(stderr, "%s: no 'timestamp' column (give --fps)\n", est.path); goto done; }
@@ -380,10 +359,7 @@ int plot_estimate(const opts &o, const char *estimate, const char *out)
                 cv::line(pg.img, cv::Point(pg.left, (y0 + y1) / 2), cv::Point(pg.width - pg.right, (y0 + y1) / 2), cv::Scalar(220, 220, 220));
                 solid(pg.img, e, COLOURS[0]);
                 solid(pg.img, e2, COLOURS[1]);
-                pg.text("yaw pose_Ry (blue)", cv::Point(8, y0 + 30), 0.4, COLOURS[0]);
-                pg.text("pitch pose_Rx (orange)", cv::Point(8, y0 + 50), 0.4, COLOURS[1]);
-                pg.text("+45", cv::Point(pg.left - 30, y0 + 10), 0.35, cv::Scalar(0, 0, 0));
-                pg.text("-45", cv::Point(pg.left - 30, y1), 0.35, cv::Scalar(0, 0, 0));
+                pg.pose_labels(p, "yaw pose_Ry (blue)", "pitch pose_Rx (orange)", 0.4);
             }
         }
         pg.time_axis();
