@@ -113,6 +113,19 @@ int write_pgm16(const std::string &path, const std::vector<uint16_t> &px)
     return fclose(f) == 0 ? 0 : -1;
 }
 
+// Frame f as out/r-FFF.ppm and out/d-FFF.pgm, both named in the index, video first.
+int write_frame_pair(const std::string &out, int f, const cv::Mat &bgr, const std::vector<uint16_t> &depth, FILE *idx)
+{
+    char name[64];
+    snprintf(name, sizeof name, "r-%03d.ppm", f);
+    if (write_ppm(out + "/" + name, bgr)) return -1;
+    fprintf(idx, "%s\n", name);
+    snprintf(name, sizeof name, "d-%03d.pgm", f);
+    if (write_pgm16(out + "/" + name, depth)) return -1;
+    fprintf(idx, "%s\n", name);
+    return 0;
+}
+
 // iBUG .pts: "version: 1", "n_points: 68", "{", 68 lines "x y" (1-based pixels), "}".
 int read_pts(const char *path, double *x, double *y)
 {
@@ -363,7 +376,6 @@ int main(int argc, char **argv)
     if (!idx || !truth) { fprintf(stderr, "avb-mkscene: %s: cannot write (does the directory exist?)\n", out.c_str()); return 1; }
     fprintf(truth, "# frame face_x face_y face_w face_h head_mm (detector box in RGB pixels of the 640x480 frame; depth of the 68 landmarks' centroid; one line per person)\n");
     std::vector<uint16_t> depth(W * H);
-    char name[64];
     if (!o.script) {
         // the face surface once, in the photograph's coordinates; each frame places it
         sf_frame fr;
@@ -386,12 +398,7 @@ int main(int argc, char **argv)
                 fprintf(truth, "%d %d %d %d %d %.0f\n", f, face.x + off, offy + face.y, face.width, face.height, z_head);
             }
             cam.render(people, depth);
-            snprintf(name, sizeof name, "r-%03d.ppm", f);
-            if (write_ppm(out + "/" + name, frame)) return 1;
-            fprintf(idx, "%s\n", name);
-            snprintf(name, sizeof name, "d-%03d.pgm", f);
-            if (write_pgm16(out + "/" + name, depth)) return 1;
-            fprintf(idx, "%s\n", name);
+            if (write_frame_pair(out, f, frame, depth, idx)) return 1;
         }
     } else {
         FILE *gt = fopen(o.truth.c_str(), "w");
@@ -431,12 +438,7 @@ int main(int argc, char **argv)
             for (int k = 0; k < 68; k++) fprintf(gt, ",%.3f", fr.lm_x[k]);
             for (int k = 0; k < 68; k++) fprintf(gt, ",%.3f", fr.lm_y[k]);
             fprintf(gt, "\n");
-            snprintf(name, sizeof name, "r-%03d.ppm", f);
-            if (write_ppm(out + "/" + name, frame)) return 1;
-            fprintf(idx, "%s\n", name);
-            snprintf(name, sizeof name, "d-%03d.pgm", f);
-            if (write_pgm16(out + "/" + name, depth)) return 1;
-            fprintf(idx, "%s\n", name);
+            if (write_frame_pair(out, f, frame, depth, idx)) return 1;
         }
         if (fclose(gt)) { fprintf(stderr, "avb-mkscene: %s: write failed\n", o.truth.c_str()); return 1; }
         fprintf(stderr, "avb-mkscene: %s: %d frames at %d fps, %d targets; neutral landmarks within %.3f px of the photograph's -> %s\n",
