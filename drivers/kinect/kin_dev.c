@@ -51,10 +51,14 @@ static void on_xfer(void *ctx, int status, int resubmit_err)
     kin_publish_stats(s);
 }
 
-static int setup_stream(struct kin_dev *dev, enum kin_mode_id id, struct avb_arena *a)
+/* Sets up the stream of mode id, which must be a mode of stream `want`. */
+static int setup_stream(struct kin_dev *dev, enum kin_mode_id id, enum kin_stream_id want, struct avb_arena *a)
 {
     const struct kin_mode *m = kin_mode_get(id);
-    if (!m) { LOG_E("kinect", "mode id %d is not a mode", (int)id); return -EINVAL; }
+    if (!m || m->stream != want) {
+        LOG_E("kinect", "mode %d is not a %s mode", (int)id, want == KIN_STREAM_DEPTH ? "depth" : "video");
+        return -EINVAL;
+    }
     struct kin_strm *s = &dev->s[m->stream];
     s->mode = m;
     s->dev = dev;
@@ -132,22 +136,8 @@ int kin_open(struct usb_ctx *usb, const char *serial, int index, const struct ki
     r = kin_cam_fetch_calib(dev);
     if (r) goto fail;
     dev->cal_ok = 1;
-    if (depth_mode != KIN_MODE_NONE) {
-        if (kin_mode_get(depth_mode) == NULL || kin_mode_get(depth_mode)->stream != KIN_STREAM_DEPTH) {
-            LOG_E("kinect", "mode %d is not a depth mode", (int)depth_mode);
-            r = -EINVAL;
-            goto fail;
-        }
-        if ((r = setup_stream(dev, depth_mode, a))) goto fail;
-    }
-    if (video_mode != KIN_MODE_NONE) {
-        if (kin_mode_get(video_mode) == NULL || kin_mode_get(video_mode)->stream != KIN_STREAM_VIDEO) {
-            LOG_E("kinect", "mode %d is not a video mode", (int)video_mode);
-            r = -EINVAL;
-            goto fail;
-        }
-        if ((r = setup_stream(dev, video_mode, a))) goto fail;
-    }
+    if (depth_mode != KIN_MODE_NONE && (r = setup_stream(dev, depth_mode, KIN_STREAM_DEPTH, a))) goto fail;
+    if (video_mode != KIN_MODE_NONE && (r = setup_stream(dev, video_mode, KIN_STREAM_VIDEO, a))) goto fail;
     if (depth_mode == KIN_DEPTH_11BIT) {
         dev->reg_ok = kin_reg_init(&dev->reg, &dev->cal, a) == 0;
         if (!dev->reg_ok) LOG_W("kinect", "calibration unusable: no mm / registered depth");
