@@ -140,6 +140,18 @@ static void classify(const struct pose_model *m, const struct pose_params *p, st
     }
 }
 
+/* The end of both methods: the n points of weight w > 0 marked used, then classify and the angles. */
+static int finish(const struct pose_model *m, const struct pose_params *p, int method, const q15_t *w, int n,
+                  struct pose_result *out)
+{
+    out->method = method;
+    for (int i = 0; i < POSE_POINTS; i++)
+        if (w[i] > 0) out->flags[i] |= POSE_PT_USED;
+    out->n_used = n;
+    classify(m, p, out);
+    return fill_angles(out);
+}
+
 int pose_estimate(const struct pose_model *m, const struct pose_params *p, const struct pose_camera *c,
                   const struct lm_px_q8 *pts, const struct avb_depth *d, struct pose_result *out)
 {
@@ -197,12 +209,7 @@ int pose_estimate(const struct pose_model *m, const struct pose_params *p, const
                     memcpy(out->t_mm_q4, t0, sizeof t0);
                 }
             }
-            out->method = POSE_KABSCH;
-            for (int i = 0; i < POSE_POINTS; i++)
-                if (w[i] > 0) out->flags[i] |= POSE_PT_USED;
-            out->n_used = n;
-            classify(m, p, out);
-            return fill_angles(out);
+            return finish(m, p, POSE_KABSCH, w, n, out);
         }
     }
     /* PnP: every landmark that depth does not show behind an occluder. */
@@ -213,10 +220,5 @@ int pose_estimate(const struct pose_model *m, const struct pose_params *p, const
     }
     rc = pose_pnp(m->pt_mm_q4, pts, w, POSE_POINTS, c, p->pnp_iters, out->r_q30, out->t_mm_q4, &out->rms_q8);
     if (rc) return rc;
-    out->method = POSE_PNP;
-    for (int i = 0; i < POSE_POINTS; i++)
-        if (w[i] > 0) out->flags[i] |= POSE_PT_USED;
-    out->n_used = n;
-    classify(m, p, out);
-    return fill_angles(out);
+    return finish(m, p, POSE_PNP, w, n, out);
 }
