@@ -167,6 +167,18 @@ static int depth_check(const struct trk_params *p, const struct lm_px_q8 *pts, c
     return 0;
 }
 
+/* A shape a face can start or restart from: the centre of its box (nb) inside the image and its depth
+ * usable (z, 0 without depth). 0 or -EBADMSG. */
+static int fresh_check(const struct trk *t, const struct lm_px_q8 *pts, const struct avb_depth *d, struct lm_box *nb,
+                       int32_t *z)
+{
+    trk_box_from_shape(pts, nb);
+    int64_t ncx = ((int64_t)nb->left + nb->right) / 2, ncy = ((int64_t)nb->top + nb->bottom) / 2;
+    if (ncx < 0 || ncy < 0 || ncx >= t->p.img_w || ncy >= t->p.img_h) return -EBADMSG;
+    if (depth_check(&t->p, pts, d, z)) return -EBADMSG;
+    return 0;
+}
+
 /* Similarity-aligned RMS difference of two shapes, squared, px Q8 squared (int64). */
 static int64_t shape_change2(const struct lm_px_q8 *a, const struct lm_px_q8 *b)
 {
@@ -356,11 +368,8 @@ int trk_add(struct trk *t, const struct lm_box *box, const struct lm_shape *s, c
         if (!t->face[i].id) slot = i;
     if (slot < 0) return -ENOSPC;
     struct lm_box nb;
-    trk_box_from_shape(s->q8, &nb);
-    int64_t ncx = ((int64_t)nb.left + nb.right) / 2, ncy = ((int64_t)nb.top + nb.bottom) / 2;
-    if (ncx < 0 || ncy < 0 || ncx >= t->p.img_w || ncy >= t->p.img_h) return -EBADMSG;
     int32_t z;
-    if (depth_check(&t->p, s->q8, d, &z)) return -EBADMSG;
+    if (fresh_check(t, s->q8, d, &nb, &z)) return -EBADMSG;
     struct trk_face *f = &t->face[slot];
     memset(f, 0, sizeof *f);
     int32_t c[2] = { (nb.left + nb.right) * 128, (nb.top + nb.bottom) * 128 };
@@ -460,11 +469,8 @@ int trk_reanchor(struct trk *t, int slot, const struct lm_box *det, const struct
     int recover = f->state == TRK_COASTING; /* no good fit this frame: the fresh one is all there is */
     if (!recover && f->drift_q16 <= t->p.reanchor_q16) return 0;
     struct lm_box nb;
-    trk_box_from_shape(fresh->q8, &nb);
-    int64_t ncx = ((int64_t)nb.left + nb.right) / 2, ncy = ((int64_t)nb.top + nb.bottom) / 2;
-    if (ncx < 0 || ncy < 0 || ncx >= t->p.img_w || ncy >= t->p.img_h) return -EBADMSG;
     int32_t z;
-    if (depth_check(&t->p, fresh->q8, d, &z)) return -EBADMSG;
+    if (fresh_check(t, fresh->q8, d, &nb, &z)) return -EBADMSG;
     if (recover && z && f->z_mm && (z - f->z_mm > t->p.max_dz_mm || f->z_mm - z > t->p.max_dz_mm)) return -EBADMSG;
     /* the fresh fit replaces the drifted one: smoothing restarts there, velocity and id stay */
     q16_t drift = f->drift_q16;
