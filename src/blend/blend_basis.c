@@ -129,11 +129,9 @@ int blend_basis_parse(const void *blob, size_t len, const char *what, struct ble
 
 int blend_basis_load(struct avb_arena *a, const char *path, struct blend_basis *b)
 {
-    uint8_t *buf;
-    size_t len;
-    int rc = avb_arena_read_file(a, path, 1 << 24, 8, "blend", "made by `avatarbox basis`, see docs/blendshapes.md",
-                                 &buf, &len);
-    return rc ? rc : blend_basis_parse(buf, len, path, b);
+    struct avb_file_bytes f;
+    int rc = avb_arena_read_file(a, path, 1 << 24, 8, "blend", "made by `avatarbox basis`, see docs/blendshapes.md", &f);
+    return rc ? rc : blend_basis_parse(f.p, f.len, path, b);
 }
 
 int blend_basis_find(const struct blend_basis *b, const char *name)

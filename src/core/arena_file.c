@@ -9,10 +9,10 @@
 #include "core/log.h"
 
 int avb_arena_read_file(struct avb_arena *a, const char *path, size_t max_bytes, size_t align, const char *mod,
-                        const char *hint, uint8_t **buf, size_t *len)
+                        const char *hint, struct avb_file_bytes *out)
 {
-    *buf = NULL;
-    *len = 0;
+    out->p = NULL;
+    out->len = 0;
     int fd = open(path, O_RDONLY | O_CLOEXEC);
     if (fd < 0) {
         int e = errno;
@@ -43,7 +43,7 @@ int avb_arena_read_file(struct avb_arena *a, const char *path, size_t max_bytes,
         got += (size_t)r;
     }
     close(fd);
-    *buf = p;
-    *len = n;
+    out->p = p;
+    out->len = n;
     return 0;
 }

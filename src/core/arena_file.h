@@ -1,9 +1,9 @@
 /* SPDX-License-Identifier: Apache-2.0 */
 /* arena_file.h — a whole file read into arena memory at init (model blobs, the blendshape basis).
  *
- *   uint8_t *buf; size_t len;
+ *   struct avb_file_bytes f;
  *   int rc = avb_arena_read_file(a, "build/models/face_cascade.bin", 64 << 20, 16, "detect",
- *                                "run make to build the model", &buf, &len);
+ *                                "run make to build the model", &f);      -> f.p, f.len
  *
  * Threads: init only (the arena is not thread-safe). Memory: len bytes of `a` at `align`, kept until
  * the arena is reset (the caller parses them in place or unpacks them). Errors: -errno of open/read,
@@ -16,7 +16,12 @@
 #include <stdint.h>
 #include "core/arena.h"
 
+struct avb_file_bytes {
+    uint8_t *p;   /* arena memory */
+    size_t len;   /* the file's size, 1 .. max_bytes */
+};
+
 /* hint (may be NULL) says where the file comes from; it follows the open error in parentheses. */
 int avb_arena_read_file(struct avb_arena *a, const char *path, size_t max_bytes, size_t align, const char *mod,
-                        const char *hint, uint8_t **buf, size_t *len);
+                        const char *hint, struct avb_file_bytes *out);
 #endif

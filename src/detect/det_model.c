@@ -224,12 +224,11 @@ int det_model_load(const void *blob, size_t len, const char *name,
 
 int det_model_load_file(const char *path, struct avb_arena *a, struct det_model **out)
 {
+    struct avb_file_bytes f;
     *out = NULL;
-    uint8_t *buf;
-    size_t len;
     /* The raw file bytes are only needed while unpacking; they stay in the arena (init time). */
-    int rc = avb_arena_read_file(a, path, 64 << 20, 16, MOD, "run make to build the model", &buf, &len);
-    return rc ? rc : det_model_load(buf, len, path, a, out);
+    int rc = avb_arena_read_file(a, path, 64 << 20, 16, MOD, "run make to build the model", &f);
+    return rc ? rc : det_model_load(f.p, f.len, path, a, out);
 }
 
 void det_model_window(const struct det_model *m, int *win_w, int *win_h)

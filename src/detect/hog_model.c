@@ -144,11 +144,10 @@ int hog_model_load(const void *blob, size_t len, const char *name,
 
 int hog_model_load_file(const char *path, struct avb_arena *a, struct hog_model **out)
 {
+    struct avb_file_bytes f;
     *out = NULL;
-    uint8_t *buf;
-    size_t len;
-    int rc = avb_arena_read_file(a, path, 16 << 20, 16, MOD, "run make to build the model", &buf, &len);
-    return rc ? rc : hog_model_load(buf, len, path, a, out);
+    int rc = avb_arena_read_file(a, path, 16 << 20, 16, MOD, "run make to build the model", &f);
+    return rc ? rc : hog_model_load(f.p, f.len, path, a, out);
 }
 
 int hog_model_filters(const struct hog_model *m) { return m->n_filters; }
