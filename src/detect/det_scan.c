@@ -208,33 +208,44 @@ static inline unsigned lbp_code(const int32_t *p, const int32_t *o)
            (LBP_CELL(p, o, 0, 2) >= c ? 2u : 0u) | (LBP_CELL(p, o, 0, 1) >= c ? 1u : 0u);
 }
 
+/* One LBP node: its child (left when the code's bit is set in the node's subset). */
+static inline int lbp_node(const struct det_lbp_node *n, const int32_t *p)
+{
+    unsigned c = lbp_code(p, n->ofs);
+    return (n->subset[c >> 5] >> (c & 31)) & 1u ? n->left : n->right;
+}
+
+/* The stage loop of the general LBP and Haar walks, as the body of a window function: each tree is
+ * walked from its first node by CHILD (an expression of `nodes` and `idx`: > 0 a node, <= 0 leaf
+ * -idx), the stage sums its trees' leaves; returns -si when stage si rejects, 1 when every stage
+ * accepts. `nodes` advances over each tree's tree_nodes[t] nodes, the leaves over one more. */
+#define DET_CASCADE(m, nodes, CHILD)                                          \
+    do {                                                                      \
+        const int32_t *leaves = (m)->leaves_q22;                              \
+        const uint8_t *tn = (m)->tree_nodes;                                  \
+        uint32_t t = 0;                                                       \
+        for (uint32_t si = 0; si < (m)->n_stages; si++) {                     \
+            const struct det_stage *st = &(m)->stages[si];                    \
+            int32_t acc = 0;                                                  \
+            for (uint32_t k = 0; k < st->n_trees; k++, t++) {                 \
+                int idx = 0;                                                  \
+                do idx = (CHILD); while (idx > 0);                            \
+                acc += leaves[-idx];                                          \
+                (nodes) += tn[t];                                             \
+                leaves += tn[t] + 1;                                          \
+            }                                                                 \
+            if (acc < st->thr_q22) return -(int)si;                           \
+        }                                                                     \
+        return 1;                                                             \
+    } while (0)
+
 /* LBP cascade at one window: no variance normalisation (OpenCV's LBP setWindow accepts every
  * window inside the layer), categorical split: left when the code's bit is set in the subset. */
 int det_run_window_lbp(const struct det *d, int x, int y)
 {
-    const struct det_model *m = d->m;
     const int32_t *p = d->sum + (size_t)y * d->stride + (size_t)x;
     const struct det_lbp_node *nodes = d->lnodes;
-    const int32_t *leaves = m->leaves_q22;
-    const uint8_t *tn = m->tree_nodes;
-    uint32_t t = 0;
-    for (uint32_t si = 0; si < m->n_stages; si++) {
-        const struct det_stage *st = &m->stages[si];
-        int32_t acc = 0;
-        for (uint32_t k = 0; k < st->n_trees; k++, t++) {
-            int idx = 0;
-            do {
-                const struct det_lbp_node *n = nodes + idx;
-                unsigned c = lbp_code(p, n->ofs);
-                idx = (n->subset[c >> 5] >> (c & 31)) & 1u ? n->left : n->right;
-            } while (idx > 0);
-            acc += leaves[-idx];
-            nodes += tn[t];
-            leaves += tn[t] + 1;
-        }
-        if (acc < st->thr_q22) return -(int)si;
-    }
-    return 1;
+    DET_CASCADE(d->m, nodes, lbp_node(nodes + idx, p));
 }
 
 /* One Haar node: its child (left when f / nf < threshold, as OpenCV's val < threshold). */
@@ -284,27 +295,11 @@ int det_run_window_haar2(const struct det *d, int x, int y)
  * 1 = accepted by every stage. */
 int det_run_window_haar(const struct det *d, int x, int y)
 {
-    const struct det_model *m = d->m;
     const size_t base = (size_t)y * d->stride + (size_t)x;
     const int32_t *p = d->sum + base;
     /* nf = sqrt(nf2) in Q8: node test f / nf < thr  <=>  f * 2^36 < thr_q28 * nf_q8 */
     int64_t nf_q8 = haar_norm(d, p, d->sq + base);
     if (nf_q8 < 0) return -1;
     const struct det_node *nodes = d->nodes;
-    const int32_t *leaves = m->leaves_q22;
-    const uint8_t *tn = m->tree_nodes;
-    uint32_t t = 0;
-    for (uint32_t si = 0; si < m->n_stages; si++) {
-        const struct det_stage *st = &m->stages[si];
-        int32_t acc = 0;
-        for (uint32_t k = 0; k < st->n_trees; k++, t++) {
-            int idx = 0;
-            do idx = haar_node(nodes + idx, p, nf_q8); while (idx > 0);
-            acc += leaves[-idx];
-            nodes += tn[t];
-            leaves += tn[t] + 1;
-        }
-        if (acc < st->thr_q22) return -(int)si;
-    }
-    return 1;
+    DET_CASCADE(d->m, nodes, haar_node(nodes + idx, p, nf_q8));
 }
