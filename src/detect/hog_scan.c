@@ -122,13 +122,7 @@ static void add_cand(struct hog *d, int filter, int level, int r, int c, float s
         d->n_dropped++;
         return;
     }
-    struct hog_cand *k = &d->cand[d->n_cand++];
-    k->conf = conf;
-    k->score = score;
-    k->filter = filter;
-    k->level = level;
-    k->r = r;
-    k->c = c;
+    d->cand[d->n_cand++] = (struct hog_cand){ .conf = conf, .score = score, .filter = filter, .level = level, .r = r, .c = c };
 }
 
 /* One rank-1 term: out (+)= col (x) row correlated with in, dlib's summation order per element
