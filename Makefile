@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # avatarbox — top-level build.
 #
 # Targets: all (default), test, run, bench, soak, deps, clean.

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: Apache-2.0
 # run.sh TEST... — runs unit-test binaries and shell tests, counts their "ok -", "not ok -" and
 # "skip -" lines, and ends with one line "N passed, N failed, N skipped". A test that exits non-zero
 # without printing a "not ok" line counts as one failure (a crash is never a pass).

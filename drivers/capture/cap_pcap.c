@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* cap_pcap.c — classic pcap files of usbmon records (link type 220): mmap reader and buffered
  * writer. Layout: docs/capture-format.md and docs/reference/usbmon-pcap.md. */
 #include "capture/cap_pcap.h"

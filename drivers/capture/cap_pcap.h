@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* cap_pcap.h — classic pcap files of usbmon records (LINKTYPE_USB_LINUX_MMAPPED = 220), exactly what
  * dumpcap/tshark write from usbmon, read and written by our own code (no libpcap in the product).
  *

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* kin_camera.c — open-time calibration sequence, stream start/stop register sequences
  * (docs/reference/kinect-v1-protocol.md#camera-commands, #start-and-stop-sequences). Streams start
  * like libfreenect: iso transfers first, then the register writes. */

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* kin_cmd.c — the 'GM'/'RB' command channel on EP0 and register access
  * (docs/reference/kinect-v1-protocol.md#camera-commands; the numbers: kin_wire.h). */
 #include <errno.h>

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* kin_dev.c — open/close, streams, the event loop hook and the consumer API (kinect.h). */
 #include <errno.h>
 #include <poll.h>

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* kin_discover.c — models, sibling matching and serial numbers
  * (docs/reference/kinect-v1-protocol.md#usb-devices-and-models, #libusb-calls-of-libfreenect). */
 #include <errno.h>

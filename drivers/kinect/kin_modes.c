@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* kin_modes.c — the static mode table and start register sequences
  * (docs/reference/kinect-v1-protocol.md#start-and-stop-sequences, #frame-sizes-and-packet-counts). */
 #include <string.h>

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* kin_motor.c — LED, tilt and accelerometer: 1414 motor device control requests, or the 1473/K4W
  * audio device's bulk protocol once its firmware runs (docs/reference/kinect-v1-protocol.md
  * #motor-device-1414 and #motor-over-the-audio-device; the numbers: kin_wire.h). */

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* kin_pool.c — frame slots and their two rings (contract in kin_pool.h). */
 #include "kinect/kin_pool.h"
 #include "core/clock.h"

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* kin_pool.h — fixed frame slots of one stream, handed producer -> consumer through SPSC rings.
  *
  * n slots of slot_bytes (arena, at init) plus one kin_frame_info each. The event thread (producer)

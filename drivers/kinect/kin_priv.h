@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* kin_priv.h — the device struct shared by the kin_*.c files (not for users of the driver). */
 #ifndef AVB_KIN_PRIV_H
 #define AVB_KIN_PRIV_H

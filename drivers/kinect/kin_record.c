@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* kin_record.c — helpers for recording through the USB tap (`avatarbox record`). Kept in
  * its own file so that programs not recording do not pull usb_record_descriptors in. */
 #include "core/log.h"

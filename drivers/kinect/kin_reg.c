@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* kin_reg.c — exact integer depth tables and registration (see kin_reg.h for the formulas). */
 #include "kinect/kin_reg.h"
 

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* kin_reg.h — depth raw -> millimetres and depth -> RGB registration from the device calibration
  * (zero plane, const_shift, 29 registration params, pad info; docs/reference/kinect-v1-protocol.md#calibration-data), bit-identical in intent to
  * libfreenect's FREENECT_DEPTH_MM / FREENECT_DEPTH_REGISTERED on x86-64 / arm64.

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* kin_stream.c — the packet state machine (contract in kin_stream.h). */
 #include "kinect/kin_stream.h"
 

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* kin_stream.h — the iso packet state machine of one stream (pure: no USB, no allocation).
  *
  * Fed one iso packet at a time (12-byte header 'R','B', pad, flag, ?, u8 seq, BE16 length, LE32 time;

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* kin_unpack.c — MSB-first bit unpacking and the GRBG bilinear demosaic (see kin_unpack.h). */
 #include "kinect/kin_unpack.h"
 

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* kin_unpack.h — pure pixel unpackers for the Kinect v1 wire formats
  * (docs/reference/kinect-v1-protocol.md#pixel-formats). No allocation.
  *

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* kinect.h — the Kinect v1 driver (prefix kin_): discovery, command channel, open sequence, streams,
  * frame pools, unpackers, depth->mm and registration, motor/LED/accelerometer. Protocol facts:
  * docs/reference/kinect-v1-protocol.md (the numbers themselves: kinect/kin_wire.h), summarised in

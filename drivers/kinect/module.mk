@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # kinect: the Kinect v1 driver (kinect.h). Needs a usb.h backend at link time: the product links
 # module usb (libusb), tests link tests/kinect/fake_usb.c instead.
 MODULES += kinect

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # replay: build/libusb-replay.so, a libusb-1.0 that answers from a usbmon capture (docs/replay.md).
 # A test tool of the host build (a kiosk build makes it only when asked: make BOARD=... B/libusb-replay.so).
 # The libusb API objects go straight into the .so (an archive member nothing references would not

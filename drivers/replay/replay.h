@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* replay.h — internal contract of the USB replay shim build/libusb-replay.so (see docs/replay.md).
  *
  * The shim is a libusb-1.0 (1.0.26 ABI) that answers from a usbmon capture instead of a bus:

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* replay_answer.c — control and bulk requests answered like the recorded device. The wire numbers
  * (opcodes, registers, motor requests) are the driver's, from kinect/kin_wire.h: the shim answers
  * the very requests the driver sends, so both must agree by construction.

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* replay_devs.c — the device list of a replay: descriptors from the capture's GET_DESCRIPTOR
  * exchanges, or defaults inferred from the traffic, plus a root hub per bus (the parent) and, for a
  * model 1414 camera recorded without its motor, a synthesised motor (a real 1414 always has one), and

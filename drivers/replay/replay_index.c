@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* replay_index.c — reads the capture once into the replay model (see replay.h). */
 #include <errno.h>
 #include <stdio.h>

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* replay_usb.c — the libusb API around the replay model: context and environment, device listing,
  * descriptors, handles, interfaces, synchronous transfers and the polling/locking calls. Every
  * exported libusb-1.0.26 function exists here so that nothing falls through to the real libusb with

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* replay_xfer.c — asynchronous transfers, the event loop, pacing and the stats file.
  *
  * A transfer moves: idle -> submitted (an iso IN goes to its endpoint's stream queue, a control or

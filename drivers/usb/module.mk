@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # usb: the USB seam (usb.h). The product backend is libusb-1.0 (usb_libusb.c, the only file that
 # includes libusb.h); tests link their own backend instead of this module (tests/kinect/fake_usb.c).
 MODULES += usb

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* usb.h — the USB seam: everything the Kinect driver needs from a USB stack, nothing more.
  *
  * One backend is linked at build time (ae.c style): drivers/usb/usb_libusb.c for the product (the

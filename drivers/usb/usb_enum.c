@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* usb_enum.c — enumeration-style descriptor reads over EP0 (usb_record_descriptors, see usb.h). */
 #include <errno.h>
 

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* usb_event.h — one USB transfer event as usbmon sees it: the shared record of the USB seam's tap
  * (drivers/usb: every control, bulk and isochronous submit/complete can be teed to a tap), the pcap
  * capture writer and reader (drivers/capture) and the replay shim (drivers/replay).

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* usb_libusb.c — the product backend of usb.h over libusb-1.0 (the only file including libusb.h). */
 #include "usb/usb.h"
 

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* appliance.h — the capture/processing loop shared by `avatarbox run`, `dump` and `record`.
  *
  * Threads: the USB event thread runs kin_poll (libusb callbacks -> packet state machine -> frame

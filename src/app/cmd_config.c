@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* cmd_config.c — `avatarbox config`: print the defaults, check a file, show the effective settings.
  *
  *   avatarbox config --defaults        documented defaults (the shipped config/avatarbox.conf format)

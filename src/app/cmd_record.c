@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* cmd_record.c — `avatarbox record OUT.pcap`: records a Kinect through our own driver into
  * a classic pcap of usbmon records (LINKTYPE_USB_LINUX_MMAPPED), the format dumpcap/tshark write
  * from usbmon, so `avatarbox run --capture`, `dump` and tshark all read it.

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* cmd_run.c — `avatarbox run`: the appliance loop. With [run] source = replay (the default) the
  * process re-executes itself over the replay shim and the capture [run] capture; with source =
  * kinect it talks to a real Kinect through libusb-1.0. */

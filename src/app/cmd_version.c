@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* cmd_version.c — `avatarbox version`: what was built, for bug reports. */
 #include <stdio.h>
 #include "app/commands.h"

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* commands.h — subcommand entry points (see commands.def): the kiosk ones in src/app/cmd_*.c, the
  * host-only ones in src/host/cmd/cmd_*.c, declared only in a build that has them (not AVB_KIOSK).
  * AVB_BUILD_KIND names the build for `avatarbox version` and the messages of main.c. */

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* main.c — build/avatarbox: one binary, one subcommand per job (see commands.def). A kiosk build
  * (AVB_KIOSK) has the KIOSK commands only: a HOST command is named with a message and exit 2, and
  * the help lists only the commands this build has. */

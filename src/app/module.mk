@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # app: build/avatarbox, one binary with subcommands (src/app/commands.def: each command is kiosk or
 # host-only). The kiosk commands (run, record, config, version) live here; the host-only ones in
 # src/host/cmd/ (module hostcmd, blendcmd), which a kiosk build (KIOSK := 1) leaves out.

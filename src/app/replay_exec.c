@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 #include "app/replay_exec.h"
 #include <errno.h>
 #include <limits.h>

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* replay_exec.h — running a subcommand over a capture instead of a Kinect: the process re-executes
  * itself with LD_PRELOAD=<dir of avatarbox>/libusb-replay.so and AVATARBOX_REPLAY=CAPTURE, so the
  * very same driver code that talks to a real Kinect through libusb-1.0 talks to the replay shim.

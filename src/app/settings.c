@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* settings.c — the schema of [log], [kinect] and [run], and the section list of settings.def. */
 #include "app/settings.h"
 #include "core/bytes.h"

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* settings.h — every runtime setting of avatarbox, one section struct per module (settings.def).
  *
  *   struct avb_settings s;

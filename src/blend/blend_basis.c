@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* blend_basis.c — parse and load the basis blob (format in blend_basis.h). */
 #include "blend/blend_basis.h"
 #include <errno.h>

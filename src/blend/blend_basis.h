@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* blend_basis.h — the universal blendshape basis blob (made offline by `avatarbox basis`, read at init).
  *
  * Units and Q format: positions and deltas are millimetres in Q10 (mm_q10: 1 LSB = 1/1024 mm).

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* blend_cfg.c — the [blend] section schema (its own file so the settings tests link it alone). */
 #include "blend/blend_cfg.h"
 

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* blend_cfg.h — the [blend] section of config/avatarbox.conf: the blendshape stage of the loop. */
 #ifndef AVB_BLEND_CFG_H
 #define AVB_BLEND_CFG_H

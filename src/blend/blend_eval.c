@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* blend_eval.c — fixed-point blendshape evaluation (contract in blend_eval.h). Loop code. */
 #include "blend/blend_eval.h"
 #include <errno.h>

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* blend_eval.h — v = v0 + sum_i w_i dv_i in fixed point, for up to BLEND_MAX_FACES tracked faces.
  *
  * Inputs per face: one q15 weight per basis target (int16, 32767 = 1.0; negative weights allowed,

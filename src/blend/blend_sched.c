@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* blend_sched.c — weight schedule parser and sampler (format in blend_sched.h). */
 #include "blend/blend_sched.h"
 #include <errno.h>

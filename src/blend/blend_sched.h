@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* blend_sched.h — a scripted weight schedule: drives evaluation and preview until live AU weights exist.
  *
  * Text format, one statement per line, '#' starts a comment:

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # blend: the runtime blendshape basis (blob loader), fixed-point evaluation v = v0 + sum w dv for up
 # to 4 faces, and the scripted weight schedule. Loop code: no allocation after init, no stdio.
 MODULES += blend

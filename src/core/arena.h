@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* arena.h — the one allocator of the steady state: a bump arena over memory obtained at init.
  *
  * All pools (frame buffers, rings, per-face state) are carved from an arena while the process starts;

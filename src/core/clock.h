@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* clock.h — monotonic time for latency figures, pacing and timeouts (never wall-clock). */
 #ifndef AVB_CLOCK_H
 #define AVB_CLOCK_H

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* config.c — the schema-driven INI loader, writer and checkers of config.h. */
 #include "core/config.h"
 #include "core/log.h"

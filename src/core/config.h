@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* config.h — INI settings loaded through schema tables (one per module section).
  *
  * A module declares its keys in a static const table ending with {0}, with offsets into its own

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* fixed.c — integer square roots and CORDIC trigonometry for fixed.h.
  *
  * CORDIC works on int64: angles in Q32 radians (pi = 13493037705), vectors in Q40 (rotation) or

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* fixed.h — fixed-point formats and arithmetic for the loop (pose, AUs, blendshapes).
  *
  * A value's Q format is part of its type or field name; QI.F means I integer bits (sign included)

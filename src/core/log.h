@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* log.h — levelled logging for every module.
  *
  * LOG_E("kinect", "reply tag %u != %u", a, b);   -> "E kinect: reply tag 3 != 4\n" on the sink.

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* ring.h — bounded single-producer / single-consumer ring of fixed-size elements on C11 atomics.
  *
  * Contract: exactly one thread pushes and exactly one thread pops. Capacity is a power of two; head

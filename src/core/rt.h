@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* rt.h — real-time mode for the loop (config key run.realtime).
  *
  * avb_rt_enter(prio) locks all current and future pages in RAM (mlockall, so no page fault can

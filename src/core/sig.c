@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* sig.c — the stop flag and eventfd of sig.h. */
 #include "core/sig.h"
 #include "core/log.h"

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* sig.h — orderly stop on SIGINT/SIGTERM for poll loops and plain loops.
  *
  *   avb_sig_install();

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* tbuf.h — latest-value triple buffer on C11 atomics (one writer thread, one reader thread).
  *
  * The writer always owns one of three buffers and fills it; avb_tbuf_publish() swaps it with the

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* view.h — borrowed views of the images every stage passes around: 8-bit grey, packed RGB and
  * 16-bit depth in millimetres. A view owns nothing: the pointer stays valid for as long as its
  * owner (a preprocess buffer, a decoded file) says; stages never keep one across frames.

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* det_blob.h — the fixed-point face-cascade blob (build/models/face_cascade.bin), shared by the
  * build-time converter (src/host/tools/cascade_convert.c) and the loader (det_model.c).
  *

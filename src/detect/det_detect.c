@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* det_detect.c — the per-frame sweep over the pyramid: budget, depth gating, candidates. */
 #include "detect/det_internal.h"
 #include "core/log.h"

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* det_group.c — OpenCV groupRectangles semantics in integers, and the Haar -> dlib box map.
  *
  * Two raw hits are similar when every edge differs by at most eps * (min width + min height) / 2

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* det_internal.h — structures shared by the detector's files (not part of the contract). */
 #ifndef AVB_DET_INTERNAL_H
 #define AVB_DET_INTERNAL_H

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* det_model.c — checks a face-cascade blob (det_blob.h) and unpacks it into arena memory. */
 #include "detect/det_internal.h"
 #include "core/arena_file.h"

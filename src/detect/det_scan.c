@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* det_scan.c — detector init, pyramid layer (bilinear resize + integrals) and the cascade at one
  * window (Haar with variance normalisation, or multi-block LBP), all in integers. */
 #include "detect/det_internal.h"

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* detect.h — fixed-point cascade face detector (OpenCV CascadeClassifier semantics, Haar or LBP)
  * with depth gating.
  *

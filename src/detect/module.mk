@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # detect: fixed-point Haar-cascade face detector with depth gating (src/detect/detect.h).
 # The model is converted at build time from Debian's opencv-data (never committed) by
 # src/host/tools/cascade_convert.c (rules in src/host/tools/module.mk).

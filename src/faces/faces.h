@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* faces.h — the face stages of the loop, wired in order for one frame: track the known faces
  * (landmarks on each track's predicted box), look for new ones with the depth-gated detector
  * within a per-frame window budget, smooth, lift to 3D and estimate each head's pose.

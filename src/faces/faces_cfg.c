@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* faces_cfg.c — the [faces] section schema (its own file so the settings tests link it alone). */
 #include "faces/faces.h"
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # faces: the face stages wired for the loop (detect -> landmarks -> track -> pose), src/faces/faces.h.
 MODULES += faces
 faces_SRCS := $(wildcard src/faces/*.c)

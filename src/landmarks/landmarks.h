@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* landmarks.h — the 68-point face landmark stage: dlib's ERT cascade (Kazemi & Sullivan 2014,
  * shape_predictor_68_face_landmarks.dat), converted at build time to build/models/lm68.bin.
  *

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* lm_blob.h — the on-disk layout of the converted landmark model (build/models/lm68*.bin), shared by
  * the converter (src/host/tools/lm_convert.c), the loader (lm_model.c) and the tests. Internal to the
  * landmarks stage; the public contract is landmarks.h.

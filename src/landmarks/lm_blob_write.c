@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* lm_blob_write.c — quantises a float ERT model into the blob of lm_blob.h (build time only:
  * used by src/host/tools/lm_convert.c and by the tests that build small synthetic models).
  * Quantisation (documented in docs/landmarks.md):

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* lm_fit_fixed.c — the product ERT path: integers only, no allocation, fixed work per face.
  *
  * Per cascade c (15 for the dlib model):

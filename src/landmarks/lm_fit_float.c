@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* lm_fit_float.c — the reference ERT path, following dlib 19.24 shape_predictor::operator() step by
  * step so that its integer points match dlib's (facts: docs/landmarks.md, section "float path"):
  *  - shape, leaves and the 2x2 similarity are float; the similarity itself is estimated in double

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* lm_internal.h — the loaded model as the fit functions see it (pointers into the blob, which lives
  * in arena memory) plus values derived once at load. Internal to src/landmarks. */
 #ifndef AVB_LM_INTERNAL_H

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* lm_model.c — loads and validates the converted landmark blob (layout in lm_blob.h).
  * One read of the whole file into arena memory, then every check that inference relies on:
  * magic, version, sizes (truncation), CRC32, counts against the stack bounds, section placement,

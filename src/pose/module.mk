@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # pose: 3D lift of the 68 landmarks with registered depth and the rigid head pose (src/pose/pose.h):
 # weighted Kabsch by Horn's quaternion method with depth, Gauss-Newton PnP without, fixed point.
 MODULES += pose

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* pose.c — parameters, the depth lift with occlusion marking, and the stage entry (pose.h). */
 #include "pose/pose.h"
 #include <errno.h>

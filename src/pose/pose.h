@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* pose.h — 3D lift of the 68 landmarks and rigid head pose, in fixed point.
  *
  *   struct pose_params pp; pose_params_default(&pp);                         (init)

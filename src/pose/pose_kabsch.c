@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* pose_kabsch.c — weighted rigid fit by Horn's quaternion method in fixed point; Euler angles. */
 #include <errno.h>
 #include "pose/pose.h"

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* pose_la.c — equilibrated fixed-point Cholesky solve and 4x4 Jacobi eigenvectors (pose_la.h). */
 #include "pose/pose_la.h"
 #include <errno.h>

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* pose_la.h — the small fixed-point linear algebra behind pose (internal to src/pose).
  *
  * pla_solve: x = A^-1 b * 2^shift for a symmetric positive (semi)definite int64 A, n <= 6. The

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* pose_pnp.c — pose from 2D landmarks alone: scaled-orthographic start, then Gauss-Newton on the
  * weighted reprojection error, all in fixed point (pose.h has the method, pose_la.h the solver). */
 #include <errno.h>

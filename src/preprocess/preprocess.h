@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* preprocess.h — stage 1 of the pipeline: one Kinect frame as the wire delivers it -> the images
  * the face stages read. Depth (11-bit packed) -> millimetres registered onto the colour image (and,
  * when asked for, raw values and unregistered millimetres); Bayer (GRBG) -> the two greys (and,

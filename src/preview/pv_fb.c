@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* pv_fb.c — framebuffer output (see pv_fb.h). */
 #include "preview/pv_fb.h"
 #include <errno.h>

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* pv_fb.h — Linux framebuffer (/dev/fb0) backend for kiosks: show a preview image full-screen.
  *
  * pv_fb_open(path, NULL) asks the device for its geometry (FBIOGET_VSCREENINFO: xres, yres,

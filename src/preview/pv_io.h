@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* pv_io.h — image files for the preview and the overlay, plain C (kiosk and host builds).
  *
  * pv_png_write: our own PNG writer (pv_png.c): RGB888, adaptive row filters, one zlib stream of

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* pv_overlay.h — draws what the face stages found onto a camera image (RGB24): each face's box,
  * its 68 landmarks, its id and its head pose as three axes (x red, y green, z blue, 80 mm long,
  * from the model centroid, projected with the pose camera). For `avatarbox run --overlay FILE`

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* pv_ppm.c — binary PPM (P6, maxval 255) reader for the camera image beside the avatar. */
 #include <errno.h>
 #include <stdio.h>

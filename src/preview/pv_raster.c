@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* pv_raster.c — z-buffered triangle rasteriser with Lambert shading (see pv_raster.h). */
 #include "preview/pv_raster.h"
 #include <errno.h>

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* pv_raster.h — a small software rasteriser for the avatar preview (outside the real-time loop).
  *
  * Draws a triangle mesh (positions in mm, +x subject's left, +y up, +z towards the viewer) into an

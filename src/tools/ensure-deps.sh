@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: Apache-2.0
 # ensure-deps.sh SET — install the Debian packages of SET (build|test|aarch64) listed in
 # config/packages.debian that are missing. Idempotent: when everything is present it only runs
 # dpkg-query (well under a second). test and aarch64 include build; aarch64 (the cross toolchain,

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: Apache-2.0
 # ensure-npm.sh [DEST] — install the pinned npm build inputs of config/npm (package.json +
 # package-lock.json with versions and sha512 integrity) into DEST (default build/npm) with `npm ci`.
 # Idempotent: when DEST/.stamp holds the sha256 of the lock file and every package directory exists,

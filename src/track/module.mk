@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # track: multi-face tracking with stable ids, loss detection and one-euro landmark smoothing
 # (src/track/track.h). No state outside struct trk, no allocation.
 MODULES += track

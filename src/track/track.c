@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* track.c — track slots, box rule, quality checks and drop rules (track.h). */
 #include "track/track.h"
 #include <errno.h>

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* track.h — multi-face tracking with stable ids, loss detection and one-euro landmark smoothing.
  *
  * Up to TRK_MAX_FACES faces (compile-time; params.max_faces is the runtime count). Each tracked

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* trk_euro.c — the one-euro filter (Casiez et al. 2012) in fixed point (track.h). */
 #include "track/track.h"
 

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* bench_decode.c — decode throughput of our driver over the replay shim, and per-frame latency.
  *
  *   bench_decode CAPTURE FRAMES raw|full

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: Apache-2.0
 # bench_decode.sh — `make bench`: decode throughput, ours vs libfreenect, same shim, same capture,
 # same run; and our per-frame latency from frame ready (last packet handled) to decoded.
 set -eu

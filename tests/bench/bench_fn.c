@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* bench_fn.c — the peer's side of bench_decode: Debian's libfreenect 0.5.3 over the same shim and
  * capture, its public API only, counting frames delivered by freenect_process_events.
  *   bench_fn FRAMES raw|full   (raw: DEPTH_11BIT + VIDEO_BAYER; full: DEPTH_REGISTERED + VIDEO_RGB)

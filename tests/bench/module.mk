@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Benchmarks of the Kinect layer (make bench): ours vs libfreenect over the same shim and capture.
 BENCH_TOOLS += bench_decode
 bench_decode_SRCS := tests/bench/bench_decode.c

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* bench_blend.c — prints (never asserts) evaluation time for 4 faces x all targets (goal <= 0.2 ms),
  * with the double reference as the peer measured in the same run, and basis generation time (goal
  * <= 5 s) with the mesh decode beside it. */

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* blend_fixture.h — shared set-up of the blend tests: the decoded npm mesh and a generated basis.
  * Both come from build/npm (made by src/tools/ensure-npm.sh, an EXTRA_TEST input); a test SKIPs
  * when it is absent. The basis is generated once per binary (about 0.5 s). */

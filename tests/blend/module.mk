@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Blendshape tests: basis generation (decode, Laplacian, symmetry, quantisation, .glb), the blob
 # loader, fixed-point evaluation, the schedule, the preview rasteriser/framebuffer, the glTF
 # validator (npm gltf-validator, pinned in config/npm) and the preview command.

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* test_basisgen.c — mesh decoding from npm, the AOI Laplacian, the targets, blob and .glb writers. */
 #include <errno.h>
 #include <math.h>

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* test_blend_basis.c — the basis blob: CRC, round trip, every load-time check with its message. */
 #include <errno.h>
 #include <stdint.h>

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* test_blend_eval.c — fixed-point v = v0 + sum w dv against the double reference; no allocation. */
 #include <errno.h>
 #include <stdint.h>

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* test_blend_sched.c — the weight schedule: parsing, file:line errors, integer interpolation. */
 #include <errno.h>
 #include "blend/blend_sched.h"

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: Apache-2.0
 # test_glb_validator.sh — the exported .glb passes Khronos' glTF validator with 0 errors and 0
 # warnings, and its extras.targetNames read back equal to the basis blob's target names.
 # Needs build/basis/face.glb (EXTRA_ALL), build/npm (EXTRA_TEST) and node; skips when absent.

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* test_preview.c — rasteriser (coverage, z-buffer, shading), face holes, framebuffer, PPM reader. */
 #include <errno.h>
 #include <fcntl.h>

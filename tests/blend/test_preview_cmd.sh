@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: Apache-2.0
 # test_preview_cmd.sh — `preview --demo` leaves an MJPG .avi and PNG frames; a bad schedule fails
 # with FILE:LINE; the framebuffer backend writes a fake-geometry file. Uses build/blendtool (the
 # same code as `avatarbox preview`) and build/basis/face.avbs.

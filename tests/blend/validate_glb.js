@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // validate_glb.js GLB — runs Khronos' glTF validator (npm gltf-validator, pinned in config/npm) on a
 // .glb and prints one line per fact for test_glb_validator.sh:
 //   errors N / warnings N / infos N / message CODE SEVERITY POINTER / targets N / name I NAME

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* bench_cap.c — figures for the capture code: synthesising one second of Kinect traffic (30 depth
  * + 30 Bayer frames) and reading it back with cap_pcap, next to Wireshark's capinfos reading the
  * same file in the same run (the peer). Prints figures only; nothing is asserted. */

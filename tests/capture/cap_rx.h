@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* cap_rx.h — the tests' own, independent view of a capture: reads it with cap_pcap, pairs S/C by
  * URB id, lists control transfers and every isochronous slot and data packet per endpoint, and
  * reassembles frames by the packet headers alone (not using any cap_synth code). */

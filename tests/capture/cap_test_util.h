@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* cap_test_util.h — helpers shared by the capture tests: a temp directory, a log sink that keeps
  * the last error line, running a shell command into a buffer. */
 #ifndef AVB_CAP_TEST_UTIL_H

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Capture tests: pcap reader/writer (capture), synthesiser (capsynth, src/host/capture), frame files, the `avatarbox synth` command.
 TESTS += test_cap_pcap
 test_cap_pcap_SRCS := tests/capture/test_cap_pcap.c

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* test_cap_frames.c — 11-bit packing against a bit-by-bit reference, GRBG re-mosaicking, and the
  * frame-file sequences of `avatarbox synth` (raw, fakenect PGM/PPM, lists, directories, INDEX.txt)
  * including the error messages for bad files. */

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* test_cap_pcap.c — the pcap reader and writer: round trips in both byte orders and µs/ns, tshark
  * and capinfos agreeing with what we wrote, damaged and foreign files refused with a message that
  * names the file, the record and the offset, snaplen cuts, several writer threads. */

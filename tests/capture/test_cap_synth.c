@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* test_cap_synth.c — synthetic Kinect captures checked by an independent reader (cap_rx.h):
  * packet counts and sizes, header bytes, sequence numbers and wraps, timestamps, zero-length
  * packets, URB pairing and timing, enumeration descriptors per model, the camera command

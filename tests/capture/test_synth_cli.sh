@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: Apache-2.0
 # test_synth_cli.sh — `avatarbox synth` end to end: real webnect frames to a capture that capinfos
 # and tshark read, the fault sidecar, frame directories, the unplug summary, and clear errors
 # (exit 1 naming the file for bad frames, exit 2 for bad options). Prints ok/not ok/skip lines.

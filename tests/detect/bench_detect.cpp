@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* bench_detect — time per 640x480 frame: our full search, our depth-gated search and OpenCV's
  * detectMultiScale (same cascade, scaleFactor 1.1, minNeighbors 3; 1 thread, and OpenCV's
  * default thread count for reference), the same for the LBP cascade (lbpcascade_frontalface_

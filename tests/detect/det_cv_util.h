@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* det_cv_util.h — helpers shared by the OpenCV-side detector test and benchmark (C++ only):
  * loading our model, running ours and OpenCV's on one image, IoU matching, and the synthetic
  * Kinect-like scene (a real face at a known distance on a depth scene with clutter). */

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Detector tests: test_detect (C: blob checks, grouping, budget, box map) and test_detect_cv
 # (C++/OpenCV: comparison with CascadeClassifier on the shared photos, depth gating).
 DET_CV_CFLAGS := $(patsubst -I%,-isystem %,$(shell pkg-config --cflags opencv4 2>/dev/null))

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* test_detect — the detector's C-side contract: blob checks (truncated, CRC, magic, version,
  * structure, tilted), the evaluator on a hand-made cascade with known answers, grouping, the
  * dlib box map, argument checks and a sealed arena in the steady state. */

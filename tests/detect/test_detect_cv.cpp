@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* test_detect_cv — our fixed-point detector against OpenCV's CascadeClassifier (same cascade,
  * same parameters) on the shared photos, and depth gating on synthetic Kinect-like scenes and the
  * real webnect frame. Needs build/models/face_cascade.bin and ../shared/data (skips otherwise). */

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* test_detect_dlib — checks det_box_to_dlib against the box the landmark model was trained
  * on: dlib's own HOG face detector (get_frontal_face_detector, no upsampling) on the shared
  * photos. For every HOG face that our detector also finds, the converted box must overlap the

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* fk_compare.c — compares two fakenect-style directories frame by frame: ours (`avatarbox dump
  * --raw`, with damage.txt) and libfreenect's (tests/replay/fn_peer). Frames are matched by their
  * device timestamp (the TS in d-WALL-TS.pgm / b-WALL-TS.pgm).

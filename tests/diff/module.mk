@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Differential tests against Debian's libfreenect over the replay shim (tests/diff/).
 $(B)/tests/diff/fk_compare: tests/diff/fk_compare.c
 	@mkdir -p $(@D)

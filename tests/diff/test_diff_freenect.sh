@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: Apache-2.0
 # test_diff_freenect.sh — differential test: our driver (`avatarbox dump`) against Debian's
 # libfreenect 0.5.3 (tests/replay/fn_peer), both over build/libusb-replay.so on the same captures.
 # Clean captures: every depth frame (raw 11-bit, mm, registered) and every raw Bayer frame must be

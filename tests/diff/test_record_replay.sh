@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: Apache-2.0
 # test_record_replay.sh — `avatarbox record` writes what usbmon would: tshark decodes the file, and
 # the recorded capture replays to the same frames, through our driver and through libfreenect.
 # The "device" is a replay of a synthesised capture (no Kinect here): record --capture SRC.

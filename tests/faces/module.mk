@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # The faces command end to end (tests/faces/).
 $(B)/tests/faces/pgm_patch: tests/faces/pgm_patch.c
 	@mkdir -p $(@D)

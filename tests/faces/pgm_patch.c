@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* pgm_patch IN OUT X0 Y0 X1 Y1 VALUE — copies a 16-bit PGM, setting a rectangle to VALUE (a test
  * occluder: a hand in front of the face in a depth map). */
 #include <stdio.h>

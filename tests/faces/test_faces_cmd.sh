@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: Apache-2.0
 # test_faces_cmd.sh — `avatarbox faces` on real photographs and on the default scene with depth.
 set -u
 B=${B:-build}

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: Apache-2.0
 # test_run_input.sh — `avatarbox run --input` on real video (one person making expressions) and on
 # a folder of photographs: faces found and tracked with stable ids, errors name the file.
 set -u

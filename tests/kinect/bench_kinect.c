@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* bench_kinect.c — figures for the Kinect driver's per-frame work, each with a peer measured in
  * the same run: unpack11 vs a bit-by-bit unpacker, the packet state machine vs a bare memcpy of
  * the same payload, registration tables exact-integer vs double, per-frame mm / registration /

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* fake_usb.c — scripted Kinect behind usb.h for tests (see fake_usb.h). Test code: may use libc freely. */
 #include "fake_usb.h"
 

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* fake_usb.h — a scripted USB backend implementing drivers/usb/usb.h for the Kinect tests.
  *
  * It emulates a Kinect: a camera answering the 'GM' command channel from fake_cam (registers,

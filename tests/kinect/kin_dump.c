@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* kin_dump.c — our driver's side of the libfreenect differential test (test_kin_lfdiff.sh): opens
  * the Kinect through drivers/kinect over libusb (run it with build/libusb-replay.so preloaded),
  * takes the first N complete depth frames and writes each as OUTDIR/d-I.pgm, "P5 640 480 65535\n"

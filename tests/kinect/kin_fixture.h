@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* kin_fixture.h — test helper: fake Kinect layouts and an arena for kin_open. */
 #ifndef KIN_FIXTURE_H
 #define KIN_FIXTURE_H

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* kin_synth.h — test helper: cuts a frame into Kinect iso packets (12-byte 'RB' header,
  * docs/reference/kinect-v1-protocol.md#iso-packet-header). */
 #ifndef KIN_SYNTH_H

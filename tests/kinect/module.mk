@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Kinect driver tests: pure parts (stream, unpack, reg) and the device over the fake USB backend
 # (tests/kinect/fake_usb.c implements drivers/usb/usb.h; the libusb backend is not linked).
 TESTS += test_kin_stream test_kin_unpack test_kin_reg test_kin_cmd test_kin_dev test_usb_libusb

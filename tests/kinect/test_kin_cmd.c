@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* test_kin_cmd.c — discovery, command channel (every reply check, retries), the open sequence,
  * registers, motor/LED/accelerometer, over the scripted fake USB backend. */
 #include <errno.h>

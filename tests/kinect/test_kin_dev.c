@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* test_kin_dev.c — streams end to end over the fake backend: start order, frames through the
  * pool, stop/cancel, device gone, and no allocation on the packet/frame path (malloc wrapped). */
 #include <errno.h>

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* test_kin_faults.c — damage accounting end to end against the synthesiser's ground truth: a
  * capture with every fault kind (loss, burst, bad magic, bad flag, sequence jump, truncation,
  * stall) is replayed through real libusb + build/libusb-replay.so into our driver (policy MARK).

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: Apache-2.0
 # test_kin_lfdiff.sh — our driver vs Debian's libfreenect 0.5.3 on the same capture, both over
 # build/libusb-replay.so: FREENECT_DEPTH_11BIT / _MM / _REGISTERED frames (tests/replay/fn_peer)
 # against kin_dump's raw / kin_depth_to_mm / kin_depth_register, byte for byte. Inputs: the real

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* test_kin_reg.c — exact integer depth tables and registration vs a double reference written the
  * way libfreenect computes them (float zero-plane values, doubles, x86 truncating conversions). */
 #include <errno.h>

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* test_kin_stream.c — the packet state machine under every fault, damage accounting, frame pool. */
 #include <stdlib.h>
 

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* test_kin_threads.c — the driver's threading contract over real libusb + build/libusb-replay.so:
  * an event thread runs kin_poll, a consumer thread takes and checks frames of both streams, and
  * the main (control) thread reads stats and the accelerometer meanwhile; then the control thread

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* test_kin_unpack.c — unpackers against hand-decoded bytes, a bit-writer reference and real frames. */
 #include <errno.h>
 #include <stdint.h>

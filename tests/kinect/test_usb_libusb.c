@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* test_usb_libusb.c — the libusb backend: error/status mapping and a context smoke test (no device
  * is needed; with the replay shim preloaded the listing shows its devices). */
 #include <errno.h>

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* test_usb_tap.c — the libusb backend's tap, as `avatarbox record` uses it: our driver runs over
  * real libusb-1.0 with build/libusb-replay.so preloaded (the binary re-executes itself), every
  * event is checked against usbmon's rules and written through cap_pcap_tap, and the file is read

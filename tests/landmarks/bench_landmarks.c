@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* bench_landmarks — landmark fitting time per face: our fixed path, our float path and dlib
  * (lm_oracle, same grey bytes and boxes, same run, single thread), plus the blob load time.
  * Faces: the 48-face test set of lm_testdata.h (needs ../shared/data). Prints figures only. */

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 // lm_oracle — the dlib side of the landmark tests and benchmark (C++17, links dlib and OpenCV; a
 // test tool, never part of the product).
 //   lm_oracle decode OUT.pgm IN.(jpg|png)   decode once with OpenCV, grey = (r+g+b)/3 as dlib does for

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* lm_testdata.c — builds the landmark test set (see lm_testdata.h) and runs the dlib oracle. */
 #include "lm_testdata.h"
 #include "landmarks/lm_internal.h"

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* lm_testdata.h — the face test set of the landmark tests and benchmark.
  * Sources (../shared/data/faces): dlib-examples/{training,testing}_with_face_landmarks.xml boxes
  * (dlib rectangles: right = left + width - 1) on their JPEGs, and lfpw-train/image_000N.png with human .pts

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Landmark tests (tests/landmarks): unit tests on synthetic models and the converted blob, and the
 # dlib oracle comparison on ../shared/data/faces. lm_oracle is the C++ dlib side (a test tool; dlib is
 # header-only here, so -O3 -DNDEBUG builds dlib itself that way: the peer of the benchmark).

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* test_landmarks — the landmark stage without dlib: CRC, blob writer/loader errors, hand-computed
  * inference on tiny synthetic models (both paths), fixed-vs-float agreement on a random model, and
  * the converted 68-point blob (counts, load time, compact blob refusing the float path). */

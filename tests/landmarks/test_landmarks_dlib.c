@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* test_landmarks_dlib — our two ERT paths against dlib itself (lm_oracle: libdlib's deserialize and
  * shape_predictor on the same grey bytes and boxes), on ../shared/data/faces: 43 dlib-example faces
  * (XML boxes) + 5 LFPW faces (boxes derived from the human labels, see lm_testdata.h).

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # The appliance loop as a whole (tests/loop/): zero heap allocations in the steady state.
 TESTS += test_loop_alloc
 test_loop_alloc_SRCS := tests/loop/test_loop_alloc.c tests/support/alloc_count.c

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* test_loop_alloc.c — the appliance loop allocates nothing once it runs: 300 depth frames (and their
  * Bayer frames) stream from a capture through the replay shim, our libusb backend, the Kinect driver,
  * the frame rings, the preprocess stage, the face stages (detection, landmarks, tracking, pose) and

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* bench_pose — head-pose error on synthetic captures with known pose (the canonical mesh posed,
  * rendered to a Kinect-like depth map, landmarks with 0.5 px noise), with and without depth and
  * with a hand over the mouth, and the time per face of pose_estimate (fixed) vs ref_estimate

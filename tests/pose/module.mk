@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Pose tests (tests/pose): synthetic captures of the canonical mesh with known pose, the double
 # reference (ref_pose.c), the fixed-point pieces, and the no-allocation contract.
 tests_pose_CFLAGS += -DPOSE_BUILD_DIR='"$(B)"'

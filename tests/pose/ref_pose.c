@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* ref_pose.c — the double reference of src/pose (ref_pose.h). */
 #include "ref_pose.h"
 #include <errno.h>

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* ref_pose.h — double-precision reference of src/pose (same algorithm, no fixed point): the lift
  * with median window and occlusion gates, Horn's quaternion Kabsch with a double Jacobi
  * eigen-solver, and the scaled-orthographic + Gauss-Newton PnP. Used by tests and the bench. */

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* synth.c — synthetic posed faces and depth maps (synth.h). */
 #include "synth.h"
 #include <errno.h>

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* synth.h — synthetic captures with a known head pose for the pose and track tests and the bench:
  * the canonical MediaPipe mesh (build/mesh/face468.obj, in the pose model frame of pose.h) posed
  * with R, t and projected into a 640x480 pinhole camera; a z-buffered depth map of its surface

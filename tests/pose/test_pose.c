@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* test_pose.c — src/pose against known poses (synthetic captures of the canonical mesh), against
  * its double reference (tests/pose/ref_pose.c), the fixed-point pieces on their own, and the
  * no-allocation contract. */

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* test_preprocess.c — the preprocess stage against the driver's own converters, and damage. */
 #include "../support/test.h"
 #include <errno.h>

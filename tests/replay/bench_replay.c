@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* bench_replay.c — replay throughput at AVATARBOX_REPLAY_SPEED=0: a 60-frame depth + Bayer capture
  * (cap_synth) streamed through the shim's libusb API the way libfreenect does it (16 x 16 x 1920
  * transfers per endpoint, resubmitted from the callback), against a peer doing the minimum the

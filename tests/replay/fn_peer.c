@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* fn_peer.c — the libfreenect peer: streams a Kinect through Debian's libfreenect 0.5.3 (public API
  * only) and writes what it got as a fakenect-style directory, for differential tests of our driver.
  *

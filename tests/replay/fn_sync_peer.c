@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* fn_sync_peer.c — libfreenect_sync (Debian 0.5.3) under the replay shim: its background thread runs
  * the event loop while this thread sets the tilt and LED and reads the motor state (control
  * transfers from another thread than handle_events). Depth frames must be the pattern of

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* rp_client.c — see rp_client.h. */
 #include "rp_client.h"
 #include <stdio.h>

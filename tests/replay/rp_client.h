@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* rp_client.h — shared helpers of the replay shim tests (test_replay_ctl, test_replay_iso): make a
  * trap capture (rp_gen), (re)start the shim on it with SPEED/LOOP/STATS, read the stats file, open
  * a device, send GM commands, and an iso client in libfreenect's style that checks every delivered

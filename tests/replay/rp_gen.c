@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* rp_gen.c — see rp_gen.h. */
 #include "rp_gen.h"
 #include <errno.h>

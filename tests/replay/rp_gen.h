@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* rp_gen.h — small trap captures for the replay shim tests, written with the cap_pcap writer API.
  * Not a Kinect synthesiser (that is src/host/capture/cap_synth): the iso packets here carry a
  * checkable pattern instead of frames, so every byte the shim delivers can be verified.

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* rp_tool.c — helpers of tests/replay/test_fn_peer.sh (test code, not a product tool).
  *
  *   rp_tool frames DIR N

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: Apache-2.0
 # test_fn_peer.sh — Debian's libfreenect 0.5.3 (through tests/replay/fn_peer) driven by
 # build/libusb-replay.so on captures made by `avatarbox synth`; the frames fn_peer writes are
 # compared with the frames the capture was made from (tests/replay/rp_tool check).

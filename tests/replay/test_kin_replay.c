@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* test_kin_replay.c — our own Kinect driver (drivers/kinect over drivers/usb/usb_libusb.c, linked
  * against libusb-1.0, unmodified) driven by build/libusb-replay.so on cap_synth captures.
  * The binary re-executes itself with LD_PRELOAD set to the shim (so run.sh can run it plainly);

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* test_replay_ctl.c — the replay shim (linked in) on rp_gen trap captures, control side:
  * enumeration, inferred devices, usbmon0 noise, GM matching and tag rewriting, threads, error
  * messages. The iso side is test_replay_iso.c. */

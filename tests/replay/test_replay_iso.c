@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* test_replay_iso.c — the replay shim (linked in) on rp_gen trap captures, iso side: packet layout
  * for any transfer geometry, resubmission from callbacks, cancellation, pacing vs SPEED=0, a poll()
  * client, loop, stall, device leaving (also with libfreenect's nested stop loop), no allocation in

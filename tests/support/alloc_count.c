@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* alloc_count.c — the allocator interposer of alloc_count.h (glibc's "replacing malloc" contract:
  * a program may define these functions; libc's own internal calls then go through them too). */
 #include "alloc_count.h"

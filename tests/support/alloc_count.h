@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* alloc_count.h — counts heap calls, so a test can prove a code path allocates nothing.
  *
  * Link tests/support/alloc_count.c into the test (list it in the test's SRCS; it is compiled with

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* shim_exec.h — runs the calling test binary again under the USB replay shim.
  *
  *   skip_reason = test_exec_under_shim(argv, "KIN_TAP_CHILD");

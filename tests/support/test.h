@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* test.h — the unit-test contract: one binary per subject, one line per case.
  *
  *   TEST(name) { CHECK(x == 1); CHECK_EQ_INT(a, b); CHECK_NEAR(x, y, eps); if (!data) SKIP("why"); }

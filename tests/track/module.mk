@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Track tests (tests/track): one-euro filter against a double reference, step onset and noise
 # figures, box rule, id stability with 2-4 simulated faces (crossing, occlusion, leave/enter),
 # budget logic, loss rules and the no-allocation contract.

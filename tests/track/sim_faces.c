@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* sim_faces.c — the simulated scene of sim_faces.h. */
 #include "sim_faces.h"
 #include <math.h>

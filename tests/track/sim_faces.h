@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* sim_faces.h — a simulated scene for the tracker tests: up to 6 faces (the canonical face
  * projected frontally, scaled and moved), a depth map of flat face-sized patches over a wall, a
  * landmark "fitter" that behaves like the ERT (converges to the visible face under a box that

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* test_track.c — src/track: one-euro filter vs a double reference, step onset and noise figures,
  * the box rule, ids over simulated scenes (sim_faces.c), loss rules, budget, no allocation. */
 #include <errno.h>

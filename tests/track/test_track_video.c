@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* test_track_video.c — the tracker on a real clip with the real stages: OpenFace's expression
  * sample (../shared/data/faces/expression-video/default.wmv, 640x480, 15 fps, one person), decoded
  * once by trk_video_decode; the Haar detector (build/models/face_cascade.bin) finds the face, the

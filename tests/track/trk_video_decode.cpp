@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 // trk_video_decode — test tool: a video file -> raw 8-bit grey frames (OpenCV decode, BGR -> grey),
 // concatenated, for tests/track/test_track_video.c. Usage: trk_video_decode IN OUT (OUT written
 // as OUT.tmp.PID and renamed, so concurrent runs never read a partial file).

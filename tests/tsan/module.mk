@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # ThreadSanitizer tests: the rings and triple buffers driven by real threads. Every source here is
 # compiled with -fsanitize=thread (per-folder flags) and includes the header-only core/ring.h and
 # core/tbuf.h itself, so no uninstrumented libcore object touches the shared memory. A TSAN report

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* SPSC ring under ThreadSanitizer: real producer and consumer threads move millions of sequenced
  * elements through small rings (so it is full and empty all the time); none lost, none duplicated,
  * order kept, payload intact, indices wrapping past 2^32. A relaxed-publish variant must be caught. */

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* Triple buffer under ThreadSanitizer: a writer publishes structs whose fields all equal a counter;
  * the reader never sees a torn struct, never sees the counter go backwards, and ends on the last
  * value. A reader that peeks at the shared slot without acquiring it must be caught. */

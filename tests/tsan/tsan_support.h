@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* tsan_support.h — shared by the ThreadSanitizer tests (every tests/tsan test, built with -fsanitize=thread).
  *
  * Any TSAN report ends the process with status 66 (halt_on_error), which tests/run.sh counts as a

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* bench_core — fixed-point helpers against libm doubles (the peer), and SPSC ring throughput.
  * Prints ns per call; nothing is asserted (figures depend on the machine and its load). */
 #include "core/clock.h"

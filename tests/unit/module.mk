@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Unit tests of the core. Each test_*.c is one binary; modules it links come from its line here.
 TESTS += test_core_arena
 test_core_arena_SRCS := tests/unit/test_core_arena.c

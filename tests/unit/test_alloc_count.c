@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* The allocator interposer counts every entry point, calls made inside libc, and calls from threads,
  * so "zero allocations" in the loop tests means something. */
 #include "../support/test.h"

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* The avatarbox settings: schema, documented defaults, the shipped config file checked against the
  * schema both ways, cross-field rules, and the `avatarbox config` subcommand. */
 #include "../support/test.h"

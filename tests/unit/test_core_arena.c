@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 #include "../support/test.h"
 #include "core/arena.h"
 #include "core/tbuf.h"

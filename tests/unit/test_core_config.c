@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* The schema-driven INI loader: syntax, every bad line reported, defaults, writer round trip,
  * documentation check, overrides, schema checks, and no allocation left behind. */
 #include "../support/test.h"

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* Fixed point against double: worked examples, edge cases, random inputs with stated bounds. */
 #include "../support/test.h"
 #include "core/fixed.h"

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* Real-time mode: applied when permitted, refused gracefully (warning, -EPERM/-ENOMEM) otherwise. */
 #include "../support/test.h"
 #include "core/log.h"

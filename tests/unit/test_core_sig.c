@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* SIGTERM/SIGINT stop a loop cleanly: a child polls avb_sig_fd(), sees the flag and exits 0. */
 #include "../support/test.h"
 #include "core/sig.h"

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* bg_gen.c — solve all targets and pack the basis blob (see bg_gen.h). Host tool. */
 #include "basisgen/bg_gen.h"
 #include <errno.h>

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* bg_gen.h — the offline basis generator: mesh + target table -> Laplacian solves -> blob (host tool).
  *
  * bg_generate solves every target of bg_targets_build (one dense Cholesky each, ~10 ms) and keeps

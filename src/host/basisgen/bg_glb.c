@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* bg_glb.c — .glb writer (see bg_glb.h). Host tool: the JSON and BIN chunks are built in heap
  * buffers, then written header first. */
 #include "basisgen/bg_glb.h"

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* bg_glb.h — a minimal glTF 2.0 binary (.glb) writer for a morph-target face (host tool).
  *
  * One scene, one node, one mesh, one primitive: POSITION + NORMAL (float VEC3), uint16 indices

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* bg_lap.c — cotangent Laplacian, AOI weights, dense Cholesky (see bg_lap.h). Host tool. */
 #include "basisgen/bg_lap.h"
 #include <errno.h>

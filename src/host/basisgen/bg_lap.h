@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* bg_lap.h — AOI-constrained cotangent-Laplacian deformation (Jiang Na et al. 2017), host tool.
  *
  * Given control vertices C with displacements d_c (the 68 landmark vertices; a zero d pins one),

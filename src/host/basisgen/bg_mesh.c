@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* bg_mesh.c — decode the canonical face from the npm packages (see bg_mesh.h). Host tool. */
 #include "basisgen/bg_mesh.h"
 #include <errno.h>

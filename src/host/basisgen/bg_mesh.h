@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* bg_mesh.h — the neutral face, decoded at build time from the pinned npm packages (host tool).
  *
  * Sources (docs/blendshapes.md section 1), all read by our own parsers:

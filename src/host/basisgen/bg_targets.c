@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* bg_targets.c — the control-point displacement table (see bg_targets.h and docs/blendshapes.md).
  *
  * iBUG landmarks (0-based) on the subject's left (+x): jaw 9..16, brow 22 (inner)..26 (outer),

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* bg_targets.h — the FACS-informed control-point displacements of every basis target (host tool).
  *
  * Each ARKit shape is a short list of landmark moves (iBUG index, dx, dy, dz in mm, or a move

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # basisgen: the offline basis generator behind `avatarbox basis` (host tool): decodes the neutral face
 # from the pinned npm packages (config/npm), solves the AOI-constrained Laplacian per target, writes
 # the fixed-point blob, a glTF .glb and preview PNGs. Build products go under build/ (never committed).

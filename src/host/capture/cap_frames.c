@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* cap_frames.c — depth packing, GRBG re-mosaicking and frame-file sequences (see cap_frames.h). */
 #include "capture/cap_frames.h"
 

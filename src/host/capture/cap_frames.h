@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* cap_frames.h — frames for the capture synthesiser: 11-bit depth packing, RGB re-mosaicking at
  * GRBG sites, and sequences of frame files (what `avatarbox synth --depth/--bayer/--rgb` reads).
  *

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* cap_synth.c — plays the control script (cap_synth_ctl.c) and the two isochronous streams
  * against one clock and writes every usbmon record in time order; injects the seeded faults.
  * The isochronous side (packets, URBs, faults on them) is cap_synth_iso.c. */

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* cap_synth.h — synthesises a usbmon pcap capture of a Kinect v1 from frames: enumeration
  * descriptors, the camera open commands (with a real 1414's calibration), the depth and Bayer stream
  * starts and the isochronous traffic exactly as the device packetises it, plus seeded faults.

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* cap_synth_ctl.c — the control side of a synthetic Kinect capture: USB descriptors of the camera,
  * motor and audio devices, the camera's GM/RB command exchanges at open time, and the register
  * writes that start and stop the streams. Order and contents: docs/capture-format.md section 3;

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* cap_synth_int.h — private to cap_synth*.c: the control script (enumeration, camera commands,
  * stream starts and stops) that cap_synth_ctl.c builds and cap_synth.c plays against the clock. */
 #ifndef AVB_CAP_SYNTH_INT_H

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* cap_synth_iso.c — the isochronous side of a synthetic capture: frame timing on the device clock,
  * packets with their RB headers, URB windows of 16 microframes, and the packet/URB faults.
  * Timing model (docs/capture-format.md 4): 125 µs microframes, one packet per microframe per

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* cmd_basis.c — `avatarbox basis`: make the universal blendshape basis offline (docs/blendshapes.md). */
 #include <errno.h>
 #include <stdio.h>

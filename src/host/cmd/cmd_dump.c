@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* cmd_dump.c — `avatarbox dump CAPTURE OUTDIR [--raw] [--frames N] [--drop]`: decodes a capture
  * through the real driver over the replay shim into a fakenect-compatible directory:
  *   INDEX.txt      the files in the order written (fakenect's reader needs nothing else)

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* cmd_preview.c — `avatarbox preview`: play a weight schedule on the avatar, offline, to an MJPG .avi,
  * a few PNG frames and/or a framebuffer. Not the real-time loop, but it uses the loop's code:
  * blend_sched_sample -> blend_eval_faces (fixed point) -> pv_render. */

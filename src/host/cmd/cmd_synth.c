@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* cmd_synth.c — `avatarbox synth OUT.pcap --depth FILE --bayer FILE|--rgb FILE [options]`: writes a
  * usbmon capture of a Kinect v1 built from frames (src/host/capture/cap_synth.h), and the
  * faults it injected to OUT.pcap.faults. Format: docs/capture-format.md. */

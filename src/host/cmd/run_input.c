@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* run_input.c — `avatarbox run --input FILE_OR_DIR`: the face stages on ordinary video, images or a
  * webcam (src/input, OpenCV at the edge) instead of a Kinect, through the stage runner: no depth,
  * so the detector searches fully and the pose comes from PnP. Frames are processed as fast as they decode (a webcam paces

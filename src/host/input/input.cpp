@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 // input.cpp — the OpenCV edge of avatarbox (see input.h).
 #include "input/input.h"
 #include <opencv2/imgcodecs.hpp>

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* input.h — frames from ordinary files and cameras, for people without a Kinect and for tests on
  * real video: `avatarbox run --input FILE_OR_DIR` and `avatarbox faces IMAGE...`.
  *

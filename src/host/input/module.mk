@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # input: images, videos, folders and webcams through OpenCV (host-only; never in the Kinect loop).
 MODULES += input
 input_SRCS := src/host/input/input.cpp

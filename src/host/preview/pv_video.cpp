@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 // pv_video.cpp — MJPG/AVI writing through OpenCV (see pv_video.h). Host-only edge code, not the loop.
 #include "preview/pv_video.h"
 #include <cerrno>

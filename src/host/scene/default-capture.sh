@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: Apache-2.0
 # default-capture.sh scene BUILD_DIR — makes BUILD_DIR/default-scene from skimage's astronaut.png:
 # the expressions and head turns of src/host/scene/default.script, ground truth in default-scene/truth.csv.
 # The photograph comes from Debian's python3-skimage package: the .deb is downloaded (apt-get

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # scene: the embedded default capture that `make run` replays, built from Debian inputs only:
 # skimage's astronaut.png (python3-skimage .deb, unpacked, never installed) -> avb-mkscene (OpenCV,
 # build-time tool, src/host/scene/mkscene.cpp) -> frames with a synthetic depth surface -> `avatarbox synth` -> the capture.

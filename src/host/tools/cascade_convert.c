@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* cascade_convert — build-time converter: OpenCV cascade XML (new "opencv-cascade-classifier"
  * format, BOOST stages, HAAR features, ordered trees) -> fixed-point blob (src/detect/det_blob.h).
  *

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* lm_convert — build-time converter: dlib's shape_predictor_68_face_landmarks.dat (dlib
  * serialisation, no header) -> avatarbox landmark blob(s) (src/landmarks/lm_blob.h).
  *

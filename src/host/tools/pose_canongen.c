@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* pose_canongen — build-time converter: MediaPipe canonical face (build/mesh/face468.obj, mm,
  * +y up, looking towards +z) and its 68-landmark vertex map (build/mesh/vtx68.txt) -> the C table
  * pose_canon68 of pose.h: the 68 control vertices in the pose model frame (x = x, y = -y, z = -z:

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* main.c — build/blendtool: `basis` and `preview` without the rest of build/avatarbox, so the build
  * rules that make the basis blob (EXTRA_ALL) do not depend on every other stage compiling. The
  * commands are the same code as `avatarbox basis` / `avatarbox preview` (src/host/cmd/cmd_basis.c, cmd_preview.c). */
