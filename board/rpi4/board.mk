@@ -1,17 +1,5 @@
 # SPDX-License-Identifier: Apache-2.0
-# Board rpi4: Raspberry Pi 4, arm64 Debian/Raspberry Pi OS, built as the kiosk (the same
-# configuration as board/host-kiosk, for aarch64) in build/rpi4. Cross-build on Debian 12:
-#   src/tools/ensure-deps.sh aarch64     (as root: dpkg --add-architecture arm64, then
-#                                         gcc-aarch64-linux-gnu, libusb-1.0-0-dev:arm64, qemu-user)
-#   make BOARD=rpi4          (tests/build/test_kiosk_ldd.sh checks its libraries and symbols;
-#                             make test-aarch64 runs the unit tests under qemu-aarch64)
-# pkg-config answers for arm64 through PKG_CONFIG_LIBDIR. The canonical face
-# table comes from the host build (build/pose/canon68.c, made by a plain `make` on the build machine).
-# Data files: board/rpi4/gpio.conf, serial.conf, NOTES.md.
+# Board rpi4: Raspberry Pi 4, arm64 Debian/Raspberry Pi OS, built as the kiosk for aarch64
+# (board/common/kiosk-aarch64.mk). Data files: board/rpi4/gpio.conf, serial.conf, NOTES.md.
 BOARD_NAME := rpi4
-KIOSK := 1
-B ?= build/rpi4
-CC  := aarch64-linux-gnu-gcc
-CXX := aarch64-linux-gnu-g++
-export PKG_CONFIG_LIBDIR ?= /usr/lib/aarch64-linux-gnu/pkgconfig:/usr/share/pkgconfig
-LDFLAGS += -Wl,--as-needed
+include board/common/kiosk-aarch64.mk

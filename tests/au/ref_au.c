@@ -1,5 +1,7 @@
 /* SPDX-License-Identifier: Apache-2.0 */
-/* ref_au.c — the double-precision reference of the AU stage (ref_au.h, docs/au.md). */
+/* ref_au.c — the double-precision reference of the AU stage (ref_au.h, docs/au.md). It restates
+ * src/au/au.c step by step in double on purpose, as the oracle its fixed point is checked against:
+ * the two keep the same structure, never shared code. */
 #include "ref_au.h"
 #include <math.h>
 #include <string.h>

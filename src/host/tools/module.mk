@@ -8,20 +8,19 @@ PROGS += cascade_convert
 cascade_convert_SRCS := src/host/tools/cascade_convert.c
 cascade_convert_DEPS := detect core
 
+# CASCADE_RULE(blob, xml): one OpenCV cascade XML -> one blob in build/models.
+define CASCADE_RULE
+$(B)/models/$(1): $(B)/cascade_convert $(2)
+	@mkdir -p $$(@D)
+	@echo "  CASCADE $(2) -> $$@"
+	@$(B)/cascade_convert $(2) $$@
+EXTRA_ALL += $(B)/models/$(1)
+endef
 DET_CASCADE_XML ?= /usr/share/opencv4/haarcascades/haarcascade_frontalface_alt2.xml
-$(B)/models/face_cascade.bin: $(B)/cascade_convert $(DET_CASCADE_XML)
-	@mkdir -p $(@D)
-	@echo "  CASCADE $(DET_CASCADE_XML) -> $@"
-	@$(B)/cascade_convert $(DET_CASCADE_XML) $@
-EXTRA_ALL += $(B)/models/face_cascade.bin
-
+$(eval $(call CASCADE_RULE,face_cascade.bin,$(DET_CASCADE_XML)))
 # The LBP alternative (about 4x less work per frame than alt2 in OpenCV; same evaluator API).
 DET_CASCADE_LBP_XML ?= /usr/share/opencv4/lbpcascades/lbpcascade_frontalface_improved.xml
-$(B)/models/face_cascade_lbp.bin: $(B)/cascade_convert $(DET_CASCADE_LBP_XML)
-	@mkdir -p $(@D)
-	@echo "  CASCADE $(DET_CASCADE_LBP_XML) -> $@"
-	@$(B)/cascade_convert $(DET_CASCADE_LBP_XML) $@
-EXTRA_ALL += $(B)/models/face_cascade_lbp.bin
+$(eval $(call CASCADE_RULE,face_cascade_lbp.bin,$(DET_CASCADE_LBP_XML)))
 
 # dlib's 68-point model -> build/models/lm68.bin (compact, product) and lm68_ref.bin (+ float
 # section, for the reference path in tests and benchmarks).
