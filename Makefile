@@ -24,6 +24,9 @@
 .DEFAULT_GOAL := all
 BOARD    ?= linux-pc
 -include board/$(BOARD)/board.mk
+# pkg-config for the board's target: make 4.3 does not pass exported variables to $(shell), so a
+# cross board's PKG_CONFIG_LIBDIR is given on the command line of every query.
+PKG_CONFIG := $(if $(PKG_CONFIG_LIBDIR),PKG_CONFIG_LIBDIR=$(PKG_CONFIG_LIBDIR) pkg-config,pkg-config)
 B        ?= build
 HOST_B   ?= build
 HOST_BOARD ?= linux-pc

@@ -93,7 +93,7 @@ else
 fi
 
 # (d) host-only commands: a message naming the command and the build, exit 2.
-for c in dump synth faces basis preview; do
+for c in dump synth faces basis preview display; do
     "$bin" $c x y >"$tmp/o" 2>"$tmp/e"
     rc=$?
     if [ $rc -eq 2 ] && grep -q "'$c' is a host-only command; this build (board host-kiosk, kiosk) leaves it out" "$tmp/e"; then
@@ -111,7 +111,7 @@ listed=$(sed -n 's/^  \([a-z]*\) .*/\1/p' "$tmp/help" | sort | tr '\n' ' ')
 if [ "$listed" = "config record run version " ]; then pass "kiosk_help_lists_kiosk_commands"
 else fail "kiosk_help_lists_kiosk_commands" "listed: $listed"; fi
 hl=$("$host/avatarbox" --help 2>&1 | sed -n 's/^  \([a-z]*\) .*/\1/p' | sort | tr '\n' ' ')
-if [ "$hl" = "basis config dump faces preview record run synth version " ]; then pass "host_help_lists_every_command"
+if [ "$hl" = "basis config display dump faces preview record run synth version " ]; then pass "host_help_lists_every_command"
 else fail "host_help_lists_every_command" "listed: $hl"; fi
 if "$bin" version | grep -q '(board host-kiosk, kiosk build'; then pass "kiosk_version_names_the_build"
 else fail "kiosk_version_names_the_build" "$("$bin" version 2>&1)"; fi
