@@ -9,6 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <sys/stat.h>
 
 #define MOD "config"
 
@@ -222,16 +223,34 @@ int avb_config_defaults(const struct avb_cfg_section *s, size_t n, void *base)
     return 0;
 }
 
-/* Reads the next line into buf; returns 0 at EOF, 1 for a line, 2 for a line that was too long. */
-static int read_line(FILE *f, char *buf, size_t size)
+/* Line reader with the file-size cap: every byte read counts towards AVB_CFG_FILE_MAX, so a
+ * device or pipe without newlines (/dev/zero) ends after the cap instead of never. */
+struct line_reader { FILE *f; size_t total; int lines; };
+enum { RL_EOF, RL_LINE, RL_LONG, RL_NUL, RL_BIG };
+
+/* Reads the next line into buf (NUL-terminated, newline removed). RL_LONG: over AVB_CFG_LINE_MAX
+ * bytes (the rest of the line is skipped); RL_NUL: a NUL byte at column *col (1-based; the rest of
+ * the line is skipped); RL_BIG: the file passed AVB_CFG_FILE_MAX bytes (stop reading; *col still
+ * tells a NUL byte seen in that line). A UTF-8
+ * byte order mark at the start of the file is skipped. */
+static int read_line(struct line_reader *rd, char *buf, size_t size, size_t *col)
 {
-    if (!fgets(buf, (int)size, f)) return 0;
-    size_t len = strlen(buf);
-    if (len && buf[len - 1] == '\n') { buf[len - 1] = 0; return 1; }
-    if (feof(f)) return 1;
-    int c;
-    while ((c = fgetc(f)) != EOF && c != '\n') {}
-    return 2;
+    size_t len = 0;
+    int c, got = 0, kind = RL_LINE;
+    *col = 0;
+    while ((c = getc(rd->f)) != EOF) {
+        got = 1;
+        if (++rd->total > AVB_CFG_FILE_MAX) return RL_BIG;
+        if (c == '\n') break;
+        if (kind != RL_LINE) continue;
+        if (c == 0) { kind = RL_NUL; *col = len + 1; continue; }
+        if (len + 1 >= size) { kind = RL_LONG; continue; }
+        buf[len++] = (char)c;
+    }
+    buf[len] = 0;
+    if (!got) return RL_EOF;
+    if (rd->lines++ == 0 && len >= 3 && !memcmp(buf, "\xEF\xBB\xBF", 3)) memmove(buf, buf + 3, len - 2);
+    return kind;
 }
 
 /* Shared walk over a file for load (base != NULL) and for the documentation check (base == NULL). */
@@ -243,17 +262,40 @@ static int walk_file(const char *path, const struct avb_cfg_section *s, size_t n
         LOG_E(MOD, "%s: cannot open: %s", path, strerror(e));
         return -e;
     }
-    char buf[AVB_CFG_LINE_MAX + 2];
+    struct stat st;
+    if (fstat(fileno(f), &st) == 0 && S_ISDIR(st.st_mode)) {
+        LOG_E(MOD, "%s: is a directory, not a config file", path);
+        fclose(f);
+        return -EISDIR;
+    }
+    if (fstat(fileno(f), &st) == 0 && S_ISREG(st.st_mode) && st.st_size > AVB_CFG_FILE_MAX) {
+        LOG_E(MOD, "%s: %lld bytes, larger than the limit of %d bytes for a config file", path,
+              (long long)st.st_size, AVB_CFG_FILE_MAX);
+        fclose(f);
+        return -EFBIG;
+    }
+    struct line_reader rd = { f, 0, 0 };
+    size_t col = 0;
+    char buf[AVB_CFG_LINE_MAX + 1];
+    errno = 0;
     uint32_t first_line[AVB_CFG_MAX_KEYS] = { 0 };
     const struct avb_cfg_section *cur = NULL;
     size_t cur_first = 0;
     int lineno = 0, errors = 0, skipping = 0, prev_comment = 0, r;
     char err[256];
     _Alignas(16) char tmp[AVB_CFG_LINE_MAX];
-    while ((r = read_line(f, buf, sizeof buf)) != 0) {
+    while ((r = read_line(&rd, buf, sizeof buf, &col)) != RL_EOF) {
         lineno++;
         struct line l;
-        if (r == 2) { LOG_E(MOD, "%s:%d: line longer than %d bytes", path, lineno, AVB_CFG_LINE_MAX); errors++; prev_comment = 0; continue; }
+        if (r == RL_BIG) {
+            if (col) LOG_E(MOD, "%s:%d: NUL byte at column %zu (not a text file?)", path, lineno, col);
+            LOG_E(MOD, "%s:%d: stopped reading after %d bytes, the limit for a config file (not a text file?)",
+                  path, lineno, AVB_CFG_FILE_MAX);
+            errors++;
+            break;
+        }
+        if (r == RL_NUL) { LOG_E(MOD, "%s:%d: NUL byte at column %zu (not a text file?)", path, lineno, col); errors++; prev_comment = 0; continue; }
+        if (r == RL_LONG) { LOG_E(MOD, "%s:%d: line longer than %d bytes", path, lineno, AVB_CFG_LINE_MAX); errors++; prev_comment = 0; continue; }
         parse_line(buf, &l);
         int was_comment = prev_comment;
         prev_comment = l.kind == L_COMMENT;
@@ -294,9 +336,9 @@ static int walk_file(const char *path, const struct avb_cfg_section *s, size_t n
         }
         }
     }
-    int rerr = ferror(f);
+    int rerr = ferror(f) ? (errno ? errno : EIO) : 0;
     fclose(f);
-    if (rerr) { LOG_E(MOD, "%s: read error", path); return -EIO; }
+    if (rerr) { LOG_E(MOD, "%s: read error: %s", path, strerror(rerr)); return -rerr; }
     if (!base) { /* documentation check: every schema key present */
         size_t idx = 0;
         for (size_t i = 0; i < n; i++)

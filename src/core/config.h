@@ -23,7 +23,10 @@
  * first value was bad); keys under an unknown section are skipped (the header is the error).
  * Absent keys get their default, which is text parsed by the same code, so defaults are
  * range-checked too (avb_config_check_schema).
- * Limits: lines up to AVB_CFG_LINE_MAX bytes, up to AVB_CFG_MAX_KEYS keys over all sections (the
+ * Limits: lines up to AVB_CFG_LINE_MAX bytes, files up to AVB_CFG_FILE_MAX bytes (a larger regular
+ * file is refused with -EFBIG before reading; a device or pipe stops being read there, with an
+ * error), a NUL byte is an error naming line and column, a directory gives -EISDIR, a UTF-8 byte
+ * order mark at the start is skipped; up to AVB_CFG_MAX_KEYS keys over all sections (the
  * duplicate check keeps a fixed table of first lines on the stack). Loading uses stdio to read the file; nothing is kept
  * allocated after return, and values live in the caller's struct. Not thread-safe (init time). */
 #ifndef AVB_CONFIG_H
@@ -33,6 +36,7 @@
 #include <stdio.h>
 
 #define AVB_CFG_LINE_MAX 1024
+#define AVB_CFG_FILE_MAX (1 << 20) /* bytes read at most: a bigger file, or a device, is refused */
 #define AVB_CFG_MAX_KEYS 512
 
 enum avb_cfg_type { AVB_CFG_T_INT = 1, AVB_CFG_T_DOUBLE, AVB_CFG_T_BOOL, AVB_CFG_T_STRING, AVB_CFG_T_ENUM };

@@ -6,6 +6,7 @@
 #include "core/log.h"
 #include <errno.h>
 #include <stdbool.h>
+#include <signal.h>
 #include <unistd.h>
 #include "core/bytes.h"
 
@@ -296,6 +297,60 @@ TEST(load_leaves_no_allocation_behind)
     unlink(p);
 }
 
+/* Hostile files: a device without newlines ends at the size cap (an alarm turns a hang into a
+ * failure), a NUL byte, a byte order mark, a directory and an oversized file each get their own
+ * message naming the file. */
+static void on_alarm(int sig) { (void)sig; static const char m[] = "not ok - hostile_files: config load hangs\n"; write(1, m, sizeof m - 1); _exit(1); }
+TEST(hostile_files)
+{
+    struct all a;
+    signal(SIGALRM, on_alarm);
+    alarm(20);
+    capture_start();
+    CHECK_EQ_INT(avb_config_load("/dev/zero", sections, NSEC, &a), -EINVAL);
+    capture_stop();
+    alarm(0);
+    CHECK(strstr(logbuf, "/dev/zero:1: NUL byte at column 1") != NULL);
+    CHECK(strstr(logbuf, "/dev/zero:1: stopped reading after 1048576 bytes") != NULL);
+    if (!strstr(logbuf, "stopped reading")) NOTE("log:\n%s", logbuf);
+
+    static const char nul[] = "[net]\nport = 5\npo\0rt = 6\n";
+    snprintf(tmp_path, sizeof tmp_path, "/tmp/avb_cfg_test_%d.conf", (int)getpid());
+    FILE *f = fopen(tmp_path, "w");
+    fwrite(nul, 1, sizeof nul - 1, f);
+    fclose(f);
+    capture_start();
+    CHECK_EQ_INT(avb_config_load(tmp_path, sections, NSEC, &a), -EINVAL);
+    capture_stop();
+    char want[128];
+    snprintf(want, sizeof want, "%s:3: NUL byte at column 3", tmp_path);
+    CHECK(strstr(logbuf, want) != NULL);
+    CHECK(strstr(logbuf, "longer than") == NULL);
+    CHECK_EQ_INT(nlog, 1);
+
+    const char *p = write_tmp("\xEF\xBB\xBF[net]\nport = 7\n");
+    capture_start();
+    CHECK_EQ_INT(avb_config_load(p, sections, NSEC, &a), 0);
+    capture_stop();
+    CHECK_EQ_INT(a.net.port, 7);
+    CHECK_EQ_INT(nlog, 0);
+
+    capture_start();
+    CHECK_EQ_INT(avb_config_load("/tmp", sections, NSEC, &a), -EISDIR);
+    capture_stop();
+    CHECK(strstr(logbuf, "/tmp: is a directory") != NULL);
+
+    f = fopen(p, "w");
+    fputs("[net]\n", f);
+    for (int i = 0; i < 70000; i++) fputs("# padding comment\n", f);
+    fclose(f);
+    capture_start();
+    CHECK_EQ_INT(avb_config_load(p, sections, NSEC, &a), -EFBIG);
+    capture_stop();
+    CHECK(strstr(logbuf, "larger than the limit of 1048576 bytes") != NULL);
+    unlink(p);
+}
+
 int main(void)
 {
     RUN(defaults_for_absent_keys);
@@ -307,5 +362,6 @@ int main(void)
     RUN(overrides);
     RUN(schema_errors_are_caught);
     RUN(load_leaves_no_allocation_behind);
+    RUN(hostile_files);
     return test_summary();
 }
