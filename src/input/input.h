@@ -7,7 +7,14 @@
  * The loop's images are 640x480: inp_next scales a frame to fit (aspect kept) and centres it on
  * black. inp_open allocates (OpenCV); inp_next writes into the caller's buffer and allocates
  * nothing of ours (OpenCV's decoder may: this is why the real-time loop runs on the Kinect path).
- * Errors: -ENOENT (no such file), -EINVAL (cannot decode: the message names the file), -EIO. */
+ * Errors: -ENOENT (no such file), -EINVAL (cannot decode: the message names the file), -EIO,
+ * -EFBIG (over a limit below: the message names the file, the size and the limit).
+ * Limits (checked on the file's own PNG/JPEG/PNM/BMP header before decoding, and on every decoded
+ * image): INP_MAX_SIDE pixels per side, INP_MAX_PIXELS pixels, INP_MAX_FILE_BYTES per image file.
+ * No OpenCV exception crosses this header (each is caught, logged with the file, and an error
+ * returned). A folder skips an image it cannot use (a warning names it) and goes on; a video read
+ * that fails before the end (a damaged frame) is skipped with a warning, INP_VIDEO_MAX_BAD failed
+ * reads in a row end the video. */
 #ifndef AVB_INPUT_H
 #define AVB_INPUT_H
 #include <stddef.h>
@@ -16,6 +23,11 @@
 #ifdef __cplusplus
 extern "C" {
 #endif
+
+#define INP_MAX_SIDE 8192                      /* px per side */
+#define INP_MAX_PIXELS (32 * 1024 * 1024)      /* width x height: a 6000x4000 photograph fits */
+#define INP_MAX_FILE_BYTES (256ull << 20)      /* bytes of one image file */
+#define INP_VIDEO_MAX_BAD 64                   /* failed reads in a row that end a video */
 
 struct inp_source;
 

@@ -37,4 +37,19 @@ fi
 $AB run --input "$T/missing.avi" >"$T/e.log" 2>&1
 rc=$?
 check "a missing input is an error naming it" '[ $rc -ne 0 ] && grep -q missing.avi "$T/e.log"'
+# Images over the size limits: refused by their header before decoding (OpenCV used to throw
+# through C and abort with status 134); in a folder the bad file is skipped and the rest runs.
+printf 'P5 100000 100000 255\n' >"$T/big.pgm"
+$AB faces "$T/big.pgm" >"$T/f.log" 2>&1
+rc=$?
+check "faces: an oversized PGM is an error naming the file and the limit (exit $rc)" \
+    '[ $rc -eq 1 ] && grep -q "big.pgm: the PNM header says 100000x100000 pixels, outside the limit of 8192" "$T/f.log"'
+mkdir "$T/imgs"
+printf 'P6 64 48 255\n' >"$T/imgs/a.ppm"; head -c 9216 /dev/zero >>"$T/imgs/a.ppm"
+cp "$T/big.pgm" "$T/imgs/b.pgm"
+cp "$T/imgs/a.ppm" "$T/imgs/c.ppm"
+$AB run --input "$T/imgs" >"$T/i.log" 2>&1
+rc=$?
+check "run --input DIR: the oversized image is skipped, the others run (exit $rc)" \
+    '[ $rc -eq 0 ] && grep -q "b.pgm: skipped" "$T/i.log" && grep -q "total: 2 frames" "$T/i.log"'
 exit 0
