@@ -263,7 +263,10 @@ struct cap_writer {
     uint32_t snaplen;
     uint64_t records;
     size_t used;
+    int direct;           /* writing straight to path (a device or FIFO), no temporary file */
+    int no_clobber;
     char path[PATH_MAX];
+    char tmp[PATH_MAX + 32]; /* path.tmp.PID, renamed to path by cap_pcap_finish */
     uint8_t *buf; /* CAP_PCAP_BUF_BYTES */
 };
 
@@ -299,10 +302,38 @@ int cap_pcap_create_ex(const char *path, uint32_t snaplen, unsigned flags, struc
         free(buf);
         return -ENOMEM;
     }
-    w->fd = open(path, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    struct stat st;
+    int exists = stat(path, &st) == 0;
+    w->direct = exists && !S_ISREG(st.st_mode) && !S_ISDIR(st.st_mode);
+    w->no_clobber = (flags & CAP_PCAP_NO_CLOBBER) != 0;
+    if (exists && S_ISDIR(st.st_mode)) {
+        LOG_E("capture", "%s: is a directory", path);
+        free(w);
+        free(buf);
+        return -EISDIR;
+    }
+    if (exists && !w->direct && w->no_clobber) {
+        LOG_E("capture", "%s: exists, not overwritten (--force overwrites it)", path);
+        free(w);
+        free(buf);
+        return -EEXIST;
+    }
+    if (strlen(path) >= sizeof w->path) {
+        LOG_E("capture", "%.64s...: path longer than %zu bytes", path, sizeof w->path - 1);
+        free(w);
+        free(buf);
+        return -ENAMETOOLONG;
+    }
+    snprintf(w->tmp, sizeof w->tmp, "%s.tmp.%d", path, (int)getpid());
+    const char *target = w->direct ? path : w->tmp;
+    w->fd = open(target, w->direct ? O_WRONLY | O_CLOEXEC : O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+    if (w->fd < 0 && !w->direct && errno == EEXIST) { /* a leftover of a killed writer of this pid */
+        unlink(w->tmp);
+        w->fd = open(target, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+    }
     if (w->fd < 0) {
         int e = errno;
-        LOG_E("capture", "%s: cannot create: %s", path, strerror(e));
+        LOG_E("capture", "%s: cannot create: %s", target, strerror(e));
         free(w);
         free(buf);
         return -e;
@@ -413,21 +444,47 @@ int cap_pcap_write(struct cap_writer *w, const struct usb_event *ev)
     return 0;
 }
 
-int cap_pcap_finish(struct cap_writer *w)
+/* Closes the file; commit: renames the temporary file onto the path (refusing to replace one
+ * that appeared meanwhile when no_clobber), else removes it. */
+static int close_writer(struct cap_writer *w, int commit)
 {
-    if (!w) return 0;
     pthread_mutex_lock(&w->lock);
-    flush_locked(w);
+    if (commit) flush_locked(w);
     pthread_mutex_unlock(&w->lock);
-    int err = w->err;
-    if (close(w->fd) != 0 && !err) {
+    int err = commit ? w->err : 0;
+    if (commit && !err && !w->direct && fdatasync(w->fd) != 0) {
+        err = -errno;
+        LOG_E("capture", "%s: sync failed: %s", w->tmp, strerror(-err));
+    }
+    if (close(w->fd) != 0 && commit && !err) {
         err = -errno;
         LOG_E("capture", "%s: close failed: %s", w->path, strerror(-err));
+    }
+    if (!w->direct) {
+        if (commit && !err) {
+            int rr = w->no_clobber ? renameat2(AT_FDCWD, w->tmp, AT_FDCWD, w->path, RENAME_NOREPLACE)
+                                   : rename(w->tmp, w->path);
+            if (rr != 0) {
+                err = -errno;
+                LOG_E("capture", "%s: cannot rename %s onto it: %s", w->path, w->tmp, strerror(-err));
+            }
+        }
+        if (!commit || err) unlink(w->tmp);
     }
     pthread_mutex_destroy(&w->lock);
     free(w->buf);
     free(w);
     return err;
+}
+
+int cap_pcap_finish(struct cap_writer *w)
+{
+    return w ? close_writer(w, 1) : 0;
+}
+
+void cap_pcap_discard(struct cap_writer *w)
+{
+    if (w) close_writer(w, 0);
 }
 
 void cap_pcap_tap(void *ctx, const struct usb_event *ev)

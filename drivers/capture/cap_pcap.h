@@ -6,7 +6,10 @@
  * truncated record, a foreign link type or a bad magic gives -EINVAL with a message naming the file,
  * the record number and the byte offset. Both byte orders and both µs/ns magics are accepted.
  * Writer: buffered, one record per usb_event; thread-safe (one mutex) so several USB threads can tee
- * into one file; fixed buffer allocated at open. */
+ * into one file; fixed buffer allocated at open. The records go to a temporary file PATH.tmp.PID
+ * beside PATH, which cap_pcap_finish syncs and renames onto PATH (cap_pcap_discard removes it):
+ * PATH is never seen half-written and an existing PATH stays intact until a recording is complete.
+ * A PATH that is a device or FIFO (/dev/full, a pipe) is written directly. */
 #ifndef AVB_CAP_PCAP_H
 #define AVB_CAP_PCAP_H
 #include <stddef.h>
@@ -40,14 +43,18 @@ int cap_pcap_create(const char *path, uint32_t snaplen, struct cap_writer **out)
 /* Appends one record. ev->data must hold what usbmon would capture for that event (nothing for an
  * IN submit or an OUT completion). Returns 0 or -errno (-EIO on a write error, logged once). */
 int cap_pcap_write(struct cap_writer *w, const struct usb_event *ev);
-/* Flushes and closes; returns the first write error seen, if any. */
+/* Flushes, syncs, closes and renames the temporary file onto the path; returns the first write
+ * error seen, if any (then the temporary file is removed and the path left as it was). */
 int cap_pcap_finish(struct cap_writer *w);
+/* Closes and removes the temporary file: the path is left as it was (nothing worth keeping). */
+void cap_pcap_discard(struct cap_writer *w);
 /* A usb_tap_fn that writes into the cap_writer passed as ctx (for `avatarbox record`). */
 void cap_pcap_tap(void *ctx, const struct usb_event *ev);
 
 /* Additions (additive to the contract above). */
 #define CAP_PCAP_BIG_ENDIAN 0x1u /* write a big-endian file (all headers swapped), for reader tests */
 #define CAP_PCAP_NSEC 0x2u       /* nanosecond magic 0xA1B23C4D (record ts in ns) */
+#define CAP_PCAP_NO_CLOBBER 0x4u /* refuse (-EEXIST, logged) when the path exists, at create and at the rename */
 #define CAP_PCAP_BUF_BYTES (1u << 20) /* writer buffer: > the largest record (16 + 64 + 2048 + 0x40000) */
 /* cap_pcap_create with flags (CAP_PCAP_*). cap_pcap_create(p, s, o) == cap_pcap_create_ex(p, s, 0, o). */
 int cap_pcap_create_ex(const char *path, uint32_t snaplen, unsigned flags, struct cap_writer **out);

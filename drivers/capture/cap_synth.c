@@ -166,6 +166,31 @@ static int check_config(const struct cap_synth_config *c, cap_frame_fn frames)
         LOG_E("capture", "synth: bad config field %s", bad);
         return -EINVAL;
     }
+    /* a fault at a frame the capture never reaches would silently not happen */
+    static const char *const what[CAP_FAULT_KINDS] = { [CAP_FAULT_BURST] = "burst", [CAP_FAULT_STALL] = "stall",
+                                                      [CAP_FAULT_UNPLUG] = "unplug" };
+    uint64_t n_random[2] = { 0, 0 };
+    for (unsigned i = 0; i < c->n_faults; i++) {
+        const struct cap_fault_spec *f = &c->faults[i];
+        uint32_t nf = f->stream == CAP_STREAM_DEPTH ? c->depth_frames : c->video_frames;
+        const char *sname = f->stream == CAP_STREAM_DEPTH ? "depth" : "video";
+        if (f->frame == CAP_SYNTH_RANDOM) { n_random[f->stream]++; continue; }
+        if (f->frame >= nf) {
+            LOG_E("capture", "synth: %s fault at %s frame %u, but the capture has %u %s frames (0..%u)",
+                  what[f->kind] ? what[f->kind] : cap_fault_name(f->kind), sname, f->frame, nf, sname, nf ? nf - 1 : 0);
+            return -EINVAL;
+        }
+    }
+    for (int st = 0; st < 2; st++) { /* random faults sit on distinct packets, never a frame's first or last */
+        uint32_t nf = st == CAP_STREAM_DEPTH ? c->depth_frames : c->video_frames;
+        uint64_t room = (uint64_t)nf * (cap_pkts_per_frame((enum cap_stream)st) - 2);
+        if (n_random[st] > room) {
+            LOG_E("capture", "synth: %llu random faults on the %s stream, but its %u frames have only %llu packets for them",
+                  (unsigned long long)n_random[st], st == CAP_STREAM_DEPTH ? "depth" : "video", nf,
+                  (unsigned long long)room);
+            return -EINVAL;
+        }
+    }
     return 0;
 }
 
@@ -198,9 +223,15 @@ static void resolve_specs(struct synth *y)
         *sp = c->faults[i];
         uint32_t nf = sp->stream == CAP_STREAM_DEPTH ? c->depth_frames : c->video_frames;
         uint32_t ppf = cap_pkts_per_frame((enum cap_stream)sp->stream);
-        if (sp->frame == CAP_SYNTH_RANDOM) {
-            sp->frame = nf ? (uint32_t)(cap_syn_rnd(y) % nf) : 0;
-            sp->packet = 1 + (uint32_t)(cap_syn_rnd(y) % (ppf - 2));
+        if (sp->frame == CAP_SYNTH_RANDOM) { /* drawn again while the packet already has a fault */
+            for (int taken = 1; taken;) {
+                sp->frame = nf ? (uint32_t)(cap_syn_rnd(y) % nf) : 0;
+                sp->packet = 1 + (uint32_t)(cap_syn_rnd(y) % (ppf - 2));
+                taken = 0;
+                for (unsigned k = 0; k < i && !taken; k++)
+                    taken = y->specs[k].stream == sp->stream && y->specs[k].frame == sp->frame &&
+                            y->specs[k].packet == sp->packet && c->faults[k].frame == CAP_SYNTH_RANDOM;
+            }
         }
         if (sp->kind == CAP_FAULT_UNPLUG && sp->packet == 0) sp->packet = UNPLUG_DEFAULT_PACKET;
         if (sp->packet >= ppf) sp->packet = ppf - 1;

@@ -7,12 +7,15 @@
  * ordinary GET_DESCRIPTOR requests: the capture then carries everything a replay needs to
  * enumerate them, exactly as a usbmon capture started before plugging the Kinect in would.
  * Stops after --frames N depth frames, --seconds S, or on SIGINT/SIGTERM. --capture FILE records
- * from a replay instead of a device (for tests: a recorded replay must replay identically). */
+ * from a replay instead of a device (for tests: a recorded replay must replay identically).
+ * The records go to a temporary file renamed onto OUT.pcap at the end (cap_pcap.h): when no Kinect
+ * can be opened nothing is written, and an existing OUT.pcap is refused unless --force. */
 #include <errno.h>
 #include <getopt.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 #include "app/appliance.h"
 #include "app/commands.h"
 #include "app/replay_exec.h"
@@ -24,9 +27,9 @@
 static void usage(FILE *f)
 {
     fprintf(f, "usage: avatarbox record OUT.pcap [--frames N] [--seconds S] [--capture FILE] [--config FILE]\n"
-               "                        [--set SECTION.KEY=VALUE]...\n"
+               "                        [--set SECTION.KEY=VALUE]... [--force]\n"
                "  records the Kinect (kinect.serial / kinect.index) through our driver; --capture records\n"
-               "  a replay of FILE instead (no device needed)\n");
+               "  a replay of FILE instead (no device needed); --force overwrites an existing OUT.pcap\n");
 }
 
 /* The standard descriptors of one device, read before the camera is opened, as enumeration does. */
@@ -65,13 +68,14 @@ int cmd_record(int argc, char **argv)
     static const struct option opts[] = {
         { "frames", required_argument, NULL, 'n' }, { "seconds", required_argument, NULL, 't' },
         { "capture", required_argument, NULL, 'p' }, { "config", required_argument, NULL, 'c' },
-        { "set", required_argument, NULL, 's' }, { "help", no_argument, NULL, 'h' }, { 0 } };
+        { "set", required_argument, NULL, 's' }, { "force", no_argument, NULL, 'f' },
+        { "help", no_argument, NULL, 'h' }, { 0 } };
     const char *config = avb_settings_default_path(), *capture = NULL, *sets[32];
-    int nsets = 0, opt;
+    int nsets = 0, opt, force = 0;
     long frames = 0;
     double seconds = 0;
     optind = 1;
-    while ((opt = getopt_long(argc, argv, "n:t:p:c:s:h", opts, NULL)) != -1) {
+    while ((opt = getopt_long(argc, argv, "n:t:p:c:s:fh", opts, NULL)) != -1) {
         char *e = NULL;
         switch (opt) {
         case 'n': frames = strtol(optarg, &e, 10); if (*e || frames < 1) { fprintf(stderr, "avatarbox record: --frames: '%s' is not a positive count\n", optarg); return 2; } break;
@@ -82,12 +86,17 @@ int cmd_record(int argc, char **argv)
             if (nsets == (int)AVB_COUNTOF(sets)) { fprintf(stderr, "avatarbox record: too many --set\n"); return 2; }
             sets[nsets++] = optarg;
             break;
+        case 'f': force = 1; break;
         case 'h': usage(stdout); return 0;
         default: usage(stderr); return 2;
         }
     }
     if (argc - optind != 1) { usage(stderr); return 2; }
     const char *out = argv[optind];
+    if (!force && access(out, F_OK) == 0) {
+        fprintf(stderr, "avatarbox record: %s exists, not overwritten (--force overwrites it)\n", out);
+        return 1;
+    }
     static struct avb_settings s;
     if (avb_settings_load(&s, config)) return 1;
     for (int i = 0; i < nsets; i++)
@@ -98,12 +107,18 @@ int cmd_record(int argc, char **argv)
     avb_settings_apply_log(&s);
     if (capture && avb_replay_exec(capture, "1", argv - 1) != 0) return 1;
     struct cap_writer *w;
-    if (cap_pcap_create(out, 0, &w)) return 1;
-    if (avb_sig_install()) return 1;
+    if (cap_pcap_create_ex(out, 0, force ? 0 : CAP_PCAP_NO_CLOBBER, &w)) return 1;
+    if (avb_sig_install()) { cap_pcap_discard(w); return 1; }
     static struct avb_app app;
     struct avb_app_io io = { cap_pcap_tap, w, pre_open };
     int r = avb_app_open(&app, &s, &io);
-    if (!r) r = avb_app_run(&app, NULL, 1);
+    if (r) { /* no device opened: nothing worth keeping, OUT stays as it was */
+        avb_app_close(&app);
+        cap_pcap_discard(w);
+        fprintf(stderr, "avatarbox record: nothing recorded, %s not written\n", out);
+        return 1;
+    }
+    r = avb_app_run(&app, NULL, 1);
     avb_app_close(&app);  /* the stop sequence and the cancelled transfers are recorded too */
     int wr = cap_pcap_finish(w);
     if (wr) LOG_E("record", "%s: %s", out, strerror(-wr));

@@ -1,11 +1,14 @@
 /* cmd_synth.c — `avatarbox synth OUT.pcap --depth FILE --bayer FILE|--rgb FILE [options]`: writes a
  * usbmon capture of a Kinect v1 built from frames (drivers/capture/cap_synth.h), and the
- * faults it injected to OUT.pcap.faults. Format: docs/capture-format.md. */
+ * faults it injected to OUT.pcap.faults. Format: docs/capture-format.md. Both are written to
+ * temporary files renamed at the end; an existing OUT.pcap is refused unless --force. */
 #include <errno.h>
 #include <getopt.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "app/commands.h"
 #include "capture/cap_frames.h"
@@ -26,10 +29,35 @@ static void usage(FILE *f)
         "  --stall FRAME[:URBS]  depth endpoint stalls (-EPIPE) for URBS transfers (default 8)\n"
         "  --unplug FRAME[:PKT]  the device leaves at depth packet PKT (default 121) of FRAME\n"
         "  --unplug-status shutdown|nodev   completion status after the unplug (default shutdown)\n"
-        "  --faults FILE         fault sidecar (default OUT.pcap.faults)\n");
+        "  --faults FILE         fault sidecar (default OUT.pcap.faults)\n"
+        "  --force               overwrite an existing OUT.pcap\n");
 }
 
-struct sidecar { FILE *f; };
+struct sidecar { FILE *f; char tmp[4200]; const char *path; };
+
+/* The sidecar goes to PATH.tmp.PID, renamed at the end (a device such as /dev/null directly). */
+static int sidecar_open(struct sidecar *sc, const char *path)
+{
+    struct stat st;
+    int direct = stat(path, &st) == 0 && !S_ISREG(st.st_mode);
+    sc->path = path;
+    snprintf(sc->tmp, sizeof sc->tmp, direct ? "%s" : "%s.tmp.%d", path, (int)getpid());
+    sc->f = fopen(sc->tmp, "w");
+    if (!sc->f) { fprintf(stderr, "avatarbox synth: cannot create %s: %s\n", sc->tmp, strerror(errno)); return -errno; }
+    if (direct) sc->tmp[0] = 0;
+    return 0;
+}
+
+static int sidecar_close(struct sidecar *sc, int commit)
+{
+    int rc = ferror(sc->f) ? -EIO : 0;
+    if (fclose(sc->f) != 0 && !rc) rc = -errno;
+    if (!sc->tmp[0]) return rc;
+    if (commit && !rc && rename(sc->tmp, sc->path) != 0) rc = -errno;
+    if (rc && commit) fprintf(stderr, "avatarbox synth: cannot write %s: %s\n", sc->path, strerror(-rc));
+    if (!commit || rc) unlink(sc->tmp);
+    return rc;
+}
 
 static void on_fault(void *ctx, const struct cap_fault_event *e)
 {
@@ -74,7 +102,8 @@ static int add_fault(struct cap_synth_config *c, int kind, int stream, uint32_t 
 }
 
 enum { O_DEPTH = 256, O_BAYER, O_RGB, O_FRAMES, O_MODEL, O_SERIAL, O_KINECTS, O_SEED, O_LOSS, O_BURST,
-       O_BADMAGIC, O_BADFLAG, O_SEQJUMP, O_TRUNC, O_STALL, O_UNPLUG, O_UNPLUGST, O_FAULTS, O_NODEPTH, O_NOVIDEO };
+       O_BADMAGIC, O_BADFLAG, O_SEQJUMP, O_TRUNC, O_STALL, O_UNPLUG, O_UNPLUGST, O_FAULTS, O_NODEPTH, O_NOVIDEO,
+       O_FORCE };
 
 int cmd_synth(int argc, char **argv)
 {
@@ -85,11 +114,12 @@ int cmd_synth(int argc, char **argv)
         { "burst", 1, 0, O_BURST }, { "bad-magic", 1, 0, O_BADMAGIC }, { "bad-flag", 1, 0, O_BADFLAG },
         { "seq-jump", 1, 0, O_SEQJUMP }, { "truncate", 1, 0, O_TRUNC }, { "stall", 1, 0, O_STALL },
         { "unplug", 1, 0, O_UNPLUG }, { "unplug-status", 1, 0, O_UNPLUGST }, { "faults", 1, 0, O_FAULTS },
-        { "no-depth", 0, 0, O_NODEPTH }, { "no-video", 0, 0, O_NOVIDEO }, { "help", 0, 0, 'h' }, { 0, 0, 0, 0 } };
+        { "no-depth", 0, 0, O_NODEPTH }, { "no-video", 0, 0, O_NOVIDEO }, { "force", 0, 0, O_FORCE },
+        { "help", 0, 0, 'h' }, { 0, 0, 0, 0 } };
     struct cap_synth_config cfg;
     cap_synth_defaults(&cfg);
     const char *depth = NULL, *video = NULL, *faults_path = NULL;
-    int rgb = 0, no_depth = 0, no_video = 0;
+    int rgb = 0, no_depth = 0, no_video = 0, force = 0;
     uint32_t frames = 0, counts[4] = { 0 }, v, a, b;
     int opt;
     optind = 1;
@@ -144,6 +174,7 @@ int cmd_synth(int argc, char **argv)
         case O_FAULTS: faults_path = optarg; break;
         case O_NODEPTH: no_depth = 1; break;
         case O_NOVIDEO: no_video = 1; break;
+        case O_FORCE: force = 1; break;
         case 'h': usage(stdout); return 0;
         default: usage(stderr); return 2;
         }
@@ -155,6 +186,10 @@ int cmd_synth(int argc, char **argv)
         return 2;
     }
     const char *out = argv[optind];
+    if (!force && access(out, F_OK) == 0) {
+        fprintf(stderr, "avatarbox synth: %s exists, not overwritten (--force overwrites it)\n", out);
+        return 1;
+    }
     if ((!no_depth && !depth) || (!no_video && !video)) {
         fprintf(stderr, "avatarbox synth: need --depth and --bayer/--rgb (or --no-depth/--no-video)\n");
         return 2;
@@ -179,22 +214,19 @@ int cmd_synth(int argc, char **argv)
     if (rc) { rc = -EINVAL; goto done; }
     char side[4096];
     snprintf(side, sizeof side, "%s.faults", out);
-    struct sidecar sc = { fopen(faults_path ? faults_path : side, "w") };
-    if (!sc.f) {
-        fprintf(stderr, "avatarbox synth: cannot create %s: %s\n", faults_path ? faults_path : side, strerror(errno));
-        rc = -errno;
-        goto done;
-    }
+    struct sidecar sc;
+    if ((rc = sidecar_open(&sc, faults_path ? faults_path : side))) goto done;
     fprintf(sc.f, "kind\tep\tframe\tpacket\tseq\trecord\turb\tdetail\n");
     struct cap_writer *w;
-    rc = cap_pcap_create(out, 0, &w);
+    rc = cap_pcap_create_ex(out, 0, force ? 0 : CAP_PCAP_NO_CLOBBER, &w);
     struct cap_synth_report rep;
     if (!rc) {
         rc = cap_synth_run(&cfg, cap_frame_seq_source, seqs, w, on_fault, &sc, &rep);
-        int rc2 = cap_pcap_finish(w);
-        if (!rc) rc = rc2;
+        if (rc) cap_pcap_discard(w);
+        else rc = cap_pcap_finish(w);
     }
-    fclose(sc.f);
+    int rc3 = sidecar_close(&sc, !rc);
+    if (!rc) rc = rc3;
     if (!rc)
         printf("%s: %llu records; depth %u frames (%llu packets, %llu lost), video %u frames (%llu packets, %llu lost); "
                "%llu faults%s\n", out, (unsigned long long)rep.records, rep.s[0].frames_done,

@@ -16,6 +16,6 @@ $(B)/default-scene/INDEX.txt: src/tools/mkscene.cpp src/tools/default-capture.sh
 # The capture depends on the scene, not on every relink of avatarbox (order-only); it is written
 # under a temporary name and renamed, so a replay that has the old one mapped is not disturbed.
 $(DEFAULT_CAPTURE): $(B)/default-scene/INDEX.txt | $(B)/avatarbox
-	$(B)/avatarbox synth $@.tmp --depth $(B)/default-scene --rgb $(B)/default-scene --frames $(DEFAULT_FRAMES) --faults /dev/null
+	$(B)/avatarbox synth --force $@.tmp --depth $(B)/default-scene --rgb $(B)/default-scene --frames $(DEFAULT_FRAMES) --faults /dev/null
 	mv $@.tmp $@
 EXTRA_ALL += $(DEFAULT_CAPTURE)

@@ -68,4 +68,33 @@ for args in "--model 9999" "--loss 2" "--burst x@1" "--unplug-status maybe"; do
     if [ $rc -ne 2 ] || [ ! -s "$tmp/err" ]; then bad_opts_ok=0; echo "#   '$args' gave rc=$rc: $(cat "$tmp/err")"; fi
 done
 [ $bad_opts_ok -eq 1 ] && pass "synth_cli_bad_options_exit_2" || fail "synth_cli_bad_options_exit_2"
+# 4. every fault asked for is written (random positions used to collide: 50 gave 49), a fault at
+# a frame the capture never reaches is an error, and an existing output is kept unless --force
+"$bin" synth "$tmp/f50.pcap" --depth "$tmp/d" --bayer "$tmp/v" --frames 3 --bad-magic 50 --truncate 50 >/dev/null 2>"$tmp/err"
+rc=$?
+n=$(tail -n +2 "$tmp/f50.pcap.faults" 2>/dev/null | wc -l)
+[ $rc -eq 0 ] && [ "$n" -eq 100 ] && pass "synth_cli_every_fault_asked_for_is_written" ||
+    fail "synth_cli_every_fault_asked_for_is_written" "rc=$rc, $n sidecar lines for 100 faults" "$(cat "$tmp/err")"
+err=$("$bin" synth "$tmp/u.pcap" --depth "$tmp/d" --bayer "$tmp/v" --unplug 999 2>&1 >/dev/null)
+rc=$?
+case "$err" in
+    *"unplug fault at depth frame 999, but the capture has 3 depth frames"*)
+        [ $rc -eq 1 ] && [ ! -e "$tmp/u.pcap" ] && pass "synth_cli_fault_beyond_the_capture_is_an_error" ||
+            fail "synth_cli_fault_beyond_the_capture_is_an_error" "rc=$rc" ;;
+    *) fail "synth_cli_fault_beyond_the_capture_is_an_error" "rc=$rc" "$err" ;;
+esac
+sum=$(cksum <"$tmp/f50.pcap")
+err=$("$bin" synth "$tmp/f50.pcap" --depth "$tmp/d" --bayer "$tmp/v" --frames 1 2>&1 >/dev/null)
+rc=$?
+case "$err" in
+    *"f50.pcap exists, not overwritten (--force overwrites it)"*)
+        [ $rc -eq 1 ] && [ "$(cksum <"$tmp/f50.pcap")" = "$sum" ] && pass "synth_cli_existing_output_kept" ||
+            fail "synth_cli_existing_output_kept" "rc=$rc" ;;
+    *) fail "synth_cli_existing_output_kept" "rc=$rc" "$err" ;;
+esac
+"$bin" synth "$tmp/f50.pcap" --depth "$tmp/d" --bayer "$tmp/v" --frames 1 --force >/dev/null 2>&1
+rc=$?
+left=$(ls "$tmp" | grep -c '\.tmp\.' || true)
+[ $rc -eq 0 ] && [ "$(cksum <"$tmp/f50.pcap")" != "$sum" ] && [ "$left" -eq 0 ] && pass "synth_cli_force_overwrites" ||
+    fail "synth_cli_force_overwrites" "rc=$rc, $left temporary files left"
 exit 0

@@ -54,4 +54,23 @@ grep -q "cut.pcap: record [0-9]* at offset [0-9]*" "$T/cut.log"
 found=$?
 check "a truncated capture is refused with file, record and offset" '[ $found -eq 0 ]'
 sed 's/^/# /' "$T/cut.log" | grep -i "record" | head -2
+# Recording never destroys what it would replace: without a device nothing is written (the file
+# used to be truncated to its 24-byte header), an existing file needs --force, and
+# `record X --capture X` keeps X intact unless forced (then X becomes the new recording).
+cp "$T/rec.pcap" "$T/keep.pcap"
+sum=$(cksum <"$T/keep.pcap")
+$AB record "$T/keep.pcap" --frames 4 --set kinect.serial=NO-SUCH-KINECT --force >"$T/nodev.log" 2>&1
+rc=$?
+check "record with no device leaves an existing file intact (exit $rc)" \
+    '[ $rc -ne 0 ] && [ "$(cksum <"$T/keep.pcap")" = "$sum" ] && grep -q "nothing recorded" "$T/nodev.log"'
+$AB record "$T/keep.pcap" --capture "$T/keep.pcap" --frames 4 >"$T/self.log" 2>&1
+rc=$?
+check "record X --capture X is refused without --force, X intact" \
+    '[ $rc -ne 0 ] && [ "$(cksum <"$T/keep.pcap")" = "$sum" ] && grep -q "exists, not overwritten" "$T/self.log"'
+$AB record "$T/keep.pcap" --capture "$T/keep.pcap" --frames 4 --force >"$T/self.log" 2>&1
+rc=$?
+$AB dump "$T/keep.pcap" "$T/keep.dump" --raw >"$T/keep.dlog" 2>&1
+kd=$(ls "$T/keep.dump" | grep -c '^d-')
+check "record X --capture X --force replaces X with a complete recording ($kd depth frames)" \
+    '[ $rc -eq 0 ] && [ "$(cksum <"$T/keep.pcap")" != "$sum" ] && [ "$kd" -ge 3 ] && [ -z "$(ls "$T" | grep "\.tmp\.")" ]'
 exit 0

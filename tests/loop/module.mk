@@ -5,7 +5,7 @@ test_loop_alloc_MODS := $(APP_MODS)
 # Written to a temporary name and renamed: a reader that has the old file mapped keeps it intact.
 $(B)/test-data/loop-310.pcap: $(B)/default-scene/INDEX.txt | $(B)/avatarbox
 	@mkdir -p $(@D)
-	$(B)/avatarbox synth $@.tmp --depth $(B)/default-scene --rgb $(B)/default-scene --frames 310 --faults /dev/null
+	$(B)/avatarbox synth --force $@.tmp --depth $(B)/default-scene --rgb $(B)/default-scene --frames 310 --faults /dev/null
 	mv $@.tmp $@
 EXTRA_TEST += $(B)/test-data/loop-310.pcap $(B)/libusb-replay.so
 
@@ -14,7 +14,7 @@ $(B)/test-data/scene4/INDEX.txt: $(B)/default-scene/INDEX.txt | $(B)/avb-mkscene
 	@mkdir -p $(@D)
 	$(B)/avb-mkscene $(B)/default-scene/astronaut.png $(@D) --frames 30 --grid 4
 $(B)/test-data/loop4-150.pcap: $(B)/test-data/scene4/INDEX.txt | $(B)/avatarbox
-	$(B)/avatarbox synth $@.tmp --depth $(B)/test-data/scene4 --rgb $(B)/test-data/scene4 --frames 150 --faults /dev/null
+	$(B)/avatarbox synth --force $@.tmp --depth $(B)/test-data/scene4 --rgb $(B)/test-data/scene4 --frames 150 --faults /dev/null
 	mv $@.tmp $@
 EXTRA_TEST += $(B)/test-data/loop4-150.pcap
 TESTS += test_loop_alloc4
