@@ -44,6 +44,9 @@ struct cap_reader {
     size_t pos;          /* offset of the next record header */
     size_t next_index;   /* index the next record will have */
     size_t last_index, last_offset;
+    int lenient;         /* damage: warn, resynchronise on the next intact record */
+    size_t warned_upto;  /* damage at or before this offset was already reported (rewind, rescan) */
+    size_t n_damaged, damaged_bytes, first_damage_index, first_damage_offset;
     struct usb_iso_packet iso[CAP_MAX_ISO_PER_RECORD];
 };
 
@@ -146,6 +149,37 @@ uint32_t cap_pcap_snaplen(const struct cap_reader *r) { return r->snaplen; }
 int cap_pcap_is_nsec(const struct cap_reader *r) { return r->nsec; }
 int cap_pcap_is_swapped(const struct cap_reader *r) { return r->swap; }
 
+/* Does a plausible record start at off? Its 16-byte header and usbmon header agree with each other
+ * (both carry the timestamp, len_cap matches incl_len), and the record fits in the file. */
+static int plausible_record(const struct cap_reader *r, size_t off)
+{
+    if (off + RHDR_LEN + CAP_USBMON_HDR_LEN > r->size) return 0;
+    const uint8_t *p = r->map + off, *h = p + RHDR_LEN;
+    uint32_t incl = ld32(p + 8, r->swap), orig = ld32(p + 12, r->swap);
+    if (incl < CAP_USBMON_HDR_LEN || incl > r->size - off - RHDR_LEN || orig < incl) return 0;
+    if (r->snaplen && incl > r->snaplen) return 0;
+    if (h[8] != 'S' && h[8] != 'C' && h[8] != 'E') return 0;
+    if (h[9] > USB_XFER_BULK) return 0;
+    if (ld32(p, r->swap) != (uint32_t)ld64(h + 16, r->swap)) return 0;            /* ts_sec twice */
+    uint32_t us = ld32(p + 4, r->swap), hus = ld32(h + 24, r->swap);
+    if (us != hus && us != hus * 1000u) return 0;                                  /* ts_usec (ns files: x1000) */
+    uint32_t len_cap = ld32(h + 36, r->swap);
+    if (incl == orig && len_cap != incl - CAP_USBMON_HDR_LEN) return 0;
+    return 1;
+}
+
+/* The next offset after from where a plausible record starts and is followed by another one (or
+ * by the end of the file); 0 when there is none. */
+static size_t resync(const struct cap_reader *r, size_t from)
+{
+    for (size_t o = from; o + RHDR_LEN + CAP_USBMON_HDR_LEN <= r->size; o++) {
+        if (!plausible_record(r, o)) continue;
+        size_t next = o + RHDR_LEN + ld32(r->map + o + 8, r->swap);
+        if (next == r->size || plausible_record(r, next)) return o;
+    }
+    return 0;
+}
+
 __attribute__((format(printf, 2, 3)))
 static int rec_error(struct cap_reader *r, const char *fmt, ...)
 {
@@ -154,9 +188,28 @@ static int rec_error(struct cap_reader *r, const char *fmt, ...)
     va_start(ap, fmt);
     vsnprintf(why, sizeof why, fmt, ap);
     va_end(ap);
-    LOG_E("capture", "%s: record %zu at offset %zu: %s", r->path, r->next_index, r->pos, why);
-    r->pos = r->size; /* a damaged file is not read further */
-    return -EINVAL;
+    if (!r->lenient) {
+        LOG_E("capture", "%s: record %zu at offset %zu: %s", r->path, r->next_index, r->pos, why);
+        r->pos = r->size; /* a damaged file is not read further */
+        return -EINVAL;
+    }
+    size_t at = r->pos, next = resync(r, at + 1);
+    int report = r->warned_upto == 0 || at > r->warned_upto;
+    if (report) {
+        if (!r->n_damaged) { r->first_damage_index = r->next_index; r->first_damage_offset = at; }
+        r->n_damaged++;
+        r->damaged_bytes += (next ? next : r->size) - at;
+        r->warned_upto = at;
+        if (next)
+            LOG_W("capture", "%s: record %zu at offset %zu: %s; %zu damaged bytes skipped, going on at offset %zu",
+                  r->path, r->next_index, at, why, next - at, next);
+        else
+            LOG_W("capture", "%s: record %zu at offset %zu: %s; the rest of the file (%zu bytes) is unusable, "
+                  "the %zu records before it are used", r->path, r->next_index, at, why, r->size - at, r->next_index);
+    }
+    r->pos = next ? next : r->size;
+    r->next_index++;
+    return 0; /* the caller reads on */
 }
 
 /* Decodes the usbmon header at h (avail = bytes after it, cut = record cut by snaplen). */
@@ -222,36 +275,62 @@ static int decode_usbmon(struct cap_reader *r, const uint8_t *h, uint32_t avail,
     return 1;
 }
 
-int cap_pcap_next(struct cap_reader *r, struct usb_event *ev)
+/* One attempt at the record at r->pos: 1 decoded, 0 end of file, -EINVAL damaged (strict), 2 damaged
+ * and skipped (lenient: r->pos moved on to the next intact record or the end). */
+static int next_once(struct cap_reader *r, struct usb_event *ev)
 {
-    for (;;) {
-        if (r->pos >= r->size) return 0;
-        size_t left = r->size - r->pos;
-        if (left < RHDR_LEN)
-            return rec_error(r, "truncated record header: %zu of %u bytes", left, RHDR_LEN);
-        const uint8_t *p = r->map + r->pos;
-        uint32_t incl = ld32(p + 8, r->swap), orig = ld32(p + 12, r->swap);
-        if (incl > left - RHDR_LEN)
-            return rec_error(r, "truncated record: incl_len %u but only %zu bytes left in the file", incl, left - RHDR_LEN);
-        if (incl < CAP_USBMON_HDR_LEN)
-            return rec_error(r, "incl_len %u shorter than the %u-byte usbmon header", incl, CAP_USBMON_HDR_LEN);
-        if (r->snaplen && incl > r->snaplen)
-            return rec_error(r, "incl_len %u exceeds the file's snaplen %u", incl, r->snaplen);
-        if (orig < incl)
-            return rec_error(r, "orig_len %u smaller than incl_len %u", orig, incl);
+    if (r->pos >= r->size) return 0;
+    size_t left = r->size - r->pos;
+    int rc;
+    if (left < RHDR_LEN) {
+        rc = rec_error(r, "truncated record header: %zu of %u bytes", left, RHDR_LEN);
+        return rc < 0 ? rc : 2;
+    }
+    const uint8_t *p = r->map + r->pos;
+    uint32_t incl = ld32(p + 8, r->swap), orig = ld32(p + 12, r->swap);
+    if (incl > left - RHDR_LEN)
+        rc = rec_error(r, "truncated record: incl_len %u but only %zu bytes left in the file", incl, left - RHDR_LEN);
+    else if (incl < CAP_USBMON_HDR_LEN)
+        rc = rec_error(r, "incl_len %u shorter than the %u-byte usbmon header", incl, CAP_USBMON_HDR_LEN);
+    else if (r->snaplen && incl > r->snaplen)
+        rc = rec_error(r, "incl_len %u exceeds the file's snaplen %u", incl, r->snaplen);
+    else if (orig < incl)
+        rc = rec_error(r, "orig_len %u smaller than incl_len %u", orig, incl);
+    else {
         const uint8_t *h = p + RHDR_LEN;
         if (h[8] == '@') { /* ring filler */
             r->pos += RHDR_LEN + incl;
             r->next_index++;
-            continue;
+            return 2;
         }
-        int rc = decode_usbmon(r, h, incl - CAP_USBMON_HDR_LEN, incl < orig, ev);
-        if (rc < 0) return rc;
-        r->last_index = r->next_index++;
-        r->last_offset = r->pos;
-        r->pos += RHDR_LEN + incl;
-        return 1;
+        size_t at = r->pos;
+        rc = decode_usbmon(r, h, incl - CAP_USBMON_HDR_LEN, incl < orig, ev);
+        if (rc == 1) {
+            r->last_index = r->next_index++;
+            r->last_offset = at;
+            r->pos += RHDR_LEN + incl;
+            return 1;
+        }
     }
+    return rc < 0 ? rc : 2;
+}
+
+int cap_pcap_next(struct cap_reader *r, struct usb_event *ev)
+{
+    for (;;) {
+        int rc = next_once(r, ev);
+        if (rc != 2) return rc;
+    }
+}
+
+void cap_pcap_set_lenient(struct cap_reader *r, int on) { r->lenient = on; }
+
+size_t cap_pcap_damage(const struct cap_reader *r, size_t *first_index, size_t *first_offset, size_t *bytes)
+{
+    if (first_index) *first_index = r->first_damage_index;
+    if (first_offset) *first_offset = r->first_damage_offset;
+    if (bytes) *bytes = r->damaged_bytes;
+    return r->n_damaged;
 }
 
 /* ---------------------------------------------------------------- writer */

@@ -60,6 +60,15 @@ void cap_pcap_tap(void *ctx, const struct usb_event *ev);
 int cap_pcap_create_ex(const char *path, uint32_t snaplen, unsigned flags, struct cap_writer **out);
 /* Records appended so far (the index the next record will get). */
 uint64_t cap_pcap_written(const struct cap_writer *w);
+/* Lenient reading (the replay shim): a damaged record is reported once as a warning naming the
+ * file, the record and its offset, and reading goes on at the next intact record (the next offset
+ * where a record header and its usbmon header agree: both timestamps, len_cap = incl_len - 64, and
+ * the record after it agrees too), or ends when there is none (a recording cut off by a crash).
+ * Records after a resynchronisation are numbered as if the damaged span were one record. */
+void cap_pcap_set_lenient(struct cap_reader *r, int on);
+/* Damaged spans seen so far (lenient mode), with the first one's record index and offset and the
+ * bytes skipped in all. */
+size_t cap_pcap_damage(const struct cap_reader *r, size_t *first_index, size_t *first_offset, size_t *bytes);
 /* Reader facts from the global header. */
 uint32_t cap_pcap_snaplen(const struct cap_reader *r);
 int cap_pcap_is_nsec(const struct cap_reader *r);

@@ -45,6 +45,7 @@ struct rp_pkt {
     uint32_t len;         /* actual length */
     int16_t status;       /* per-packet status, -errno */
     int16_t urb_status;   /* the completion's status: 0, -EPIPE (stall), -ESHUTDOWN/-ENODEV (gone) */
+    uint32_t record;      /* 0-based pcap record index of that completion (messages) */
 };
 
 struct rp_xfer;
@@ -59,6 +60,10 @@ struct rp_stream {
     uint64_t wall_base_ns, last_due_ns;
     struct rp_queue q;         /* submitted transfers, filled in order */
     uint64_t st_packets, st_bytes, st_frames, st_loops;
+    int shrunk;                /* the capture shrank under this stream: it ended at the first lost packet */
+    /* indexing: timestamp discontinuities (clock steps while recording) are bridged */
+    int64_t ix_last_us, ix_off_us, ix_step_us;
+    uint32_t ix_jumps;
 };
 
 /* A recorded control (or bulk/interrupt IN) exchange. */
@@ -148,6 +153,16 @@ struct rp_state {
 };
 
 extern struct rp_state rp;
+
+/* replay_guard.c: copies from the capture mapping that return -EFAULT instead of dying of SIGBUS
+ * when the file shrank under the mapping (installed at libusb_init). */
+void rp_guard_install(void);
+int rp_copy_guarded(void *dst, const void *src, size_t n);
+/* Timestamp discontinuities bridged by the index: a jump forward of more than RP_TS_JUMP_US or
+ * back by more than RP_TS_BACK_US between two completions of one endpoint (which completes every
+ * 2 ms while it streams) is a clock step while recording. */
+#define RP_TS_JUMP_US 10000000ll
+#define RP_TS_BACK_US 1000ll
 
 /* replay_index.c: loads rp.path (env already parsed). 0 or -errno, the reason logged with the file. */
 int rp_index_load(void);

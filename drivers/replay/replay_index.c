@@ -11,6 +11,30 @@
 struct pending { uint64_t urb_id; int dev, ctl, gm, used; };
 static struct pending pend[PENDING_MAX];
 
+/* Control and bulk data are copied out of the mapping into the index (a few kB: descriptors, camera
+ * commands and replies), so only iso payloads are read from the file while replaying (through
+ * rp_copy_guarded). Pass 1 sums the bytes, pass 2 copies. */
+static size_t keep_bytes;
+static uint8_t *keep_pool, *keep_end;
+
+static const uint8_t *keep(const uint8_t *data, uint32_t n)
+{
+    if (!data || !n || !keep_pool || (size_t)(keep_end - keep_pool) < n) return NULL;
+    uint8_t *p = keep_pool;
+    memcpy(p, data, n);
+    keep_pool += n;
+    return p;
+}
+
+/* usbmon's s64 seconds and s32 microseconds as one count of microseconds, the seconds saturated
+ * at +-2^52 us (142 years: a crafted timestamp never overflows, here or in the bridging offsets). */
+static int64_t ts_us(const struct usb_event *ev)
+{
+    const int64_t lim = (1ll << 52) / 1000000;
+    int64_t sec = ev->ts_sec > lim ? lim : ev->ts_sec < -lim ? -lim : ev->ts_sec;
+    return sec * 1000000 + ev->ts_usec;
+}
+
 static int is_gone_status(int32_t s) { return s == -ENODEV || s == -ESHUTDOWN; }
 
 static struct libusb_device *find_dev(uint16_t bus, uint8_t addr)
@@ -89,18 +113,18 @@ static void parse_descriptor(struct libusb_device *d, const struct rp_ctl *c)
 static void on_control(struct libusb_device *d, const struct usb_event *ev, int fill)
 {
     if (ev->type == 'S') {
-        if (!fill) { d->n_ctl++; if (is_gm_out(ev)) d->n_gm++; return; }
+        if (!fill) { d->n_ctl++; if (is_gm_out(ev)) d->n_gm++; keep_bytes += ev->data ? ev->data_len : 0; return; }
         struct rp_ctl *c = &d->ctl[d->n_ctl++];
         memcpy(c->setup, ev->setup, 8);
         c->xfer_type = USB_XFER_CONTROL;
         c->status = 1;
-        if (!(ev->setup[0] & 0x80) && ev->data) { c->out = ev->data; c->out_len = ev->data_len; }
+        if (!(ev->setup[0] & 0x80) && ev->data) { c->out = keep(ev->data, ev->data_len); c->out_len = c->out ? ev->data_len : 0; }
         int gmi = -1;
-        if (is_gm_out(ev)) {
+        if (is_gm_out(ev) && c->out) {
             struct rp_gm *g = &d->gm[gmi = (int)d->n_gm++];
-            g->cmd = avb_le16(ev->data + KIN_CMD_OFF_CMD);
-            g->tag = avb_le16(ev->data + KIN_CMD_OFF_TAG);
-            g->payload = ev->data + KIN_CMD_HDR_BYTES;
+            g->cmd = avb_le16(c->out + KIN_CMD_OFF_CMD);
+            g->tag = avb_le16(c->out + KIN_CMD_OFF_TAG);
+            g->payload = c->out + KIN_CMD_HDR_BYTES;
             g->plen = (uint16_t)(ev->data_len - KIN_CMD_HDR_BYTES);
             g->out_status = g->in_status = 1;
             c->is_gm = 1;
@@ -112,7 +136,7 @@ static void on_control(struct libusb_device *d, const struct usb_event *ev, int 
         pend[slot] = (struct pending){ ev->urb_id, d->idx, (int)(c - d->ctl), gmi, 1 };
         return;
     }
-    if (!fill) return;
+    if (!fill) { keep_bytes += ev->data ? ev->data_len : 0; return; }
     if (is_gone_status(ev->status)) d->gone_recorded = 1;
     int slot = -1;
     for (int i = 0; i < PENDING_MAX; i++)
@@ -122,7 +146,7 @@ static void on_control(struct libusb_device *d, const struct usb_event *ev, int 
     pend[slot].used = 0;
     struct rp_ctl *c = &d->ctl[p.ctl];
     c->status = ev->status;
-    if ((c->setup[0] & 0x80) && ev->data) { c->in = ev->data; c->in_len = ev->data_len; }
+    if ((c->setup[0] & 0x80) && ev->data) { c->in = keep(ev->data, ev->data_len); c->in_len = c->in ? ev->data_len : 0; }
     if (p.gm >= 0) { d->gm[p.gm].out_status = ev->status; return; }
     if (c->setup[0] == KIN_CMD_RT_IN && c->setup[1] == KIN_CMD_REQ) { /* a GM reply read */
         c->is_gm = 1;
@@ -151,14 +175,43 @@ static void on_bulk(struct libusb_device *d, const struct usb_event *ev, int fil
         if (fill && is_gone_status(ev->status)) d->gone_recorded = 1;
         return;
     }
-    if (!fill) { d->n_ctl++; return; }
+    if (!fill) { d->n_ctl++; keep_bytes += ev->data ? ev->data_len : 0; return; }
     if (is_gone_status(ev->status)) d->gone_recorded = 1;
     struct rp_ctl *c = &d->ctl[d->n_ctl++];
     c->ep = ev->endpoint;
     c->xfer_type = ev->xfer_type;
-    c->in = ev->data;
-    c->in_len = ev->data ? ev->data_len : 0;
+    c->in = keep(ev->data, ev->data_len);
+    c->in_len = c->in ? ev->data_len : 0;
     c->status = ev->status;
+}
+
+/* The replay time of a completion of stream s recorded at raw_us: a step of the recording host's
+ * clock (forward more than RP_TS_JUMP_US or back more than RP_TS_BACK_US from the previous
+ * completion of the same endpoint) is bridged with the endpoint's last regular interval, so the
+ * stream neither stalls for the size of the step nor bursts through it. Warned once per step,
+ * with the record and its offset. */
+static int64_t bridge(struct rp_stream *s, int64_t raw_us)
+{
+    int64_t t = raw_us + s->ix_off_us;
+    if (!s->ix_step_us) { /* the stream's first completion */
+        s->ix_last_us = t;
+        s->ix_step_us = 2000; /* 16 microframes: a Kinect URB */
+        return t;
+    }
+    int64_t dt = t - s->ix_last_us;
+    if (dt > RP_TS_JUMP_US || dt < -RP_TS_BACK_US) {
+        int64_t nt = s->ix_last_us + (s->ix_step_us > 100000 ? 100000 : s->ix_step_us);
+        s->ix_off_us += nt - t;
+        s->ix_jumps++;
+        LOG_W("replay", "%s: record %zu at offset %zu: endpoint 0x%02x timestamp jumps by %+.6f s (a clock step "
+              "while recording?): bridged with a %.3f ms interval", rp.path, cap_pcap_record_index(rp.cap),
+              cap_pcap_record_offset(rp.cap), s->ep, (double)dt / 1e6, (double)(nt - s->ix_last_us) / 1e3);
+        t = nt;
+    } else if (dt > 0) {
+        s->ix_step_us = dt;
+    }
+    if (t > s->ix_last_us) s->ix_last_us = t;
+    return t;
 }
 
 static void on_iso(struct libusb_device *d, const struct usb_event *ev, int fill, uint8_t *gone_seen)
@@ -172,17 +225,18 @@ static void on_iso(struct libusb_device *d, const struct usb_event *ev, int fill
     int si = (int)(s - d->streams);
     if (gone_seen[si]) return;
     int gone = is_gone_status(ev->status);
-    int64_t ts = ev->ts_sec * 1000000 + ev->ts_usec;
+    int64_t ts = bridge(s, ts_us(ev));
+    uint32_t rec = (uint32_t)cap_pcap_record_index(rp.cap);
     for (uint32_t i = 0; i < ev->n_iso; i++) {
         struct rp_pkt *p = &s->pkt[s->n++];
         uint32_t off = ev->iso[i].offset, len = ev->iso[i].length;
         if (!ev->data || off > ev->data_len) len = 0;
         else if (len > ev->data_len - off) len = ev->data_len - off; /* cut by snaplen */
         *p = (struct rp_pkt){ len ? ev->data + off : NULL, ts, len, (int16_t)ev->iso[i].status,
-                              (int16_t)ev->status };
+                              (int16_t)ev->status, rec };
     }
     if (ev->n_iso == 0 && (gone || ev->status == -EPIPE))
-        s->pkt[s->n++] = (struct rp_pkt){ NULL, ts, 0, (int16_t)ev->status, (int16_t)ev->status };
+        s->pkt[s->n++] = (struct rp_pkt){ NULL, ts, 0, (int16_t)ev->status, (int16_t)ev->status, rec };
     if (gone) { gone_seen[si] = 1; d->gone_recorded = 1; }
 }
 
@@ -193,6 +247,12 @@ static int scan(int fill)
     memset(gone_seen, 0, sizeof gone_seen);
     memset(pend, 0, sizeof pend);
     cap_pcap_rewind(rp.cap);
+    for (int i = 0; fill && i < rp.n_devs; i++)
+        for (int k = 0; k < rp.devs[i].n_streams; k++) {
+            struct rp_stream *st = &rp.devs[i].streams[k];
+            st->ix_last_us = st->ix_off_us = st->ix_step_us = 0;
+            st->ix_jumps = 0;
+        }
     int r, warned = 0;
     while ((r = cap_pcap_next(rp.cap, &ev)) == 1) {
         if (ev.devnum == 0) continue; /* default address during enumeration */
@@ -229,7 +289,11 @@ int rp_index_load(void)
         rp.cap = NULL;
         return r;
     }
+    cap_pcap_set_lenient(rp.cap, 1); /* damage is warned by record and offset; the intact records replay */
+    rp_guard_install();
     rp.n_devs = 0;
+    keep_bytes = 0;
+    keep_pool = keep_end = NULL;
     if ((r = scan(0)) < 0) goto fail;
     if (rp.n_devs == 0) {
         LOG_E("replay", "%s: capture holds no USB device traffic", rp.path);
@@ -237,7 +301,7 @@ int rp_index_load(void)
         goto fail;
     }
     qsort(rp.devs, (size_t)rp.n_devs, sizeof rp.devs[0], cmp_dev);
-    size_t bytes = 4096;
+    size_t bytes = 4096 + keep_bytes + 16;
     for (int i = 0; i < rp.n_devs; i++) {
         struct libusb_device *d = &rp.devs[i];
         d->idx = i;
@@ -257,6 +321,8 @@ int rp_index_load(void)
             d->streams[k].n = 0;
         }
     }
+    keep_pool = carve(keep_bytes, 1, "control data");
+    keep_end = keep_pool ? keep_pool + keep_bytes : NULL;
     avb_arena_seal(&rp.arena);
     if ((r = scan(1)) < 0) goto fail;
     if ((r = rp_finalize_devices()) < 0) goto fail;

@@ -175,7 +175,9 @@ static uint64_t due_ns(const struct rp_stream *s, const struct rp_pkt *p)
     return s->wall_base_ns + (uint64_t)((((unsigned __int128)dt * 1000u) << 16) / rp.speed_q16);
 }
 
-static void put_packet(struct rp_stream *s, struct rp_xfer *x, const struct rp_pkt *p)
+/* Copies one recorded packet into the transfer's next slot: 0, or -EFAULT when its bytes are no
+ * longer in the capture file (it shrank under the mapping; nothing was delivered). */
+static int put_packet(struct rp_stream *s, struct rp_xfer *x, const struct rp_pkt *p)
 {
     struct libusb_transfer *t = XPUB(x);
     struct libusb_iso_packet_descriptor *pd = &t->iso_packet_desc[x->filled];
@@ -184,16 +186,29 @@ static void put_packet(struct rp_stream *s, struct rp_xfer *x, const struct rp_p
     else if (slot > (uint32_t)t->length - x->fill_off) slot = (uint32_t)t->length - x->fill_off;
     int st = rp_ms_errno_to_status(p->status);
     if (n > slot) { n = slot; st = LIBUSB_TRANSFER_OVERFLOW; }
-    if (n) memcpy(t->buffer + x->fill_off, p->data, n);
+    uint8_t *b = t->buffer + x->fill_off;
+    if (n && rp_copy_guarded(b, p->data, n)) return -EFAULT;
     pd->actual_length = n;
     pd->status = (enum libusb_transfer_status)st;
     x->fill_off += pd->length;
     x->filled++;
     if (p->urb_status == -EPIPE && !x->worst) x->worst = -EPIPE;
-    s->st_packets++;
+    s->st_packets++; /* the end-of-frame check below reads the copy, never the mapping */
     s->st_bytes += n;
-    if (n >= KIN_PKT_HDR_BYTES && kin_pkt_magic_ok(p->data) && (p->data[KIN_PKT_OFF_FLAG] & KIN_PKT_POS_MASK) == KIN_PKT_POS_EOF)
+    if (n >= KIN_PKT_HDR_BYTES && kin_pkt_magic_ok(b) && (b[KIN_PKT_OFF_FLAG] & KIN_PKT_POS_MASK) == KIN_PKT_POS_EOF)
         s->st_frames++; /* end-of-frame flag */
+    return 0;
+}
+
+/* The capture file lost the bytes of packet p: the stream ends there, as at the end of a capture
+ * (transfers stay pending, like a device gone idle), with one warning. */
+static void capture_shrank(struct rp_stream *s, const struct rp_pkt *p)
+{
+    s->n = s->pos;
+    if (!s->shrunk)
+        LOG_W("replay", "%s: the file shrank while being replayed: record %u (endpoint 0x%02x, packet %u) is no "
+              "longer readable; the stream ends there, as if the device went idle", rp.path, p->record, s->ep, s->pos);
+    s->shrunk = 1;
 }
 
 static void stream_fill(struct libusb_device *d, struct rp_stream *s, uint64_t now, uint64_t *wake)
@@ -218,7 +233,7 @@ static void stream_fill(struct libusb_device *d, struct rp_stream *s, uint64_t n
             uint64_t due = due_ns(s, p);
             if (due > now) { if (due < *wake) *wake = due; return; }
             if (due > s->last_due_ns) s->last_due_ns = due;
-            put_packet(s, x, p);
+            if (put_packet(s, x, p)) { capture_shrank(s, p); continue; }
             s->pos++;
             if ((p->urb_status == -ENODEV || p->urb_status == -ESHUTDOWN) && s->pos >= s->n) {
                 /* the last completion of the stream (the index stops there): what made it, then gone */

@@ -47,12 +47,16 @@ dm=$(val depth_matched "$T/lf.cmp"); di=$(val depth_identical "$T/lf.cmp")
 echo "# libfreenect on the recording: exit $lf, $(tr '\n' ' ' <"$T/lf.cmp")"
 check "libfreenect streams our recording, frames identical to ours" '[ "$lf" -eq 0 ] && [ "${dm:-0}" -ge 12 ] && [ "$di" -eq "$dm" ]'
 
-# A truncated recording gives a clear error naming the file, record and offset.
-head -c 100000 "$T/rec.pcap" >"$T/cut.pcap"
-$AB dump "$T/cut.pcap" "$T/cut.dump" >"$T/cut.log" 2>&1
-grep -q "cut.pcap: record [0-9]* at offset [0-9]*" "$T/cut.log"
+# A truncated recording (a crash while recording) replays up to its last intact record, with a
+# warning naming the file, the record and its offset (it used to be refused whole).
+head -c $(( $(wc -c <"$T/rec.pcap") * 3 / 4 )) "$T/rec.pcap" >"$T/cut.pcap"
+$AB dump "$T/cut.pcap" "$T/cut.dump" --raw >"$T/cut.log" 2>&1
+rc=$?
+grep -q "cut.pcap: record [0-9]* at offset [0-9]*: truncated record" "$T/cut.log"
 found=$?
-check "a truncated capture is refused with file, record and offset" '[ $found -eq 0 ]'
+cd_=$(ls "$T/cut.dump" 2>/dev/null | grep -c '^d-')
+check "a truncated capture replays its intact part ($cd_ depth frames, exit $rc) with file, record and offset named" \
+    '[ $found -eq 0 ] && [ $rc -eq 0 ] && [ "$cd_" -ge 8 ]'
 sed 's/^/# /' "$T/cut.log" | grep -i "record" | head -2
 # Recording never destroys what it would replace: without a device nothing is written (the file
 # used to be truncated to its 24-byte header), an existing file needs --force, and

@@ -83,8 +83,9 @@ TEST(cancellation)
     libusb_exit(ctx);
 }
 
-/* Recorded pace: URBs 2 ms apart, then a 1000 s gap before URB 3. Nothing here measures how fast
- * the shim is; only that it does not deliver before the recorded time (lower bounds). */
+/* Recorded pace: URBs 2 ms apart, then a 5 s gap before URB 3 (under the 10 s that count as a
+ * clock step). Nothing here measures how fast the shim is; only that it does not deliver before
+ * the recorded time (lower bounds). */
 TEST(pacing_recorded_vs_speed0)
 {
     struct rpg_opts o;
@@ -92,7 +93,7 @@ TEST(pacing_recorded_vs_speed0)
     o.depth_urbs = 6;
     o.gap_us = 2000;
     o.big_gap_after = 3;
-    o.big_gap_us = 1000000000ll;
+    o.big_gap_us = 5000000ll;
     if (!mkcap(&o, "pace")) { CHECK(0); return; }
     CHECK_EQ_INT(start(cap, "0.1", 0), 0); /* 2 ms recorded = 20 ms here */
     libusb_device_handle *h = open_dev(0x02ae);
@@ -109,10 +110,10 @@ TEST(pacing_recorded_vs_speed0)
         CHECK(d1 >= 19.0 && d2 >= 39.0);
     }
     pump(5, 10);
-    CHECK_EQ_INT(c.callbacks, 3); /* URB 3 is 10000 s away at this speed */
+    CHECK_EQ_INT(c.callbacks, 3); /* URB 3 is 50 s away at this speed */
     struct timeval tv;
     CHECK_EQ_INT(libusb_get_next_timeout(ctx, &tv), 1);
-    CHECK(tv.tv_sec > 9000 && tv.tv_sec <= 10000);
+    CHECK(tv.tv_sec > 45 && tv.tv_sec <= 50);
     client_stop(&c);
     libusb_close(h);
     libusb_exit(ctx);
@@ -314,6 +315,203 @@ TEST(steady_state_allocates_nothing)
     libusb_exit(ctx);
 }
 
+/* ---- damaged, cut, clock-stepped and shrinking captures ---- */
+
+static char logbuf[8192];
+static size_t loglen;
+static void log_capture(void *c, int level, const char *line, int len)
+{
+    (void)c; (void)level;
+    if (loglen + (size_t)len < sizeof logbuf) { memcpy(logbuf + loglen, line, (size_t)len); loglen += (size_t)len; logbuf[loglen] = 0; }
+    fwrite(line, 1, (size_t)len, stderr);
+}
+static void log_start(void) { loglen = 0; logbuf[0] = 0; avb_log_set_sink(log_capture, NULL); }
+static void log_stop(void) { avb_log_set_sink(NULL, NULL); }
+
+/* Offset of the nth (0-based) iso completion record of endpoint ep in the capture, or -1. */
+static long iso_record_offset(const char *path, uint8_t ep, int nth)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f) return -1;
+    long off = 24, found = -1;
+    uint8_t h[16 + 64];
+    while (found < 0 && fseek(f, off, SEEK_SET) == 0 && fread(h, 1, sizeof h, f) == sizeof h) {
+        uint32_t incl = (uint32_t)h[8] | (uint32_t)h[9] << 8 | (uint32_t)h[10] << 16 | (uint32_t)h[11] << 24;
+        if (h[16 + 8] == 'C' && h[16 + 9] == 0 && h[16 + 10] == ep && nth-- == 0) found = off;
+        off += 16 + (long)incl;
+    }
+    fclose(f);
+    return found;
+}
+
+static int patch(const char *path, long off, const void *bytes, size_t n)
+{
+    FILE *f = fopen(path, "r+b");
+    if (!f) return -1;
+    int r = fseek(f, off, SEEK_SET) == 0 && fwrite(bytes, 1, n, f) == n ? 0 : -1;
+    fclose(f);
+    return r;
+}
+
+/* Streams every depth URB of the open replay (start register, pump until done or limit). */
+static int stream_all(struct client *c, libusb_device_handle *h, int want, int rounds)
+{
+    CHECK_EQ_INT(client_start(c, h, 0x82, 4, 16, 1920), 0);
+    CHECK_EQ_INT(write_reg(h, 0x06, 2, 1), 10);
+    for (int i = 0; i < rounds && c->callbacks < want; i++) pump(1, 10);
+    return c->callbacks;
+}
+
+/* A recording cut off in its last record (a crash while recording): the intact records replay,
+ * with a warning naming the record and its offset (the whole capture used to be refused). */
+TEST(cut_off_capture_replays_the_intact_part)
+{
+    struct rpg_opts o;
+    rpg_defaults(&o);
+    o.depth_urbs = 8;
+    o.video_urbs = 0;
+    if (!mkcap(&o, "cut")) { CHECK(0); return; }
+    long last = iso_record_offset(cap, 0x82, 7);
+    CHECK(last > 0);
+    CHECK_EQ_INT(truncate(cap, last + 100), 0);
+    log_start();
+    int r = start(cap, "0", 0);
+    log_stop();
+    CHECK_EQ_INT(r, 0);
+    char want[128];
+    snprintf(want, sizeof want, "at offset %ld: truncated record", last);
+    CHECK(strstr(logbuf, want) != NULL);
+    CHECK(strstr(logbuf, "the rest of the file (100 bytes) is unusable") != NULL);
+    if (r) return;
+    libusb_device_handle *h = open_dev(0x02ae);
+    if (!h) { CHECK(0); libusb_exit(ctx); return; }
+    struct client c;
+    CHECK_EQ_INT(stream_all(&c, h, 7, 100), 7);
+    CHECK_EQ_INT(c.bad, 0);
+    client_stop(&c);
+    libusb_close(h);
+    libusb_exit(ctx);
+    CHECK_EQ_INT(stat_value("ep82_packets"), 7 * RPG_PKTS);
+}
+
+/* A damaged record header inside the capture (incl_len bit-flipped): reported by record and offset,
+ * the reader resynchronises on the next intact record and everything else replays. */
+TEST(damaged_record_inside_is_skipped)
+{
+    struct rpg_opts o;
+    rpg_defaults(&o);
+    o.depth_urbs = 8;
+    o.video_urbs = 0;
+    if (!mkcap(&o, "damaged")) { CHECK(0); return; }
+    long at = iso_record_offset(cap, 0x82, 3);
+    CHECK(at > 0);
+    const uint8_t bad_len[4] = { 0x00, 0xFF, 0xFF, 0x7F };
+    CHECK_EQ_INT(patch(cap, at + 8, bad_len, 4), 0);
+    log_start();
+    int r = start(cap, "0", 0);
+    log_stop();
+    CHECK_EQ_INT(r, 0);
+    char want[128];
+    snprintf(want, sizeof want, "at offset %ld: truncated record: incl_len 2147483392", at);
+    CHECK(strstr(logbuf, want) != NULL);
+    CHECK(strstr(logbuf, "damaged bytes skipped, going on at offset") != NULL);
+    if (r) return;
+    libusb_device_handle *h = open_dev(0x02ae);
+    if (!h) { CHECK(0); libusb_exit(ctx); return; }
+    struct client c;
+    CHECK_EQ_INT(stream_all(&c, h, 7, 100), 7);
+    client_stop(&c);
+    libusb_close(h);
+    libusb_exit(ctx);
+    CHECK_EQ_INT(stat_value("ep82_packets"), 7 * RPG_PKTS); /* all but the damaged URB */
+}
+
+/* The recording host's clock stepped 10^6 s forward between two URBs: at recorded pace the stream
+ * used to wait 11.6 days (exit status 0, no message); the step is bridged with a warning. A
+ * crafted timestamp near the s64 limit is a step too (and no signed overflow, under UBSan). */
+TEST(clock_step_is_bridged)
+{
+    struct rpg_opts o;
+    rpg_defaults(&o);
+    o.depth_urbs = 6;
+    o.video_urbs = 0;
+    o.big_gap_after = 3;
+    o.big_gap_us = 1000000ll * 1000000ll;
+    if (!mkcap(&o, "clockstep")) { CHECK(0); return; }
+    long at = iso_record_offset(cap, 0x82, 3);
+    log_start();
+    int r = start(cap, "1", 0);
+    log_stop();
+    CHECK_EQ_INT(r, 0);
+    char want[160];
+    snprintf(want, sizeof want, "at offset %ld: endpoint 0x82 timestamp jumps by +1000000.0", at);
+    CHECK(strstr(logbuf, want) != NULL);
+    if (r) return;
+    libusb_device_handle *h = open_dev(0x02ae);
+    if (!h) { CHECK(0); libusb_exit(ctx); return; }
+    struct client c;
+    uint64_t t0 = avb_now_ns();
+    CHECK_EQ_INT(stream_all(&c, h, 6, 200), 6);
+    NOTE("6 URBs across the step in %.1f ms", (double)(avb_now_ns() - t0) / 1e6);
+    client_stop(&c);
+    libusb_close(h);
+    libusb_exit(ctx);
+
+    /* usbmon's s64 ts_sec of URB 4 set to 2^62 */
+    o.big_gap_after = -1;
+    if (!mkcap(&o, "crafted")) { CHECK(0); return; }
+    at = iso_record_offset(cap, 0x82, 4);
+    const uint8_t big[8] = { 0, 0, 0, 0, 0, 0, 0, 0x40 };
+    CHECK_EQ_INT(patch(cap, at + 16 + 16, big, 8), 0);
+    log_start();
+    r = start(cap, "1", 0);
+    log_stop();
+    CHECK_EQ_INT(r, 0);
+    CHECK(strstr(logbuf, "timestamp jumps by") != NULL);
+    if (r) return;
+    h = open_dev(0x02ae);
+    if (!h) { CHECK(0); libusb_exit(ctx); return; }
+    CHECK_EQ_INT(stream_all(&c, h, 6, 200), 6);
+    client_stop(&c);
+    libusb_close(h);
+    libusb_exit(ctx);
+}
+
+/* Another program truncates the capture while it streams: the shim used to die of SIGBUS on the
+ * mapping; now the stream ends at the first packet no longer in the file, with a warning, and the
+ * client sees a device gone idle (transfers pending, no error). */
+TEST(capture_shrinking_while_replayed)
+{
+    struct rpg_opts o;
+    rpg_defaults(&o);
+    o.depth_urbs = 64;
+    o.video_urbs = 0;
+    if (!mkcap(&o, "shrink")) { CHECK(0); return; }
+    long cut = iso_record_offset(cap, 0x82, 40);
+    CHECK(cut > 0);
+    log_start();
+    CHECK_EQ_INT(start(cap, "0.5", 0), 0); /* 4 ms per URB */
+    libusb_device_handle *h = open_dev(0x02ae);
+    if (!h) { CHECK(0); log_stop(); libusb_exit(ctx); return; }
+    struct client c;
+    stream_all(&c, h, 8, 100);
+    CHECK(c.callbacks >= 8 && c.callbacks < 40);
+    CHECK_EQ_INT(truncate(cap, 24), 0); /* the whole body gone */
+    for (int i = 0; i < 100 && !strstr(logbuf, "shrank"); i++) pump(1, 10);
+    int got = c.callbacks;
+    pump(5, 10);
+    log_stop();
+    NOTE("%d URBs delivered before the shrink showed", got);
+    CHECK(strstr(logbuf, "the file shrank while being replayed: record") != NULL);
+    CHECK(strstr(logbuf, "as if the device went idle") != NULL);
+    CHECK_EQ_INT(c.callbacks, got); /* idle: nothing more */
+    CHECK(got < 64);
+    CHECK_EQ_INT(c.bad, 0);
+    client_stop(&c);
+    libusb_close(h);
+    libusb_exit(ctx);
+}
+
 int main(void)
 {
     rp_setup("replay-iso");
@@ -328,6 +526,10 @@ int main(void)
     RUN(device_leaves);
     RUN(device_leaves_nested_stop);
     RUN(steady_state_allocates_nothing);
+    RUN(cut_off_capture_replays_the_intact_part);
+    RUN(damaged_record_inside_is_skipped);
+    RUN(clock_step_is_bridged);
+    RUN(capture_shrinking_while_replayed);
     int r = test_summary();
     rp_cleanup();
     return r;
