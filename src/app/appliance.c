@@ -110,17 +110,20 @@ int avb_app_format_stats(const struct avb_app_stats *st, const struct avb_app_st
     const struct kin_stream_stats *d = &st->kin[0], *v = &st->kin[1];
     uint32_t lost = d->pkts_lost + v->pkts_lost;
     uint32_t bad = d->pkts_bad_magic + d->pkts_bad_flag + v->pkts_bad_magic + v->pkts_bad_flag;
+    uint32_t len_bad = d->pkts_short + d->pkts_long + v->pkts_short + v->pkts_long;
+    uint32_t cut = d->pkts_truncated + v->pkts_truncated;
     uint32_t damaged_dropped = d->frames_dropped + v->frames_dropped;
     uint32_t behind = d->frames_no_slot + v->frames_no_slot + d->frames_stale + v->frames_stale;
     uint32_t dn = st->lat_n[0] - prev->lat_n[0], vn = st->lat_n[1] - prev->lat_n[1];
     double dlat = dn ? (double)(st->lat_sum_ns[0] - prev->lat_sum_ns[0]) / dn / 1e3 : 0;
     double vlat = vn ? (double)(st->lat_sum_ns[1] - prev->lat_sum_ns[1]) / vn / 1e3 : 0;
     return snprintf(buf, (size_t)len,
-                    "t=%.1fs depth %u (%.1f/s) video %u (%.1f/s) | packets lost %u bad %u | frames "
+                    "t=%.1fs depth %u (%.1f/s) video %u (%.1f/s) | packets lost %u bad %u short/long %u "
+                    "truncated %u | frames "
                     "damaged %u dropped %u, skipped behind %u | latency us (ready -> decoded): depth %.0f "
                     "(max %.0f) video %.0f (max %.0f)",
                     secs, st->depth_frames, (st->depth_frames - prev->depth_frames) / interval,
-                    st->video_frames, (st->video_frames - prev->video_frames) / interval, lost, bad,
+                    st->video_frames, (st->video_frames - prev->video_frames) / interval, lost, bad, len_bad, cut,
                     d->frames_damaged + v->frames_damaged, damaged_dropped, behind, dlat,
                     st->lat_max_ns[0] / 1e3, vlat, st->lat_max_ns[1] / 1e3);
 }

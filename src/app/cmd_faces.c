@@ -149,7 +149,15 @@ int cmd_faces(int argc, char **argv)
         if (inp_load_image(argv[a], &rgb, &w, &h)) { status = 1; continue; }
         uint16_t *depth = NULL;
         const struct rn_result *res = NULL;
-        if ((depth_path && load_depth(depth_path, w, h, &depth)) || still_fit(&sr, w, h)) {
+        if (w > AVB_DET_MAX_SIDE || h > AVB_DET_MAX_SIDE) {
+            LOG_E("faces", "%s: %dx%d pixels, larger than the detector's limit of %d px per side (scale it down)",
+                  argv[a], w, h, AVB_DET_MAX_SIDE);
+            status = 1;
+            goto next;
+        }
+        if (depth_path && load_depth(depth_path, w, h, &depth)) { status = 1; goto next; }
+        if (still_fit(&sr, w, h)) {
+            LOG_E("faces", "%s: %dx%d: the face stages cannot be set up for this image", argv[a], w, h);
             status = 1;
             goto next;
         }

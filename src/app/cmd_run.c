@@ -59,7 +59,7 @@ int cmd_run(int argc, char **argv)
     const char *config = avb_settings_default_path(), *overlay = NULL, *input = NULL;
     const char *sets[32];
     int nsets = 0, opt;
-    char capture_set[300] = "", frames_set[64] = "";
+    char capture_set[AVB_RUN_PATH_MAX + 16] = "", frames_set[64] = "";
     int source = -1;
     optind = 1;
     while ((opt = getopt_long(argc, argv, "c:s:p:kn:o:i:h", opts, NULL)) != -1) {
@@ -69,7 +69,15 @@ int cmd_run(int argc, char **argv)
             if (nsets == (int)AVB_COUNTOF(sets)) { fprintf(stderr, "avatarbox run: too many --set\n"); return 2; }
             sets[nsets++] = optarg;
             break;
-        case 'p': snprintf(capture_set, sizeof capture_set, "run.capture=%s", optarg); source = AVB_SOURCE_REPLAY; break;
+        case 'p':
+            if (strlen(optarg) >= AVB_RUN_PATH_MAX) { /* never cut: the error names the limit */
+                fprintf(stderr, "avatarbox run: --capture: the path has %zu characters, the limit is %d (run.capture)\n",
+                        strlen(optarg), AVB_RUN_PATH_MAX - 1);
+                return 2;
+            }
+            snprintf(capture_set, sizeof capture_set, "run.capture=%s", optarg);
+            source = AVB_SOURCE_REPLAY;
+            break;
         case 'k': source = AVB_SOURCE_KINECT; break;
         case 'n': snprintf(frames_set, sizeof frames_set, "run.max_frames=%s", optarg); break;
         case 'o': overlay = optarg; break;

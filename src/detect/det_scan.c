@@ -21,8 +21,8 @@ static void rect_ofs(int32_t o[4], int x, int y, int w, int h, int stride)
 int avb_det_init(struct avb_det **out, const struct avb_det_model *m, struct avb_arena *a, int max_w, int max_h)
 {
     *out = NULL;
-    if (!m || max_w < m->win_w || max_h < m->win_h || max_w > 4096 || max_h > 4096) {
-        LOG_E(MOD, "init: max image %dx%d must be window size..4096", max_w, max_h);
+    if (!m || max_w < m->win_w || max_h < m->win_h || max_w > AVB_DET_MAX_SIDE || max_h > AVB_DET_MAX_SIDE) {
+        LOG_E(MOD, "init: max image %dx%d must be window size..%d", max_w, max_h, AVB_DET_MAX_SIDE);
         return -EINVAL;
     }
     struct avb_det *d = AVB_ARENA_NEW(a, struct avb_det, 1, "det state");

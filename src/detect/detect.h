@@ -99,6 +99,7 @@ int avb_det_model_load(struct avb_det_model **out, const void *blob, size_t len,
 int avb_det_model_load_file(struct avb_det_model **out, const char *path, struct avb_arena *a);
 void avb_det_model_window(const struct avb_det_model *m, int *win_w, int *win_h);
 
+#define AVB_DET_MAX_SIDE 4096 /* largest image side avb_det_init accepts */
 /* Prepares a detector for images up to max_w x max_h (feature offsets for that stride). */
 int avb_det_init(struct avb_det **out, const struct avb_det_model *m, struct avb_arena *a,
                  int max_w, int max_h);

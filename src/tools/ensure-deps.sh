@@ -15,11 +15,14 @@ done
 # package that conflicts with NodeSource's nodejs), so ask for Debian's npm only when no npm exists.
 command -v npm >/dev/null 2>&1 || missing="$missing npm"
 [ -z "$missing" ] && exit 0
-echo "ensure-deps: installing$missing" >&2
 if [ "$(id -u)" != 0 ]; then
-    echo "ensure-deps: missing Debian packages:$missing; run as root or install them with apt-get" >&2
+    echo "ensure-deps: missing Debian packages (set '$set_name'):$missing" >&2
+    echo "ensure-deps: not root, so nothing is installed; install them with:" >&2
+    echo "    sudo apt-get install --no-install-recommends$missing" >&2
+    echo "ensure-deps: (or run make as root once)" >&2
     exit 1
 fi
+echo "ensure-deps: installing$missing" >&2
 export DEBIAN_FRONTEND=noninteractive
 # A stale or empty package list makes apt-get fail to find packages: update once, then install.
 apt-get install -y -q -o DPkg::Lock::Timeout=300 --no-install-recommends $missing >/dev/null 2>&1 || {
