@@ -69,7 +69,7 @@ int kin_reg_mm_table(const struct kin_calib *c, uint16_t out[2048])
     for (int raw = 0; raw < 2048; raw++) {
         int64_t k = 2LL * raw - 8LL * c->const_shift - 3;
         int64_t den = 8 * q.e - k * q.p; /* Q40 */
-        out[raw] = den == 0 ? 0 : (uint16_t)to_i32(num / ((i128)den << Q40));
+        out[raw] = den == 0 ? 0 : (uint16_t)to_i32(num / ((i128)den * ((i128)1 << Q40))); /* den < 0 for large raw: multiply, a left shift of a negative value is undefined */
     }
     out[KIN_RAW_NONE] = 0;
     return 0;

@@ -39,7 +39,11 @@ int avb_replay_exec(const char *capture, const char *speed, char **argv)
         return -ENOENT;
     }
     if (!realpath(capture, cap)) { LOG_E("replay", "%s: %s", capture, strerror(errno)); return -errno; }
-    setenv("LD_PRELOAD", lib, 1);
+    /* a preload already there (a sanitizer runtime) stays first, the shim after it */
+    const char *pre = getenv("LD_PRELOAD");
+    char list[2 * PATH_MAX + 40];
+    if (pre && *pre && snprintf(list, sizeof list, "%s %s", pre, lib) < (int)sizeof list) setenv("LD_PRELOAD", list, 1);
+    else setenv("LD_PRELOAD", lib, 1);
     setenv("AVATARBOX_REPLAY", cap, 1);
     setenv(ACTIVE_ENV, "1", 1);
     if (speed) setenv("AVATARBOX_REPLAY_SPEED", speed, 0);

@@ -143,7 +143,8 @@ int main(int argc, char **argv)
     if (!cap) cap = CAPTURE;
     if (!avb_replay_active()) {
         char lib[PATH_MAX];
-        if (!realpath("build/libusb-replay.so", lib)) { printf("not ok - setup: build/libusb-replay.so missing\n"); return 1; }
+        const char *shim = getenv("RP_SHIM") ? getenv("RP_SHIM") : "build/libusb-replay.so";
+        if (!realpath(shim, lib)) { printf("not ok - setup: %s missing\n", shim); return 1; }
         setenv("AVATARBOX_REPLAY_LIB", lib, 1);
         /* Half the recorded pace: the threads run as on a device, with twice the time per frame,
          * so a loaded machine still processes every frame of the counted window (the proof is

@@ -7,7 +7,20 @@
 #include <stdint.h>
 #include <stdlib.h>
 
+#if defined(__SANITIZE_ADDRESS__)
+/* Under AddressSanitizer (make check-sanitize) the real allocator is ASan's: its interceptors are
+ * exported as __interceptor_NAME, so the counts stay exact and ASan still sees every block. */
+#define REAL(f) __interceptor_##f
+extern void *__interceptor_malloc(size_t size);
+extern void *__interceptor_calloc(size_t n, size_t size);
+extern void *__interceptor_realloc(void *p, size_t size);
+extern void __interceptor_free(void *p);
+extern void *__interceptor_memalign(size_t align, size_t size);
+extern void *__interceptor_valloc(size_t size);
+extern void *__interceptor_pvalloc(size_t size);
+#else
 /* glibc's exported implementations (GLIBC_2.0 symbols). */
+#define REAL(f) __libc_##f
 extern void *__libc_malloc(size_t size);
 extern void *__libc_calloc(size_t n, size_t size);
 extern void *__libc_realloc(void *p, size_t size);
@@ -15,6 +28,7 @@ extern void __libc_free(void *p);
 extern void *__libc_memalign(size_t align, size_t size);
 extern void *__libc_valloc(size_t size);
 extern void *__libc_pvalloc(size_t size);
+#endif
 
 enum { C_MALLOC, C_CALLOC, C_REALLOC, C_REALLOCARRAY, C_POSIX_MEMALIGN, C_ALIGNED_ALLOC, C_MEMALIGN, C_VALLOC,
        C_PVALLOC, C_FREE, C_FREE_NULL, C_BYTES, C_N };
@@ -62,19 +76,19 @@ long alloc_count_allocations(void)
 void *malloc(size_t size)
 {
     count(C_MALLOC, size);
-    return __libc_malloc(size);
+    return REAL(malloc)(size);
 }
 
 void *calloc(size_t n, size_t size)
 {
     count(C_CALLOC, n * size);
-    return __libc_calloc(n, size);
+    return REAL(calloc)(n, size);
 }
 
 void *realloc(void *p, size_t size)
 {
     count(C_REALLOC, size);
-    return __libc_realloc(p, size);
+    return REAL(realloc)(p, size);
 }
 
 void *reallocarray(void *p, size_t n, size_t size)
@@ -84,20 +98,20 @@ void *reallocarray(void *p, size_t n, size_t size)
         errno = ENOMEM;
         return NULL;
     }
-    return __libc_realloc(p, n * size);
+    return REAL(realloc)(p, n * size);
 }
 
 void free(void *p)
 {
     count(p ? C_FREE : C_FREE_NULL, 0);
-    __libc_free(p);
+    REAL(free)(p);
 }
 
 int posix_memalign(void **out, size_t align, size_t size)
 {
     count(C_POSIX_MEMALIGN, size);
     if (align < sizeof(void *) || (align & (align - 1))) return EINVAL;
-    void *p = __libc_memalign(align, size);
+    void *p = REAL(memalign)(align, size);
     if (!p) return ENOMEM;
     *out = p;
     return 0;
@@ -106,23 +120,23 @@ int posix_memalign(void **out, size_t align, size_t size)
 void *aligned_alloc(size_t align, size_t size)
 {
     count(C_ALIGNED_ALLOC, size);
-    return __libc_memalign(align, size);
+    return REAL(memalign)(align, size);
 }
 
 void *memalign(size_t align, size_t size)
 {
     count(C_MEMALIGN, size);
-    return __libc_memalign(align, size);
+    return REAL(memalign)(align, size);
 }
 
 void *valloc(size_t size)
 {
     count(C_VALLOC, size);
-    return __libc_valloc(size);
+    return REAL(valloc)(size);
 }
 
 void *pvalloc(size_t size)
 {
     count(C_PVALLOC, size);
-    return __libc_pvalloc(size);
+    return REAL(pvalloc)(size);
 }

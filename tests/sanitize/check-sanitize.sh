@@ -1,0 +1,51 @@
+#!/bin/sh
+# SPDX-License-Identifier: Apache-2.0
+# check-sanitize.sh SAN_B B "TESTS" "VALGRIND_TESTS" — runs SAN_B/tests/NAME for every NAME with
+# ASan+UBSan options that turn every report into a failure (leaks included), with the sanitizer
+# runtime first in LD_PRELOAD and the sanitized replay shim after it (tests that re-execute
+# themselves under the shim keep that order), then B/tests/NAME of VALGRIND_TESTS under valgrind
+# (memcheck, leaks of definite kind, errors fail). Counting and logs: tests/run.sh.
+set -u
+san_b=$1; b=$2; tests=$3; vg_tests=$4
+top=$(pwd)
+asan_rt=$(gcc -print-file-name=libasan.so)
+supp=$top/tests/sanitize/lsan.supp
+status=0
+
+bins=""
+for t in $tests; do bins="$bins $san_b/tests/$t"; done
+echo "== ASan+UBSan: $(echo $tests | wc -w) test binaries from $san_b"
+ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:exitcode=23:detect_stack_use_after_return=0:strict_string_checks=0" \
+UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:exitcode=24" \
+LSAN_OPTIONS="suppressions=$supp:print_suppressions=0" \
+LD_PRELOAD="$asan_rt" \
+RP_SHIM="$top/$san_b/libusb-replay.so" \
+AVATARBOX_REPLAY_LIB="$top/$san_b/libusb-replay.so" \
+TEST_LOG_DIR="$san_b/test-logs" \
+    tests/run.sh $bins || status=1
+
+echo "== valgrind (memcheck): $vg_tests"
+vlog=$san_b/valgrind-logs
+mkdir -p "$vlog"
+for t in $vg_tests; do
+    case "$t" in *loop_alloc4*) cap=$b/test-data/loop4-150.pcap ;; *) cap=$b/test-data/loop-310.pcap ;; esac
+    # already "re-executed": the shim is preloaded here, so valgrind follows no exec
+    AVATARBOX_REPLAY_ACTIVE=1 AVATARBOX_REPLAY="$top/$cap" AVATARBOX_REPLAY_SPEED=0.25 \
+    LD_PRELOAD="$top/$b/libusb-replay.so" \
+        valgrind -q --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite \
+        --suppressions="$top/tests/sanitize/valgrind.supp" --log-file="$vlog/$t.valgrind" \
+        "$b/tests/$t" >"$vlog/$t.log" 2>&1
+    rc=$?
+    p=$(grep -c '^ok - ' "$vlog/$t.log"); f=$(grep -c '^not ok - ' "$vlog/$t.log")
+    errs=$(grep -c 'ERROR SUMMARY: [1-9]\|definitely lost: [1-9]\|Invalid \|uninitialised' "$vlog/$t.valgrind")
+    if [ $rc -eq 0 ] && [ "$f" -eq 0 ] && [ "$p" -gt 0 ]; then
+        echo "$t under valgrind: $p ok, clean"
+    else
+        echo "---- $t under valgrind: exit $rc, $p ok, $f failed; logs $vlog/$t.log $vlog/$t.valgrind"
+        grep -v '^ok - ' "$vlog/$t.log" | tail -15
+        head -40 "$vlog/$t.valgrind"
+        status=1
+    fi
+done
+[ $status -eq 0 ] && echo "check-sanitize: clean" || echo "check-sanitize: FAILED"
+exit $status
