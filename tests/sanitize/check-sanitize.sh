@@ -24,6 +24,28 @@ AVATARBOX_REPLAY_LIB="$top/$san_b/libusb-replay.so" \
 TEST_LOG_DIR="$san_b/test-logs" \
     tests/run.sh $bins || status=1
 
+# the sanitized avatarbox on the default capture (the loop, the driver's tables) and on a
+# photograph (the faces command: every arena released at exit)
+echo "== ASan+UBSan: $san_b/avatarbox run and faces"
+photo=$top/tests/fuzz/corpus/none
+for p in ../shared/data/faces/lfpw-train/image_0001.png; do [ -r "$p" ] && photo=$p; done
+[ -r "$photo" ] || { photo=$san_b/photo.ppm; printf 'P6 64 48 255\n' >"$photo"; head -c 9216 /dev/zero >>"$photo"; }
+for cmd in "run --frames 60" "faces $photo"; do
+    # shellcheck disable=SC2086
+    ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:exitcode=23" UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:exitcode=24" \
+    LSAN_OPTIONS="suppressions=$supp:print_suppressions=0" LD_PRELOAD="$asan_rt" \
+    AVATARBOX_REPLAY_LIB="$top/$san_b/libusb-replay.so" \
+        "$san_b/avatarbox" $cmd >"$san_b/test-logs/avatarbox-${cmd%% *}.log" 2>&1
+    rc=$?
+    if [ $rc -eq 0 ] && ! grep -q "runtime error\|Sanitizer" "$san_b/test-logs/avatarbox-${cmd%% *}.log"; then
+        echo "avatarbox $cmd: clean"
+    else
+        echo "---- avatarbox $cmd: exit $rc; log $san_b/test-logs/avatarbox-${cmd%% *}.log"
+        grep -A8 "runtime error\|ERROR: " "$san_b/test-logs/avatarbox-${cmd%% *}.log" | head -20
+        status=1
+    fi
+done
+
 echo "== valgrind (memcheck): $vg_tests"
 vlog=$san_b/valgrind-logs
 mkdir -p "$vlog"
