@@ -39,8 +39,9 @@ int avb_replay_exec(const char *capture, const char *speed, char **argv)
         return -ENOENT;
     }
     if (!realpath(capture, cap)) { LOG_E("replay", "%s: %s", capture, strerror(errno)); return -errno; }
-    /* a preload already there (a sanitizer runtime) stays first, the shim after it */
-    const char *pre = getenv("LD_PRELOAD");
+    /* AVATARBOX_PRELOAD_FIRST (a sanitizer runtime), or else a preload already there, goes first */
+    const char *pre = getenv("AVATARBOX_PRELOAD_FIRST");
+    if (!pre || !*pre) pre = getenv("LD_PRELOAD");
     char list[2 * PATH_MAX + 40];
     if (pre && *pre && snprintf(list, sizeof list, "%s %s", pre, lib) < (int)sizeof list) setenv("LD_PRELOAD", list, 1);
     else setenv("LD_PRELOAD", lib, 1);

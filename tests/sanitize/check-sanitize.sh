@@ -1,9 +1,10 @@
 #!/bin/sh
 # SPDX-License-Identifier: Apache-2.0
 # check-sanitize.sh SAN_B B "TESTS" "VALGRIND_TESTS" — runs SAN_B/tests/NAME for every NAME with
-# ASan+UBSan options that turn every report into a failure (leaks included), with the sanitizer
-# runtime first in LD_PRELOAD and the sanitized replay shim after it (tests that re-execute
-# themselves under the shim keep that order), then B/tests/NAME of VALGRIND_TESTS under valgrind
+# ASan+UBSan options that turn every report into a failure (leaks included); tests and the
+# appliance that re-execute themselves under the replay shim preload the sanitizer runtime first
+# and the sanitized shim after it (AVATARBOX_PRELOAD_FIRST; tools they run, such as tshark, get no
+# preload), then B/tests/NAME of VALGRIND_TESTS under valgrind
 # (memcheck, leaks of definite kind, errors fail). Counting and logs: tests/run.sh.
 set -u
 san_b=$1; b=$2; tests=$3; vg_tests=$4
@@ -18,7 +19,7 @@ echo "== ASan+UBSan: $(echo $tests | wc -w) test binaries from $san_b"
 ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:exitcode=23:detect_stack_use_after_return=0:strict_string_checks=0" \
 UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:exitcode=24" \
 LSAN_OPTIONS="suppressions=$supp:print_suppressions=0" \
-LD_PRELOAD="$asan_rt" \
+AVATARBOX_PRELOAD_FIRST="$asan_rt" \
 RP_SHIM="$top/$san_b/libusb-replay.so" \
 AVATARBOX_REPLAY_LIB="$top/$san_b/libusb-replay.so" \
 TEST_LOG_DIR="$san_b/test-logs" \
@@ -33,7 +34,7 @@ for p in ../shared/data/faces/lfpw-train/image_0001.png; do [ -r "$p" ] && photo
 for cmd in "run --frames 60" "faces $photo"; do
     # shellcheck disable=SC2086
     ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:exitcode=23" UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:exitcode=24" \
-    LSAN_OPTIONS="suppressions=$supp:print_suppressions=0" LD_PRELOAD="$asan_rt" \
+    LSAN_OPTIONS="suppressions=$supp:print_suppressions=0" AVATARBOX_PRELOAD_FIRST="$asan_rt" \
     AVATARBOX_REPLAY_LIB="$top/$san_b/libusb-replay.so" \
         "$san_b/avatarbox" $cmd >"$san_b/test-logs/avatarbox-${cmd%% *}.log" 2>&1
     rc=$?

@@ -6,7 +6,8 @@
  * build/libusb-replay.so ($RP_SHIM overrides) and execs /proc/self/exe with the same argv; it
  * returns only when that is impossible, with a reason to skip ("... not built"). In the child (marker
  * set) it returns NULL at once. The test then writes its own captures and sets AVATARBOX_REPLAY.
- * A preload already set (the sanitizer runtime, make check-sanitize) stays first, the shim after. */
+ * $AVATARBOX_PRELOAD_FIRST (the sanitizer runtime: make check-sanitize), or else a preload already
+ * set, goes first in LD_PRELOAD, the shim after it. */
 #ifndef AVB_TEST_SHIM_EXEC_H
 #define AVB_TEST_SHIM_EXEC_H
 #include <limits.h>
@@ -21,7 +22,8 @@ static inline const char *test_exec_under_shim(char **argv, const char *marker)
     char abs[PATH_MAX];
     if (access(shim, R_OK) == 0 && realpath(shim, abs)) {
         setenv(marker, "1", 1);
-        const char *pre = getenv("LD_PRELOAD");
+        const char *pre = getenv("AVATARBOX_PRELOAD_FIRST");
+        if (!pre || !*pre) pre = getenv("LD_PRELOAD");
         static char list[2 * PATH_MAX + 2];
         if (pre && *pre && snprintf(list, sizeof list, "%s %s", pre, abs) < (int)sizeof list) setenv("LD_PRELOAD", list, 1);
         else setenv("LD_PRELOAD", abs, 1);
