@@ -121,7 +121,7 @@ static int scan_dir(struct cap_frame_seq *q, const char *dir)
         if (stat(p, &st) == 0 && S_ISREG(st.st_mode)) rc = add_name(q, dir, de->d_name);
     }
     closedir(d);
-    qsort(q->names + first, q->n - first, sizeof *q->names, cmp_str);
+    if (q->n > first) qsort(q->names + first, q->n - first, sizeof *q->names, cmp_str); /* names may be NULL when empty */
     return rc;
 }
 

@@ -105,11 +105,20 @@ static int run_loop(struct loop_probe *p, uint32_t frames)
     return r;
 }
 
+/* AVB_LOOP_SLOW=1 (make check-sanitize runs this under valgrind): the loop runs many times slower
+ * and valgrind replaces the allocator, so only a clean run is checked (memcheck judges the rest). */
+static int slow_tool(void) { return getenv("AVB_LOOP_SLOW") != NULL; }
+
 TEST(loop_frames_allocate_nothing)
 {
     struct loop_probe p = { 0 };
     int r = run_loop(&p, FRAMES);
     CHECK_EQ_INT(r, 0);
+    if (slow_tool()) {
+        NOTE("under a slow tool: %u depth and %u video frames, %u with a face", p.depth, p.video, p.face_frames);
+        CHECK(p.depth >= 30);
+        return;
+    }
     CHECK(p.depth >= FRAMES + 2);
     CHECK(p.video >= FRAMES);
     NOTE("%u depth and %u video frames; while armed: malloc %ld calloc %ld realloc %ld posix_memalign %ld "
@@ -128,6 +137,7 @@ TEST(loop_frames_allocate_nothing)
 #if FACES == 1
 TEST(control_an_allocation_in_the_loop_is_caught)
 {
+    if (slow_tool()) SKIP("AVB_LOOP_SLOW: the allocator is the tool's (valgrind), counts are not visible");
     struct loop_probe p = { .leak_once = 1 };
     int r = run_loop(&p, 20);
     CHECK_EQ_INT(r, 0);

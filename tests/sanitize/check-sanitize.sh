@@ -13,17 +13,24 @@ asan_rt=$(gcc -print-file-name=libasan.so)
 supp=$top/tests/sanitize/lsan.supp
 status=0
 
-bins=""
-for t in $tests; do bins="$bins $san_b/tests/$t"; done
+bins=""; loop_bins=""
+for t in $tests; do
+    case "$t" in test_loop_*) loop_bins="$loop_bins $san_b/tests/$t" ;; *) bins="$bins $san_b/tests/$t" ;; esac
+done
+san_env() {
+    ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:exitcode=23:detect_stack_use_after_return=0:strict_string_checks=0" \
+    UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:exitcode=24" \
+    LSAN_OPTIONS="suppressions=$supp:print_suppressions=0" \
+    AVATARBOX_PRELOAD_FIRST="$asan_rt" \
+    RP_SHIM="$top/$san_b/libusb-replay.so" \
+    AVATARBOX_REPLAY_LIB="$top/$san_b/libusb-replay.so" \
+    TEST_LOG_DIR="$san_b/test-logs" "$@"
+}
 echo "== ASan+UBSan: $(echo $tests | wc -w) test binaries from $san_b"
-ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:exitcode=23:detect_stack_use_after_return=0:strict_string_checks=0" \
-UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:exitcode=24" \
-LSAN_OPTIONS="suppressions=$supp:print_suppressions=0" \
-AVATARBOX_PRELOAD_FIRST="$asan_rt" \
-RP_SHIM="$top/$san_b/libusb-replay.so" \
-AVATARBOX_REPLAY_LIB="$top/$san_b/libusb-replay.so" \
-TEST_LOG_DIR="$san_b/test-logs" \
-    tests/run.sh $bins || status=1
+san_env tests/run.sh $bins || status=1
+# the loop tests process every frame of their window: at a tenth of the recorded pace under ASan
+echo "== ASan+UBSan: the loop tests at 0.1x the recorded pace"
+AVATARBOX_REPLAY_SPEED=0.1 san_env tests/run.sh $loop_bins || status=1
 
 # the sanitized avatarbox on the default capture (the loop, the driver's tables) and on a
 # photograph (the faces command: every arena released at exit)
@@ -53,7 +60,7 @@ mkdir -p "$vlog"
 for t in $vg_tests; do
     case "$t" in *loop_alloc4*) cap=$b/test-data/loop4-150.pcap ;; *) cap=$b/test-data/loop-310.pcap ;; esac
     # already "re-executed": the shim is preloaded here, so valgrind follows no exec
-    AVATARBOX_REPLAY_ACTIVE=1 AVATARBOX_REPLAY="$top/$cap" AVATARBOX_REPLAY_SPEED=0.25 \
+    AVATARBOX_REPLAY_ACTIVE=1 AVATARBOX_REPLAY="$top/$cap" AVATARBOX_REPLAY_SPEED=0.25 AVB_LOOP_SLOW=1 \
     LD_PRELOAD="$top/$b/libusb-replay.so" \
         valgrind -q --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite \
         --suppressions="$top/tests/sanitize/valgrind.supp" --log-file="$vlog/$t.valgrind" \
@@ -61,7 +68,7 @@ for t in $vg_tests; do
     rc=$?
     p=$(grep -c '^ok - ' "$vlog/$t.log"); f=$(grep -c '^not ok - ' "$vlog/$t.log")
     errs=$(grep -c 'ERROR SUMMARY: [1-9]\|definitely lost: [1-9]\|Invalid \|uninitialised' "$vlog/$t.valgrind")
-    if [ $rc -eq 0 ] && [ "$f" -eq 0 ] && [ "$p" -gt 0 ]; then
+    if [ $rc -eq 0 ] && [ "$f" -eq 0 ] && [ "$p" -gt 0 ] && [ "$errs" -eq 0 ]; then
         echo "$t under valgrind: $p ok, clean"
     else
         echo "---- $t under valgrind: exit $rc, $p ok, $f failed; logs $vlog/$t.log $vlog/$t.valgrind"

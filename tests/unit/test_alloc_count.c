@@ -68,6 +68,9 @@ static int cmp_int(const void *a, const void *b)
 
 TEST(catches_allocations_inside_libc)
 {
+#if defined(__SANITIZE_ADDRESS__)
+    SKIP("under ASan, libc's own allocations (strdup, qsort's buffer) go to ASan's interceptors, not through malloc");
+#endif
     struct alloc_counts c;
     alloc_count_arm();
     sink = strdup("inside libc");
@@ -122,6 +125,9 @@ static void *worker(void *arg)
 
 TEST(counts_exactly_across_threads)
 {
+#if defined(__SANITIZE_ADDRESS__)
+    SKIP("under ASan, its own per-thread bookkeeping frees through free while the threads run");
+#endif
     pthread_t t[THREADS];
     for (int i = 0; i < THREADS; i++) CHECK_EQ_INT(pthread_create(&t[i], NULL, worker, NULL), 0);
     alloc_count_arm();
