@@ -117,15 +117,18 @@ int avb_app_format_stats(const struct avb_app_stats *st, const struct avb_app_st
     uint32_t dn = st->lat_n[0] - prev->lat_n[0], vn = st->lat_n[1] - prev->lat_n[1];
     double dlat = dn ? (double)(st->lat_sum_ns[0] - prev->lat_sum_ns[0]) / dn / 1e3 : 0;
     double vlat = vn ? (double)(st->lat_sum_ns[1] - prev->lat_sum_ns[1]) / vn / 1e3 : 0;
-    return snprintf(buf, (size_t)len,
-                    "t=%.1fs depth %u (%.1f/s) video %u (%.1f/s) | packets lost %u bad %u short/long %u "
-                    "truncated %u | frames "
-                    "damaged %u dropped %u, skipped behind %u | latency us (ready -> decoded): depth %.0f "
-                    "(max %.0f) video %.0f (max %.0f)",
-                    secs, st->depth_frames, (st->depth_frames - prev->depth_frames) / interval,
-                    st->video_frames, (st->video_frames - prev->video_frames) / interval, lost, bad, len_bad, cut,
-                    d->frames_damaged + v->frames_damaged, damaged_dropped, behind, dlat,
-                    st->lat_max_ns[0] / 1e3, vlat, st->lat_max_ns[1] / 1e3);
+    /* two calls of at most 10 conversions: glibc's printf keeps that many specs on its stack (more
+     * grow a heap buffer under some builds, e.g. through ASan's interceptor: an allocation in the loop) */
+    int n = snprintf(buf, (size_t)len,
+                     "t=%.1fs depth %u (%.1f/s) video %u (%.1f/s) | packets lost %u bad %u short/long %u "
+                     "truncated %u | ", secs, st->depth_frames, (st->depth_frames - prev->depth_frames) / interval,
+                     st->video_frames, (st->video_frames - prev->video_frames) / interval, lost, bad, len_bad, cut);
+    if (n < 0 || n >= len) return n;
+    int m = snprintf(buf + n, (size_t)(len - n),
+                     "frames damaged %u dropped %u, skipped behind %u | latency us (ready -> decoded): depth %.0f "
+                     "(max %.0f) video %.0f (max %.0f)", d->frames_damaged + v->frames_damaged, damaged_dropped,
+                     behind, dlat, st->lat_max_ns[0] / 1e3, vlat, st->lat_max_ns[1] / 1e3);
+    return m < 0 ? m : n + m;
 }
 
 /* The stage runner's result of one video frame: statistics, then the caller's hook. */

@@ -121,8 +121,8 @@ int lm_fit_fixed(const struct lm_model *m, const uint8_t *img, int w, int h, int
     }
     for (int j = 0; j < P; j++) {
         /* pixel Q24 (bw * Q24 box units: < 2^46), then Q8 and the integer view, rounded from Q24 */
-        const int64_t x24 = ((int64_t)box->left << 24) + bw * cur[2 * j];
-        const int64_t y24 = ((int64_t)box->top << 24) + bh * cur[2 * j + 1];
+        const int64_t x24 = (int64_t)box->left * (1 << 24) + bw * cur[2 * j]; /* left/top may be < 0: multiply */
+        const int64_t y24 = (int64_t)box->top * (1 << 24) + bh * cur[2 * j + 1];
         out->q8[j].x = (int32_t)((x24 + 32768) >> 16);
         out->q8[j].y = (int32_t)((y24 + 32768) >> 16);
         out->px[j].x = (int32_t)((x24 + 8388608) >> 24);

@@ -105,9 +105,20 @@ static int run_loop(struct loop_probe *p, uint32_t frames)
     return r;
 }
 
-/* AVB_LOOP_SLOW=1 (make check-sanitize runs this under valgrind): the loop runs many times slower
- * and valgrind replaces the allocator, so only a clean run is checked (memcheck judges the rest). */
+/* AVB_LOOP_SLOW=1 (make check-sanitize: ASan, valgrind): the loop runs many times slower, so frames
+ * are skipped and the depth paired with a video frame is older than the face stages accept: the
+ * frame and face counts are not checked. Under valgrind the allocator is valgrind's own, so the
+ * allocation counts are not visible either (memcheck judges the run); under ASan they are exact. */
+#if defined(__has_include)
+#if __has_include(<valgrind/valgrind.h>)
+#include <valgrind/valgrind.h>
+#endif
+#endif
+#ifndef RUNNING_ON_VALGRIND
+#define RUNNING_ON_VALGRIND 0
+#endif
 static int slow_tool(void) { return getenv("AVB_LOOP_SLOW") != NULL; }
+static int counts_visible(void) { return !RUNNING_ON_VALGRIND; }
 
 TEST(loop_frames_allocate_nothing)
 {
@@ -115,8 +126,10 @@ TEST(loop_frames_allocate_nothing)
     int r = run_loop(&p, FRAMES);
     CHECK_EQ_INT(r, 0);
     if (slow_tool()) {
-        NOTE("under a slow tool: %u depth and %u video frames, %u with a face", p.depth, p.video, p.face_frames);
+        NOTE("under a slow tool: %u depth and %u video frames, %u with a face; while armed: %ld allocations, %ld frees",
+             p.depth, p.video, p.face_frames, p.allocations, p.counts.free);
         CHECK(p.depth >= 30);
+        if (counts_visible()) { CHECK_EQ_INT(p.allocations, 0); CHECK_EQ_INT(p.counts.free, 0); }
         return;
     }
     CHECK(p.depth >= FRAMES + 2);
@@ -137,7 +150,7 @@ TEST(loop_frames_allocate_nothing)
 #if FACES == 1
 TEST(control_an_allocation_in_the_loop_is_caught)
 {
-    if (slow_tool()) SKIP("AVB_LOOP_SLOW: the allocator is the tool's (valgrind), counts are not visible");
+    if (!counts_visible()) SKIP("under valgrind the allocator is valgrind's own: counts are not visible");
     struct loop_probe p = { .leak_once = 1 };
     int r = run_loop(&p, 20);
     CHECK_EQ_INT(r, 0);

@@ -5,7 +5,9 @@
 #include <malloc.h>
 #include <stdatomic.h>
 #include <stdint.h>
+#include <execinfo.h>
 #include <stdlib.h>
+#include <unistd.h>
 
 #if defined(__SANITIZE_ADDRESS__)
 /* Under AddressSanitizer (make check-sanitize) the real allocator is ASan's: its interceptors are
@@ -35,15 +37,40 @@ enum { C_MALLOC, C_CALLOC, C_REALLOC, C_REALLOCARRAY, C_POSIX_MEMALIGN, C_ALIGNE
 static _Atomic long counts[C_N];
 static atomic_int armed;
 
+/* ALLOC_COUNT_TRACE=N: the first N allocations while armed print their call stack to stderr (to find
+ * who allocates); backtrace() is warmed up at arm time, since its first call loads libgcc. */
+static int trace_left;
+static _Thread_local int in_trace;
+
+static void trace(void)
+{
+    if (in_trace || trace_left <= 0) return;
+    in_trace = 1;
+    trace_left--;
+    void *pc[24];
+    int n = backtrace(pc, 24);
+    static const char hdr[] = "alloc_count: allocation while armed:\n";
+    if (write(2, hdr, sizeof hdr - 1) < 0) { /* nothing to do */ }
+    backtrace_symbols_fd(pc, n, 2);
+    in_trace = 0;
+}
+
 static inline void count(int which, size_t bytes)
 {
     if (!atomic_load_explicit(&armed, memory_order_relaxed)) return;
+    if (trace_left > 0 && which != C_FREE && which != C_FREE_NULL) trace();
     atomic_fetch_add_explicit(&counts[which], 1, memory_order_relaxed);
     if (bytes) atomic_fetch_add_explicit(&counts[C_BYTES], (long)bytes, memory_order_relaxed);
 }
 
 void alloc_count_arm(void)
 {
+    const char *t = getenv("ALLOC_COUNT_TRACE");
+    if (t && *t) {
+        void *pc[2];
+        backtrace(pc, 2); /* warm up: loads libgcc now, not while armed */
+        trace_left = atoi(t);
+    }
     for (int i = 0; i < C_N; i++) atomic_store(&counts[i], 0);
     atomic_store(&armed, 1);
 }
