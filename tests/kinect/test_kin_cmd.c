@@ -160,6 +160,7 @@ TEST(reply_checks)
     uint8_t p[2] = { 0x10, 0 }, r[2];
     CHECK_EQ_INT(kin_cmd(dev, 0x02, p, 2, r, 2), -EMSGSIZE); /* 4-byte reply, room for 2 */
     CHECK_EQ_INT(kin_cmd(dev, 0x02, p, 1, r, 2), -EINVAL);   /* odd payload */
+    kin_close(dev); /* (LeakSanitizer: the handles were left open) */
 }
 
 TEST(reply_retries)

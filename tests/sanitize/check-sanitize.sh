@@ -13,6 +13,10 @@ asan_rt=$(gcc -print-file-name=libasan.so)
 supp=$top/tests/sanitize/lsan.supp
 status=0
 
+# data the tests read from their build folder (models, decoding tools): the normal build's
+for d in models tools test-data mesh npm default-scene; do
+    [ -e "$san_b/$d" ] || [ ! -e "$b/$d" ] || ln -s "$top/$b/$d" "$san_b/$d"
+done
 bins=""; loop_bins=""
 for t in $tests; do
     case "$t" in test_loop_*) loop_bins="$loop_bins $san_b/tests/$t" ;; *) bins="$bins $san_b/tests/$t" ;; esac
