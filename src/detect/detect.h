@@ -97,6 +97,7 @@ int det_model_load(const void *blob, size_t len, const char *name,
 int det_model_load_file(const char *path, struct avb_arena *a, struct det_model **out);
 void det_model_window(const struct det_model *m, int *win_w, int *win_h);
 
+#define AVB_DET_MAX_SIDE 4096 /* largest image side avb_det_init accepts */
 /* Prepares a detector for images up to max_w x max_h (feature offsets for that stride). */
 int det_init(const struct det_model *m, struct avb_arena *a,
                  int max_w, int max_h, struct det **out);

@@ -118,11 +118,33 @@ static int run_loop(struct loop_probe *p, uint32_t frames)
     return r;
 }
 
+/* AVB_LOOP_SLOW=1 (make check-sanitize: ASan, valgrind): the loop runs many times slower, so frames
+ * are skipped and the depth paired with a video frame is older than the face stages accept: the
+ * frame and face counts are not checked. Under valgrind the allocator is valgrind's own, so the
+ * allocation counts are not visible either (memcheck judges the run); under ASan they are exact. */
+#if defined(__has_include)
+#if __has_include(<valgrind/valgrind.h>)
+#include <valgrind/valgrind.h>
+#endif
+#endif
+#ifndef RUNNING_ON_VALGRIND
+#define RUNNING_ON_VALGRIND 0
+#endif
+static int slow_tool(void) { return getenv("AVB_LOOP_SLOW") != NULL; }
+static int counts_visible(void) { return !RUNNING_ON_VALGRIND; }
+
 TEST(loop_frames_allocate_nothing)
 {
     struct loop_probe p = { 0 };
     int r = run_loop(&p, FRAMES);
     CHECK_EQ_INT(r, 0);
+    if (slow_tool()) {
+        NOTE("under a slow tool: %u depth and %u video frames, %u with a face; while armed: %ld allocations, %ld frees",
+             p.depth, p.video, p.face_frames, p.allocations, p.counts.free);
+        CHECK(p.depth >= 30);
+        if (counts_visible()) { CHECK_EQ_INT(p.allocations, 0); CHECK_EQ_INT(p.counts.free, 0); }
+        return;
+    }
     CHECK(p.disarmed);
     CHECK(p.window_depth >= FRAMES / 2);  /* most of the window processed, even on a loaded machine */
     NOTE("%u depth and %u video frames, %u depth frames of %d in the counted window; while armed: malloc %ld calloc %ld realloc %ld posix_memalign %ld "
@@ -142,6 +164,7 @@ TEST(loop_frames_allocate_nothing)
 #if FACES == 1
 TEST(control_an_allocation_in_the_loop_is_caught)
 {
+    if (!counts_visible()) SKIP("under valgrind the allocator is valgrind's own: counts are not visible");
     struct loop_probe p = { .leak_once = 1 };
     int r = run_loop(&p, 20);
     CHECK_EQ_INT(r, 0);
@@ -157,7 +180,8 @@ int main(int argc, char **argv)
     if (!cap) cap = CAPTURE;
     if (!avb_replay_active()) {
         char lib[PATH_MAX];
-        if (!realpath("build/libusb-replay.so", lib)) { printf("not ok - setup: build/libusb-replay.so missing\n"); return 1; }
+        const char *shim = getenv("RP_SHIM") ? getenv("RP_SHIM") : "build/libusb-replay.so";
+        if (!realpath(shim, lib)) { printf("not ok - setup: %s missing\n", shim); return 1; }
         setenv("AVATARBOX_REPLAY_LIB", lib, 1);
         /* Half the recorded pace: the threads run as on a device, with twice the time per frame,
          * so a loaded machine still processes every frame of the counted window (the proof is

@@ -24,7 +24,7 @@ one() {   # NAME PHOTO [avb-mkscene options]
         echo "expr-sequences: $name failed:" >&2; cat "$out/$name/mkscene.log" >&2; exit 1; }
     frames=$(($(wc -l <"$out/$name/truth.csv") - 1))
     if [ "${CAPTURE:-0}" = 1 ]; then
-        "$B/avatarbox" synth "$out/$name.pcap" --depth "$out/$name" --rgb "$out/$name" --frames "$frames" --faults /dev/null >/dev/null 2>&1
+        "$B/avatarbox" synth --force "$out/$name.pcap" --depth "$out/$name" --rgb "$out/$name" --frames "$frames" --faults /dev/null >/dev/null 2>&1
     fi
     echo "expr-sequences: $name: $frames frames, $(grep -c . "$out/$name/INDEX.txt") files, $(sed -n 's/^z0_mm //p' "$out/$name/fit.txt") mm -> $out/$name"
 }
