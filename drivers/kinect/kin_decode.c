@@ -7,6 +7,7 @@
 
 #include "core/log.h"
 #include "core/simd.h"
+#include "kinect/kin_unpack.h"
 
 #define W KIN_DEPTH_W
 #define H KIN_DEPTH_H
@@ -16,24 +17,10 @@ const char *kin_decode_simd_name(void) { return AVB_SIMD_NAME; }
 
 /* ---- depth ---- */
 
+/* The scalar path is the reference unpacker itself (kin_unpack.h). */
 static void unpack_groups_scalar(const uint8_t *in, uint16_t *out, int groups)
 {
-    for (int g = 0; g < groups; g++, in += 11, out += 8) {
-        uint64_t hi;
-        memcpy(&hi, in, 8); /* one load; the bit stream is MSB-first: big-endian */
-#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
-        hi = __builtin_bswap64(hi);
-#endif
-        uint32_t lo = (uint32_t)in[8] << 16 | (uint32_t)in[9] << 8 | in[10];
-        out[0] = (uint16_t)(hi >> 53);
-        out[1] = (uint16_t)(hi >> 42 & 0x7FF);
-        out[2] = (uint16_t)(hi >> 31 & 0x7FF);
-        out[3] = (uint16_t)(hi >> 20 & 0x7FF);
-        out[4] = (uint16_t)(hi >> 9 & 0x7FF);
-        out[5] = (uint16_t)(((hi & 0x1FF) << 2 | lo >> 22) & 0x7FF);
-        out[6] = (uint16_t)(lo >> 11 & 0x7FF);
-        out[7] = (uint16_t)(lo & 0x7FF);
-    }
+    kin_unpack11_groups(in, out, (size_t)groups);
 }
 
 #if AVB_SIMD_TBL

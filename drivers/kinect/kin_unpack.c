@@ -3,6 +3,7 @@
 #include "kinect/kin_unpack.h"
 
 #include <errno.h>
+#include <string.h>
 
 #include "core/log.h"
 
@@ -19,14 +20,15 @@ static int check_len(const char *what, size_t in_len, size_t n, unsigned bits, u
     return 0;
 }
 
-int kin_unpack11(const uint8_t *in, size_t in_len, uint16_t *out, size_t n)
+void kin_unpack11_groups(const uint8_t *in, uint16_t *out, size_t groups)
 {
-    int r = check_len("unpack11", in_len, n, 11, 8);
-    if (r) return r;
-    for (size_t g = 0; g < n / 8; g++, in += 11, out += 8) {
-        /* 88 bits = 8 x 11: take them as a 64-bit high word and a 24-bit low word */
-        uint64_t hi = 0;
-        for (int i = 0; i < 8; i++) hi = hi << 8 | in[i];
+    for (size_t g = 0; g < groups; g++, in += 11, out += 8) {
+        /* 88 bits = 8 x 11, MSB-first: a 64-bit big-endian high word and a 24-bit low word */
+        uint64_t hi;
+        memcpy(&hi, in, 8); /* one load */
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+        hi = __builtin_bswap64(hi);
+#endif
         uint32_t lo = (uint32_t)in[8] << 16 | (uint32_t)in[9] << 8 | in[10];
         out[0] = (uint16_t)(hi >> 53);
         out[1] = (uint16_t)(hi >> 42 & 0x7FF);
@@ -37,6 +39,13 @@ int kin_unpack11(const uint8_t *in, size_t in_len, uint16_t *out, size_t n)
         out[6] = (uint16_t)(lo >> 11 & 0x7FF);
         out[7] = (uint16_t)(lo & 0x7FF);
     }
+}
+
+int kin_unpack11(const uint8_t *in, size_t in_len, uint16_t *out, size_t n)
+{
+    int r = check_len("unpack11", in_len, n, 11, 8);
+    if (r) return r;
+    kin_unpack11_groups(in, out, n / 8);
     return 0;
 }
 

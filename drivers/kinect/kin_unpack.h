@@ -17,6 +17,9 @@
 #include <stdint.h>
 
 int kin_unpack11(const uint8_t *in, size_t in_len, uint16_t *out, size_t n_pixels);
+/* The core of kin_unpack11, unchecked: groups x 11 bytes -> groups x 8 values (the one-pass
+ * decoder's scalar path uses it too). */
+void kin_unpack11_groups(const uint8_t *in, uint16_t *out, size_t groups);
 int kin_unpack10(const uint8_t *in, size_t in_len, uint16_t *out, size_t n_pixels);
 /* 10-bit packed IR -> 8 bits (the top 8 bits of each value, as libfreenect's IR_8BIT). */
 int kin_ir10_to_8(const uint8_t *in, size_t in_len, uint8_t *out, size_t n_pixels);
