@@ -97,7 +97,7 @@ static int check_model(const struct det_model *m, const char *name)
             const struct det_src_node *q = &m->nodes[nd + k];
             int32_t c[2] = { q->left, q->right };
             for (int j = 0; j < 2; j++)
-                if ((c[j] > 0 && (c[j] <= k || c[j] >= n)) || (c[j] <= 0 && -c[j] > n)) {
+                if ((c[j] > 0 && (c[j] <= k || c[j] >= n)) || (c[j] <= 0 && c[j] < -n)) {
                     LOG_E(MOD, "%s: tree %u node %d: child %d outside the tree", name, i, k, c[j]);
                     return -EINVAL;
                 }
@@ -112,6 +112,25 @@ static int check_model(const struct det_model *m, const char *name)
     if (nd != m->n_nodes || lf != m->n_leaves) {
         LOG_E(MOD, "%s: trees use %u nodes / %u leaves, header says %u / %u", name, nd, lf, m->n_nodes, m->n_leaves);
         return -EINVAL;
+    }
+    /* A stage's score is an int32 sum of one leaf per tree: the worst case must fit. */
+    uint32_t lv = 0;
+    t = 0;
+    for (uint32_t s = 0; s < m->n_stages; s++) {
+        int64_t worst = 0;
+        for (uint32_t k = 0; k < m->stages[s].n_trees; k++, t++) {
+            int64_t big = 0;
+            for (uint32_t j = 0; j <= m->tree_nodes[t]; j++, lv++) {
+                int64_t v = m->leaves_q22[lv];
+                if (v < 0) v = -v;
+                if (v > big) big = v;
+            }
+            worst += big;
+        }
+        if (worst > INT32_MAX) {
+            LOG_E(MOD, "%s: stage %u: leaf values sum to %lld, beyond the int32 score", name, s, (long long)worst);
+            return -EINVAL;
+        }
     }
     for (uint32_t f = 0; f < m->n_features && m->lbp; f++) {
         const struct det_rect *rc = &m->features[f].r[0];

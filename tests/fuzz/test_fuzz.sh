@@ -16,9 +16,10 @@ one() {
     seeds=tests/fuzz/corpus/$n
     if [ ! -x "$bin" ]; then echo "skip - fuzz $n: $bin not built (needs clang, config/packages.debian)"; return; fi
     work=$out/corpus-$n
-    if [ -n "${FUZZ_LONG:-}" ]; then mkdir -p "$work"; else rm -rf "$work"; mkdir -p "$work"; fi
+    # The short run is reproducible: a fixed seed, so CI and a developer see the same inputs.
+    if [ -n "${FUZZ_LONG:-}" ]; then mkdir -p "$work"; seed=0; else rm -rf "$work"; mkdir -p "$work"; seed=${FUZZ_SEED:-1}; fi
     log=$out/fuzz-$n.log
-    "$bin" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 -max_len=262144 -print_final_stats=1 \
+    "$bin" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 -max_len=262144 -print_final_stats=1 -seed="$seed" \
         -artifact_prefix="$out/crash-$n-" "$work" "$seeds" >"$log" 2>&1
     rc=$?
     execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
