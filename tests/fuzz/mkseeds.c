@@ -3,7 +3,9 @@
  * tests/fuzz/corpus/, regenerated with `make fuzz-seeds`): tiny landmark models through our own
  * blob writer (1 cascade x 1 depth-1 tree; 2 x 2 depth-2 trees with the float section) and tiny
  * blendshape bases (4 vertices, 2 targets, 2 triangles, 1 landmark). The detector seed is
- * tests/fuzz/corpus/det_model/tiny_haar.bin, from tests/fuzz/tiny_haar.xml via cascade_convert. */
+ * tests/fuzz/corpus/det_model/tiny_haar.bin, from tests/fuzz/tiny_haar.xml via cascade_convert.
+ * The display-protocol seeds are line captures from our encoder: a status frame, then faces frames
+ * with 1 and 4 faces, all AUs and the ARKit weights, one of them with a flipped bit. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -12,6 +14,7 @@
 #include "core/crc32.h"
 #include "landmarks/landmarks.h"
 #include "landmarks/lm_blob.h"
+#include "out/proto_enc.h"
 
 static float mean[2 * LM_POINTS], delta[2 * 64 * 2], thr[2 * 2 * 3], leaf[2 * 2 * 4 * 2 * LM_POINTS];
 static uint32_t anchor[2 * 64], split[2 * 2 * 3 * 2];
@@ -67,6 +70,30 @@ static int blend_seed(const char *dir, const char *name, int nlm)
     return r;
 }
 
+static int proto_seed(const char *dir, const char *name, int n_faces, int n_arkit, int flip)
+{
+    static struct proto_enc e;
+    static struct proto_enc_face f[PROTO_MAX_FACES];
+    static uint8_t line[4 * PROTO_MAX_WIRE];
+    if (proto_enc_init(&e, PROTO_MAX_AU, n_arkit)) return -1;
+    struct proto_status st = { .fps_c = 3000, .frames = 90, .sensor = PROTO_SENSOR_STREAMING, .uptime_s = 3 };
+    size_t n = proto_enc_status(&e, 1000, &st, line);
+    for (int i = 0; i < n_faces; i++) {
+        f[i] = (struct proto_enc_face){ .id = (uint16_t)(i + 1), .flags = PROTO_F_DEPTH, .yaw_cdeg = -625,
+                                        .t_mm = { 10, -20, 900 } };
+        for (int k = 0; k < PROTO_MAX_AU; k++) f[i].au_q15[k] = (int16_t)(k * 1000);
+        for (int k = 0; k < PROTO_ARKIT_N; k++) f[i].arkit_q15[k] = (int16_t)(k * 600);
+    }
+    n += proto_enc_faces(&e, 34333, f, n_faces, line + n);
+    n += proto_enc_faces(&e, 67666, f, n_faces, line + n);
+    if (flip) line[n / 2] ^= 0x10;
+    char path[512];
+    snprintf(path, sizeof path, "%s/proto_dec/%s.bin", dir, name);
+    FILE *o = fopen(path, "wb");
+    if (!o || fwrite(line, 1, n, o) != n) { fprintf(stderr, "mkseeds: %s: cannot write\n", path); if (o) fclose(o); return -1; }
+    return fclose(o) ? -1 : 0;
+}
+
 int main(int argc, char **argv)
 {
     if (argc != 2) { fprintf(stderr, "usage: mkseeds OUTDIR\n"); return 2; }
@@ -74,6 +101,9 @@ int main(int argc, char **argv)
     if (!r) r = lm_seed(argv[1], "two_cascades_float", 2, 2, 2, 8, 1);
     if (!r) r = blend_seed(argv[1], "four_vertices", 1);
     if (!r) r = blend_seed(argv[1], "no_landmarks", 0);
+    if (!r) r = proto_seed(argv[1], "one_face", 1, 0, 0);
+    if (!r) r = proto_seed(argv[1], "four_faces_arkit", 4, PROTO_ARKIT_N, 0);
+    if (!r) r = proto_seed(argv[1], "four_faces_bitflip", 4, PROTO_ARKIT_N, 1);
     if (r) fprintf(stderr, "mkseeds: failed (%d)\n", r);
     return r ? 1 : 0;
 }

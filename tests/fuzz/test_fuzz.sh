@@ -7,7 +7,7 @@
 set -u
 B=${B:-build}
 secs=${FUZZ_SECONDS:-2}
-names=${*:-kin_stream cap_pcap config lm_model det_model blend_basis}
+names=${*:-kin_stream cap_pcap config lm_model det_model blend_basis proto_dec input}
 out=$B/fuzz
 mkdir -p "$out"
 one() {
@@ -19,7 +19,12 @@ one() {
     # The short run is reproducible: a fixed seed, so CI and a developer see the same inputs.
     if [ -n "${FUZZ_LONG:-}" ]; then mkdir -p "$work"; seed=0; else rm -rf "$work"; mkdir -p "$work"; seed=${FUZZ_SEED:-1}; fi
     log=$out/fuzz-$n.log
-    "$bin" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 -max_len=262144 -print_final_stats=1 -seed="$seed" \
+    # The input target runs OpenCV's decoders and video plugins, which keep allocations for the
+    # life of the process and unload (no module name to suppress by): leaks are not checked there;
+    # ASan and UBSan still are, and check-sanitize checks our input code for leaks.
+    leaks=1; [ "$n" = input ] && leaks=0
+    ASAN_OPTIONS="detect_leaks=$leaks${ASAN_OPTIONS:+:$ASAN_OPTIONS}" \
+    "$bin" -detect_leaks=$leaks -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 -max_len=262144 -print_final_stats=1 -seed="$seed" \
         -artifact_prefix="$out/crash-$n-" "$work" "$seeds" >"$log" 2>&1
     rc=$?
     execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
