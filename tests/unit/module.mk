@@ -36,6 +36,10 @@ BENCHES += bench_core
 bench_core_SRCS := tests/unit/bench_core.c
 bench_core_DEPS := core
 
+TESTS += test_core_cli
+test_core_cli_SRCS := tests/unit/test_core_cli.c
+test_core_cli_DEPS := core
+
 TESTS += test_core_crc32
 test_core_crc32_SRCS := tests/unit/test_core_crc32.c
 test_core_crc32_DEPS := core

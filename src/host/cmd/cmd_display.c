@@ -18,6 +18,7 @@
 #include "core/sig.h"
 #include "out/proto_dec.h"
 #include "out/serial.h"
+#include "core/cli.h"
 #include "preview/pv_fb.h"
 #include "preview/pv_io.h"
 #include "preview/pv_video.h"
@@ -48,39 +49,34 @@ static int usage(FILE *f)
 
 struct dopts {
     const char *port, *basis, *png, *out, *fb, *fb_geom;
-    int baud, panels, pw, ph, render, dump, hex, frames, idle_ms, until_end;
+    int baud, panels, render, dump, hex, frames, idle_ms, until_end;
+    struct avb_cli_size panel;
+};
+
+static const struct avb_cli_opt dopts_tab[] = {
+    AVB_CLI_STR(struct dopts, port, "--port"),
+    AVB_CLI_STR(struct dopts, basis, "--basis"),
+    AVB_CLI_STR(struct dopts, png, "--png"),
+    AVB_CLI_STR(struct dopts, out, "--out"),
+    AVB_CLI_STR(struct dopts, fb, "--fb"),
+    AVB_CLI_STR(struct dopts, fb_geom, "--fb-geometry"),
+    AVB_CLI_INT(struct dopts, baud, "--baud", 50, 4000000),
+    AVB_CLI_INT(struct dopts, panels, "--panels", 1, PROTO_MAX_FACES),
+    AVB_CLI_INT(struct dopts, frames, "--frames", 1, 2000000000),
+    AVB_CLI_INT(struct dopts, idle_ms, "--idle-ms", 1, 86400000),
+    AVB_CLI_SIZE(struct dopts, panel, "--size", 32, 1024),
+    AVB_CLI_SET(struct dopts, render, "--no-render", 0),
+    AVB_CLI_SET(struct dopts, dump, "--dump", 1),
+    AVB_CLI_SET(struct dopts, hex, "--hex", 1),
+    AVB_CLI_SET(struct dopts, until_end, "--until-end", 1),
+    { 0 },
 };
 
 static int parse(struct dopts *o, int argc, char **argv)
 {
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-        if (!strcmp(a, "--no-render")) { o->render = 0; continue; }
-        if (!strcmp(a, "--dump")) { o->dump = 1; continue; }
-        if (!strcmp(a, "--hex")) { o->hex = 1; continue; }
-        if (!strcmp(a, "--until-end")) { o->until_end = 1; continue; }
-        if (!v) { fprintf(stderr, "avatarbox display: unknown or incomplete option '%s'\n", a); return -EINVAL; }
-        i++;
-        if (!strcmp(a, "--port")) o->port = v;
-        else if (!strcmp(a, "--basis")) o->basis = v;
-        else if (!strcmp(a, "--png")) o->png = v;
-        else if (!strcmp(a, "--out")) o->out = v;
-        else if (!strcmp(a, "--fb")) o->fb = v;
-        else if (!strcmp(a, "--fb-geometry")) o->fb_geom = v;
-        else if (!strcmp(a, "--baud")) o->baud = atoi(v);
-        else if (!strcmp(a, "--panels")) o->panels = atoi(v);
-        else if (!strcmp(a, "--frames")) o->frames = atoi(v);
-        else if (!strcmp(a, "--idle-ms")) o->idle_ms = atoi(v);
-        else if (!strcmp(a, "--size")) {
-            if (sscanf(v, "%dx%d", &o->pw, &o->ph) != 2 || o->pw < 32 || o->ph < 32 || o->pw > 1024 || o->ph > 1024) {
-                fprintf(stderr, "avatarbox display: --size '%s': expected WxH, 32..1024\n", v);
-                return -EINVAL;
-            }
-        } else { fprintf(stderr, "avatarbox display: unknown option '%s'\n", a); return -EINVAL; }
-    }
+    if (avb_cli_parse("display", dopts_tab, o, argc, argv)) return -EINVAL;
     if (!o->port) { fprintf(stderr, "avatarbox display: --port DEVICE is required\n"); return -EINVAL; }
     if (!ser_speed(o->baud)) { fprintf(stderr, "avatarbox display: --baud %d is not a termios rate\n", o->baud); return -EINVAL; }
-    if (o->panels < 1 || o->panels > PROTO_MAX_FACES) { fprintf(stderr, "avatarbox display: --panels 1..%d\n", PROTO_MAX_FACES); return -EINVAL; }
     return 0;
 }
 
@@ -102,10 +98,10 @@ static int avatar_open(struct avatar *av, const struct dopts *o, struct avb_aren
     int rc = blend_basis_load(a, o->basis, &av->b);
     if (!rc) rc = blend_eval_init(&av->e, a, &av->b, o->panels);
     if (!rc) rc = pv_ctx_init(&av->c, a, av->b.n_vertices, av->b.triangles, av->b.n_triangles);
-    if (!rc) rc = pv_image_init(&av->im, a, o->panels * o->pw + ((o->panels * o->pw) & 1), o->ph + (o->ph & 1));
+    if (!rc) rc = pv_image_init(&av->im, a, o->panels * o->panel.w + ((o->panels * o->panel.w) & 1), o->panel.h + (o->panel.h & 1));
     if (rc) return rc;
     pv_ctx_paint(&av->c, av->b.neutral_mm_q10, av->b.landmarks, av->b.n_landmarks);
-    pv_view_fit(&av->view, &av->c, av->b.neutral_mm_q10, o->pw, o->ph, 0);
+    pv_view_fit(&av->view, &av->c, av->b.neutral_mm_q10, o->panel.w, o->panel.h, 0);
     int mapped = 0;
     for (int k = 0; k < PROTO_ARKIT_N; k++) mapped += (av->arkit_row[k] = blend_basis_find(&av->b, proto_arkit_names[k])) >= 0;
     for (int k = 0; k < PROTO_AU_COUNT; k++) {
@@ -147,7 +143,7 @@ static int avatar_render(struct avatar *av, const struct dopts *o, const struct 
             v.yaw_deg = m->face[f].yaw_cdeg / 100.0f;
             v.pitch_deg = m->face[f].pitch_cdeg / 100.0f;
         }
-        rc = pv_render_q10(&av->c, &av->im, f * o->pw, 0, o->pw, o->ph, blend_eval_mesh(&av->e, f), &v);
+        rc = pv_render_q10(&av->c, &av->im, f * o->panel.w, 0, o->panel.w, o->panel.h, blend_eval_mesh(&av->e, f), &v);
     }
     if (!rc && av->vid) rc = pv_video_write(av->vid, &av->im);
     if (!rc && av->fb.mem) pv_fb_show(&av->fb, &av->im);
@@ -191,7 +187,7 @@ int cmd_display(int argc, char **argv)
 {
     for (int i = 1; i < argc; i++)
         if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) return usage(stdout);
-    struct dopts o = { .basis = "build/basis/face.avbs", .baud = 921600, .panels = 1, .pw = 320, .ph = 360, .render = 1 };
+    struct dopts o = { .basis = "build/basis/face.avbs", .baud = 921600, .panels = 1, .panel = { 320, 360 }, .render = 1 };
     if (parse(&o, argc, argv)) return usage(stderr);
     if (avb_sig_install()) return 1;
     static uint8_t mem[48 << 20];

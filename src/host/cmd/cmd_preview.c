@@ -12,6 +12,7 @@
 #include "blend/blend_eval.h"
 #include "blend/blend_sched.h"
 #include "core/arena.h"
+#include "core/cli.h"
 #include "preview/pv_fb.h"
 #include "preview/pv_io.h"
 #include "preview/pv_video.h"
@@ -35,33 +36,29 @@ static int usage(FILE *f)
 
 struct opts {
     const char *basis, *sched, *out, *png_dir, *beside, *fb, *fb_geom;
-    int demo, png_every, pw, ph;
+    int demo, png_every;
+    struct avb_cli_size panel;
     float yaw;
+};
+
+static const struct avb_cli_opt opts_tab[] = {
+    AVB_CLI_SET(struct opts, demo, "--demo", 1),
+    AVB_CLI_STR(struct opts, basis, "--basis"),
+    AVB_CLI_STR(struct opts, sched, "--schedule"),
+    AVB_CLI_STR(struct opts, out, "--out"),
+    AVB_CLI_STR(struct opts, png_dir, "--png-dir"),
+    AVB_CLI_STR(struct opts, beside, "--beside"),
+    AVB_CLI_STR(struct opts, fb, "--fb"),
+    AVB_CLI_STR(struct opts, fb_geom, "--fb-geometry"),
+    AVB_CLI_FLOAT(struct opts, yaw, "--yaw", -90, 90),
+    AVB_CLI_INT(struct opts, png_every, "--png-every", 1, 1000000),
+    AVB_CLI_SIZE(struct opts, panel, "--size", 32, 1024),
+    { 0 },
 };
 
 static int parse(struct opts *o, int argc, char **argv)
 {
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-        if (!strcmp(a, "--demo")) { o->demo = 1; continue; }
-        if (!v) { fprintf(stderr, "avatarbox preview: unknown or incomplete option '%s'\n", a); return -EINVAL; }
-        i++;
-        if (!strcmp(a, "--basis")) o->basis = v;
-        else if (!strcmp(a, "--schedule")) o->sched = v;
-        else if (!strcmp(a, "--out")) o->out = v;
-        else if (!strcmp(a, "--png-dir")) o->png_dir = v;
-        else if (!strcmp(a, "--beside")) o->beside = v;
-        else if (!strcmp(a, "--fb")) o->fb = v;
-        else if (!strcmp(a, "--fb-geometry")) o->fb_geom = v;
-        else if (!strcmp(a, "--yaw")) o->yaw = strtof(v, NULL);
-        else if (!strcmp(a, "--png-every")) o->png_every = atoi(v);
-        else if (!strcmp(a, "--size")) {
-            if (sscanf(v, "%dx%d", &o->pw, &o->ph) != 2 || o->pw < 32 || o->ph < 32 || o->pw > 1024 || o->ph > 1024) {
-                fprintf(stderr, "avatarbox preview: --size '%s': expected WxH, 32..1024\n", v);
-                return -EINVAL;
-            }
-        } else { fprintf(stderr, "avatarbox preview: unknown option '%s'\n", a); return -EINVAL; }
-    }
+    if (avb_cli_parse("preview", opts_tab, o, argc, argv)) return -EINVAL;
     if (!o->demo == !o->sched) { fprintf(stderr, "avatarbox preview: give exactly one of --schedule FILE and --demo\n"); return -EINVAL; }
     return 0;
 }
@@ -70,7 +67,7 @@ int cmd_preview(int argc, char **argv)
 {
     for (int i = 1; i < argc; i++)
         if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) return usage(stdout);
-    struct opts o = { .basis = "build/basis/face.avbs", .out = "build/demo.avi", .pw = 320, .ph = 360 };
+    struct opts o = { .basis = "build/basis/face.avbs", .out = "build/demo.avi", .panel = { 320, 360 } };
     if (parse(&o, argc, argv)) return usage(stderr);
     static uint8_t mem[48 << 20];
     static struct blend_sched s;
@@ -90,13 +87,13 @@ int cmd_preview(int argc, char **argv)
     if (!rc) rc = pv_ctx_init(&c, &a, b.n_vertices, b.triangles, b.n_triangles);
     if (!rc) pv_ctx_paint(&c, b.neutral_mm_q10, b.landmarks, b.n_landmarks);
     if (!rc && o.beside) rc = pv_ppm_read(o.beside, &a, &cam);
-    int cam_w = o.beside ? cam.w * o.ph / (cam.h ? cam.h : 1) : 0;   /* camera scaled to the panel height */
-    int W = cam_w + s.n_faces * o.pw, H = o.ph;
+    int cam_w = o.beside ? cam.w * o.panel.h / (cam.h ? cam.h : 1) : 0;   /* camera scaled to the panel height */
+    int W = cam_w + s.n_faces * o.panel.w, H = o.panel.h;
     W += W & 1;   /* even sizes for the video encoder */
     H += H & 1;
     if (!rc) rc = pv_image_init(&im, &a, W, H);
     if (rc) return 1;
-    pv_view_fit(&view, &c, b.neutral_mm_q10, o.pw, o.ph, o.yaw);
+    pv_view_fit(&view, &c, b.neutral_mm_q10, o.panel.w, o.panel.h, o.yaw);
     if (o.out && strcmp(o.out, "-")) {
         vid = pv_video_open(o.out, s.fps, W, H);
         if (!vid) return 1;
@@ -122,13 +119,13 @@ int cmd_preview(int argc, char **argv)
         rc = blend_eval_faces(&e, s.n_faces);
         pv_image_fill(&im, 60, 64, 72);
         if (o.beside)   /* nearest-neighbour scale of the camera image to the panel height */
-            for (int y = 0; y < H && y < o.ph; y++)
+            for (int y = 0; y < H && y < o.panel.h; y++)
                 for (int x = 0; x < cam_w; x++) {
-                    const uint8_t *sp = cam.rgb + (long)(y * cam.h / o.ph) * cam.stride + (x * cam.w / cam_w) * 3;
+                    const uint8_t *sp = cam.rgb + (long)(y * cam.h / o.panel.h) * cam.stride + (x * cam.w / cam_w) * 3;
                     memcpy(im.rgb + (long)y * im.stride + x * 3, sp, 3);
                 }
         for (int f = 0; f < s.n_faces && !rc; f++) {
-            rc = pv_render_q10(&c, &im, cam_w + f * o.pw, 0, o.pw, o.ph, blend_eval_mesh(&e, f), &view);
+            rc = pv_render_q10(&c, &im, cam_w + f * o.panel.w, 0, o.panel.w, o.panel.h, blend_eval_mesh(&e, f), &view);
         }
         if (!rc && vid) rc = pv_video_write(vid, &im);
         if (!rc && png_dir[0] && fr % every == 0) {
