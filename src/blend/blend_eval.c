@@ -71,19 +71,6 @@ int16_t blend_q15_from_double(double w)
     return (int16_t)(q > 32767.0 ? 32767 : q);
 }
 
-int blend_map_aus(struct blend_map *m, const struct blend_basis *b, const uint8_t *au, int n)
-{
-    int got = 0;
-    m->n = n > BLEND_MAX_TARGETS ? BLEND_MAX_TARGETS : n;
-    for (int k = 0; k < m->n; k++) {
-        int r = blend_basis_find_au(b, au[k]);
-        m->row[k] = (int8_t)(r >= 0 ? r : -1);
-        if (r < 0) LOG_W("blend", "AU%d (input %d) has no target in the basis; its weight is ignored", au[k], k);
-        else got++;
-    }
-    return got;
-}
-
 int blend_map_names(struct blend_map *m, const struct blend_basis *b, const char *const *names, int n)
 {
     int got = 0;

@@ -60,9 +60,8 @@ struct blend_map {
     int n;
     int8_t row[BLEND_MAX_TARGETS];
 };
-/* au[k] = FACS AU number of input k (e.g. 12), mapped to the AU set. Returns the number mapped. */
-int blend_map_aus(struct blend_map *m, const struct blend_basis *b, const uint8_t *au, int n);
-/* names[k] = basis target name of input k (e.g. "mouthSmileLeft"). Returns the number mapped. */
+/* names[k] = basis target name of input k (e.g. "mouthSmileLeft", "AU12"). Returns the number
+ * mapped; a name the basis lacks maps to -1 (its weight is ignored) and is logged at debug level. */
 int blend_map_names(struct blend_map *m, const struct blend_basis *b, const char *const *names, int n);
 /* Writes face f's weight row: all targets 0, then w_q15[k] into row[k]. Loop code. */
 void blend_eval_set(struct blend_eval *e, int f, const struct blend_map *m, const int16_t *w_q15);

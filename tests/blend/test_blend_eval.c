@@ -110,8 +110,8 @@ TEST(producer_maps)
     struct blend_map m, mn;
     avb_arena_init(&a, "eval", mem, sizeof mem);
     CHECK_EQ_INT(blend_eval_init(&e, &a, &fix_basis, 2), 0);
-    static const uint8_t aus[4] = { 26, 12, 99, 45 };   /* 99: not in the basis */
-    CHECK_EQ_INT(blend_map_aus(&m, &fix_basis, aus, 4), 3);
+    static const char *const aus[4] = { "AU26", "AU12", "AU99", "AU45" };   /* AU99: not in the basis */
+    CHECK_EQ_INT(blend_map_names(&m, &fix_basis, aus, 4), 3);
     CHECK_EQ_INT(m.row[2], -1);
     int16_t w[4] = { 32767, 16384, 12345, 0 };
     blend_eval_weights(&e, 1)[0] = 999;                 /* stale value: cleared by set */
