@@ -219,7 +219,7 @@ static int64_t group_mean(const int32_t (*h)[3], const int8_t *g, int axis)
 static int group_occluded(const struct pose_result *ps, const int8_t *g)
 {
     for (int k = 0; k < 3; k++)
-        if (g[k] >= 0 && (ps->flags[g[k]] & POSE_PT_OCCLUDED)) return 1;
+        if (g[k] >= 0 && (ps->flags[g[k]] & (POSE_PT_OCCLUDED | POSE_PT_DAMAGED))) return 1;
     return 0;
 }
 
@@ -485,7 +485,7 @@ static void head_frame(const struct pose_result *ps, struct pose_result *hf)
     int n = 0;
     for (int k = 0; k < AU_N_RIGID; k++) {
         int i = au_rigid_pts[k];
-        int ok = (ps->flags[i] & POSE_PT_DEPTH) && !(ps->flags[i] & POSE_PT_OCCLUDED);
+        int ok = (ps->flags[i] & POSE_PT_DEPTH) && !(ps->flags[i] & (POSE_PT_OCCLUDED | POSE_PT_DAMAGED));
         for (int j = 0; j < 3; j++) { model[k][j] = pose_canon68.pt_mm_q4[i][j]; meas[k][j] = ps->pt_mm_q4[i][j]; }
         w[k] = ok ? Q15_MAX : 0;
         n += ok;
@@ -520,6 +520,9 @@ static void measure_face(const struct au *au, const struct au_face_in *f, struct
     }
     q16_t wf = q16_mul(falloff_q16(ps->yaw_q16, au->yaw_max_q16), falloff_q16(ps->pitch_q16, au->pitch_max_q16));
     q16_t wb = q16_mul(wd, wf);
+    int damaged = 0;   /* points on image rows lost in transfer: the frame counts for less */
+    for (int i = 0; i < POSE_POINTS; i++) damaged += (ps->flags[i] & POSE_PT_DAMAGED) != 0;
+    if (damaged) wb = (q16_t)((int64_t)wb * (POSE_POINTS - damaged) / POSE_POINTS);
     q16_t sy = q16_sin(ps->yaw_q16);
     q16_t side_l = Q16_ONE - (sy < 0 ? -sy : 0), side_r = Q16_ONE - (sy > 0 ? sy : 0);
     o->sample_w_q15 = q15_of_q16(wb);

@@ -111,8 +111,11 @@ struct pose_params {
 
 /* Per-point flags: DEPTH has a reading; OCCLUDED something in front of the face there (or no
  * reading); USED weighted in the final rigid fit; OUTLIER misfits the rigid model (visible);
- * OFF_SURFACE the reading is behind the face (background beside a contour point; visible). */
-enum { POSE_PT_DEPTH = 1, POSE_PT_OCCLUDED = 2, POSE_PT_USED = 4, POSE_PT_OUTLIER = 8, POSE_PT_OFF_SURFACE = 16 };
+ * OFF_SURFACE the reading is behind the face (background beside a contour point; visible);
+ * DAMAGED the point lies on an image row lost in transfer (set by the runner from the video
+ * frame's marks): its position is a guess, and the AU stage gives it no weight. */
+enum { POSE_PT_DEPTH = 1, POSE_PT_OCCLUDED = 2, POSE_PT_USED = 4, POSE_PT_OUTLIER = 8, POSE_PT_OFF_SURFACE = 16,
+       POSE_PT_DAMAGED = 32 };
 enum { POSE_NONE = 0, POSE_KABSCH = 1, POSE_PNP = 2 };
 
 struct pose_result {

@@ -48,6 +48,33 @@ int pre_depth_frame(struct pre_ctx *p, const struct kin_frame *f)
     return 0;
 }
 
+/* The damaged rows of a Bayer frame as image rows, one row wider each side (bilinear demosaic). */
+static int video_bad_rows(const struct kin_frame_info *info, uint64_t *bad)
+{
+    memset(bad, 0, sizeof(uint64_t) * ((PRE_H + 63) / 64));
+    if (!info->damaged || !info->damaged_rows) return 0;
+    for (int y = 0; y < PRE_H; y++) {
+        if (!kin_row_damaged(info, (unsigned)y)) continue;
+        for (int k = y - 1; k <= y + 1; k++)
+            if (k >= 0 && k < PRE_H) bad[k >> 6] |= 1ull << (k & 63);
+    }
+    return 1;
+}
+
+/* A lost row takes the nearest good row above it (below it for the top rows): the stages see a
+ * plausible image, never a black band, and the marks say where it is not real. */
+static void fill_bad_rows(uint8_t *img, int w, int h, const uint64_t *bad)
+{
+    int good = -1;
+    for (int y = 0; y < h; y++)
+        if (!((bad[y >> 6] >> (y & 63)) & 1)) { good = y; break; }
+    if (good < 0) return;                 /* nothing intact to copy from */
+    for (int y = 0; y < h; y++) {
+        if (!((bad[y >> 6] >> (y & 63)) & 1)) { good = y; continue; }
+        memcpy(img + (size_t)y * w, img + (size_t)good * w, (size_t)w);
+    }
+}
+
 int pre_video_frame(struct pre_ctx *p, const struct kin_frame *f)
 {
     if (f->mode->id != KIN_VIDEO_BAYER) return -ENOTSUP;
@@ -58,6 +85,11 @@ int pre_video_frame(struct pre_ctx *p, const struct kin_frame *f)
     if (p->bayer) { memcpy(p->bayer, f->data, NPIX); p->have_bayer = 1; }
     p->rgb_fresh = rgb != NULL;
     p->video.damaged_rows = f->info->damaged ? f->info->damaged_rows : 0;
+    p->video.bad_rows_any = video_bad_rows(f->info, p->video.bad_rows);
+    if (p->video.bad_rows_any) {
+        fill_bad_rows(p->video.grey, PRE_W, PRE_H, p->video.bad_rows);
+        fill_bad_rows(p->video.grey_avg, PRE_W, PRE_H, p->video.bad_rows);
+    }
     p->video.timestamp = f->info->timestamp;
     return 0;
 }

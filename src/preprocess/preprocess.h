@@ -48,6 +48,11 @@ struct pre_video {
     uint8_t *rgb;      /* 640x480x3 bilinear demosaic (PRE_OUT_RGB: every frame; _LAZY: by pre_video_rgb) */
     uint32_t timestamp;
     uint16_t damaged_rows;
+    /* Rows lost in transfer, widened by one row each side (the demosaic reads its neighbours):
+     * bit y = row y of grey and grey_avg is a copy of the nearest good row above (below at the
+     * top). All zero for an intact frame; bad_rows_any says whether any bit is set. */
+    uint64_t bad_rows[(PRE_H + 63) / 64];
+    int bad_rows_any;
 };
 struct pre_ctx {
     const struct kin_reg *reg;  /* NULL: no mm / registration */

@@ -163,8 +163,25 @@ static void run_blend(struct rn *r, uint64_t now, struct rn_result *res)
 }
 
 /* The stages after preprocess, on one image; fills the write buffer and publishes it. */
+/* Points of each face on an image row lost in transfer (bad: bit y = row y, pre_video.bad_rows;
+ * NULL = an intact frame) get POSE_PT_DAMAGED; returns how many. */
+static int mark_damaged_points(const uint64_t *bad, int h, struct faces_out *fo)
+{
+    int n = 0;
+    if (!bad) return 0;
+    for (int i = 0; i < fo->n; i++) {
+        struct faces_face *f = &fo->face[i];
+        for (int k = 0; k < LM_POINTS && k < POSE_POINTS; k++) {
+            int y = (f->pts_raw[k].y + 128) >> 8;
+            if (y >= 0 && y < h && ((bad[y >> 6] >> (y & 63)) & 1)) { f->pose.flags[k] |= POSE_PT_DAMAGED; n++; }
+        }
+    }
+    return n;
+}
+
 static int run_stages(struct rn *r, const struct avb_grey *luma, const struct avb_grey *avg,
-                      const struct avb_depth *depth, uint64_t t_ns, const struct rn_result **out)
+                      const uint64_t *bad_rows, const struct avb_depth *depth, uint64_t t_ns,
+                      const struct rn_result **out)
 {
     struct rn_result *res = avb_tbuf_write_buf(&r->tb);
     if (!r->seq) r->t_first_ns = t_ns;
@@ -184,6 +201,7 @@ static int run_stages(struct rn *r, const struct avb_grey *luma, const struct av
                            : faces_frame(r->faces, luma, avg, depth, t_ns, &res->faces);
         res->faces_ns = avb_now_ns() - t0;
         if (n < 0) return n;
+        mark_damaged_points(bad_rows, avg->h, &res->faces);
         if (r->au && !r->c.still) run_au(r, t_ns, res);
         if (r->blend_on) run_blend(r, t_ns, res);
     }
@@ -197,12 +215,13 @@ int rn_video_frame(struct rn *r, const struct kin_frame *f, uint64_t t_ns, const
     if (!r->have_pre) return -EINVAL;
     int e = pre_video_frame(&r->pre, f);
     if (e) return e;
+    const uint64_t *bad = r->pre.video.bad_rows_any ? r->pre.video.bad_rows : NULL;
     struct avb_grey luma = { r->pre.video.grey, PRE_W, PRE_H, PRE_W };
     struct avb_grey avg = { r->pre.video.grey_avg, PRE_W, PRE_H, PRE_W };
     int fresh = r->pre.depth.reg_mm && r->depth_t_ns && t_ns - r->depth_t_ns < RN_DEPTH_MAX_AGE_NS;
     struct avb_depth depth = { fresh ? r->pre.depth.reg_mm : NULL, PRE_W, PRE_H, PRE_W };
     r->next_frame = f->info->frame_seq;
-    return run_stages(r, &luma, &avg, &depth, t_ns, out);
+    return run_stages(r, &luma, &avg, bad, &depth, t_ns, out);
 }
 
 int rn_image_frame(struct rn *r, const struct avb_rgb *rgb, const struct avb_depth *depth, uint64_t t_ns,
@@ -222,7 +241,7 @@ int rn_image_frame(struct rn *r, const struct avb_rgb *rgb, const struct avb_dep
     if (r->faces) faces_set_detect_budget(r->faces, (flags & RN_FULL_SEARCH) ? 0 : (uint32_t)r->c.faces->detect_budget);
     struct avb_grey luma = { r->luma, rgb->w, rgb->h, rgb->w };
     struct avb_grey avg = { r->avg, rgb->w, rgb->h, rgb->w };
-    return run_stages(r, &luma, &avg, depth, t_ns, out);
+    return run_stages(r, &luma, &avg, NULL, depth, t_ns, out);
 }
 
 void rn_set_frame_number(struct rn *r, uint64_t frame) { r->next_frame = frame; }

@@ -120,7 +120,7 @@ static double gmean(double (*h)[3], const int8_t *g, int ax)
 }
 static int gocc(const struct pose_result *ps, const int8_t *g)
 {
-    for (int k = 0; k < 3; k++) if (g[k] >= 0 && (ps->flags[g[k]] & POSE_PT_OCCLUDED)) return 1;
+    for (int k = 0; k < 3; k++) if (g[k] >= 0 && (ps->flags[g[k]] & (POSE_PT_OCCLUDED | POSE_PT_DAMAGED))) return 1;
     return 0;
 }
 
@@ -141,7 +141,7 @@ static void ref_head_frame(const struct pose_result *ps, double R[3][3], double 
     int n = 0;
     for (int k = 0; k < ni; k++) {
         int i = idx[k];
-        if (!(ps->flags[i] & POSE_PT_DEPTH) || (ps->flags[i] & POSE_PT_OCCLUDED)) continue;
+        if (!(ps->flags[i] & POSE_PT_DEPTH) || (ps->flags[i] & (POSE_PT_OCCLUDED | POSE_PT_DAMAGED))) continue;
         for (int j = 0; j < 3; j++) { A[n][j] = pose_canon68.pt_mm_q4[i][j] / 16.0; B[n][j] = ps->pt_mm_q4[i][j] / 16.0; }
         n++;
     }

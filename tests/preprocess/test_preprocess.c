@@ -132,6 +132,40 @@ TEST(damaged_rows_read_no_reading)
     CHECK(p.depth.mm == NULL);
 }
 
+/* A lost video span: its rows (one more each side: the demosaic reads neighbours) are marked and
+ * hold the nearest good row above; the top rows take the first good row below. */
+TEST(damaged_video_rows_are_marked_and_filled)
+{
+    struct avb_arena a;
+    avb_arena_init(&a, "t", mem, sizeof mem);
+    struct pre_ctx p;
+    CHECK_EQ_INT(pre_init(&p, NULL, 0, &a), 0);
+    for (int y = 0; y < 480; y++) memset(bayer + y * 640, 40 + (y % 150), 640);
+    struct kin_frame_info info = { 0 };
+    struct kin_frame fv = frame_of(bayer, sizeof bayer, KIN_VIDEO_BAYER, &info);
+    CHECK_EQ_INT(pre_video_frame(&p, &fv), 0);
+    CHECK_EQ_INT(p.video.bad_rows_any, 0);
+    CHECK_EQ_INT(p.video.bad_rows[1], 0);
+    memcpy(grey_ref, p.video.grey, sizeof grey_ref);
+    info.damaged = 1;
+    info.damaged_rows = 3;
+    for (int r = 0; r < 3; r++) info.row_bitmap[(200 + r) >> 6] |= 1ull << ((200 + r) & 63);
+    info.row_bitmap[0] |= 1;
+    memset(bayer + 200 * 640, 0, 3 * 640);   /* the driver zero-fills a lost span */
+    memset(bayer, 0, 640);
+    CHECK_EQ_INT(pre_video_frame(&p, &fv), 0);
+    CHECK_EQ_INT(p.video.bad_rows_any, 1);
+    for (int y = 0; y < 480; y++) {
+        int want = y <= 1 || (y >= 199 && y <= 203);
+        CHECK_EQ_INT((int)(p.video.bad_rows[y >> 6] >> (y & 63)) & 1, want);
+    }
+    CHECK(!memcmp(p.video.grey + 199 * 640, grey_ref + 198 * 640, 640));
+    CHECK(!memcmp(p.video.grey + 203 * 640, grey_ref + 198 * 640, 640));
+    CHECK(!memcmp(p.video.grey_avg + 201 * 640, p.video.grey_avg + 198 * 640, 640));
+    CHECK(!memcmp(p.video.grey + 0 * 640, grey_ref + 2 * 640, 640));
+    CHECK(!memcmp(p.video.grey + 204 * 640, grey_ref + 204 * 640, 640));
+}
+
 TEST(other_modes_are_refused)
 {
     struct avb_arena a;
@@ -150,6 +184,7 @@ int main(void)
     RUN(depth_and_video_match_the_driver_converters);
     RUN(outputs_are_made_only_when_asked_for);
     RUN(damaged_rows_read_no_reading);
+    RUN(damaged_video_rows_are_marked_and_filled);
     RUN(other_modes_are_refused);
     return test_summary();
 }

@@ -1,0 +1,47 @@
+#!/bin/sh
+# SPDX-License-Identifier: Apache-2.0
+# test_loss_tracking.sh — damaged frames are useful: the default scene (150 frames a stream) with
+# 1 % independent packet loss on both streams, replayed through the shim with the default
+# `kinect.damaged_frames = mark`. Nearly every frame loses a packet (242 per depth frame), so
+# dropping damaged frames would leave about 1 in 11. Shown: at least 95 % of the frames are
+# delivered (processed, or skipped because the loop was behind: the driver delivered them), the
+# face is tracked in at least 90 % of the processed video frames, and the mean face confidence
+# (the CSV's confidence column) of the damaged run is below the clean run's: lost image rows are
+# filled from their neighbours and their landmarks marked POSE_PT_DAMAGED, which the AU stage
+# gives no weight. Prints ok/not ok/skip lines.
+set -u
+B=${B:-build}
+AB=$B/avatarbox
+scene=$B/default-scene
+T=$(mktemp -d "${TMPDIR:-/tmp}/avb-loss.XXXXXX")
+trap 'rm -rf "$T"' EXIT
+for f in "$AB" "$B/libusb-replay.so" "$scene/INDEX.txt"; do [ -e "$f" ] || { echo "skip - loss_tracking: $f is not built"; exit 0; }; done
+N=150
+one() {   # one NAME LOSS: synthesise, replay, and leave NAME.log and NAME.csv
+    "$AB" synth "$T/$1.pcap" --depth "$scene" --rgb "$scene" --frames $N --loss "$2" --seed 3 >"$T/$1.synth" 2>&1 ||
+        { echo "not ok - loss_tracking: synth $1"; sed 's/^/#   /' "$T/$1.synth"; return 1; }
+    "$AB" run --capture "$T/$1.pcap" --au-csv "$T/$1.csv" --set run.idle_timeout_ms=500 >"$T/$1.log" 2>&1
+}
+# The number after the first WORD of the total line:
+# "total: t=5.5s depth 121 (21.9/s) video 125 (22.6/s) | ... frames damaged 257 dropped 0, skipped behind 54 | ..."
+field() { grep "total:" "$T/$1.log" | awk -v w="$2" '{ for (i = 1; i < NF; i++) if ($i == w) { print $(i + 1) + 0; exit } }'; }
+one clean 0 && one lossy 0.01 || exit 0
+line=$(grep "total:" "$T/lossy.log")
+echo "# $line"
+depth=$(field lossy depth); video=$(field lossy video); skipped=$(field lossy behind); damaged=$(field lossy damaged)
+delivered=$(( ${depth:-0} + ${video:-0} + ${skipped:-0} ))
+echo "# delivered $delivered of $((2 * N)) frames ($damaged damaged)"
+if [ $((delivered * 100)) -ge $((95 * 2 * N)) ]; then echo "ok - at 1 % loss $delivered of $((2 * N)) frames are delivered (>= 95 %)"
+else echo "not ok - at 1 % loss only $delivered of $((2 * N)) frames are delivered"; tail -3 "$T/lossy.log" | sed 's/^/#   /'; fi
+[ "${damaged:-0}" -gt $N ] && echo "ok - most delivered frames are damaged ($damaged): they are used, not dropped" ||
+    echo "not ok - only ${damaged:-0} damaged frames: the loss did not reach the frames"
+# Frames with a tracked face: distinct frame numbers with success = 1 in the OpenFace-layout CSV.
+tracked=$(awk -F, 'NR > 1 && $5 + 0 == 1 { s[$1] = 1 } END { n = 0; for (k in s) n++; print n }' "$T/lossy.csv")
+echo "# face tracked in $tracked of ${video:-0} processed video frames"
+if [ "${video:-0}" -gt 0 ] && [ $((tracked * 100)) -ge $((90 * video)) ]; then echo "ok - at 1 % loss the face is tracked in $tracked of $video video frames (>= 90 %)"
+else echo "not ok - at 1 % loss the face is tracked in $tracked of ${video:-0} video frames"; fi
+conf() { awk -F, 'NR > 1 && $5 + 0 == 1 { s += $4; n++ } END { printf "%.3f", n ? s / n : 0 }' "$1"; }
+cc=$(conf "$T/clean.csv"); cl=$(conf "$T/lossy.csv")
+# Points on rows lost in transfer count for nothing in the AUs, and the frame's confidence drops.
+if awk -v a="$cc" -v b="$cl" 'BEGIN { exit !(b < a - 0.02) }'; then echo "ok - the damage shows in the confidence: clean $cc, 1 % loss $cl"
+else echo "not ok - the confidence does not show the damage: clean $cc, 1 % loss $cl"; fi
