@@ -40,6 +40,7 @@ extern "C" {
 #include "blend/blend_basis.h"
 #include "capture/cap_synth.h"
 #include "detect/detect.h"
+#include "faces/faces.h"
 #include "kinect/kin_reg.h"
 #include "landmarks/landmarks.h"
 #include "scene_script.h"
@@ -296,7 +297,7 @@ int main(int argc, char **argv)
 
     // the basis (the face mesh and its blendshapes), the landmark model and the detector's box rule
     size_t lm_bytes = 0;
-    std::string lm_path = o.models + "/lm68.bin", det_path = o.models + "/face_cascade.bin";
+    std::string lm_path = o.models + "/" FACES_LM_MODEL, det_path = o.models + "/" FACES_DET_MODEL;
     if (lm_model_arena_bytes(lm_path.c_str(), &lm_bytes)) return 1;
     std::vector<uint8_t> arena_mem(lm_bytes + (8u << 20));
     struct avb_arena arena;
