@@ -166,5 +166,9 @@ Decode against libfreenect (\`bench_decode.sh\`):
 $(cat "$T/decode")
 \`\`\`
 EOF
-} >"$OUT"
+} >"$T/out"
+# The soak's section (make soak, tests/soak/soak_report.sh) is kept as it was.
+if [ -f "$OUT" ]; then sed -n '/^<!-- soak:begin -->$/,/^<!-- soak:end -->$/p' "$OUT" >"$T/soak"; fi
+if [ -s "$T/soak" ]; then { echo; cat "$T/soak"; } >>"$T/out"; fi
+cp "$T/out" "$OUT"
 echo "bench_report: wrote $OUT (load average $LOAD0 -> $LOAD1)"
