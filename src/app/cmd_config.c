@@ -3,8 +3,9 @@
  *
  *   avatarbox config --defaults        documented defaults (the shipped config/avatarbox.conf format)
  *   avatarbox config --check FILE      load FILE; every bad line is reported as FILE:LINE: message
- *   avatarbox config [--set S.K=V]...  effective settings from $AVATARBOX_CONFIG or
- *                                      config/avatarbox.conf (absent file = defaults), after overrides */
+ *   avatarbox config [--set S.K=V]...  effective settings from the file found by core/paths.h
+ *                                      ($AVATARBOX_CONFIG, /etc/avatarbox, the checkout's config/;
+ *                                      none found = defaults), after overrides */
 #include <stdio.h>
 #include <string.h>
 #include <unistd.h>
@@ -16,7 +17,8 @@ static int usage(FILE *f)
     fprintf(f, "usage: avatarbox config [--defaults | --check FILE | [--config FILE] [--set section.key=value]...]\n"
                "  --defaults     print every key with its documentation and default value\n"
                "  --check FILE   validate FILE against the schema (each bad line: FILE:LINE: message)\n"
-               "  --config FILE  settings file to show (default $AVATARBOX_CONFIG or config/avatarbox.conf)\n"
+               "  --config FILE  settings file to show (default $AVATARBOX_CONFIG, /etc/avatarbox/avatarbox.conf\n"
+               "                 installed, the checkout's config/avatarbox.conf)\n"
                "  --set S.K=V    override one key after loading (repeatable)\n"
                "Without --defaults/--check, prints the effective settings in config-file form.\n");
     return f == stdout ? 0 : 2;
@@ -46,10 +48,7 @@ int cmd_config(int argc, char **argv)
         printf("%s: ok\n", check);
         return 0;
     }
-    if (!path) {
-        path = avb_settings_default_path();
-        if (access(path, F_OK) != 0) path = NULL; /* no file: defaults */
-    }
+    if (!path) path = avb_settings_default_path(); /* NULL: none found, the defaults */
     if (avb_settings_load(&s, path)) return 1;
     for (int i = 1; i < argc; i++)
         if (!strcmp(argv[i], "--set") && avb_settings_set(&s, argv[++i])) return 1;

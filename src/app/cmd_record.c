@@ -71,7 +71,7 @@ int cmd_record(int argc, char **argv)
         { "capture", required_argument, NULL, 'p' }, { "config", required_argument, NULL, 'c' },
         { "set", required_argument, NULL, 's' }, { "force", no_argument, NULL, 'f' },
         { "help", no_argument, NULL, 'h' }, { 0 } };
-    const char *config = avb_settings_default_path(), *capture = NULL, *sets[32];
+    const char *config = NULL, *capture = NULL, *sets[32];
     int nsets = 0, opt, force = 0;
     long frames = 0;
     double seconds = 0;
@@ -98,6 +98,7 @@ int cmd_record(int argc, char **argv)
         fprintf(stderr, "avatarbox record: %s exists, not overwritten (--force overwrites it)\n", out);
         return 1;
     }
+    if (!config) config = avb_settings_default_path(); /* NULL: none found, the defaults */
     static struct avb_settings s;
     if (avb_settings_load(&s, config)) return 1;
     for (int i = 0; i < nsets; i++)

@@ -22,7 +22,8 @@ static void usage(FILE *f)
     fprintf(f,
         "usage: avatarbox run [--config FILE] [--set SECTION.KEY=VALUE]... [--capture FILE | --kinect]\n"
         "                     [--input FILE_OR_DIR] [--frames N] [--overlay FILE.png] [--au-csv FILE.csv]\n"
-        "  --config FILE   settings (default $AVATARBOX_CONFIG or config/avatarbox.conf)\n"
+        "  --config FILE   settings (default $AVATARBOX_CONFIG, /etc/avatarbox/avatarbox.conf installed,\n"
+        "                  config/avatarbox.conf of the checkout, else the documented defaults)\n"
         "  --set S.K=V     override one setting (repeatable), e.g. --set kinect.damaged_frames=mark\n"
         "  --capture FILE  replay this usbmon pcap capture (sets run.source=replay)\n"
         "  --kinect        use a real Kinect over libusb (run.source=kinect)\n"
@@ -85,7 +86,7 @@ int cmd_run(int argc, char **argv)
         { "input", required_argument, NULL, 'i' }, { "au-csv", required_argument, NULL, 'A' },
         { "serial", required_argument, NULL, 'S' }, { "vmc", required_argument, NULL, 'V' }, { "ifm", required_argument, NULL, 'F' },
         { "help", no_argument, NULL, 'h' }, { 0 } };
-    const char *config = avb_settings_default_path(), *overlay = NULL, *input = NULL, *au_csv = NULL;
+    const char *config = NULL, *overlay = NULL, *input = NULL, *au_csv = NULL;
     const char *sets[32];
     int nsets = 0, opt;
     char capture_set[AVB_RUN_PATH_MAX + 16] = "", frames_set[64] = "";
@@ -125,6 +126,7 @@ int cmd_run(int argc, char **argv)
         }
     }
     if (optind != argc) { usage(stderr); return 2; }
+    if (!config) config = avb_settings_default_path(); /* NULL: none found, the defaults */
     static struct avb_settings s;
     if (avb_settings_load(&s, config)) return 1;
     for (int i = 0; i < nsets; i++)

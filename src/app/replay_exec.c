@@ -7,6 +7,7 @@
 #include <string.h>
 #include <unistd.h>
 #include "core/log.h"
+#include "core/paths.h"
 
 #define ACTIVE_ENV "AVATARBOX_REPLAY_ACTIVE"
 
@@ -19,31 +20,30 @@ int avb_replay_active(void)
 int avb_replay_exec(const char *capture, const char *speed, char **argv)
 {
     if (avb_replay_active()) return 0;
+    char self[PATH_MAX], lib[AVB_PATH_MAX], cap[PATH_MAX], found[AVB_PATH_MAX];
+    enum avb_path_from from;
+    /* an empty capture is the default capture, searched (core/paths.h) */
+    if (avb_path_find(AVB_PATH_CAPTURE, capture, NULL, found, sizeof found, &from)) return -ENOENT;
+    capture = found;
     if (access(capture, R_OK) != 0) {
         LOG_E("replay", "%s: %s%s", capture, strerror(errno),
-              errno == ENOENT ? " (make builds the default capture; or give --capture FILE)" : "");
+              errno == ENOENT ? (from == AVB_FROM_ENV ? " (from AVATARBOX_DATA_DIR)" : " (make builds the default capture; or give --capture FILE)") : "");
         return -errno;
     }
-    char self[PATH_MAX], lib[PATH_MAX + 32], cap[PATH_MAX];
     ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
     if (n <= 0) { LOG_E("replay", "cannot find my own executable: %s", strerror(errno)); return -errno; }
     self[n] = 0;
-    const char *override = getenv("AVATARBOX_REPLAY_LIB");
-    if (override && *override) {
-        snprintf(lib, sizeof lib, "%s", override);
-    } else {
-        char *slash = strrchr(self, '/');
-        snprintf(lib, sizeof lib, "%.*s/libusb-replay.so", (int)(slash ? slash - self : 1), slash ? self : ".");
-    }
+    /* AVATARBOX_REPLAY_LIB, the install's lib/avatarbox, next to the binary, the checkout's build */
+    if (avb_path_find(AVB_PATH_SHIM, NULL, NULL, lib, sizeof lib, &from)) return -ENOENT;
     if (access(lib, R_OK) != 0) {
-        LOG_E("replay", "%s: %s (build it with make)", lib, strerror(errno));
+        LOG_E("replay", "%s: %s (AVATARBOX_REPLAY_LIB)", lib, strerror(errno));
         return -ENOENT;
     }
     if (!realpath(capture, cap)) { LOG_E("replay", "%s: %s", capture, strerror(errno)); return -errno; }
     /* AVATARBOX_PRELOAD_FIRST (a sanitizer runtime), or else a preload already there, goes first */
     const char *pre = getenv("AVATARBOX_PRELOAD_FIRST");
     if (!pre || !*pre) pre = getenv("LD_PRELOAD");
-    char list[2 * PATH_MAX + 40];
+    char list[PATH_MAX + AVB_PATH_MAX + 40];
     if (pre && *pre && snprintf(list, sizeof list, "%s %s", pre, lib) < (int)sizeof list) setenv("LD_PRELOAD", list, 1);
     else setenv("LD_PRELOAD", lib, 1);
     setenv("AVATARBOX_REPLAY", cap, 1);

@@ -3,6 +3,7 @@
 #include "app/settings.h"
 #include "core/bytes.h"
 #include "core/log.h"
+#include "core/paths.h"
 #include <errno.h>
 #include <limits.h>
 #include <stdlib.h>
@@ -57,8 +58,8 @@ static const char *const run_sources[] = { "replay", "kinect", NULL };
 
 #define RS struct avb_run_settings
 const struct avb_cfg_key avb_run_cfg_keys[] = {
-    AVB_CFG_ENUM(RS, source, run_sources, NULL, "replay", "where frames come from: replay (the capture below, through build/libusb-replay.so) or kinect (a real device over libusb)"),
-    AVB_CFG_STRING(RS, capture, "build/default-capture.pcap", "usbmon pcap capture replayed through the USB shim when no Kinect is used"),
+    AVB_CFG_ENUM(RS, source, run_sources, NULL, "replay", "where frames come from: replay (the capture below, through the replay shim libusb-replay.so) or kinect (a real device over libusb)"),
+    AVB_CFG_STRING(RS, capture, "", "usbmon pcap capture replayed through the USB shim when no Kinect is used; empty = default-capture.pcap of $AVATARBOX_DATA_DIR, of the install (share/avatarbox) or of the checkout's build (docs/install.md)"),
     AVB_CFG_INT(RS, stats_interval_ms, 0, 3600000, "1000", "period of the statistics log line in ms; 0 = none"),
     AVB_CFG_INT(RS, max_frames, 0, INT_MAX, "0", "stop after this many depth frames; 0 = until the input ends or a signal"),
     AVB_CFG_INT(RS, idle_timeout_ms, 0, 3600000, "3000", "stop when no frame has arrived for this long (a replay has ended, a cable is out); 0 = never"),
@@ -76,8 +77,27 @@ const size_t avb_settings_nsections = AVB_COUNTOF(avb_settings_sections);
 
 const char *avb_settings_default_path(void)
 {
-    const char *e = getenv("AVATARBOX_CONFIG");
-    return e && *e ? e : "config/avatarbox.conf";
+    static char path[AVB_PATH_MAX];
+    char places[2 * AVB_PATH_MAX];
+    int r = avb_path_search(AVB_PATH_CONFIG, NULL, NULL, path, sizeof path, NULL, places, sizeof places);
+    if (r == 0) return path;
+    if (r == -ENOENT) LOG_I("config", "no settings file (looked in: %s; AVATARBOX_CONFIG is not set): the documented defaults", places);
+    return NULL;
+}
+
+/* AVATARBOX_DATA_DIR comes before the settings file's data paths (core/paths.h): they are emptied,
+ * so the search takes the folder of the environment. */
+static void data_dir_over_file(struct avb_settings *s, const char *file)
+{
+    const char *d = getenv("AVATARBOX_DATA_DIR");
+    if (!d || !*d) return;
+    struct { char *v; const char *key; } keys[] = {
+        { s->faces.models, "[faces] models" }, { s->blend.basis, "[blend] basis" }, { s->run.capture, "[run] capture" } };
+    for (size_t i = 0; i < AVB_COUNTOF(keys); i++) {
+        if (!keys[i].v[0]) continue;
+        LOG_I("config", "%s: %s = %s is left for AVATARBOX_DATA_DIR=%s", file, keys[i].key, keys[i].v, d);
+        keys[i].v[0] = 0;
+    }
 }
 
 int avb_settings_defaults(struct avb_settings *s)
@@ -88,7 +108,9 @@ int avb_settings_defaults(struct avb_settings *s)
 int avb_settings_load(struct avb_settings *s, const char *path)
 {
     if (!path) return avb_settings_defaults(s);
-    return avb_config_load(path, avb_settings_sections, avb_settings_nsections, s);
+    int r = avb_config_load(path, avb_settings_sections, avb_settings_nsections, s);
+    if (!r) data_dir_over_file(s, path);
+    return r;
 }
 
 int avb_settings_set(struct avb_settings *s, const char *assignment)

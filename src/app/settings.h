@@ -70,11 +70,15 @@ struct avb_settings {
 extern const struct avb_cfg_section avb_settings_sections[];
 extern const size_t avb_settings_nsections;
 
-/* $AVATARBOX_CONFIG if set, else "config/avatarbox.conf". */
+/* The settings file when none is given (core/paths.h): $AVATARBOX_CONFIG if set, else
+ * /etc/avatarbox/avatarbox.conf (an installed binary) or the checkout's config/avatarbox.conf,
+ * whichever exists first; NULL (logged at info with every place looked in) = the defaults. */
 const char *avb_settings_default_path(void);
 /* Documented defaults only. 0 or -EINVAL (a schema bug, logged). */
 int avb_settings_defaults(struct avb_settings *s);
-/* Defaults, then the file at path (NULL = defaults only). 0, -EINVAL (each bad line logged) or -errno. */
+/* Defaults, then the file at path (NULL = defaults only). 0, -EINVAL (each bad line logged) or -errno.
+ * With AVATARBOX_DATA_DIR set, the file's [faces] models, [blend] basis and [run] capture are
+ * emptied (logged): the environment comes before the settings file (core/paths.h). */
 int avb_settings_load(struct avb_settings *s, const char *path);
 /* One "section.key=value" override (e.g. from --set). */
 int avb_settings_set(struct avb_settings *s, const char *assignment);

@@ -6,6 +6,7 @@
 #include <string.h>
 #include <sys/stat.h>
 #include "core/log.h"
+#include "core/paths.h"
 
 #define M "faces"
 
@@ -27,9 +28,7 @@ struct faces {
 
 int faces_model_path(const struct faces_settings *s, const char *name, char *buf, size_t len)
 {
-    int n = snprintf(buf, len, "%s/%s", s->models, name);
-    if (n < 0 || (size_t)n >= len) { LOG_E(M, "%s/%s: path too long", s->models, name); return -ENAMETOOLONG; }
-    return 0;
+    return avb_path_find(AVB_PATH_MODELS, s->models, name, buf, len, NULL);
 }
 
 void faces_settings_resolve(struct faces_settings *s, int kinect)
@@ -48,7 +47,7 @@ static long file_bytes(const char *path)
  * tracker and pose state (in struct faces), and a margin for alignment. */
 int faces_arena_bytes(const struct faces_settings *s, int w, int h, size_t *bytes)
 {
-    char path[FACES_MODELS_MAX + 32];
+    char path[AVB_PATH_MAX];
     size_t lm = 0;
     int r = faces_model_path(s, FACES_LM_MODEL, path, sizeof path);
     if (r || (r = lm_model_arena_bytes(path, &lm)) != 0) return r;
@@ -84,7 +83,7 @@ int faces_open(const struct faces_settings *s, struct avb_arena *a, int w, int h
     f->s = *s;
     f->w = w;
     f->h = h;
-    char path[FACES_MODELS_MAX + 32];
+    char path[AVB_PATH_MAX];
     int r = faces_model_path(s, FACES_LM_MODEL, path, sizeof path);
     if (r || (r = lm_model_load(path, a, &f->lm)) != 0) return r;
     if ((r = faces_model_path(s, FACES_DET_MODEL, path, sizeof path)) != 0) return r;

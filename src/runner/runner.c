@@ -7,6 +7,7 @@
 #include "blend/blend_sched.h"
 #include "core/clock.h"
 #include "core/log.h"
+#include "core/paths.h"
 #include "core/tbuf.h"
 
 #define M "runner"
@@ -62,8 +63,10 @@ int rn_arena_bytes(const struct rn_config *c, size_t *bytes)
 static int blend_open(struct rn *r, struct avb_arena *a)
 {
     const struct blend_settings *b = r->c.blend;
-    int e = blend_basis_load(a, b->basis, &r->basis);
-    if (e) { LOG_E(M, "%s: the basis is needed by the blend stage (make builds it; or blend.enabled = false)", b->basis); return e; }
+    char path[AVB_PATH_MAX] = "";
+    int e = avb_path_find(AVB_PATH_BASIS, b->basis, NULL, path, sizeof path, NULL);
+    if (!e) e = blend_basis_load(a, path, &r->basis);
+    if (e) { LOG_E(M, "%s: the basis is needed by the blend stage (make builds it; or blend.enabled = false)", path[0] ? path : "face.avbs"); return e; }
     int max = r->c.faces->max_faces < BLEND_MAX_FACES ? r->c.faces->max_faces : BLEND_MAX_FACES;
     if ((e = blend_eval_init(&r->blend, a, &r->basis, max)) != 0) return e;
     r->sched = AVB_ARENA_NEW(a, struct blend_sched, 1, "blend schedule");
@@ -113,7 +116,11 @@ int rn_open(const struct rn_config *c, struct avb_arena *a, struct rn **out)
     if (faces_on(c)) {
         uint64_t t0 = avb_now_ns();
         if ((e = faces_open(&r->fs, a, c->w, c->h, &r->faces)) != 0) return e;
-        LOG_I(M, "face stages ready (models from %s loaded in %.0f ms)", c->faces->models, (avb_now_ns() - t0) / 1e6);
+        char lm[AVB_PATH_MAX];
+        if (faces_model_path(c->faces, FACES_LM_MODEL, lm, sizeof lm)) lm[0] = 0;
+        char *slash = strrchr(lm, '/');
+        if (slash) *slash = 0;
+        LOG_I(M, "face stages ready (models from %s loaded in %.0f ms)", lm, (avb_now_ns() - t0) / 1e6);
     }
     if (au_wanted(c)) {
         struct pose_camera cam;

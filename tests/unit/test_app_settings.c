@@ -37,7 +37,8 @@ TEST(schema_and_documented_defaults)
     CHECK_EQ_INT(s.kinect.frame_slots, 4);
     CHECK_EQ_INT(s.kinect.damaged_frames, AVB_DAMAGED_MARK);
     CHECK_EQ_INT(s.kinect.led, 1);
-    CHECK(!strcmp(s.run.capture, "build/default-capture.pcap"));
+    CHECK(!strcmp(s.run.capture, "")); /* "" = the default capture, searched (core/paths.h) */
+    CHECK(!strcmp(s.faces.models, "") && !strcmp(s.blend.basis, ""));
     CHECK_EQ_INT(s.run.stats_interval_ms, 1000);
     CHECK_EQ_INT(s.run.max_frames, 0);
     CHECK(s.run.realtime == false);

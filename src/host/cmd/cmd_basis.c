@@ -8,6 +8,7 @@
 #include "app/commands.h"
 #include "basisgen/bg_gen.h"
 #include "basisgen/bg_glb.h"
+#include "core/paths.h"
 #include "blend/blend_basis.h"
 #include "blend/blend_eval.h"
 #include "core/arena.h"
@@ -22,7 +23,7 @@ static int usage(FILE *f)
                "  --npm DIR       node_modules with the pinned packages (default build/npm/node_modules)\n"
                "  --out DIR       writes face.avbs (fixed-point blob), face.glb, png/NAME.png (default build/basis)\n"
                "  --mesh-out DIR  writes the decoded face468.obj and vtx68.txt (default build/mesh)\n"
-               "  --list          prints the targets of a basis blob (default build/basis/face.avbs)\n");
+               "  --list          prints the targets of a basis blob (default basis/face.avbs of the data folder)\n");
     return f == stdout ? 0 : 2;
 }
 
@@ -39,9 +40,11 @@ static int mkdir_p(const char *d)
     return 0;
 }
 
-static int list(const char *path)
+static int list(const char *given)
 {
     static uint8_t mem[4 << 20];
+    char path[AVB_PATH_MAX];
+    if (avb_path_find(AVB_PATH_BASIS, given, NULL, path, sizeof path, NULL)) return 1;
     struct avb_arena a;
     struct blend_basis b;
     avb_arena_init(&a, "basis list", mem, sizeof mem);
@@ -107,7 +110,7 @@ int cmd_basis(int argc, char **argv)
             return usage(stderr);
         }
     }
-    if (do_list) return list(blob_path ? blob_path : "build/basis/face.avbs");
+    if (do_list) return list(blob_path); /* NULL: the search of core/paths.h */
     static struct bg_mesh m;
     struct bg_result *r = calloc(1, sizeof *r);
     char path[4096];

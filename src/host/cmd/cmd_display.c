@@ -10,6 +10,7 @@
 #include <string.h>
 #include <unistd.h>
 #include "app/commands.h"
+#include "core/paths.h"
 #include "blend/blend_basis.h"
 #include "blend/blend_eval.h"
 #include "core/arena.h"
@@ -30,7 +31,7 @@ static int usage(FILE *f)
     fprintf(f, "usage: avatarbox display --port DEVICE [options]\n"
                "  --port DEV          the line from the box (e.g. /dev/ttyUSB0, a pty)\n"
                "  --baud N            line rate (default 921600; must match [serial] baud)\n"
-               "  --basis FILE        basis blob (default build/basis/face.avbs)\n"
+               "  --basis FILE        basis blob (default basis/face.avbs of the data folder, docs/install.md)\n"
                "  --panels N          avatar panels side by side, one per face (default 1, at most 4)\n"
                "  --size WxH          size of one panel (default 320x360)\n"
                "  --png FILE.png      the last rendered frame, written at the end\n"
@@ -99,7 +100,9 @@ struct avatar {
 
 static int avatar_open(struct avatar *av, const struct dopts *o, struct avb_arena *a)
 {
-    int rc = blend_basis_load(a, o->basis, &av->b);
+    char basis[AVB_PATH_MAX];
+    int rc = avb_path_find(AVB_PATH_BASIS, o->basis, NULL, basis, sizeof basis, NULL);
+    if (!rc) rc = blend_basis_load(a, basis, &av->b);
     if (!rc) rc = blend_eval_init(&av->e, a, &av->b, o->panels);
     if (!rc) rc = pv_ctx_init(&av->c, a, av->b.n_vertices, av->b.triangles, av->b.n_triangles);
     if (!rc) rc = pv_image_init(&av->im, a, o->panels * o->pw + ((o->panels * o->pw) & 1), o->ph + (o->ph & 1));
@@ -191,7 +194,7 @@ int cmd_display(int argc, char **argv)
 {
     for (int i = 1; i < argc; i++)
         if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) return usage(stdout);
-    struct dopts o = { .basis = "build/basis/face.avbs", .baud = 921600, .panels = 1, .pw = 320, .ph = 360, .render = 1 };
+    struct dopts o = { .basis = "", .baud = 921600, .panels = 1, .pw = 320, .ph = 360, .render = 1 };
     if (parse(&o, argc, argv)) return usage(stderr);
     if (avb_sig_install()) return 1;
     static uint8_t mem[48 << 20];

@@ -24,6 +24,7 @@
 #include "app/settings.h"
 #include "core/arena.h"
 #include "core/log.h"
+#include "core/paths.h"
 #include "detect/detect.h"
 #include "input/input.h"
 #include "landmarks/landmarks.h"
@@ -110,7 +111,7 @@ int cmd_faces(int argc, char **argv)
         { "depth", required_argument, NULL, 'd' }, { "models", required_argument, NULL, 'm' },
         { "min-size", required_argument, NULL, 's' }, { "help", no_argument, NULL, 'h' },
         { "detector", required_argument, NULL, 'D' }, { "upsample", required_argument, NULL, 'u' }, { 0 } };
-    const char *depth_path = NULL, *models = "build/models";
+    const char *depth_path = NULL, *models = ""; /* "" = the search of core/paths.h */
     int min_size = 0, opt, detector = FACES_DET_HOG, upsample = 0;
     optind = 1;
     while ((opt = getopt_long(argc, argv, "d:m:s:h", opts, NULL)) != -1) {
@@ -150,12 +151,13 @@ int cmd_faces(int argc, char **argv)
         return 2;
     }
     struct still_runner sr = { .c = { .faces = &fs, .still = 1 } };
-    char ref_path[FACES_MODELS_MAX + 32];
+    char ref_path[AVB_PATH_MAX];
     struct avb_arena ra;
     size_t need_ref = 0;
     struct lm_model *lm_ref = NULL;
     void *ref_mem = NULL;
-    if (faces_model_path(&fs, FACES_LM_REF_MODEL, ref_path, sizeof ref_path) == 0 && access(ref_path, R_OK) == 0 &&
+    if (avb_path_search(AVB_PATH_MODELS, fs.models, FACES_LM_REF_MODEL, ref_path, sizeof ref_path, NULL, NULL, 0) == 0 &&
+        access(ref_path, R_OK) == 0 &&
         lm_model_arena_bytes(ref_path, &need_ref) == 0 && (ref_mem = arena_block(&ra, "faces ref", need_ref + 4096)) &&
         lm_model_load(ref_path, &ra, &lm_ref))
         lm_ref = NULL;

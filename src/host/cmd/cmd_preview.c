@@ -8,6 +8,7 @@
 #include <string.h>
 #include <sys/stat.h>
 #include "app/commands.h"
+#include "core/paths.h"
 #include "blend/blend_basis.h"
 #include "blend/blend_eval.h"
 #include "blend/blend_sched.h"
@@ -20,7 +21,7 @@
 static int usage(FILE *f)
 {
     fprintf(f, "usage: avatarbox preview (--schedule FILE | --demo) [options]\n"
-               "  --basis FILE        basis blob (default build/basis/face.avbs)\n"
+               "  --basis FILE        basis blob (default basis/face.avbs of the data folder, docs/install.md)\n"
                "  --out FILE.avi      MJPG video (default build/demo.avi; '-' for none)\n"
                "  --png-dir DIR       PNG frames (default: the video name without .avi + _png)\n"
                "  --png-every N       every Nth frame as PNG (default: one per second)\n"
@@ -70,7 +71,7 @@ int cmd_preview(int argc, char **argv)
 {
     for (int i = 1; i < argc; i++)
         if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) return usage(stdout);
-    struct opts o = { .basis = "build/basis/face.avbs", .out = "build/demo.avi", .pw = 320, .ph = 360 };
+    struct opts o = { .basis = "", .out = "build/demo.avi", .pw = 320, .ph = 360 };
     if (parse(&o, argc, argv)) return usage(stderr);
     static uint8_t mem[48 << 20];
     static struct blend_sched s;
@@ -84,7 +85,9 @@ int cmd_preview(int argc, char **argv)
     struct pv_video *vid = NULL;
     char png_dir[4096] = "";
     avb_arena_init(&a, "preview", mem, sizeof mem);
-    int rc = blend_basis_load(&a, o.basis, &b);
+    char basis[AVB_PATH_MAX];
+    int rc = avb_path_find(AVB_PATH_BASIS, o.basis, NULL, basis, sizeof basis, NULL);
+    if (!rc) rc = blend_basis_load(&a, basis, &b);
     if (!rc) rc = o.demo ? blend_sched_parse(&s, blend_sched_demo, "demo", &b) : blend_sched_load(&s, o.sched, &b);
     if (!rc) rc = blend_eval_init(&e, &a, &b, s.n_faces);
     if (!rc) rc = pv_ctx_init(&c, &a, b.n_vertices, b.triangles, b.n_triangles);
