@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: Apache-2.0
 # avatarbox — top-level build.
 #
-# Targets: all (default), test, run, bench, soak, deps, clean.
+# Targets: all (default), test, run, bench, soak, deps, clean, install, uninstall, deb (pkg/module.mk).
 # Every folder with code has a module.mk that declares, with the helpers below:
 #   MODULES += name        name_SRCS (C/C++ files of its own folder), name_DEPS (the modules it uses
 #                          directly), name_LDLIBS (system libraries it needs)
@@ -60,6 +60,8 @@ include $(sort $(wildcard src/*/module.mk drivers/*/module.mk))
 else
 include $(sort $(wildcard src/*/module.mk src/host/*/module.mk drivers/*/module.mk tests/*/module.mk))
 endif
+# make install / uninstall / deb (PREFIX, DESTDIR; docs/install.md), for every board
+include pkg/module.mk
 
 # deps_closure LIST: the modules of LIST and every module reachable from them through NAME_DEPS,
 # each once. The set grows by one step of DEPS until it stops changing (cycles end too); it is

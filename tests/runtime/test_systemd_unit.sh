@@ -21,7 +21,7 @@ printf '[Service]\nType=oneshot\nExecStart=/bin/true\n' >"$tmp/probe.service"
 if ! systemd-analyze verify "$tmp/probe.service" >"$tmp/probe.out" 2>&1; then
     echo "skip - systemd_unit_verify: systemd-analyze verify does not run here: $(head -1 "$tmp/probe.out")"; exit 0
 fi
-sed "s#^ExecStart=/opt/avatarbox/bin/avatarbox #ExecStart=$bin #" "$unit" >"$tmp/avatarbox.service"
+sed "s#^ExecStart=/usr/bin/avatarbox #ExecStart=$bin #" "$unit" >"$tmp/avatarbox.service"
 systemd-analyze verify "$tmp/avatarbox.service" >"$tmp/out" 2>&1
 rc=$?
 if [ $rc -eq 0 ] && [ ! -s "$tmp/out" ] && ! cmp -s "$unit" "$tmp/avatarbox.service"; then pass "systemd_unit_verify (systemd $(systemd-analyze --version | sed -n '1s/^systemd \([0-9]*\).*/\1/p'))"
