@@ -8,6 +8,7 @@
 # OUTDIR/avatarbox_VERSION_ARCH.deb and prints its path.
 set -e
 stage=$1 arch=$2 version=$3 compress=$4 out=$5
+case $stage in /*) ;; *) stage=$(pwd)/$stage ;; esac
 [ -n "$stage" ] && [ -n "$arch" ] && [ -n "$version" ] && [ -n "$compress" ] && [ -n "$out" ] ||
     { echo "usage: mkdeb.sh STAGE ARCH VERSION COMPRESS OUTDIR" >&2; exit 2; }
 root=$stage/debian/avatarbox

@@ -66,7 +66,7 @@ install: $(B)/avatarbox $(B)/libusb-replay.so $(PKG_DATA)
 	if [ -e $(DESTDIR)$(AVB_CONFDIR)/avatarbox.conf ]; then \
 	    echo "keeping $(DESTDIR)$(AVB_CONFDIR)/avatarbox.conf (the shipped one: $(AVB_DATADIR)/avatarbox.conf.dist)"; \
 	    $(INSTALL) -m 0644 config/avatarbox.conf $(DESTDIR)$(AVB_DATADIR)/avatarbox.conf.dist; \
-	else sed $(if $(filter 1,$(KIOSK)),-e 's/^source = replay$$/source = kinect/' -e 's/^realtime = false$$/realtime = true/') \
+	else sed -e '' $(if $(filter 1,$(KIOSK)),-e 's/^source = replay$$/source = kinect/' -e 's/^realtime = false$$/realtime = true/') \
 	    config/avatarbox.conf >$(DESTDIR)$(AVB_CONFDIR)/avatarbox.conf && chmod 0644 $(DESTDIR)$(AVB_CONFDIR)/avatarbox.conf; fi
 	$(INSTALL) -m 0644 $(PKG_RULES) $(DESTDIR)$(UDEVRULESDIR)/
 	$(INSTALL) -m 0644 board/common/blacklist-gspca-kinect.conf $(DESTDIR)$(MODPROBEDIR)/avatarbox-blacklist-gspca-kinect.conf
@@ -85,7 +85,7 @@ uninstall:
 	    $(DESTDIR)$(MODPROBEDIR)/avatarbox-blacklist-gspca-kinect.conf $(DESTDIR)$(TMPFILESDIR)/avatarbox-usbfs.conf \
 	    $(DESTDIR)$(SYSTEMDUNITDIR)/avatarbox.service
 	c=$(DESTDIR)$(AVB_CONFDIR)/avatarbox.conf; \
-	if [ -e $$c ]; then sed $(if $(filter 1,$(KIOSK)),-e 's/^source = replay$$/source = kinect/' -e 's/^realtime = false$$/realtime = true/') \
+	if [ -e $$c ]; then sed -e '' $(if $(filter 1,$(KIOSK)),-e 's/^source = replay$$/source = kinect/' -e 's/^realtime = false$$/realtime = true/') \
 	    config/avatarbox.conf | cmp -s - $$c && rm -f $$c || echo "keeping $$c (changed)"; fi
 	-rmdir $(DESTDIR)$(AVB_DATADIR)/models $(DESTDIR)$(AVB_DATADIR)/basis $(DESTDIR)$(AVB_DATADIR) \
 	    $(DESTDIR)$(AVB_LIBDIR) $(DESTDIR)$(AVB_DOCDIR) $(DESTDIR)$(AVB_CONFDIR) 2>/dev/null

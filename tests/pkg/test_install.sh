@@ -32,8 +32,9 @@ for f in usr/local/bin/avatarbox usr/local/lib/avatarbox/libusb-replay.so usr/lo
     [ -f "$root/$f" ] || missing="$missing $f"
 done
 ex=$(sed -n 's/^ExecStart=\([^ ]*\) .*/\1/p' "$root/lib/systemd/system/avatarbox.service")
-if [ -z "$missing" ] && [ "$ex" = /usr/local/bin/avatarbox ]; then pass "install_layout (unit ExecStart=$ex)"
-else fail "install_layout" "missing:$missing" "ExecStart=$ex"; fi
+if [ -z "$missing" ] && [ "$ex" = /usr/local/bin/avatarbox ] && cmp -s config/avatarbox.conf "$root/etc/avatarbox/avatarbox.conf"; then
+    pass "install_layout (unit ExecStart=$ex, the settings file as shipped)"
+else fail "install_layout" "missing:$missing" "ExecStart=$ex" "$(cmp config/avatarbox.conf "$root/etc/avatarbox/avatarbox.conf" 2>&1)"; fi
 
 scratch=$tmp/scratch
 mkdir -p "$scratch"
