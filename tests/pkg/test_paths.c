@@ -164,9 +164,7 @@ int main(int argc, char **argv)
     static const char *const modes[2] = { "installed", "inside" };
     int bad = 0;
     for (int i = 0; i < 2; i++) {
-        if (system("rm -rf '" D "/prefix' '" D "/etc' '" D "/checkout/build/models' '" D "/checkout/config' '" D
-                   "/checkout/build/default-capture.pcap' '" D "/checkout/build/libusb-replay.so'") != 0 ||
-            copy_self(copies[i]) != 0) {
+        if (system("rm -rf '" D "'") != 0 || copy_self(copies[i]) != 0) {
             printf("not ok - paths_setup: cannot prepare %s\n", D);
             return 1;
         }
