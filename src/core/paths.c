@@ -51,6 +51,7 @@ const char *avb_path_from_name(enum avb_path_from from)
 
 const char *avb_path_checkout_dir(void) { return AVB_CHECKOUT_DIR; }
 const char *avb_path_sysconf_dir(void) { return AVB_SYSCONFDIR; }
+const char *avb_path_checkout_build(void) { return AVB_CHECKOUT_BUILD; }
 
 /* The folder of the running executable (no trailing slash); "" when unknown. */
 static void exe_dir(char *buf, size_t cap)

@@ -62,7 +62,9 @@ int avb_path_search(enum avb_path_kind kind, const char *given, const char *leaf
                     enum avb_path_from *from, char *places, size_t places_cap);
 /* "given", "environment", "install", "checkout". */
 const char *avb_path_from_name(enum avb_path_from from);
-/* The compiled-in checkout folder (AVB_CHECKOUT_DIR) and the system configuration folder. */
+/* The compiled-in checkout folder (AVB_CHECKOUT_DIR), its host build (AVB_CHECKOUT_BUILD) and the
+ * system configuration folder. */
 const char *avb_path_checkout_dir(void);
+const char *avb_path_checkout_build(void);
 const char *avb_path_sysconf_dir(void);
 #endif

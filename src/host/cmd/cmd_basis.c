@@ -20,7 +20,7 @@ static int usage(FILE *f)
 {
     fprintf(f, "usage: avatarbox basis [--npm DIR] [--out DIR] [--mesh-out DIR] [--no-png]\n"
                "       avatarbox basis --list [--basis FILE]\n"
-               "  --npm DIR       node_modules with the pinned packages (default build/npm/node_modules)\n"
+               "  --npm DIR       node_modules with the pinned packages (default npm/node_modules of the checkout's build)\n"
                "  --out DIR       writes face.avbs (fixed-point blob), face.glb, png/NAME.png (default build/basis)\n"
                "  --mesh-out DIR  writes the decoded face468.obj and vtx68.txt (default build/mesh)\n"
                "  --list          prints the targets of a basis blob (default basis/face.avbs of the data folder)\n");
@@ -93,7 +93,9 @@ static int write_pngs(const struct blend_basis *b, const char *dir)
 
 int cmd_basis(int argc, char **argv)
 {
-    const char *npm = "build/npm/node_modules", *out = "build/basis", *mesh_out = "build/mesh", *blob_path = NULL;
+    static char npm_checkout[AVB_PATH_MAX];
+    snprintf(npm_checkout, sizeof npm_checkout, "%s/npm/node_modules", avb_path_checkout_build()[0] ? avb_path_checkout_build() : "build");
+    const char *npm = npm_checkout, *out = "build/basis", *mesh_out = "build/mesh", *blob_path = NULL;
     int png = 1, do_list = 0;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];

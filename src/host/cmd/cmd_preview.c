@@ -22,7 +22,7 @@ static int usage(FILE *f)
 {
     fprintf(f, "usage: avatarbox preview (--schedule FILE | --demo) [options]\n"
                "  --basis FILE        basis blob (default basis/face.avbs of the data folder, docs/install.md)\n"
-               "  --out FILE.avi      MJPG video (default build/demo.avi; '-' for none)\n"
+               "  --out FILE.avi      MJPG video (default demo.avi in the working directory; '-' for none)\n"
                "  --png-dir DIR       PNG frames (default: the video name without .avi + _png)\n"
                "  --png-every N       every Nth frame as PNG (default: one per second)\n"
                "  --size WxH          size of one face panel (default 320x360)\n"
@@ -71,7 +71,7 @@ int cmd_preview(int argc, char **argv)
 {
     for (int i = 1; i < argc; i++)
         if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) return usage(stdout);
-    struct opts o = { .basis = "", .out = "build/demo.avi", .pw = 320, .ph = 360 };
+    struct opts o = { .basis = "", .out = "demo.avi", .pw = 320, .ph = 360 };
     if (parse(&o, argc, argv)) return usage(stderr);
     static uint8_t mem[48 << 20];
     static struct blend_sched s;
