@@ -29,8 +29,8 @@
  * Levels 3 and 4 are searched (the first existing file wins); when none has it, the error names
  * every place looked in and how to provide the file.
  *
- * Threads: any, at init (reads the environment and /proc/self/exe; no state). Memory: the
- * caller's buffer only. Errors: 0, -ENOENT (nothing found, logged with every place), or
+ * Threads: one at a time, at init (reads the environment and /proc/self/exe; a static table of
+ * candidates, 16 KiB). Memory: the caller's buffer and that table; no allocation. Errors: 0, -ENOENT (nothing found, logged with every place), or
  * -ENAMETOOLONG (logged). Limits: AVB_PATH_MAX per path. */
 #ifndef AVB_PATHS_H
 #define AVB_PATHS_H
