@@ -7,7 +7,8 @@
 # unpacked binary run from / and a scratch folder on the data it carries (run, faces, config
 # --check); the maintainer scripts with stand-in commands (udev reloaded, the unit enabled only when
 # asked, stopped by prerm); the arm64 binary's readelf -d without OpenCV, and its version and
-# config --check under qemu-aarch64. Prints ok/not ok/skip lines.
+# config --check under qemu-aarch64; the Depends of the dpkg -S fallback (no dpkg-shlibdeps). Prints
+# ok/not ok/skip lines.
 B=${B:-build}
 tmp=$(mktemp -d /tmp/avb_deb.XXXXXX)
 trap 'rm -rf "$tmp"' EXIT
@@ -147,6 +148,16 @@ if check_deb rpi4 "$rdeb" arm64 aarch64-linux-gnu-readelf; then
         else fail "rpi4_deb_unpacked_runs_under_qemu" "$v" "$c"; fi
     else
         echo "skip - rpi4_deb_unpacked_runs_under_qemu: no qemu-aarch64 (qemu-user)"
+    fi
+    # without dpkg-shlibdeps (a stand-in that finds nothing): Depends from dpkg -S of each library
+    mkdir -p "$tmp/noshl"
+    printf '#!/bin/sh\nexit 1\n' >"$tmp/noshl/dpkg-shlibdeps"; chmod +x "$tmp/noshl/dpkg-shlibdeps"
+    if PATH="$tmp/noshl:$PATH" pkg/mkdeb.sh "$B/rpi4/deb/stage" arm64 "$version" none "$tmp/noshl" >"$tmp/noshl.log" 2>&1; then
+        d=$(dpkg-deb --field "$tmp/noshl/avatarbox_${version}_arm64.deb" Depends)
+        if [ "$d" = "libc6, libgpiod2, libusb-1.0-0, adduser" ]; then pass "rpi4_deb_depends_by_dpkg_s ($d)"
+        else fail "rpi4_deb_depends_by_dpkg_s" "Depends: $d"; fi
+    else
+        fail "rpi4_deb_depends_by_dpkg_s" "$(cat "$tmp/noshl.log")"
     fi
 fi
 exit 0
