@@ -42,7 +42,11 @@ check "display decoded every faces frame" '[ "$(num faces "$T/d1.out")" = "$fs" 
 check "display decoded every status frame (the last one says the input ended)" '[ "$(num status "$T/d1.out")" = "$ss" ]'
 check "clean line: no CRC/COBS/header error, no gap" '[ "$(num crc "$T/d1.out")" = 0 ] && [ "$(num cobs "$T/d1.out")" = 0 ] && [ "$(num bad "$T/d1.out")" = 0 ] && [ "$(num gaps "$T/d1.out")" = 0 ]'
 vf=$(sed -n 's/.*total: t=[0-9.]*s depth [0-9]* ([0-9.]*\/s) video \([0-9]*\) .*/\1/p' "$T/r1.log")
-check "one faces frame per processed video frame (${vf:-?} video frames)" '[ "${vf:-x}" = "$fs" ]'
+# The output thread takes the newest result: on a loaded machine one can be overtaken by the next
+# before it is read (the box sends the latest state, by design); the log counts those.
+over=$(sed -n 's/.*output thread: [0-9]* results taken, \([0-9]*\) overtaken.*/\1/p' "$T/r1.log" | head -1)
+check "one faces frame per processed video frame (${vf:-?} video frames, ${fs:-?} sent, ${over:-?} overtaken)" \
+    '[ -n "${vf:-}" ] && [ -n "${over:-}" ] && [ "$vf" -eq $((fs + over)) ] && [ "$over" -le $((vf / 10)) ]'
 faced=$(grep -c '^P 0101.\{12\}01' "$T/d1.out")
 check "the tracked face arrives in most frames ($faced of $fs)" '[ "$faced" -ge $((fs * 3 / 4)) ]'
 check "the display rendered the avatar to PNG" '[ -s "$T/avatar.png" ] && [ "$(num rendered "$T/d1.out")" -ge 1 ]'
