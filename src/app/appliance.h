@@ -99,8 +99,9 @@ void avb_app_close(struct avb_app *app);
 /* One statistics line (frames, packets lost, frames dropped, latency), for logs and tests. */
 int avb_app_format_stats(const struct avb_app_stats *st, const struct avb_app_stats *prev, double secs,
                          double interval, char *buf, int len);
-/* `run --input`: the face stages on video, images or a webcam (run_input.c). */
-int avb_run_input(const struct avb_settings *s, const char *spec, const char *overlay, const char *au_csv);
+/* `run --input`: the face stages on video, images or a webcam (run_input.c); realtime: a video file
+ * plays at its own rate (`--realtime`) instead of as fast as it decodes. */
+int avb_run_input(const struct avb_settings *s, const char *spec, const char *overlay, const char *au_csv, int realtime);
 /* One line about the newest result: ids, pose angles in degrees, distance, the strongest AUs. */
 int avb_app_format_faces(const struct rn_result *res, char *buf, int len);
 

@@ -21,13 +21,17 @@ static void usage(FILE *f)
 {
     fprintf(f,
         "usage: avatarbox run [--config FILE] [--set SECTION.KEY=VALUE]... [--capture FILE | --kinect]\n"
-        "                     [--input FILE_OR_DIR] [--frames N] [--overlay FILE.png] [--au-csv FILE.csv]\n"
+        "                     [--input FILE_OR_DIR [--realtime]] [--frames N] [--overlay FILE.png] [--au-csv FILE.csv]\n"
         "  --config FILE   settings (default $AVATARBOX_CONFIG or config/avatarbox.conf)\n"
         "  --set S.K=V     override one setting (repeatable), e.g. --set kinect.damaged_frames=mark\n"
         "  --capture FILE  replay this usbmon pcap capture (sets run.source=replay)\n"
         "  --kinect        use a real Kinect over libusb (run.source=kinect)\n"
         "  --input SRC     no Kinect: a video file, an image, a folder of images or /dev/videoN\n"
-        "                  (RGB only: full detector search, pose by PnP)\n"
+        "                  (RGB only: full detector search, pose by PnP); a missing file or camera is\n"
+        "                  reported as such (\"/dev/video0: no such device\")\n"
+        "  --realtime      with --input VIDEO: play at the video's own rate (its frame timestamps or fps)\n"
+        "                  instead of as fast as it decodes; frames more than one interval late are\n"
+        "                  skipped, like a live camera (not run.realtime, the scheduling setting)\n"
         "  --frames N      stop after N depth frames (run.max_frames)\n"
         "  --overlay F.png at the end, the last camera frame with each face's box, 68 points and pose axes\n"
         "  --au-csv F.csv  one row per frame and face in OpenFace 2.0's FeatureExtraction layout (pose,\n"
@@ -83,13 +87,14 @@ int cmd_run(int argc, char **argv)
         { "capture", required_argument, NULL, 'p' }, { "kinect", no_argument, NULL, 'k' },
         { "frames", required_argument, NULL, 'n' }, { "overlay", required_argument, NULL, 'o' },
         { "input", required_argument, NULL, 'i' }, { "au-csv", required_argument, NULL, 'A' },
+        { "realtime", no_argument, NULL, 'R' },
         { "serial", required_argument, NULL, 'S' }, { "vmc", required_argument, NULL, 'V' }, { "ifm", required_argument, NULL, 'F' },
         { "help", no_argument, NULL, 'h' }, { 0 } };
     const char *config = avb_settings_default_path(), *overlay = NULL, *input = NULL, *au_csv = NULL;
     const char *sets[32];
     int nsets = 0, opt;
     char capture_set[AVB_RUN_PATH_MAX + 16] = "", frames_set[64] = "";
-    int source = -1;
+    int source = -1, pace = 0;
     optind = 1;
     while ((opt = getopt_long(argc, argv, "c:s:p:kn:o:i:h", opts, NULL)) != -1) {
         switch (opt) {
@@ -112,6 +117,7 @@ int cmd_run(int argc, char **argv)
         case 'o': overlay = optarg; break;
         case 'i': input = optarg; break;
         case 'A': au_csv = optarg; break;
+        case 'R': pace = 1; break;
         case 'S': case 'V': case 'F': {   /* output options are settings overrides */
             static char out_sets[3][320];
             int k = opt == 'S' ? 0 : opt == 'V' ? 1 : 2;
@@ -125,6 +131,10 @@ int cmd_run(int argc, char **argv)
         }
     }
     if (optind != argc) { usage(stderr); return 2; }
+    if (pace && !input) {
+        fprintf(stderr, "avatarbox run: --realtime goes with --input VIDEO (a Kinect and a replay run at the sensor's rate)\n");
+        return 2;
+    }
     static struct avb_settings s;
     if (avb_settings_load(&s, config)) return 1;
     for (int i = 0; i < nsets; i++)
@@ -135,7 +145,7 @@ int cmd_run(int argc, char **argv)
     avb_settings_apply_log(&s);
     if (input) {
         if (avb_sig_install()) return 1;
-        return avb_run_input(&s, input, overlay, au_csv) ? 1 : 0;
+        return avb_run_input(&s, input, overlay, au_csv, pace) ? 1 : 0;
     }
     if (s.run.source == AVB_SOURCE_REPLAY && avb_replay_exec(s.run.capture, "1", argv - 1) != 0) return 1;
     if (avb_sig_install()) return 1;

@@ -9,10 +9,10 @@
 #include "app/commands.h"
 #include "board.h"
 
-int avb_run_input(const struct avb_settings *s, const char *spec, const char *overlay, const char *au_csv)
+int avb_run_input(const struct avb_settings *s, const char *spec, const char *overlay, const char *au_csv, int realtime)
 {
     (void)s; (void)overlay;
-    (void)au_csv;
+    (void)au_csv; (void)realtime;
     fprintf(stderr, "avatarbox run: --input %s: video, image and webcam input is host-only; this build "
             "(board %s, " AVB_BUILD_KIND ") leaves it out: use the host build (make, build/avatarbox)\n",
             spec, BOARD_NAME);

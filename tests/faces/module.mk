@@ -7,3 +7,4 @@ EXTRA_TEST += $(B)/tests/faces/pgm_patch
 SCRIPT_TESTS += tests/faces/test_faces_cmd.sh
 SCRIPT_TESTS += tests/faces/test_run_input.sh
 SCRIPT_TESTS += tests/faces/test_faces_golden.sh
+SCRIPT_TESTS += tests/faces/test_run_realtime.sh

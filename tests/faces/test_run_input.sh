@@ -37,7 +37,12 @@ else
 fi
 $AB run --input "$T/missing.avi" >"$T/e.log" 2>&1
 rc=$?
-check "a missing input is an error naming it" '[ $rc -ne 0 ] && grep -q missing.avi "$T/e.log"'
+check "a missing input is an error naming it" '[ $rc -ne 0 ] && grep -q "missing.avi: no such file" "$T/e.log"'
+$AB run --input /dev/video97 >"$T/dev.log" 2>&1
+rc=$?
+echo "# $(grep 'video97' "$T/dev.log" | head -1)"
+check "a missing camera is reported as no such device, not as a format OpenCV lacks (exit $rc)" \
+    '[ $rc -ne 0 ] && grep -q "/dev/video97: no such device" "$T/dev.log" && ! grep -q "format not supported" "$T/dev.log"'
 # Images over the size limits: refused by their header before decoding (OpenCV used to throw
 # through C and abort with status 134); in a folder the bad file is skipped and the rest runs.
 printf 'P5 100000 100000 255\n' >"$T/big.pgm"

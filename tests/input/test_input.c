@@ -199,6 +199,27 @@ TEST(a_damaged_video_frame_is_skipped)
     unlink(path_in("flip.avi"));
 }
 
+/* A missing camera or file is named as missing, before OpenCV is asked (its answer, a failed open,
+ * used to read "format not supported by OpenCV's backends?"). */
+TEST(a_missing_device_or_file_is_reported_missing)
+{
+    struct inp_source *s = NULL;
+    capture_start();
+    int r = inp_open("/dev/video97", 64, 48, &s);
+    capture_stop();
+    NOTE("log: %s", logbuf);
+    CHECK_EQ_INT(r, -ENODEV);
+    CHECK(s == NULL);
+    CHECK(strstr(logbuf, "/dev/video97: no such device") != NULL);
+    CHECK(strstr(logbuf, "format not supported") == NULL);
+    capture_start();
+    r = inp_open(path_in("no-such-clip.avi"), 64, 48, &s);
+    capture_stop();
+    CHECK_EQ_INT(r, -ENOENT);
+    CHECK(strstr(logbuf, "no-such-clip.avi: no such file or folder") != NULL);
+    CHECK(strstr(logbuf, "format not supported") == NULL);
+}
+
 int main(void)
 {
     snprintf(dir, sizeof dir, "/tmp/avb_input_test_%d", (int)getpid());
@@ -207,6 +228,7 @@ int main(void)
     RUN(opencv_exceptions_become_errors);
     RUN(a_folder_skips_the_bad_image_and_goes_on);
     RUN(a_damaged_video_frame_is_skipped);
+    RUN(a_missing_device_or_file_is_reported_missing);
     unlink(path_in("big.png")); unlink(path_in("big.pgm")); unlink(path_in("wide.jpg"));
     unlink(path_in("big.tif")); unlink(path_in("ok.ppm"));
     rmdir(dir);

@@ -9,10 +9,12 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
+#include <cmath>
 #include <cstring>
 #include <dirent.h>
 #include <string>
 #include <sys/stat.h>
+#include <unistd.h>
 #include <vector>
 extern "C" {
 #include "core/log.h"
@@ -27,7 +29,9 @@ struct inp_source {
     double fps;
     std::string name;
     bool folder;
+    bool dev;                          /* a webcam: its frames come at its own pace */
     unsigned frames, damaged, skipped; /* video frames read, damaged reads skipped; folder files skipped */
+    int64_t t_us;                      /* the last video frame's time (inp_frame_time_us), -1 none */
 };
 
 static bool is_image_name(const std::string &n)
@@ -155,14 +159,54 @@ static void fit_into(const cv::Mat &bgr, int w, int h, uint8_t *rgb)
     cv::cvtColor(scaled, roi, cv::COLOR_BGR2RGB);
 }
 
+/* A path that is not there (or not usable) is named as such before OpenCV is asked: OpenCV's own
+ * answer to a missing camera or file is a failed open, which reads like an unsupported format.
+ * /dev/videoN: -ENODEV "no such device" when absent, -EACCES with the group hint, -ENOTTY when it
+ * is not a character device; files and folders: -ENOENT "no such file or folder". */
+static int check_exists(const char *spec, bool dev, struct stat *st)
+{
+    if (stat(spec, st) != 0) {
+        int e = errno;
+        if (e == ENOENT || e == ENOTDIR) {
+            if (dev) {
+                LOG_E("input", "%s: no such device (no camera at this path: ls /dev/video* lists the cameras)", spec);
+                return -ENODEV;
+            }
+            LOG_E("input", "%s: no such file or folder", spec);
+            return -ENOENT;
+        }
+        LOG_E("input", "%s: %s", spec, strerror(e));
+        return -e;
+    }
+    if (dev && !S_ISCHR(st->st_mode)) {
+        LOG_E("input", "%s: not a video device (not a character device)", spec);
+        return -ENOTTY;
+    }
+    if (access(spec, R_OK) != 0) {
+        int e = errno;
+        LOG_E("input", "%s: %s%s", spec, strerror(e),
+              dev && e == EACCES ? " (the user needs to be in the device's group, usually video)" : "");
+        return -e;
+    }
+    return 0;
+}
+
+/* The index N of /dev/videoN for OpenCV's V4L2 backend, or -1 when the name does not end in digits. */
+static int video_index(const char *spec)
+{
+    const char *p = spec + 10;
+    if (!*p) return -1;
+    for (const char *q = p; *q; q++)
+        if (!isdigit((unsigned char)*q)) return -1;
+    return std::atoi(p);
+}
+
 static int open_source(const char *spec, int out_w, int out_h, struct inp_source **out)
 {
     struct stat st;
     bool dev = strncmp(spec, "/dev/video", 10) == 0;
-    if (!dev && stat(spec, &st) != 0) {
-        LOG_E("input", "%s: %s", spec, strerror(errno));
-        return -ENOENT;
-    }
+    int r = check_exists(spec, dev, &st);
+    if (r) return r;
     inp_source *s = new inp_source();
     s->w = out_w;
     s->h = out_h;
@@ -170,7 +214,9 @@ static int open_source(const char *spec, int out_w, int out_h, struct inp_source
     s->video = false;
     s->fps = 0;
     s->folder = false;
+    s->dev = dev;
     s->frames = s->damaged = s->skipped = 0;
+    s->t_us = -1;
     if (!dev && S_ISDIR(st.st_mode)) {
         s->folder = true;
         DIR *d = opendir(spec);
@@ -183,9 +229,11 @@ static int open_source(const char *spec, int out_w, int out_h, struct inp_source
     } else if (!dev && is_image_name(spec)) {
         s->files.push_back(spec);
     } else {
-        bool ok = dev ? s->cap.open(std::atoi(spec + 10), cv::CAP_V4L2) : s->cap.open(spec);
+        int index = dev ? video_index(spec) : -1;
+        bool ok = dev ? (index >= 0 ? s->cap.open(index, cv::CAP_V4L2) : s->cap.open(spec, cv::CAP_V4L2)) : s->cap.open(spec);
         if (!ok || !s->cap.isOpened()) {
-            LOG_E("input", "%s: cannot open as a video (format not supported by OpenCV's backends?)", spec);
+            if (dev) LOG_E("input", "%s: the device is there but does not open as a V4L2 camera (busy, or not a capture device?)", spec);
+            else LOG_E("input", "%s: cannot open as a video (format not supported by OpenCV's backends?)", spec);
             delete s;
             return -EINVAL;
         }
@@ -226,6 +274,13 @@ static int next_video_frame(struct inp_source *s, cv::Mat &bgr)
         LOG_W("input", "%s: %d damaged frame(s) could not be decoded after frame %u: skipped", s->name.c_str(),
               bad, s->frames);
     }
+    /* the decoder's timestamp of this frame; frame index / fps when it has none or it does not
+     * increase (some containers report 0 throughout) */
+    double ms = s->cap.get(cv::CAP_PROP_POS_MSEC);
+    int64_t by_index = s->fps > 0 ? (int64_t)(s->frames * 1e6 / s->fps + 0.5) : -1;
+    int64_t t = ms >= 0 && std::isfinite(ms) ? (int64_t)(ms * 1000 + 0.5) : -1;
+    if (t < 0 || (s->frames > 0 && t <= s->t_us)) t = by_index;
+    s->t_us = t;
     s->frames++;
     return 1;
 }
@@ -265,6 +320,8 @@ extern "C" int inp_next(struct inp_source *s, uint8_t *rgb, const char **name, d
         return -EINVAL;
     }
 }
+
+extern "C" int64_t inp_frame_time_us(const struct inp_source *s) { return s->video && !s->dev ? s->t_us : -1; }
 
 extern "C" void inp_close(struct inp_source *s) { delete s; }
 

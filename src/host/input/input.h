@@ -8,7 +8,9 @@
  * The loop's images are 640x480: inp_next scales a frame to fit (aspect kept) and centres it on
  * black. inp_open allocates (OpenCV); inp_next writes into the caller's buffer and allocates
  * nothing of ours (OpenCV's decoder may: this is why the real-time loop runs on the Kinect path).
- * Errors: -ENOENT (no such file), -EINVAL (cannot decode: the message names the file), -EIO,
+ * Errors: -ENOENT (no such file or folder), -ENODEV (/dev/videoN absent: "no such device"; OpenCV is
+ * not asked, so a missing camera never reads as an unsupported format), -EACCES (no permission),
+ * -EINVAL (cannot decode: the message names the file), -EIO,
  * -EFBIG (over a limit below: the message names the file, the size and the limit).
  * Limits (checked on the file's own PNG/JPEG/PNM/BMP header before decoding, and on every decoded
  * image): INP_MAX_SIDE pixels per side, INP_MAX_PIXELS pixels, INP_MAX_FILE_BYTES per image file.
@@ -37,6 +39,10 @@ int inp_open(const char *spec, int out_w, int out_h, struct inp_source **out);
 /* Next frame into rgb (out_w * out_h * 3): 1 = a frame, 0 = end of input, <0 error.
  * *name gets the file name of an image (folder input) or NULL; *fps the source rate (0 unknown). */
 int inp_next(struct inp_source *s, uint8_t *rgb, const char **name, double *fps);
+/* The time of the frame inp_next returned last, in microseconds from the start of the video: the
+ * decoder's timestamp (OpenCV's CAP_PROP_POS_MSEC) when it gives one that increases, otherwise
+ * frame index / fps. -1 for images, folders and webcams (no timeline of their own). */
+int64_t inp_frame_time_us(const struct inp_source *s);
 void inp_close(struct inp_source *s);
 
 /* One image at its own size: *rgb is malloc'ed (free it). For tools (`avatarbox faces`). */
