@@ -261,7 +261,7 @@ int avb_app_run(struct avb_app *app, const struct avb_app_hooks *hooks, int prin
         kin_stop_streams(app->dev);
         return -r;
     }
-    uint64_t t_start = avb_now_ns(), t_last_frame = t_start, t_next_stats = t_start;
+    uint64_t t_start = avb_now_ns(), t_last_frame = t_start, t_next_stats = t_start, t_first_frame = 0;
     app->t_start_ns = t_start;
     uint64_t interval = (uint64_t)app->cfg->run.stats_interval_ms * 1000000ull;
     if (interval) t_next_stats += interval;
@@ -298,7 +298,7 @@ int avb_app_run(struct avb_app *app, const struct avb_app_hooks *hooks, int prin
             got = 1;
         }
         uint64_t now = avb_now_ns();
-        if (got) t_last_frame = now;
+        if (got) { t_last_frame = now; if (!t_first_frame) t_first_frame = now; }
         if (app->wd) {
             if (st->depth_frames + st->video_frames != wd_frames) {
                 wd_frames = st->depth_frames + st->video_frames;
@@ -359,8 +359,13 @@ int avb_app_run(struct avb_app *app, const struct avb_app_hooks *hooks, int prin
     kin_stats(app->dev, 1, &st->kin[1]);
     if (print_stats) {
         char line[320];
-        avb_app_format_stats(st, NULL, (avb_now_ns() - t_start) / 1e9, 0, line, sizeof line);
-        LOG_I(M, "total: %s", line);
+        /* the rates over the streaming time, not the run: from the first frame to the last plus
+         * one frame interval of the busier stream (N frames span N - 1 intervals), so neither the
+         * start-up nor the replay's idle wait before the end dilutes them */
+        uint32_t nmax = st->depth_frames > st->video_frames ? st->depth_frames : st->video_frames;
+        double stream_s = t_first_frame && nmax > 1 ? (t_last_frame - t_first_frame) / 1e9 * nmax / (nmax - 1) : 0;
+        avb_app_format_stats(st, NULL, (avb_now_ns() - t_start) / 1e9, stream_s, line, sizeof line);
+        LOG_I(M, "total: %s | rates over %.1f s of streaming", line, stream_s);
         double secs = (avb_now_ns() - t_start) / 1e9;
         LOG_I(M, "processing thread blocked %u times for a frame (%.1f/s)", st->waits, secs > 0 ? st->waits / secs : 0.0);
     }
