@@ -1,6 +1,7 @@
 #!/bin/sh
 # SPDX-License-Identifier: Apache-2.0
-# test_faces_cmd.sh — `avatarbox faces` on real photographs and on the default scene with depth.
+# test_faces_cmd.sh — `avatarbox faces` on real photographs and on the default scene with depth; an
+# image with no face gets a {"faces":0} record; --help documents every field.
 set -u
 B=${B:-build}
 AB=$B/avatarbox
@@ -14,15 +15,20 @@ check() { if eval "$2"; then echo "ok - $1"; else echo "not ok - $1"; fi; }
 if [ -d "$DATA/faces/dlib-examples" ]; then
     $AB faces "$DATA/faces/dlib-examples/2008_002506.jpg" "$DATA/faces/dlib-examples/dogs.jpg" >"$T/f.json" 2>"$T/f.err"
     rc=$?
-    n=$(wc -l <"$T/f.json")
+    n=$(jq -c 'select(.points)' "$T/f.json" | wc -l)
     check "faces exits 0 on two photographs ($n faces)" '[ $rc -eq 0 ] && [ "$n" -ge 3 ]'
-    check "dogs.jpg has no face" '! grep -q dogs.jpg "$T/f.json"'
-    bad=$(jq -c 'select((.points|length) != 68 or (.points_float|length) != 68 or .pose == null)' "$T/f.json" | wc -l)
+    # an image without a face gets one record with "faces":0 and a line on stderr, exit status 0
+    zero=$(jq -c 'select(.faces == 0) | .image' "$T/f.json")
+    echo "# no-face record: $(grep dogs.jpg "$T/f.json"); stderr: $(grep 'no face' "$T/f.err")"
+    check "dogs.jpg has no face: one {\"faces\":0} record, a message on stderr" \
+        '[ "$(grep -c dogs.jpg "$T/f.json")" -eq 1 ] && [ "$zero" = "\"$DATA/faces/dlib-examples/dogs.jpg\"" ] &&
+         grep -q "dogs.jpg: no face found" "$T/f.err"'
+    bad=$(jq -c 'select(.points) | select((.points|length) != 68 or (.points_float|length) != 68 or .pose == null)' "$T/f.json" | wc -l)
     check "every face: 68 fixed points, 68 float points, a pose" '[ "$bad" -eq 0 ]'
-    maxdev=$(jq '[.points as $p | .points_float as $q | range(0;68) | (($p[.][0]-$q[.][0])|fabs), (($p[.][1]-$q[.][1])|fabs)] | max' "$T/f.json" | sort -n | tail -1)
+    maxdev=$(jq 'select(.points) | [.points as $p | .points_float as $q | range(0;68) | (($p[.][0]-$q[.][0])|fabs), (($p[.][1]-$q[.][1])|fabs)] | max' "$T/f.json" | sort -n | tail -1)
     echo "# largest |fixed - float| coordinate difference: $maxdev px"
     check "fixed and float paths agree within 2 px" "awk -v m=$maxdev 'BEGIN { exit !(m <= 2.0) }'"
-    pnp=$(jq -r '.pose.method' "$T/f.json" | sort -u)
+    pnp=$(jq -r 'select(.points) | .pose.method' "$T/f.json" | sort -u)
     check "without depth the pose comes from PnP" '[ "$pnp" = pnp ]'
 else
     echo "skip - photographs: $DATA/faces not found (shared test data absent)"
@@ -56,6 +62,21 @@ occ_mouth=$(jq '[.occluded[] | select(. >= 48)] | length' "$T/h.json" | head -1)
 occ_eyes=$(jq '[.occluded[] | select(. >= 36 and . < 48)] | length' "$T/h.json" | head -1)
 echo "# hand over the mouth: $occ_mouth of 20 mouth points occluded, $occ_eyes eye points; pose $(jq -c '.pose' "$T/h.json" | head -1)"
 check "a hand in front of the mouth marks the mouth points occluded, not the eyes" '[ "${occ_mouth:-0}" -eq 20 ] && [ "${occ_eyes:-1}" -eq 0 ]'
+# a photograph-sized image with nothing in it (flat grey): the no-face record, exit 0 (no shared data needed)
+printf 'P6 320 240 255\n' >"$T/grey.ppm"; head -c 230400 /dev/zero | tr '\0' '\200' >>"$T/grey.ppm"
+$AB faces "$T/grey.ppm" >"$T/g.json" 2>"$T/g.err"
+rc=$?
+echo "# $(cat "$T/g.json") / $(grep 'no face' "$T/g.err")"
+check "an image with no face: exit 0, one {\"faces\":0} record, 'no face found' on stderr (exit $rc)" \
+    '[ $rc -eq 0 ] && [ "$(wc -l <"$T/g.json")" -eq 1 ] && [ "$(jq -c .faces "$T/g.json")" = 0 ] &&
+     [ "$(jq -r .image "$T/g.json")" = "$T/grey.ppm" ] && grep -q "grey.ppm: no face found" "$T/g.err"'
+$AB faces --help >"$T/help.txt"
+missing=""
+for f in image face box box_dlib neighbors points points_float pose method yaw_deg pitch_deg roll_deg t_mm rms points_used occluded faces; do
+    grep -q "\b$f\b" "$T/help.txt" || missing="$missing $f"
+done
+check "faces --help documents every field of the record and the exit status (missing:${missing:- none})" \
+    '[ -z "$missing" ] && grep -q "Exit status: 0" "$T/help.txt"'
 $AB faces "$T/nonexistent.jpg" >/dev/null 2>"$T/e.err"
 rc=$?
 check "a missing image is an error naming the file" '[ $rc -ne 0 ] && grep -q nonexistent.jpg "$T/e.err"'

@@ -11,8 +11,11 @@
  *   {"image":..., "face":i, "box":[x,y,w,h] (detector), "box_dlib":[l,t,r,b] (inclusive),
  *    "neighbors":n, "points":[[x,y]...] (fixed path, px, 2 decimals), "points_float":[[x,y]...]
  *    (dlib's integer points, or null), "pose":{"method":"kabsch"|"pnp","yaw_deg","pitch_deg",
- *    "roll_deg","t_mm":[x,y,z],"rms"}, "occluded":[i...] (with --depth only)}
- * A tool: memory is ordinary heap (the runner's arena grows with the largest image). Exit 0, 1 when an image cannot be read. */
+ *    "roll_deg","t_mm":[x,y,z],"rms","points_used"}, "occluded":[i...] (with --depth only)}
+ * and for an image with no face one record {"image":...,"faces":0} (plus a line on stderr), so
+ * every image read gets at least one line (usage() documents every field for users).
+ * A tool: memory is ordinary heap (the runner's arena grows with the largest image). Exit 0 when
+ * every image was read (with or without faces), 1 when an image cannot be read, 2 usage. */
 #include <errno.h>
 #include <getopt.h>
 #include <math.h>
@@ -36,7 +39,29 @@ static void usage(FILE *f)
 {
     fprintf(f, "usage: avatarbox faces IMAGE... [--depth MM.pgm] [--models DIR] [--detector hog|haar] [--upsample 0|1]\n"
                "                 [--min-size PX]   (--min-size: Haar only)\n"
-               "  prints one JSON line per face: box, 68 points (fixed and float paths), pose, occlusion\n");
+               "  --depth MM.pgm   16-bit PGM of millimetres registered to the (single) image: 3D pose, occlusion\n"
+               "  --models DIR     the converted models (default build/models)\n"
+               "  --detector D     hog (default: dlib's HOG detector, our fixed-point port) or haar (our cascade)\n"
+               "  --upsample 1     HOG on the image doubled: faces down to about 40 px (default 0: about 80 px)\n"
+               "  --min-size PX    the Haar search's smallest face\n"
+               "Prints one JSON line per face found, in image order:\n"
+               "  image         the IMAGE argument as given\n"
+               "  face          index of the face in this image, from 0\n"
+               "  box           [x,y,w,h]: the detector's box in px\n"
+               "  box_dlib      [left,top,right,bottom]: the landmark box in dlib's convention (inclusive)\n"
+               "  neighbors     detections merged into this face (Haar), 0 for HOG\n"
+               "  points        68 [x,y] landmarks in px, 2 decimals: the fixed-point path (the product)\n"
+               "  points_float  68 [x,y] integer landmarks of dlib's own float arithmetic (from\n"
+               "                DIR/lm68_ref.bin), or null when that model is absent\n"
+               "  pose          {method: \"pnp\" (image only) or \"kabsch\" (with --depth), yaw_deg, pitch_deg,\n"
+               "                roll_deg, t_mm: [x,y,z] head position in camera mm, rms: fit residual (px for\n"
+               "                pnp, mm for kabsch), points_used: landmarks in the fit}, or null when no\n"
+               "                pose could be fitted\n"
+               "  occluded      (with --depth only) indices of the landmarks hidden behind something nearer\n"
+               "An image with no face gets one line {\"image\":IMAGE,\"faces\":0} and a message on stderr\n"
+               "(\"IMAGE: no face found\"), so every image read has a line; select faces with jq 'select(.points)'.\n"
+               "Exit status: 0 every image was read (with or without faces), 1 an image could not be read\n"
+               "or is over the detector's limit (the others are still processed), 2 usage error.\n");
 }
 
 static void *arena_block(struct avb_arena *a, const char *name, size_t bytes)
@@ -188,6 +213,11 @@ int cmd_faces(int argc, char **argv)
         }
         if (lm_ref && !(avg = malloc((size_t)w * h))) { status = 1; goto next; }
         if (avg) pre_rgb_to_avg(rgb, avg, (size_t)w * h);
+        if (res->faces.n == 0) {
+            printf("{\"image\":\"%s\",\"faces\":0}\n", argv[a]);
+            LOG_W("faces", "%s: no face found (%dx%d, detector %s%s)", argv[a], w, h, detector == FACES_DET_HOG ? "hog" : "haar",
+                  detector == FACES_DET_HOG && !upsample ? "; --upsample 1 finds faces down to about 40 px" : "");
+        }
         for (int i = 0; i < res->faces.n; i++) {
             const struct faces_face *fc = &res->faces.face[i];
             const struct pose_result *pr = &fc->pose;
