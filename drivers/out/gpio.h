@@ -34,6 +34,9 @@ struct gpio_ops {
 extern const struct gpio_ops gpio_ops_gpiod; /* the build's libgpiod backend (or the -ENOSYS one) */
 extern const struct gpio_ops gpio_ops_fake;
 
+/* The run-time version of the libgpiod the build links ("1.6.3"), NULL without libgpiod. */
+const char *gpio_lib_version(void);
+
 /* The fake for chip "fake", the libgpiod backend otherwise. */
 const struct gpio_ops *gpio_backend_for(const char *chip_label);
 

@@ -61,3 +61,5 @@ static int v1_set(struct gpio_out *g, int line, int value)
 }
 
 const struct gpio_ops gpio_ops_gpiod = { "libgpiod 1.6", v1_open, v1_set, v1_close };
+
+const char *gpio_lib_version(void) { return gpiod_version_string(); }

@@ -105,3 +105,5 @@ static int v2_set(struct gpio_out *g, int line, int value)
 }
 
 const struct gpio_ops gpio_ops_gpiod = { "libgpiod 2", v2_open, v2_set, v2_close };
+
+const char *gpio_lib_version(void) { return gpiod_api_version(); } /* libgpiod 2.x: gpiod_version_string is gone */

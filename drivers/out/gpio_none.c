@@ -13,3 +13,4 @@ static int none_open(const char *label, const char *const *names, int n, const c
 static int none_set(struct gpio_out *g, int line, int value) { (void)g; (void)line; (void)value; return -ENOSYS; }
 static void none_close(struct gpio_out *g) { (void)g; }
 const struct gpio_ops gpio_ops_gpiod = { "none", none_open, none_set, none_close };
+const char *gpio_lib_version(void) { return NULL; }

@@ -50,6 +50,10 @@ struct usb_dev_info {
     int handle;             /* backend's index for usb_open (valid until the next usb_list) */
 };
 
+/* The backend and its library's run-time version, e.g. "libusb 1.0.26.11724" (`avatarbox version`).
+ * Returns snprintf's count. */
+int usb_backend_version(char *buf, size_t len);
+
 /* Context. */
 int usb_init(struct usb_ctx **out);
 void usb_exit(struct usb_ctx *ctx);

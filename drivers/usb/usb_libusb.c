@@ -6,6 +6,7 @@
 #include <libusb-1.0/libusb.h>
 #include <pthread.h>
 #include <stdatomic.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -471,4 +472,10 @@ const char *usb_strerror(int err)
     case EINTR: return "EINTR";
     default: return "error";
     }
+}
+
+int usb_backend_version(char *buf, size_t len)
+{
+    const struct libusb_version *v = libusb_get_version();
+    return snprintf(buf, len, "libusb %u.%u.%u.%u%s", v->major, v->minor, v->micro, v->nano, v->rc ? v->rc : "");
 }

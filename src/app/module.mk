@@ -14,6 +14,11 @@ app_DEPS := settings runner out preprocess faces blend kinect usb core
 MODULES += appcmd
 appcmd_SRCS := src/app/cmd_run.c src/app/cmd_record.c src/app/cmd_version.c
 appcmd_DEPS := app capture preview core
+# `avatarbox version` names the OpenCV the host build decodes with (src/host/input) and the build's OPT.
+ifneq ($(KIOSK),1)
+appcmd_DEPS += input
+endif
+$(B)/obj/src/app/cmd_version.o: CPPFLAGS += -DAVB_BUILD_OPT='"$(strip $(OPT))"'
 
 PROGS += avatarbox
 avatarbox_SRCS := src/app/main.c

@@ -346,3 +346,5 @@ extern "C" int inp_load_image(const char *path, uint8_t **rgb, int *w, int *h)
     *h = bgr.rows;
     return 0;
 }
+
+extern "C" const char *inp_backend_version(void) { return CV_VERSION; }

@@ -45,6 +45,9 @@ int inp_next(struct inp_source *s, uint8_t *rgb, const char **name, double *fps)
 int64_t inp_frame_time_us(const struct inp_source *s);
 void inp_close(struct inp_source *s);
 
+/* The OpenCV version the input decodes with ("4.6.0", `avatarbox version`). */
+const char *inp_backend_version(void);
+
 /* One image at its own size: *rgb is malloc'ed (free it). For tools (`avatarbox faces`). */
 int inp_load_image(const char *path, uint8_t **rgb, int *w, int *h);
 
