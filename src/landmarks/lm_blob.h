@@ -73,6 +73,7 @@ struct lm_blob_src {
     const float *leaf;            /* [C][T][L][2P] */
 };
 /* Quantises src and writes the blob (with_float: also the float reference section) to path.
- * progress: NULL or a stream for a progress bar. Returns 0 or -errno (logged with the field). */
-int lm_blob_write(const char *path, const struct lm_blob_src *src, int with_float, void *progress);
+ * progress: NULL or a progress display (core/progress.h: a bar on a terminal, nothing in a log). Returns 0 or -errno (logged with the field). */
+struct avb_progress;
+int lm_blob_write(const char *path, const struct lm_blob_src *src, int with_float, struct avb_progress *progress);
 #endif

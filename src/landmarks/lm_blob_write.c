@@ -16,12 +16,12 @@
 #include "landmarks/lm_blob.h"
 #include "core/bytes.h"
 #include "core/log.h"
+#include "core/progress.h"
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <unistd.h>
 
 #define MOD "lm_blob"
 
@@ -29,21 +29,9 @@ static size_t align_up(size_t v) { return (v + LM_BLOB_ALIGN - 1) / LM_BLOB_ALIG
 
 static void putf(uint8_t *p, float f) { uint32_t u; memcpy(&u, &f, 4); avb_put_le32(p, u); }
 
-static void progress_bar(void *stream, const char *what, size_t done, size_t total)
+static void progress_bar(struct avb_progress *p, const char *what, size_t done, size_t total)
 {
-    if (!stream || !total)
-        return;
-    int pct = (int)(done * 100 / total);
-    char bar[41];
-    for (int i = 0; i < 40; i++)
-        bar[i] = i < pct * 40 / 100 ? '#' : '.';
-    bar[40] = 0;
-    int tty = isatty(fileno((FILE *)stream));
-    if (!tty && done != total && pct / 10 == (int)((done - 1) * 100 / total) / 10)
-        return;                            /* a log (make -j): one line every 10% */
-    fprintf(stream, "%s  %-10s [%s] %3d%%%s", tty ? "\r" : "", what, bar, pct,
-            !tty || done == total ? "\n" : "");
-    fflush(stream);
+    if (p) avb_progress_set(p, what, done, total);
 }
 
 static int check_counts(const struct lm_blob_src *s)
@@ -58,7 +46,7 @@ static int check_counts(const struct lm_blob_src *s)
     return 0;
 }
 
-int lm_blob_write(const char *path, const struct lm_blob_src *s, int with_float, void *progress)
+int lm_blob_write(const char *path, const struct lm_blob_src *s, int with_float, struct avb_progress *progress)
 {
     int rc = check_counts(s);
     if (rc)

@@ -3,3 +3,4 @@
 SCRIPT_TESTS += tests/cli/test_cli_messages.sh
 SCRIPT_TESTS += tests/cli/test_run_rate.sh
 SCRIPT_TESTS += tests/cli/test_version.sh
+SCRIPT_TESTS += tests/cli/test_convert_progress.sh

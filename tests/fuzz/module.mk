@@ -43,6 +43,6 @@ fuzz-seeds: $(B)/cascade_convert
 	@mkdir -p $(FUZZ_B)
 	$(CC) -std=c11 -g $(CPPFLAGS) -o $(FUZZ_B)/mkseeds tests/fuzz/mkseeds.c src/landmarks/lm_blob_write.c \
 	    src/landmarks/lm_model.c src/landmarks/lm_fit_fixed.c src/landmarks/lm_fit_float.c src/core/fixed.c \
-	    src/blend/blend_basis.c src/core/crc32.c src/core/log.c src/core/arena.c -lm
+	    src/blend/blend_basis.c src/core/crc32.c src/core/log.c src/core/arena.c src/core/progress.c -lm
 	$(FUZZ_B)/mkseeds tests/fuzz/corpus
 	$(B)/cascade_convert tests/fuzz/tiny_haar.xml tests/fuzz/corpus/det_model/tiny_haar.bin

@@ -26,7 +26,7 @@ $(NPM_STAMP): config/npm/package.json config/npm/package-lock.json src/tools/ens
 
 # Decoded mesh (build/mesh), basis blob + .glb + per-target PNGs (build/basis).
 $(BASIS_BLOB) $(BASIS_GLB) &: $(B)/blendtool $(NPM_STAMP)
-	$(B)/blendtool basis --npm $(NPM_DIR)/node_modules --out $(BASIS_DIR) --mesh-out $(B)/mesh
+	@$(B)/blendtool basis --npm $(NPM_DIR)/node_modules --out $(BASIS_DIR) --mesh-out $(B)/mesh
 
 EXTRA_ALL  += $(BASIS_BLOB)
 EXTRA_TEST += $(NPM_STAMP) $(BASIS_GLB)

@@ -2,7 +2,7 @@
 /* cascade_convert — build-time converter: OpenCV cascade XML (new "opencv-cascade-classifier"
  * format, BOOST stages, HAAR features, ordered trees) -> fixed-point blob (src/detect/det_blob.h).
  *
- *   cascade_convert IN.xml OUT.bin      progress on stderr, a one-line summary at the end
+ *   cascade_convert IN.xml OUT.bin      one summary line on stderr (a progress bar before it on a terminal)
  *
  * The XML reader is a small one of our own: elements, text, comments, <?...?> and attributes
  * (ignored); entities are not needed by these files. Errors name the file, line and field.
@@ -10,6 +10,7 @@
  * cascades with categorical nodes or LBP ones without 256 categories, tilted features,
  * non-integer rectangle weights and values outside the blob's Q ranges. Runs at build time only, so it uses malloc and stdio. */
 #include "detect/det_blob.h"
+#include "core/progress.h"
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -25,8 +26,10 @@ struct xnode {
 };
 
 static const char *g_path;
+static struct avb_progress g_prog;   /* the stages, drawn on a terminal only */
+static char g_summary[256];          /* what was converted, for the one summary line */
 
-#define FAIL(line, ...) do { fprintf(stderr, "cascade_convert: %s:%d: ", g_path, (line)); \
+#define FAIL(line, ...) do { avb_progress_end(&g_prog); fprintf(stderr, "cascade_convert: %s:%d: ", g_path, (line)); \
     fprintf(stderr, __VA_ARGS__); fputc('\n', stderr); return -EINVAL; } while (0)
 
 static void text_append(struct xnode *n, const char *s, size_t len)
@@ -209,8 +212,8 @@ static int convert_lbp_features(const struct xnode *feats, int nf, long win_w, l
     free(subsets->p);
     fill_header(hdr, win_w, win_h, ns, n_trees, n_nodes, n_leaves, nf, DET_BLOB_FLAG_LBP, DET_BLOB_LBP_WORDS,
                 pay->len);
-    fprintf(stderr, "cascade_convert: LBP %ldx%ld window, %d stages, %u trees, %u nodes, %d features, "
-            "largest stage sum %.2f\n", win_w, win_h, ns, n_trees, n_nodes, nf, worst_sum);
+    snprintf(g_summary, sizeof g_summary, "LBP %ldx%ld window, %d stages, %u trees, %u nodes, %d features, "
+             "largest stage sum %.2f", win_w, win_h, ns, n_trees, n_nodes, nf, worst_sum);
     return 0;
 }
 
@@ -300,9 +303,9 @@ static int convert(const struct xnode *casc, uint32_t *hdr, struct out_buf *pay)
         if (stage_max > worst_sum) worst_sum = stage_max;
         put32(pay, (uint32_t)q_round(t_eps, DET_BLOB_LEAF_FRAC));
         put32(pay, (uint32_t)nt);
-        fprintf(stderr, "\rcascade_convert: stage %u/%d (%u trees)   ", si + 1, ns, n_trees);
+        avb_progress_set(&g_prog, "stages", si + 1, (uint64_t)ns);
     }
-    fputc('\n', stderr);
+    avb_progress_end(&g_prog);
     for (size_t i = 0; i < trees.len; i += 4) put32(pay, det_rd32(trees.p + i));
     for (size_t i = 0; i < nodes.len; i += 4) put32(pay, det_rd32(nodes.p + i));
     for (size_t i = 0; i < leaves.len; i += 4) put32(pay, det_rd32(leaves.p + i));
@@ -338,8 +341,8 @@ static int convert(const struct xnode *casc, uint32_t *hdr, struct out_buf *pay)
         for (; ri < 3; ri++) { put32(pay, 0); put32(pay, 0); }
     }
     fill_header(hdr, win_w, win_h, ns, n_trees, n_nodes, n_leaves, nf, 0, 0, pay->len);
-    fprintf(stderr, "cascade_convert: %ldx%ld window, %d stages, %u trees, %u nodes, %d features, "
-            "largest stage sum %.2f\n", win_w, win_h, ns, n_trees, n_nodes, nf, worst_sum);
+    snprintf(g_summary, sizeof g_summary, "Haar %ldx%ld window, %d stages, %u trees, %u nodes, %d features, "
+             "largest stage sum %.2f", win_w, win_h, ns, n_trees, n_nodes, nf, worst_sum);
     return 0;
 }
 
@@ -350,6 +353,7 @@ int main(int argc, char **argv)
         return 2;
     }
     g_path = argv[1];
+    avb_progress_init(&g_prog, stderr);
     FILE *f = fopen(argv[1], "rb");
     if (!f) { fprintf(stderr, "cascade_convert: %s: %s\n", argv[1], strerror(errno)); return 1; }
     fseek(f, 0, SEEK_END);
@@ -389,6 +393,7 @@ int main(int argc, char **argv)
         fprintf(stderr, "cascade_convert: rename to %s: %s\n", argv[2], strerror(errno));
         return 1;
     }
-    fprintf(stderr, "cascade_convert: wrote %s (%zu bytes, crc32 %08x)\n", argv[2], sizeof hb + pay.len, crc);
+    fprintf(stderr, "cascade_convert: %s -> %s (%zu bytes, crc32 %08x): %s\n", argv[1], argv[2], sizeof hb + pay.len, crc,
+            g_summary);
     return 0;
 }

@@ -16,6 +16,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <string>
 #include <vector>
 extern "C" {
 #include "detect/hog_blob.h"
@@ -139,23 +140,26 @@ int main(int argc, char **argv)
     crc = avb_crc32(crc, pl.b.data(), pl.b.size());
     hog_wr32(hdr + 4 * HOG_H_CRC, crc);
 
-    FILE *f = fopen(argv[1], "wb");
+    /* OUT.tmp, renamed to OUT: a failed run never leaves a half-written model under its name */
+    std::string tmp = std::string(argv[1]) + ".tmp";
+    FILE *f = fopen(tmp.c_str(), "wb");
     if (!f) {
-        fprintf(stderr, "hog_convert: %s: %s\n", argv[1], strerror(errno));
+        fprintf(stderr, "hog_convert: %s: %s\n", tmp.c_str(), strerror(errno));
         return 1;
     }
     bool ok = fwrite(hdr, 1, sizeof hdr, f) == sizeof hdr && fwrite(pl.b.data(), 1, pl.b.size(), f) == pl.b.size();
     ok = fclose(f) == 0 && ok;
-    if (!ok) {
-        fprintf(stderr, "hog_convert: %s: write failed\n", argv[1]);
+    if (!ok || rename(tmp.c_str(), argv[1]) != 0) {
+        fprintf(stderr, "hog_convert: %s: write failed: %s\n", ok ? argv[1] : tmp.c_str(), strerror(errno));
+        remove(tmp.c_str());
         return 1;
     }
-    fprintf(stderr, "hog_convert: %lu detectors, %ldx%ld cells x 31 planes, %u rank-1 terms, window %lux%lu, cell %d, "
+    fprintf(stderr, "hog_convert: dlib get_frontal_face_detector -> %s (%zu bytes, crc32 %08x): %lu detectors, %ldx%ld cells x 31 planes, %u rank-1 terms, window %lux%lu, cell %d, "
             "padding %lu, pyramid_down<6>, min layer %lux%lu; NMS iou %.6f covered %.6f; fixed w_frac %d "
-            "(max |w| %.4f, max L1 %.1f) -> %s (%zu bytes)\n",
+            "(max |w| %.4f, max L1 %.1f)\n", argv[1], sizeof hdr + pl.b.size(), (unsigned)crc,
             nf, rows, cols, n_terms, sc.get_detection_window_width(), sc.get_detection_window_height(),
             (int)sc.get_cell_size(), sc.get_padding(), sc.get_min_pyramid_layer_width(),
             sc.get_min_pyramid_layer_height(), ov.get_iou_thresh(), ov.get_percent_covered_thresh(), w_frac, maxw,
-            maxl1, argv[1], sizeof hdr + pl.b.size());
+            maxl1);
     return 0;
 }

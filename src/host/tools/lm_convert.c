@@ -4,8 +4,10 @@
  *
  *   lm_convert [--float] IN.dat OUT.bin
  * Without --float: the compact fixed-point blob (product, build/models/lm68.bin); with --float: the
- * reference blob that adds the float section (tests and benchmarks, build/models/lm68_ref.bin). Progress bars on stderr; errors name the byte offset and the
- * field. Format facts (our own parser, written from the format description, not dlib's code):
+ * reference blob that adds the float section (tests and benchmarks, build/models/lm68_ref.bin).
+ * Writes OUT.tmp and renames it to OUT. On stderr: a progress bar while it runs when stderr is a
+ * terminal (core/progress.h), then one summary line (input, output, model counts, time); errors
+ * name the byte offset and the field. Format facts (our own parser, written from the format description, not dlib's code):
  *   int: control byte (bit 7 sign, low nibble = N payload bytes 1..8, bits 0x70 zero), then the
  *        magnitude little-endian.  float: int64 mantissa, int16 exponent, value = m * 2^e
  *        (exponents 32000/32001/32002 = +inf/-inf/NaN).  vector: unsigned count, elements.
@@ -14,43 +16,33 @@
  *        vector<vector<ulong>> anchor_idx, vector<vector<vector<float,2>>> deltas.
  *   tree: vector<split{ulong idx1, ulong idx2, float thresh}> splits, vector<matrix> leaf_values. */
 #include "landmarks/lm_blob.h"
+#include "core/clock.h"
 #include "core/log.h"
+#include "core/progress.h"
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <unistd.h>
 
 struct rd {
     FILE *f;
     const char *path;
     uint8_t buf[1 << 16];
     size_t pos, len;
-    uint64_t off, total, next_tick;
+    uint64_t off, total;
     const char *field;
-    int err, tty;
+    int err;
+    struct avb_progress prog;
 };
 
-static void tick(struct rd *r)
-{
-    if (r->off < r->next_tick || !r->total)
-        return;
-    int pct = (int)(r->off * 100 / r->total);
-    char bar[41];
-    for (int i = 0; i < 40; i++)
-        bar[i] = i < pct * 40 / 100 ? '#' : '.';
-    bar[40] = 0;
-    /* a terminal gets a bar redrawn every 1%; a log (make -j) one line every 10% */
-    fprintf(stderr, "%s  %-10s [%s] %3d%%%s", r->tty ? "\r" : "", "parse", bar, pct,
-            !r->tty || r->off >= r->total ? "\n" : "");
-    r->next_tick = r->off + r->total / (r->tty ? 100 : 10);
-}
+static void tick(struct rd *r) { avb_progress_set(&r->prog, "parse", r->off, r->total); }
 
 static int fail(struct rd *r, const char *what)
 {
+    avb_progress_end(&r->prog);
     if (!r->err)
-        fprintf(stderr, "\nlm_convert: %s: offset %llu: field %s: %s\n", r->path,
+        fprintf(stderr, "lm_convert: %s: offset %llu: field %s: %s\n", r->path,
                 (unsigned long long)r->off, r->field, what);
     r->err = -EBADMSG;
     return r->err;
@@ -245,7 +237,6 @@ static int parse(struct rd *r, struct model *md)
             if (get_float(r, &md->delta[2 * c * md->pool + k]))
                 return r->err;
     }
-    r->next_tick = 0;                          /* always draw the final 100% */
     tick(r);
     uint8_t extra;
     r->field = "end of file";
@@ -273,9 +264,10 @@ int main(int argc, char **argv)
         return 2;
     }
     static struct rd r;
+    uint64_t t0 = avb_now_ns();
     r.path = in;
     r.field = "file";
-    r.tty = isatty(2);
+    avb_progress_init(&r.prog, stderr);
     r.f = fopen(in, "rb");
     if (!r.f) {
         fprintf(stderr, "lm_convert: %s: %s (install Debian package libdlib-data)\n", in, strerror(errno));
@@ -284,22 +276,39 @@ int main(int argc, char **argv)
     fseek(r.f, 0, SEEK_END);
     r.total = (uint64_t)ftell(r.f);
     fseek(r.f, 0, SEEK_SET);
-    fprintf(stderr, "lm_convert: %s (%llu bytes) -> %s\n", in, (unsigned long long)r.total, out);
     struct model md;
     memset(&md, 0, sizeof md);
     int rc = parse(&r, &md);
     fclose(r.f);
+    char tmp[4096];
+    if (rc == 0 && snprintf(tmp, sizeof tmp, "%s.tmp", out) >= (int)sizeof tmp) {
+        fprintf(stderr, "lm_convert: %s: path too long\n", out);
+        rc = -ENAMETOOLONG;
+    }
     if (rc == 0) {
-        fprintf(stderr, "lm_convert: %d points, %d cascades x %d trees, depth %d, pool %d\n",
-                md.points, md.cascades, md.trees, md.depth, md.pool);
         struct lm_blob_src s = {
             .points = md.points, .cascades = md.cascades, .trees = md.trees, .depth = md.depth,
             .pool = md.pool, .mean = md.mean, .anchor = md.anchor, .delta = md.delta,
             .split_idx = md.split, .split_thr = md.thr, .leaf = md.leaf,
         };
-        rc = lm_blob_write(out, &s, with_float, stderr);
+        rc = lm_blob_write(tmp, &s, with_float, &r.prog);
+        avb_progress_end(&r.prog);
         if (rc)
-            fprintf(stderr, "lm_convert: writing %s failed (%s)\n", out, strerror(-rc));
+            fprintf(stderr, "lm_convert: writing %s failed (%s)\n", tmp, strerror(-rc));
+        else if (rename(tmp, out) != 0) {
+            fprintf(stderr, "lm_convert: rename %s to %s: %s\n", tmp, out, strerror(errno));
+            remove(tmp);
+            rc = -EIO;
+        }
+    }
+    if (rc == 0) {
+        FILE *o = fopen(out, "rb");
+        long ob = -1;
+        if (o && fseek(o, 0, SEEK_END) == 0) ob = ftell(o);
+        if (o) fclose(o);
+        fprintf(stderr, "lm_convert: %s (%.1f MB) -> %s (%.1f MB%s): %d points, %d cascades x %d trees, depth %d, "
+                "pool %d, in %.1f s\n", in, r.total / 1e6, out, ob / 1e6, with_float ? ", with the float section" : "",
+                md.points, md.cascades, md.trees, md.depth, md.pool, (avb_now_ns() - t0) / 1e9);
     }
     free(md.mean); free(md.delta); free(md.thr); free(md.leaf); free(md.anchor); free(md.split);
     return rc ? 1 : 0;

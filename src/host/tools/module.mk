@@ -8,11 +8,13 @@ PROGS += cascade_convert
 cascade_convert_SRCS := src/host/tools/cascade_convert.c
 cascade_convert_DEPS := detect core
 
+# Each converter prints one summary line naming its input and output (a progress bar before it
+# when stderr is a terminal, nothing else in a log: src/core/progress.h) and writes OUT.tmp, then
+# renames it.
 # CASCADE_RULE(blob, xml): one OpenCV cascade XML -> one blob in build/models.
 define CASCADE_RULE
 $(B)/models/$(1): $(B)/cascade_convert $(2)
 	@mkdir -p $$(@D)
-	@echo "  CASCADE $(2) -> $$@"
 	@$(B)/cascade_convert $(2) $$@
 EXTRA_ALL += $(B)/models/$(1)
 endef
@@ -34,11 +36,11 @@ EXTRA_ALL += $(B)/models/lm68_ref.bin   # `avatarbox faces` prints the float pat
 
 $(B)/models/lm68.bin: $(LM_DAT) $(B)/lm_convert
 	@mkdir -p $(@D)
-	$(B)/lm_convert $(LM_DAT) $@.tmp && mv $@.tmp $@
+	@$(B)/lm_convert $(LM_DAT) $@
 
 $(B)/models/lm68_ref.bin: $(LM_DAT) $(B)/lm_convert
 	@mkdir -p $(@D)
-	$(B)/lm_convert --float $(LM_DAT) $@.tmp && mv $@.tmp $@
+	@$(B)/lm_convert --float $(LM_DAT) $@
 
 # The canonical 3D face (pose_canon68, module posecanon of src/pose/module.mk), generated from the
 # decoded MediaPipe mesh (build/mesh/face468.obj + vtx68.txt, written by the basis rule of
@@ -69,6 +71,5 @@ hog_convert_LDLIBS := $(shell pkg-config --libs dlib-1 2>/dev/null)
 
 $(B)/models/face_hog.bin: $(B)/hog_convert
 	@mkdir -p $(@D)
-	@echo "  HOG dlib get_frontal_face_detector -> $@"
-	@$(B)/hog_convert $@.tmp && mv $@.tmp $@
+	@$(B)/hog_convert $@
 EXTRA_ALL += $(B)/models/face_hog.bin
