@@ -120,12 +120,15 @@ $(B)/obj/%.o: %.cpp
 	@mkdir -p $(@D)
 	$(CXX) $(CPPFLAGS) $(CXXFLAGS) $($(subst /,_,$(dir $<))CXXFLAGS) -c -o $@ $<
 
-.PHONY: all test run run-after bench soak deps deps-test clean tests-build
+.PHONY: all test run run-after bench soak deps deps-build deps-test clean tests-build
 # Stages that render something after the loop (preview video, overlays) hook in with RUN_AFTER.
 run-after: $(RUN_AFTER)
 all: deps-build $(PROG_BINS) $(EXTRA_ALL)
 
-# Debian/npm packages: installed when missing, a quick no-op when present (see src/tools/ensure-deps.sh).
+# Debian/npm packages: installed when missing, with a line per step while they install (the
+# packages by name, download and set-up progress, the time), a quick silent no-op when present
+# (see src/tools/ensure-deps.sh). `make deps` installs what `make test` needs.
+deps: deps-test
 deps-build:
 	@src/tools/ensure-deps.sh build
 deps-test:
