@@ -5,7 +5,7 @@
  *   avatarbox 0.1.0 (board linux-pc, host build, x86_64, built Dec 18 2026)
  *   commands: run dump record faces version config synth basis preview display
  *   backends: usb libusb 1.0.26.11724; gpio libgpiod 1.6 (library 1.6.3); opencv 4.6.0
- *   models: build/models/lm68.bin v1 crc32 9f13d21c (32.0 MiB); ...; basis build/basis/face.avbs v1 ... (172 KiB)
+ *   models (config/avatarbox.conf): build/models/lm68.bin v1 crc32 9f13d21c (32.0 MiB); ...; basis ...
  *   build: gcc 12.2.0, OPT -O2, C11, no sanitizers
  *
  * Commands are those of this build (a kiosk build has the KIOSK ones of commands.def). Backends are
@@ -146,11 +146,12 @@ int cmd_version(int argc, char **argv)
     /* the settings as `run` reads them; a file that does not load leaves the defaults (the error is
      * on stderr, the version lines still come) */
     static struct avb_settings s;
-    if (avb_settings_load(&s, config) != 0 && avb_settings_defaults(&s) != 0) return 1;
+    int loaded = avb_settings_load(&s, config) == 0;
+    if (!loaded && avb_settings_defaults(&s) != 0) return 1;
     static const struct { const char *name; const struct ver_format *fm; } models[] = {
         { FACES_LM_MODEL, &ver_lm }, { FACES_HOG_MODEL, &ver_hog }, { FACES_DET_MODEL, &ver_det },
     };
-    printf("models:");
+    printf("models (%s%s):", loaded ? config : "the defaults: not read: ", loaded ? "" : config);
     char path[FACES_MODELS_MAX + 32], line[FACES_MODELS_MAX + 96];
     for (size_t i = 0; i < sizeof models / sizeof models[0]; i++) {
         if (faces_model_path(&s.faces, models[i].name, path, sizeof path) != 0) continue;

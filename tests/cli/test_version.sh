@@ -29,7 +29,7 @@ cv=$(pkg-config --modversion opencv4 2>/dev/null)
 check "backends: libusb $usb, libgpiod $gpiod, OpenCV $cv (pkg-config)" \
     'echo "$be" | grep -q "usb libusb $usb\." && echo "$be" | grep -q "gpio libgpiod [0-9.]* (library $gpiod)" &&
      echo "$be" | grep -q "opencv $cv\$"' "$T/v.txt"
-models=$(field models "$T/v.txt")
+models=$(sed -n 's/^models (config\/avatarbox.conf): //p' "$T/v.txt")
 bad=""
 for m in lm68.bin:8:20 face_hog.bin:4:76 face_cascade.bin:4:60; do
     f=$B/models/${m%%:*}; o=${m#*:}; vo=${o%%:*}; co=${o#*:}
@@ -43,7 +43,11 @@ check "models: format version and stored CRC-32 of each, as in the file headers 
 printf '[faces]\nmodels = %s/none\n[blend]\nbasis = %s/none.avbs\n' "$T" "$T" >"$T/c.conf"
 $AB version --config "$T/c.conf" >"$T/n.txt" 2>&1
 check "a model that is not there is named absent" \
-    'grep -q "models: $T/none/lm68.bin absent;" "$T/n.txt" && grep -q "basis $T/none.avbs absent" "$T/n.txt"' "$T/n.txt"
+    'grep -q "^models ($T/c.conf): $T/none/lm68.bin absent;" "$T/n.txt" && grep -q "basis $T/none.avbs absent" "$T/n.txt"' "$T/n.txt"
+$AB version --config "$T/no-such.conf" >"$T/d.txt" 2>"$T/d.err"
+rc=$?
+check "a config file that does not load: the defaults, and the line says so (exit $rc)" \
+    '[ $rc -eq 0 ] && grep -q "^models (the defaults: not read: $T/no-such.conf): build/models/lm68.bin" "$T/d.txt"' "$T/d.txt"
 gv=$(gcc -dumpfullversion 2>/dev/null)
 check "build: the compiler (gcc $gv) and OPT" \
     'field build "$T/v.txt" | grep -q "^gcc $gv, OPT -O2, C11, no sanitizers"' "$T/v.txt"
