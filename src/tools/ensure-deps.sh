@@ -81,8 +81,12 @@ install_missing() {
       echo $? >"$rcfile"; } | {
         dl=-1 pm=-1 told=0
         while IFS= read -r line; do
+            # KIND:ITEM:PERCENT:TEXT; an ITEM of "name:arch" is taken whole (the percent is the
+            # first numeric field)
             kind=${line%%:*}; rest=${line#*:}; item=${rest%%:*}; rest=${rest#*:}
-            pct=${rest%%:*}; pct=${pct%%.*}; msg=${rest#*:}
+            pct=${rest%%:*}
+            case "$pct" in *[!0-9.]*) item="$item:$pct"; rest=${rest#*:}; pct=${rest%%:*} ;; esac
+            msg=${rest#*:}; pct=${pct%%.*}
             case "$pct" in ''|*[!0-9]*) pct=0 ;; esac
             if [ $told -eq 0 ]; then
                 told=1
@@ -100,7 +104,8 @@ install_missing() {
             esac
         done
     }
-    return "$(cat "$rcfile")"
+    rc=$(cat "$rcfile"); rm -f "$rcfile"
+    return "$rc"
 }
 
 foreign_update=0

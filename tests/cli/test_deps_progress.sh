@@ -70,8 +70,10 @@ i=0
 for p in $pk; do i=$((i + 1)); echo "dlstatus:$i:$((i * 100 / n)).0000:Retrieving file $i of $n" >&3; sleep 0.05; done
 i=0
 for p in $pk; do
+    # apt names the package without its architecture; a "name:arch" item is parsed too
+    arch=amd64; case "$p" in *:*) arch=${p#*:} ;; esac
     for st in "Preparing ${p%%:*}" "Unpacking ${p%%:*}" "Configuring ${p%%:*}" "Installed ${p%%:*}"; do
-        i=$((i + 1)); echo "pmstatus:${p%%:*}:$((i * 100 / (4 * n))).0000:$st (amd64)" >&3
+        i=$((i + 1)); echo "pmstatus:$p:$((i * 100 / (4 * n))).0000:$st ($arch)" >&3
     done
     case "$p" in *:*) echo "$p" >>"$FAKE_DIR/state" ;; *) echo "$p:amd64" >>"$FAKE_DIR/state" ;; esac
     echo "Setting up $p ..."
@@ -129,7 +131,8 @@ check "stale lists: one apt-get update announced and timed, then the install (ex
 run aarch64 2>"$T/e4.log"; rc=$?
 check "aarch64: the arm64 architecture added and announced, the lists updated, fake-delta:arm64 installed (exit $rc)" \
     '[ $rc -eq 0 ] && grep -q "adding the arm64 architecture to dpkg" "$T/e4.log" && grep -q "^dpkg --add-architecture arm64" "$C" &&
-     grep -q "^apt-get install .* fake-delta:arm64$" "$C" && grep -q "installed fake-delta:arm64 (set .aarch64.)" "$T/e4.log"' "$T/e4.log"
+     grep -q "^apt-get install .* fake-delta:arm64$" "$C" && grep -q "installed fake-delta:arm64 (set .aarch64.)" "$T/e4.log" &&
+     [ "$(grep -c "installing .*fake-delta (arm64)" "$T/e4.log")" -eq 4 ]' "$T/e4.log"
 
 # 5. an install that keeps failing: exit 1 and apt-get's last lines
 : >"$S"
