@@ -70,6 +70,9 @@ echo "# $(cat "$T/g.json") / $(grep 'no face' "$T/g.err")"
 check "an image with no face: exit 0, one {\"faces\":0} record, 'no face found' on stderr (exit $rc)" \
     '[ $rc -eq 0 ] && [ "$(wc -l <"$T/g.json")" -eq 1 ] && [ "$(jq -c .faces "$T/g.json")" = 0 ] &&
      [ "$(jq -r .image "$T/g.json")" = "$T/grey.ppm" ] && grep -q "grey.ppm: no face found" "$T/g.err"'
+cp "$T/grey.ppm" "$T/a\"b\\c.ppm"
+$AB faces "$T/a\"b\\c.ppm" >"$T/q.json" 2>/dev/null
+check "an image name with a quote and a backslash stays valid JSON" '[ "$(jq -r .image "$T/q.json")" = "$T/a\"b\\c.ppm" ]'
 $AB faces --help >"$T/help.txt"
 missing=""
 for f in image face box box_dlib neighbors points points_float pose method yaw_deg pitch_deg roll_deg t_mm rms points_used occluded faces; do

@@ -45,7 +45,7 @@ static void usage(FILE *f)
                "  --upsample 1     HOG on the image doubled: faces down to about 40 px (default 0: about 80 px)\n"
                "  --min-size PX    the Haar search's smallest face\n"
                "Prints one JSON line per face found, in image order:\n"
-               "  image         the IMAGE argument as given\n"
+               "  image         the IMAGE argument as given (a JSON string: quotes and backslashes escaped)\n"
                "  face          index of the face in this image, from 0\n"
                "  box           [x,y,w,h]: the detector's box in px\n"
                "  box_dlib      [left,top,right,bottom]: the landmark box in dlib's convention (inclusive)\n"
@@ -116,6 +116,18 @@ static int load_depth(const char *path, int w, int h, uint16_t **out)
     if (got != (size_t)w * h) { LOG_E("faces", "%s: truncated", path); free(d); return -EINVAL; }
     *out = d;
     return 0;
+}
+
+/* A JSON string: the image name as given, with '"', '\\' and control characters escaped. */
+static void print_json_string(const char *v)
+{
+    putchar('"');
+    for (const unsigned char *p = (const unsigned char *)v; *p; p++) {
+        if (*p == '"' || *p == '\\') printf("\\%c", *p);
+        else if (*p < 0x20) printf("\\u%04x", *p);
+        else putchar(*p);
+    }
+    putchar('"');
 }
 
 /* The fixed path's points (pixel Q8, 2 decimals) or the float path's integer points. */
@@ -214,7 +226,9 @@ int cmd_faces(int argc, char **argv)
         if (lm_ref && !(avg = malloc((size_t)w * h))) { status = 1; goto next; }
         if (avg) pre_rgb_to_avg(rgb, avg, (size_t)w * h);
         if (res->faces.n == 0) {
-            printf("{\"image\":\"%s\",\"faces\":0}\n", argv[a]);
+            printf("{\"image\":");
+            print_json_string(argv[a]);
+            printf(",\"faces\":0}\n");
             LOG_W("faces", "%s: no face found (%dx%d, detector %s%s)", argv[a], w, h, detector == FACES_DET_HOG ? "hog" : "haar",
                   detector == FACES_DET_HOG && !upsample ? "; --upsample 1 finds faces down to about 40 px" : "");
         }
@@ -223,8 +237,10 @@ int cmd_faces(int argc, char **argv)
             const struct pose_result *pr = &fc->pose;
             struct lm_shape fl;
             int have_float = lm_ref && lm_fit_float(lm_ref, avg, w, h, w, &fc->box, &fl) == 0;
-            printf("{\"image\":\"%s\",\"face\":%d,\"box\":[%d,%d,%d,%d],\"box_dlib\":[%d,%d,%d,%d],\"neighbors\":%d,"
-                   "\"points\":", argv[a], i, (int)fc->det.x, (int)fc->det.y, (int)fc->det.w, (int)fc->det.h,
+            printf("{\"image\":");
+            print_json_string(argv[a]);
+            printf(",\"face\":%d,\"box\":[%d,%d,%d,%d],\"box_dlib\":[%d,%d,%d,%d],\"neighbors\":%d,"
+                   "\"points\":", i, (int)fc->det.x, (int)fc->det.y, (int)fc->det.w, (int)fc->det.h,
                    (int)fc->box.left, (int)fc->box.top, (int)fc->box.right, (int)fc->box.bottom, (int)fc->det.neighbors);
             print_points(fc->pts, NULL);
             printf(",\"points_float\":");

@@ -69,7 +69,8 @@ int avb_run_input(const struct avb_settings *s, const char *spec, const char *ov
         if (n == 0 && !behind) {
             video_time = !name && fps > 0 && strncmp(spec, "/dev/video", 10) != 0;
             if (realtime && inp_frame_time_us(src) < 0)
-                LOG_W(M, "--realtime: %s has no timeline of its own (images or a webcam): frames are taken as they come", spec);
+                LOG_W(M, "--realtime: %s has no frame times (images, a webcam, or a video without timestamps or frame "
+                      "rate): frames are taken as they come", spec);
         }
         int64_t tv_us = realtime ? inp_frame_time_us(src) : -1;
         if (tv_us >= 0) {
