@@ -59,7 +59,7 @@ fuzz-seeds: $(B)/cascade_convert
 	@mkdir -p $(FUZZ_B)
 	$(CC) -std=c11 -g $(CPPFLAGS) -o $(FUZZ_B)/mkseeds tests/fuzz/mkseeds.c src/landmarks/lm_blob_write.c \
 	    src/landmarks/lm_model.c src/landmarks/lm_fit_fixed.c src/landmarks/lm_fit_float.c src/core/fixed.c \
-	    src/blend/blend_basis.c src/core/crc32.c src/core/log.c src/core/arena.c src/core/arena_file.c \
+	    src/blend/blend_basis.c src/core/crc32.c src/core/log.c src/core/arena.c src/core/arena_file.c src/core/progress.c \
 	    src/out/proto_enc.c src/out/proto_cobs.c -lm
 	@mkdir -p tests/fuzz/corpus/proto_dec tests/fuzz/corpus/input
 	$(FUZZ_B)/mkseeds tests/fuzz/corpus
