@@ -74,4 +74,21 @@ size_t cap_pcap_damage(const struct cap_reader *r, size_t *first_index, size_t *
 uint32_t cap_pcap_snaplen(const struct cap_reader *r);
 int cap_pcap_is_nsec(const struct cap_reader *r);
 int cap_pcap_is_swapped(const struct cap_reader *r);
+
+/* Hot-plug event records (docs/capture-format.md, "Hot-plug events"): one usbmon 'C' record on
+ * the device's default control endpoint (xfer_type 2, epnum 0x00, its bus and address) with no
+ * setup, no data, length 0 and no 'S' before it (older readers skip it as the completion of a
+ * submit made before the capture started), told apart by its URB id:
+ *   CAP_HOTPLUG_ID_LEFT      the device left the bus (status -ENODEV, -19)
+ *   CAP_HOTPLUG_ID_RETURNED  the device is back on the bus and enumerates (status 0)
+ * The ids read "hotplug-" then 'L' / 'R' as big-endian ASCII (tshark shows them as the URB id). */
+#define CAP_HOTPLUG_ID_LEFT 0x686f74706c75674cull     /* "hotplugL" */
+#define CAP_HOTPLUG_ID_RETURNED 0x686f74706c756752ull /* "hotplugR" */
+enum cap_hotplug_kind { CAP_HOTPLUG_NONE = 0, CAP_HOTPLUG_LEFT = 1, CAP_HOTPLUG_RETURNED = 2 };
+static inline int cap_hotplug_kind(const struct usb_event *ev)
+{
+    if (ev->type != 'C' || ev->xfer_type != USB_XFER_CONTROL || ev->has_setup || (ev->endpoint & 0x7f)) return CAP_HOTPLUG_NONE;
+    return ev->urb_id == CAP_HOTPLUG_ID_LEFT ? CAP_HOTPLUG_LEFT : ev->urb_id == CAP_HOTPLUG_ID_RETURNED ? CAP_HOTPLUG_RETURNED
+                                                                                                : CAP_HOTPLUG_NONE;
+}
 #endif

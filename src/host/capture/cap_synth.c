@@ -18,7 +18,7 @@
 #define UNPLUG_DEFAULT_PACKET 121
 
 static const char *const fault_names[CAP_FAULT_KINDS] = {
-    "loss", "burst", "bad_magic", "bad_flag", "seq_jump", "truncate", "stall", "unplug" };
+    "loss", "burst", "bad_magic", "bad_flag", "seq_jump", "truncate", "stall", "unplug", "replug" };
 
 const char *cap_fault_name(int kind) { return kind >= 0 && kind < CAP_FAULT_KINDS ? fault_names[kind] : "?"; }
 int cap_fault_parse(const char *name)
@@ -61,6 +61,8 @@ void cap_syn_fault(struct synth *y, struct sgen *g, int kind, uint32_t frame, ui
 int cap_syn_write(struct synth *y, struct usb_event *ev, int64_t t)
 {
     ev->busnum = CAP_BUS;
+    t += y->cfg->t0_us;
+    if (t > y->rep->t_end_us) y->rep->t_end_us = t;
     ev->ts_sec = y->cfg->start_sec + t / 1000000;
     ev->ts_usec = (int32_t)(t % 1000000);
     int rc = cap_pcap_write(y->w, ev);
@@ -161,7 +163,7 @@ static int check_config(const struct cap_synth_config *c, cap_frame_fn frames)
     else if (c->n_faults > CAP_SYNTH_MAX_FAULTS) bad = "n_faults";
     else if (c->serial && (strlen(c->serial) == 0 || strlen(c->serial) > 32)) bad = "serial (1..32 characters)";
     for (unsigned i = 0; !bad && i < c->n_faults; i++)
-        if (c->faults[i].kind >= CAP_FAULT_KINDS || c->faults[i].kind == CAP_FAULT_LOSS || c->faults[i].stream > 1)
+        if (c->faults[i].kind >= CAP_FAULT_KINDS || c->faults[i].kind == CAP_FAULT_LOSS || c->faults[i].kind == CAP_FAULT_REPLUG || c->faults[i].stream > 1)
             bad = "faults[] (kind or stream)";
     if (bad) {
         LOG_E("capture", "synth: bad config field %s", bad);

@@ -52,7 +52,7 @@ enum cap_model { CAP_MODEL_1414, CAP_MODEL_1473, CAP_MODEL_K4W };
 enum cap_stream { CAP_STREAM_DEPTH = 0, CAP_STREAM_VIDEO = 1 };
 enum cap_fault_kind {
     CAP_FAULT_LOSS, CAP_FAULT_BURST, CAP_FAULT_BAD_MAGIC, CAP_FAULT_BAD_FLAG, CAP_FAULT_SEQ_JUMP,
-    CAP_FAULT_TRUNCATE, CAP_FAULT_STALL, CAP_FAULT_UNPLUG, CAP_FAULT_KINDS
+    CAP_FAULT_TRUNCATE, CAP_FAULT_STALL, CAP_FAULT_UNPLUG, CAP_FAULT_REPLUG, CAP_FAULT_KINDS
 };
 
 /* One explicit fault. frame == CAP_SYNTH_RANDOM: a seeded random frame and packet (1..n-2).
@@ -79,6 +79,7 @@ struct cap_synth_config {
     uint64_t seed;
     double loss_rate;         /* independent loss probability per data packet, both streams */
     int unplug_status;        /* -ESHUTDOWN (default) or -ENODEV */
+    int64_t t0_us;            /* every record's time is start_sec + t0_us + its own offset (hot-plug segments) */
     unsigned n_faults;
     struct cap_fault_spec faults[CAP_SYNTH_MAX_FAULTS];
 };
@@ -92,7 +93,8 @@ struct cap_fault_event {
     uint64_t record;        /* 0-based pcap record index of the 'C' showing it */
     uint64_t urb_id;
     int32_t detail;         /* truncate: new length; seq_jump: the jump; stall: packets lost;
-                               bad_flag: the flag byte; unplug: the status; else 0 */
+                               bad_flag: the flag byte; unplug: the status; replug: the gap in ms;
+                               else 0 */
 };
 typedef void (*cap_fault_fn)(void *ctx, const struct cap_fault_event *e);
 
@@ -114,6 +116,8 @@ struct cap_synth_report {
     uint64_t records, control_pairs, faults;
     int unplugged;
     uint64_t unplug_record;
+    int64_t t_end_us;       /* time of the last record written, from start_sec (t0_us included) */
+    unsigned replugs;       /* hot-plug cycles written (cap_synth_hotplug_run) */
 };
 
 /* Real calibration of a model 1414 (values, source: cap_synth_ctl.c). */
@@ -131,6 +135,29 @@ void cap_synth_defaults(struct cap_synth_config *c);
 int cap_synth_run(const struct cap_synth_config *cfg, cap_frame_fn frames, void *frames_ctx,
                   struct cap_writer *w, cap_fault_fn on_fault, void *fault_ctx,
                   struct cap_synth_report *rep);
+/* Hot-plug cycles (cap_synth_hotplug.c). Cycle i: the device leaves at packet `packet` (0 = 121) of
+ * depth frame `frame` (-ESHUTDOWN/-ENODEV completions as for an unplug), then the capture shows a
+ * "left" hot-plug record for each device of the Kinect (docs/capture-format.md, "Hot-plug events"),
+ * `gap_ms` later a "returned" record for each, and then what a real replug shows: the enumeration
+ * descriptors again, the camera open commands, the stream starts and frames frame + 1, frame + 2...
+ * (the device restarts its sequence numbers and clock). Frames strictly increase over the cycles and
+ * the last one leaves at least one frame after it. Only cfg's loss rate and an unplug after the last
+ * cycle (a final departure: the device does not come back) combine with cycles; one Kinect. */
+#define CAP_HOTPLUG_MAX 1000
+#define CAP_HOTPLUG_GAP_MAX_MS 600000u
+struct cap_hotplug_cycle { uint32_t frame, packet, gap_ms; };
+struct cap_hotplug_plan {
+    unsigned n;
+    struct cap_hotplug_cycle c[CAP_HOTPLUG_MAX];
+};
+/* Checks the plan against cfg: 0, or -EINVAL with a message naming the cycle and the field. */
+int cap_hotplug_check(const struct cap_synth_config *cfg, const struct cap_hotplug_plan *plan);
+/* cap_synth_run in plan->n + 1 segments with the hot-plug records between them (plan->n == 0: the
+ * same as cap_synth_run). Fault events carry frame numbers of the whole capture; every cycle also
+ * reports a CAP_FAULT_REPLUG event (record = the "returned" record, detail = gap_ms). */
+int cap_synth_hotplug_run(const struct cap_synth_config *cfg, const struct cap_hotplug_plan *plan, cap_frame_fn frames,
+                          void *frames_ctx, struct cap_writer *w, cap_fault_fn on_fault, void *fault_ctx,
+                          struct cap_synth_report *rep);
 const char *cap_fault_name(int kind);
 int cap_fault_parse(const char *name); /* kind or -EINVAL */
 /* Packet geometry per stream. */

@@ -30,6 +30,9 @@ static void usage(FILE *f)
         "  --stall FRAME[:URBS]  depth endpoint stalls (-EPIPE) for URBS transfers (default 8)\n"
         "  --unplug FRAME[:PKT]  the device leaves at depth packet PKT (default 121) of FRAME\n"
         "  --unplug-status shutdown|nodev   completion status after the unplug (default shutdown)\n"
+        "  --replug FRAME[:GAP_MS]  the device leaves at depth packet 121 of FRAME and comes back GAP_MS\n"
+        "                        later (default 500; 1..600000), then streams frame FRAME+1 on (repeatable)\n"
+        "  --hotplug N           N such cycles spread evenly over the frames (gap --hotplug-gap MS, default 500)\n"
         "  --faults FILE         fault sidecar (default OUT.pcap.faults)\n"
         "  --force               overwrite an existing OUT.pcap\n");
 }
@@ -104,7 +107,7 @@ static int add_fault(struct cap_synth_config *c, int kind, int stream, uint32_t 
 
 enum { O_DEPTH = 256, O_BAYER, O_RGB, O_FRAMES, O_MODEL, O_SERIAL, O_KINECTS, O_SEED, O_LOSS, O_BURST,
        O_BADMAGIC, O_BADFLAG, O_SEQJUMP, O_TRUNC, O_STALL, O_UNPLUG, O_UNPLUGST, O_FAULTS, O_NODEPTH, O_NOVIDEO,
-       O_FORCE };
+       O_FORCE, O_REPLUG, O_HOTPLUG, O_HOTPLUG_GAP };
 
 int cmd_synth(int argc, char **argv)
 {
@@ -116,12 +119,17 @@ int cmd_synth(int argc, char **argv)
         { "seq-jump", 1, 0, O_SEQJUMP }, { "truncate", 1, 0, O_TRUNC }, { "stall", 1, 0, O_STALL },
         { "unplug", 1, 0, O_UNPLUG }, { "unplug-status", 1, 0, O_UNPLUGST }, { "faults", 1, 0, O_FAULTS },
         { "no-depth", 0, 0, O_NODEPTH }, { "no-video", 0, 0, O_NOVIDEO }, { "force", 0, 0, O_FORCE },
+        { "replug", 1, 0, O_REPLUG }, { "hotplug", 1, 0, O_HOTPLUG }, { "hotplug-gap", 1, 0, O_HOTPLUG_GAP },
         { "help", 0, 0, 'h' }, { 0, 0, 0, 0 } };
     struct cap_synth_config cfg;
     cap_synth_defaults(&cfg);
     const char *depth = NULL, *video = NULL, *faults_path = NULL;
     int rgb = 0, no_depth = 0, no_video = 0, force = 0;
     uint32_t frames = 0, counts[4] = { 0 }, v, a, b;
+    static struct cap_hotplug_plan plan;
+    uint32_t hotplug_n = 0, hotplug_gap = 500;
+    int have_gap = 0, bad_opt = 0;
+    plan.n = 0;
     int opt;
     optind = 1;
     while ((opt = getopt_long(argc, argv, "h", opts, NULL)) != -1) {
@@ -172,6 +180,31 @@ int cmd_synth(int argc, char **argv)
             else if (!strcmp(optarg, "nodev")) cfg.unplug_status = -ENODEV;
             else { fprintf(stderr, "avatarbox synth: --unplug-status: '%s' is not shutdown or nodev\n", optarg); rc = -EINVAL; }
             break;
+        case O_REPLUG:
+            a = 0; b = 500;
+            rc = parse_pair("--replug", optarg, ':', &a, &b);
+            if (!rc && (b < 1 || b > CAP_HOTPLUG_GAP_MAX_MS)) {
+                fprintf(stderr, "avatarbox synth: --replug %s: gap %u ms is out of range (1..%u ms)\n", optarg, b, CAP_HOTPLUG_GAP_MAX_MS);
+                rc = -EINVAL;
+            }
+            if (!rc && plan.n >= CAP_HOTPLUG_MAX) { fprintf(stderr, "avatarbox synth: more than %d --replug\n", CAP_HOTPLUG_MAX); rc = -EINVAL; }
+            if (!rc) plan.c[plan.n++] = (struct cap_hotplug_cycle){ a, 0, b };
+            break;
+        case O_HOTPLUG:
+            rc = parse_u32("--hotplug", optarg, &hotplug_n);
+            if (!rc && (hotplug_n < 1 || hotplug_n > CAP_HOTPLUG_MAX)) {
+                fprintf(stderr, "avatarbox synth: --hotplug %s: want 1..%d cycles\n", optarg, CAP_HOTPLUG_MAX);
+                rc = -EINVAL;
+            }
+            break;
+        case O_HOTPLUG_GAP:
+            rc = parse_u32("--hotplug-gap", optarg, &hotplug_gap);
+            if (!rc && (hotplug_gap < 1 || hotplug_gap > CAP_HOTPLUG_GAP_MAX_MS)) {
+                fprintf(stderr, "avatarbox synth: --hotplug-gap %s: want 1..%u ms\n", optarg, CAP_HOTPLUG_GAP_MAX_MS);
+                rc = -EINVAL;
+            }
+            have_gap = 1;
+            break;
         case O_FAULTS: faults_path = optarg; break;
         case O_NODEPTH: no_depth = 1; break;
         case O_NOVIDEO: no_video = 1; break;
@@ -206,6 +239,43 @@ int cmd_synth(int argc, char **argv)
     if (!frames) frames = (uint32_t)longest;
     cfg.depth_frames = no_depth ? 0 : frames;
     cfg.video_frames = no_video ? 0 : frames;
+    if (hotplug_n && plan.n) { fprintf(stderr, "avatarbox synth: --hotplug and --replug exclude each other\n"); rc = -EINVAL; bad_opt = 1; goto done; }
+    if (have_gap && !hotplug_n) { fprintf(stderr, "avatarbox synth: --hotplug-gap needs --hotplug N\n"); rc = -EINVAL; bad_opt = 1; goto done; }
+    if (hotplug_n) { /* cycle i leaves at frame (i + 1) * F / (N + 1): every segment keeps a frame or more */
+        if (no_depth || frames < 2 * hotplug_n + 1) {
+            fprintf(stderr, "avatarbox synth: --hotplug %u needs at least %u depth frames (2 per cycle + 1), the capture has %u\n",
+                    hotplug_n, 2 * hotplug_n + 1, no_depth ? 0 : frames);
+            rc = -EINVAL;
+            bad_opt = 1;
+            goto done;
+        }
+        for (uint32_t i = 0; i < hotplug_n; i++)
+            plan.c[i] = (struct cap_hotplug_cycle){ (uint32_t)((uint64_t)(i + 1) * frames / (hotplug_n + 1)), 0, hotplug_gap };
+        plan.n = hotplug_n;
+    }
+    for (unsigned i = 0; i < plan.n && !hotplug_n; i++) {
+        if (no_depth || plan.c[i].frame + 1 >= frames) {
+            fprintf(stderr, "avatarbox synth: --replug %u:%u: frame %u is beyond the capture's %u depth frames (the device must "
+                    "leave at frame 0..%u, before the last)\n", plan.c[i].frame, plan.c[i].gap_ms, plan.c[i].frame,
+                    no_depth ? 0 : frames, frames >= 2 ? frames - 2 : 0);
+            rc = -EINVAL;
+            bad_opt = 1;
+            goto done;
+        }
+        if (i && plan.c[i].frame <= plan.c[i - 1].frame) {
+            fprintf(stderr, "avatarbox synth: --replug %u: the frames of --replug must increase (previous %u)\n",
+                    plan.c[i].frame, plan.c[i - 1].frame);
+            rc = -EINVAL;
+            bad_opt = 1;
+            goto done;
+        }
+    }
+    if (plan.n && (counts[0] || counts[1] || counts[2] || counts[3])) {
+        fprintf(stderr, "avatarbox synth: --replug/--hotplug combine only with --loss, --seed and a final --unplug\n");
+        rc = -EINVAL;
+        bad_opt = 1;
+        goto done;
+    }
     static const int kinds[4] = { CAP_FAULT_BAD_MAGIC, CAP_FAULT_BAD_FLAG, CAP_FAULT_SEQ_JUMP, CAP_FAULT_TRUNCATE };
     for (int k = 0; k < 4 && !rc; k++)
         for (uint32_t i = 0; i < counts[k] && !rc; i++) {
@@ -222,7 +292,7 @@ int cmd_synth(int argc, char **argv)
     rc = cap_pcap_create_ex(out, 0, force ? 0 : CAP_PCAP_NO_CLOBBER, &w);
     struct cap_synth_report rep;
     if (!rc) {
-        rc = cap_synth_run(&cfg, cap_frame_seq_source, seqs, w, on_fault, &sc, &rep);
+        rc = cap_synth_hotplug_run(&cfg, &plan, cap_frame_seq_source, seqs, w, on_fault, &sc, &rep);
         if (rc) cap_pcap_discard(w);
         else rc = cap_pcap_finish(w);
     }
@@ -230,12 +300,13 @@ int cmd_synth(int argc, char **argv)
     if (!rc) rc = rc3;
     if (!rc)
         printf("%s: %llu records; depth %u frames (%llu packets, %llu lost), video %u frames (%llu packets, %llu lost); "
-               "%llu faults%s\n", out, (unsigned long long)rep.records, rep.s[0].frames_done,
+               "%llu faults%s", out, (unsigned long long)rep.records, rep.s[0].frames_done,
                (unsigned long long)rep.s[0].data_packets, (unsigned long long)rep.s[0].lost, rep.s[1].frames_done,
                (unsigned long long)rep.s[1].data_packets, (unsigned long long)rep.s[1].lost,
                (unsigned long long)rep.faults, rep.unplugged ? ", device unplugged" : "");
+    if (!rc) printf(rep.replugs ? "; %u hot-plug cycles\n" : "\n", rep.replugs);
 done:
     cap_frame_seq_close(seqs[0]);
     cap_frame_seq_close(seqs[1]);
-    return rc ? 1 : 0;
+    return bad_opt ? 2 : rc ? 1 : 0;
 }
