@@ -132,7 +132,7 @@ size_t kin_arena_bytes(const struct kin_settings *s, enum kin_mode_id depth_mode
     return n;
 }
 
-static void open_siblings(struct kin_dev *dev)
+void kin_open_siblings(struct kin_dev *dev)
 {
     struct kin_desc *d = &dev->desc;
     if (d->model == KIN_MODEL_1414 && d->has_motor) {
@@ -155,13 +155,13 @@ static void open_siblings(struct kin_dev *dev)
 /* Interface 0 of the camera. EBUSY means another process holds it: typically the previous instance,
  * still exiting after a kill (its usbfs file is closed last), or libfreenect. It is retried for up to
  * claim_busy_ms before giving up with a message that says how to find the holder. */
-static int claim_camera(struct kin_dev *dev)
+int kin_claim_camera(struct kin_dev *dev, unsigned busy_ms)
 {
     const struct usb_dev_info *in = &dev->desc.camera;
     uint32_t waited_ms = 0;
     for (;;) {
         int r = usb_claim(dev->cam, KIN_CAM_IFACE);
-        if (r != -EBUSY || waited_ms >= dev->set.claim_busy_ms) {
+        if (r != -EBUSY || waited_ms >= busy_ms) {
             if (r == -EBUSY)
                 LOG_E("kinect", "camera %03u/%03u: interface 0 still busy after %u ms: another process holds the Kinect "
                       "(a previous avatarbox not yet gone after an unclean exit, or a libfreenect program); "
@@ -209,13 +209,13 @@ int kin_open(struct usb_ctx *usb, const char *serial, int index, const struct ki
     r = usb_detach_kernel(dev->cam, KIN_CAM_IFACE); /* gspca_kinect */
     if (r < 0) goto fail;
     dev->kernel_detached = r == 1;
-    r = claim_camera(dev);
+    r = kin_claim_camera(dev, dev->set.claim_busy_ms);
     if (r) goto fail;
     if (dev->desc.model == KIN_MODEL_K4W) {
         r = usb_set_alt(dev->cam, KIN_CAM_IFACE, KIN_K4W_ALT); /* K4W streams on alternate setting 1 */
         if (r) { LOG_E("kinect", "K4W camera: alt setting 1: %s", usb_strerror(r)); goto fail; }
     }
-    if (dev->set.open_motor) open_siblings(dev);
+    if (dev->set.open_motor) kin_open_siblings(dev);
     r = kin_cam_fetch_calib(dev);
     if (r) goto fail;
     dev->cal_ok = 1;

@@ -63,6 +63,10 @@ int kin_write_regs(struct kin_dev *dev, const struct kin_regval *rv, unsigned n)
 /* Logs once why an isochronous submission failed; for -ENOMEM names the usbfs memory limit with
  * its current value and what the streams need. */
 void kin_explain_iso_error(const struct kin_dev *dev, const struct kin_strm *s, int err, const char *when);
+/* kin_dev.c: interface 0 of the camera, retrying EBUSY for up to busy_ms (0: once), the holder named
+ * in the message; the motor (1414) or audio device (1473, K4W) when it can be opened. */
+int kin_claim_camera(struct kin_dev *dev, unsigned busy_ms);
+void kin_open_siblings(struct kin_dev *dev);
 /* Publishes the stream's counters to kin_stats (the single writer of that triple buffer at the time). */
 void kin_publish_stats(struct kin_strm *s);
 #endif

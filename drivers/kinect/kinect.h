@@ -198,6 +198,15 @@ int kin_frame_wait(struct kin_dev *dev, int other_fd, int timeout_ms);
 /* Latest published counters (any one thread). */
 void kin_stats(struct kin_dev *dev, int stream, struct kin_stream_stats *out);
 int kin_dev_gone(const struct kin_dev *dev);
+/* Control thread, with no other thread in kin_poll: after the device left (kin_poll gave -ENODEV)
+ * or a stream died (kin_poll's error), opens the same Kinect again (same serial) once it is listed
+ * again and restarts the streams chosen at open, reusing every buffer of kin_open (no allocation in
+ * the driver; libusb's own listing/open may allocate on real hardware). One attempt, no sleeping:
+ * 0 = streaming again; -ENODEV = not back yet; -EBUSY = another process holds it (logged with how
+ * to find it); -ENOMEM = the usbfs memory limit refused the transfers (logged naming
+ * /sys/module/usbcore/parameters/usbfs_memory_mb); other -errno from the open sequence. After a
+ * failure the device stays closed and kin_reconnect may be called again (the caller backs off). */
+int kin_reconnect(struct kin_dev *dev);
 /* 0, or the -errno that killed a stream (see kin_poll). */
 int kin_dev_failed(const struct kin_dev *dev);
 /* While a tap records: reads the enumeration descriptors of the open camera/motor/audio devices

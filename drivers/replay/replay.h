@@ -9,7 +9,8 @@
  *   replay_answer.c answers control/bulk requests like the device (GM tag rewrite, 0x16 matching,
  *                   stream start registers, motor defaults, descriptors);
  *   replay_xfer.c   async transfers, the event loop, pacing and the stats file;
- *   replay_usb.c    the remaining libusb API (context, listing, handles, descriptors).
+ *   replay_usb.c    the remaining libusb API (context, listing, handles, descriptors);
+ *   replay_hotplug.c devices that leave and come back (hot-plug records of the capture).
  * Nothing is allocated after init except what a client asks for (libusb_alloc_transfer, and the
  * config-descriptor/device-list calls return static storage).
  * Limits (static tables; a capture beyond them is refused with a message naming the file):
@@ -184,4 +185,18 @@ void rp_write_stats(void);
 void rp_xfer_reset(void);
 void rp_signal(void);      /* makes event_fd readable */
 int rp_ms_errno_to_status(int err); /* -errno of a completion -> enum libusb_transfer_status */
+
+/* replay_hotplug.c, called with rp.lock held (docs/replay.md, "Hot-plug"). */
+#define RP_HP_MAX 4096     /* hot-plug records kept from a capture (more are warned and ignored) */
+void rp_hp_reset(void);
+/* Index pass 2: remembers e when it is a hot-plug record; returns its cap_hotplug_kind (0: not one). */
+int rp_hp_index(const struct usb_event *e, int64_t ts_us, uint32_t record);
+/* After rp_device_gone for the completion p: schedules the return of every device that left. */
+void rp_hp_left(const struct rp_pkt *p, uint64_t now);
+/* Brings back the devices whose return is due; lowers *wake (may be NULL) to the next one. */
+void rp_hp_tick(uint64_t now, uint64_t *wake);
+/* Handle generations: a handle opened before its device left stays dead after the return. */
+void rp_hp_opened(const struct libusb_device_handle *h);
+int rp_hp_stale(const struct libusb_device_handle *h);
+int rp_hp_write_stats(char *b, int n, int cap);
 #endif

@@ -264,6 +264,8 @@ static int scan(int fill)
                       rp.path, cap_pcap_record_index(rp.cap), RP_MAX_DEVS - 8, ev.busnum, ev.devnum);
             continue;
         }
+        if (fill && rp_hp_index(&ev, ts_us(&ev), (uint32_t)cap_pcap_record_index(rp.cap)) == CAP_HOTPLUG_RETURNED)
+            memset(gone_seen[d->idx], 0, sizeof gone_seen[d->idx]); /* its streams go on after the return */
         if (ev.xfer_type == USB_XFER_CONTROL) on_control(d, &ev, fill);
         else if (ev.xfer_type == USB_XFER_ISO) on_iso(d, &ev, fill, gone_seen[d->idx]);
         else on_bulk(d, &ev, fill);
@@ -292,6 +294,7 @@ int rp_index_load(void)
     }
     cap_pcap_set_lenient(rp.cap, 1); /* damage is warned by record and offset; the intact records replay */
     rp_guard_install();
+    rp_hp_reset();
     rp.n_devs = 0;
     keep_bytes = 0;
     keep_pool = keep_end = NULL;

@@ -161,6 +161,7 @@ ssize_t libusb_get_device_list(libusb_context *ctx, libusb_device ***list)
     if (!rp.loaded) { pthread_mutex_unlock(&rp.lock); return LIBUSB_ERROR_INVALID_PARAM; }
     static libusb_device *out[RP_MAX_DEVS + 1];
     int n = 0;
+    rp_hp_tick(avb_now_ns(), NULL); /* a device due back is listed again */
     for (int i = 0; rp.list[i]; i++) if (!rp.list[i]->gone) out[n++] = rp.list[i]; /* a device that left is unlisted */
     out[n] = NULL;
     *list = out;
@@ -273,11 +274,13 @@ int libusb_open(libusb_device *dev, libusb_device_handle **out)
 {
     pthread_mutex_lock(&rp.lock);
     int r = LIBUSB_ERROR_NO_MEM;
+    rp_hp_tick(avb_now_ns(), NULL);
     if (dev->gone) r = LIBUSB_ERROR_NO_DEVICE;
     else for (int i = 0; i < RP_MAX_HANDLES; i++)
         if (!rp.handles[i].used) {
             rp.handles[i] = (struct libusb_device_handle){ dev, 1, 0 };
             *out = &rp.handles[i];
+            rp_hp_opened(&rp.handles[i]);
             r = 0;
             break;
         }
@@ -304,7 +307,7 @@ void libusb_close(libusb_device_handle *h)
 {
     if (!h) return;
     pthread_mutex_lock(&rp.lock);
-    h->dev->claimed &= ~h->claimed;
+    if (!rp_hp_stale(h)) h->dev->claimed &= ~h->claimed; /* a dead handle's claims went with the device */
     h->used = 0;
     pthread_mutex_unlock(&rp.lock);
 }
@@ -313,7 +316,7 @@ libusb_device *libusb_get_device(libusb_device_handle *h) { return h->dev; }
 
 static int iface_ok(libusb_device_handle *h, int iface)
 {
-    if (h->dev->gone) return LIBUSB_ERROR_NO_DEVICE;
+    if (h->dev->gone || rp_hp_stale(h)) return LIBUSB_ERROR_NO_DEVICE;
     if (iface < 0 || iface >= h->dev->cfg.bNumInterfaces || iface >= RP_MAX_IFACES) return LIBUSB_ERROR_NOT_FOUND;
     return 0;
 }
@@ -352,7 +355,7 @@ int libusb_set_interface_alt_setting(libusb_device_handle *h, int iface, int alt
 static int dev_ok(libusb_device_handle *h)
 {
     pthread_mutex_lock(&rp.lock);
-    int r = h->dev->gone ? LIBUSB_ERROR_NO_DEVICE : 0;
+    int r = h->dev->gone || rp_hp_stale(h) ? LIBUSB_ERROR_NO_DEVICE : 0;
     pthread_mutex_unlock(&rp.lock);
     return r;
 }
@@ -398,7 +401,7 @@ int libusb_control_transfer(libusb_device_handle *h, uint8_t rt, uint8_t rq, uin
     if (!h || !h->used || (len && !data)) return LIBUSB_ERROR_INVALID_PARAM;
     uint8_t none[8] = { 0 };
     pthread_mutex_lock(&rp.lock);
-    int r = rp_answer_control(h->dev, s, data ? data : none);
+    int r = rp_hp_stale(h) ? LIBUSB_ERROR_NO_DEVICE : rp_answer_control(h->dev, s, data ? data : none);
     pthread_cond_broadcast(&rp.cond);
     pthread_mutex_unlock(&rp.lock);
     return r;
@@ -408,7 +411,7 @@ static int sync_bulk(libusb_device_handle *h, unsigned char ep, unsigned char *d
 {
     int tmp = 0;
     pthread_mutex_lock(&rp.lock);
-    int r = rp_answer_bulk(h->dev, ep, data, len, done ? done : &tmp);
+    int r = rp_hp_stale(h) ? LIBUSB_ERROR_NO_DEVICE : rp_answer_bulk(h->dev, ep, data, len, done ? done : &tmp);
     pthread_mutex_unlock(&rp.lock);
     return r;
 }
@@ -426,7 +429,7 @@ int libusb_get_string_descriptor_ascii(libusb_device_handle *h, uint8_t index, u
     pthread_mutex_lock(&rp.lock);
     struct libusb_device *d = h->dev;
     int r;
-    if (d->gone) r = LIBUSB_ERROR_NO_DEVICE;
+    if (d->gone || rp_hp_stale(h)) r = LIBUSB_ERROR_NO_DEVICE;
     else if (index == 0 || index >= RP_MAX_STRINGS || !d->str[index][0]) r = LIBUSB_ERROR_PIPE; /* stalls */
     else if (length < 1) r = LIBUSB_ERROR_INVALID_PARAM;
     else {

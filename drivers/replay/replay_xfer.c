@@ -236,10 +236,13 @@ static void stream_fill(struct libusb_device *d, struct rp_stream *s, uint64_t n
             if (due > s->last_due_ns) s->last_due_ns = due;
             if (put_packet(s, x, p)) { capture_shrank(s, p); continue; }
             s->pos++;
-            if ((p->urb_status == -ENODEV || p->urb_status == -ESHUTDOWN) && s->pos >= s->n) {
-                /* the last completion of the stream (the index stops there): what made it, then gone */
+            if ((p->urb_status == -ENODEV || p->urb_status == -ESHUTDOWN) &&
+                (s->pos >= s->n || s->pkt[s->pos].record != p->record)) {
+                /* the last packet of the completion showing the departure (the index keeps nothing
+                 * after it until a return): what made it, then gone */
                 complete(x, LIBUSB_TRANSFER_NO_DEVICE);
                 rp_device_gone(d);
+                rp_hp_left(p, now);
                 return;
             }
         }
@@ -260,6 +263,7 @@ static void check_timeouts(struct rp_queue *q, uint64_t now, uint64_t *wake)
 
 static void progress(uint64_t now, uint64_t *wake)
 {
+    rp_hp_tick(now, wake);
     for (int i = 0; i < rp.n_devs; i++)
         for (int k = 0; k < rp.devs[i].n_streams; k++) {
             stream_fill(&rp.devs[i], &rp.devs[i].streams[k], now, wake);
@@ -304,7 +308,7 @@ int libusb_submit_transfer(struct libusb_transfer *t)
     struct libusb_device *d = h->dev;
     int r = 0;
     if (x->state != X_IDLE) { r = LIBUSB_ERROR_BUSY; goto out; }
-    if (d->gone) { r = LIBUSB_ERROR_NO_DEVICE; goto out; }
+    if (d->gone || rp_hp_stale(h)) { r = LIBUSB_ERROR_NO_DEVICE; goto out; }
     x->dev = d;
     x->filled = 0;
     x->fill_off = 0;
@@ -505,6 +509,7 @@ void rp_write_stats(void)
     n = put(b, n, sizeof b, "stalls", rp.st.stalls);
     n = put(b, n, sizeof b, "no_device", rp.st.no_device);
     n = put(b, n, sizeof b, "timeouts", rp.st.timeouts);
+    n = rp_hp_write_stats(b, n, sizeof b);
     int fd = open(rp.stats_path, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
     if (fd < 0) { LOG_E("replay", "cannot write stats file %s (AVATARBOX_REPLAY_STATS): %s", rp.stats_path, strerror(errno)); return; }
     if (write(fd, b, (size_t)n) != n) LOG_E("replay", "short write to stats file %s", rp.stats_path);

@@ -35,6 +35,7 @@
 #define USB_MAX_DEVS 64
 #define USB_ISO_MAX_PKTS 128
 #define USB_ISO_MAX_XFERS 32
+#define USB_MAX_OPEN 16 /* device handles open at once (a fixed table: usb_open allocates nothing) */
 
 struct usb_ctx;
 struct usb_dev;
@@ -107,6 +108,10 @@ int usb_iso_start(struct usb_iso *iso);
 /* Cancels every transfer and handles events until all have called back (or timeout_ms passed:
  * -ETIMEDOUT, the stream must then not be restarted). */
 int usb_iso_stop(struct usb_iso *iso, int timeout_ms);
+/* Moves a stopped stream (nothing in flight, else -EBUSY) onto another handle of its device: the
+ * transfers and buffers made by usb_iso_init are kept (a reconnect after the device came back
+ * allocates nothing). 0 or -EBUSY. */
+int usb_iso_rebind(struct usb_iso *iso, struct usb_dev *dev);
 /* Transfers currently submitted (0 after a completed stop). */
 int usb_iso_in_flight(const struct usb_iso *iso);
 /* Releases backend objects of the stream (arena memory is the caller's). Stops it first. */

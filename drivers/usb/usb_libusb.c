@@ -27,7 +27,21 @@ struct usb_dev {
     struct usb_ctx *ctx;
     libusb_device_handle *h;
     struct usb_dev_info info;
+    _Atomic int used;
 };
+
+/* Handles come from a fixed table, so that closing and opening a device again (a reconnect after
+ * the Kinect came back) allocates nothing on our side. */
+static struct usb_dev dev_table[USB_MAX_OPEN];
+
+static struct usb_dev *dev_take(void)
+{
+    for (int i = 0; i < USB_MAX_OPEN; i++) {
+        int expected = 0;
+        if (atomic_compare_exchange_strong(&dev_table[i].used, &expected, 1)) return &dev_table[i];
+    }
+    return NULL;
+}
 
 struct usb_iso {
     struct usb_dev *dev;
@@ -180,13 +194,13 @@ int usb_list(struct usb_ctx *ctx, struct usb_dev_info *out, int max)
 int usb_open(struct usb_ctx *ctx, const struct usb_dev_info *info, struct usb_dev **out)
 {
     if (!ctx->list || info->handle < 0 || info->handle >= ctx->n_list) return -ENOENT;
-    struct usb_dev *d = calloc(1, sizeof *d);
-    if (!d) return -ENOMEM;
+    struct usb_dev *d = dev_take();
+    if (!d) { LOG_E("usb", "open %03u/%03u: more than %d devices open", info->bus, info->address, USB_MAX_OPEN); return -EMFILE; }
     int r = libusb_open(ctx->list[info->handle], &d->h);
     if (r < 0) {
         LOG_E("usb", "open %03u/%03u %04x:%04x: %s", info->bus, info->address, info->vid, info->pid,
               libusb_error_name(r));
-        free(d);
+        atomic_store(&d->used, 0);
         return usb_libusb_errno(r);
     }
     d->ctx = ctx;
@@ -199,7 +213,8 @@ void usb_close(struct usb_dev *dev)
 {
     if (!dev) return;
     libusb_close(dev->h);
-    free(dev);
+    dev->h = NULL;
+    atomic_store(&dev->used, 0);
 }
 
 const struct usb_dev_info *usb_dev_info(const struct usb_dev *dev) { return &dev->info; }
@@ -435,6 +450,15 @@ int usb_iso_stop(struct usb_iso *iso, int timeout_ms)
         }
         usb_handle_events(iso->dev->ctx, 50);
     }
+    return 0;
+}
+
+int usb_iso_rebind(struct usb_iso *iso, struct usb_dev *dev)
+{
+    if (atomic_load(&iso->in_flight)) return -EBUSY;
+    iso->dev = dev;
+    for (int k = 0; k < iso->cfg.n_xfers; k++)
+        if (iso->xf[k]) iso->xf[k]->dev_handle = dev->h;
     return 0;
 }
 

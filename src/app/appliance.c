@@ -1,6 +1,7 @@
 /* SPDX-License-Identifier: Apache-2.0 */
 #include "app/appliance.h"
 #include <errno.h>
+#include <poll.h>
 #include <pthread.h>
 #include <stdatomic.h>
 #include <stdio.h>
@@ -78,24 +79,96 @@ int avb_app_open(struct avb_app *app, const struct avb_settings *s, const struct
     return 0;
 }
 
+/* The event thread runs kin_poll until the device leaves or a stream dies: it stores why in
+ * `result` and then waits (no USB calls) until the processing thread has reconnected and clears it
+ * (event_resume), or the loop ends. So kin_reconnect never runs beside kin_poll. */
 struct event_thread {
     struct avb_app *app;
     _Atomic int stop;
     _Atomic int result;
+    pthread_mutex_t mu;
+    pthread_cond_t cv;
 };
 
 static void *event_main(void *arg)
 {
     struct event_thread *et = arg;
     while (!atomic_load_explicit(&et->stop, memory_order_acquire)) {
+        if (atomic_load(&et->result)) {
+            pthread_mutex_lock(&et->mu);
+            while (atomic_load(&et->result) && !atomic_load(&et->stop)) pthread_cond_wait(&et->cv, &et->mu);
+            pthread_mutex_unlock(&et->mu);
+            continue;
+        }
         int r = kin_poll(et->app->dev, POLL_MS);
         if (r == -ENODEV || (r && kin_dev_failed(et->app->dev))) {
             atomic_store(&et->result, r);
-            break;
+            continue;
         }
         if (r && r != -ETIMEDOUT) LOG_W(M, "USB events: %s", usb_strerror(r));
     }
     return NULL;
+}
+
+static void event_wake(struct event_thread *et, int stop)
+{
+    pthread_mutex_lock(&et->mu);
+    if (stop) atomic_store_explicit(&et->stop, 1, memory_order_release);
+    else atomic_store(&et->result, 0);
+    pthread_cond_broadcast(&et->cv);
+    pthread_mutex_unlock(&et->mu);
+}
+
+/* ---- sensor lost: the Kinect left mid-stream and the loop reconnects (kinect.reconnect_timeout_s) ---- */
+#define RECONNECT_FIRST_MS 20  /* the first retry after the departure; then doubled */
+#define RECONNECT_MAX_MS 400   /* the back-off limit: a Kinect listed again is opened within this */
+
+struct lost {
+    int on;
+    uint64_t t_lost_ns, t_try_ns, t_back_ns;
+    uint32_t backoff_ms, attempts;
+    int last_err, first_frame_pending;
+};
+
+static void lost_enter(struct avb_app *app, struct lost *l, int why, uint64_t now)
+{
+    *l = (struct lost){ .on = 1, .t_lost_ns = now, .t_try_ns = now, .backoff_ms = RECONNECT_FIRST_MS };
+    app->stats.lost++;
+    LOG_W(M, "sensor lost: %s; the box runs on and reopens the Kinect when it is back (for up to %d s)",
+          why == -ENODEV ? "the Kinect left" : usb_strerror(why), app->cfg->kinect.reconnect_timeout_s);
+    out_note_lost(app->out, 1);
+    if (app->wd) {
+        avb_wd_status(app->wd, "sensor lost: reconnecting");
+        avb_wd_grace(app->wd, (unsigned)app->cfg->kinect.reconnect_timeout_s + 10u);
+    }
+}
+
+/* One reconnect attempt when it is due: 1 = streaming again, 0 = not yet (next attempt scheduled). */
+static int lost_try(struct avb_app *app, struct lost *l, uint64_t now)
+{
+    if (now < l->t_try_ns) return 0;
+    l->attempts++;
+    app->stats.reconnect_attempts++;
+    int r = kin_reconnect(app->dev);
+    uint64_t t = avb_now_ns();
+    if (r == 0) {
+        l->on = 0;
+        l->t_back_ns = t;
+        l->first_frame_pending = 1;
+        app->stats.reconnects++;
+        LOG_I(M, "sensor back: the Kinect streams again %.3f s after it left (%u attempts)", (t - l->t_lost_ns) / 1e9,
+              l->attempts);
+        if (app->cfg->kinect.led != AVB_LED_KEEP) kin_set_led(app->dev, (enum kin_led)app->cfg->kinect.led);
+        out_note_lost(app->out, 0);
+        if (app->wd) { avb_wd_grace(app->wd, 0); avb_wd_status(app->wd, "sensor back: streaming"); }
+        return 1;
+    }
+    if (r != l->last_err && r != -ENODEV)
+        LOG_W(M, "sensor lost: reconnect attempt %u: %s; retrying", l->attempts, usb_strerror(r));
+    l->last_err = r;
+    l->t_try_ns = t + (uint64_t)l->backoff_ms * 1000000ull;
+    l->backoff_ms = l->backoff_ms * 2 > RECONNECT_MAX_MS ? RECONNECT_MAX_MS : l->backoff_ms * 2;
+    return 0;
 }
 
 static void note_latency(struct avb_app_stats *st, int s, uint64_t t0)
@@ -256,6 +329,9 @@ int avb_app_run(struct avb_app *app, const struct avb_app_hooks *hooks, int prin
     avb_arena_seal(&app->arena); /* from here on nothing may be carved */
     if ((r = out_start(app->out, app->rn)) != 0) { kin_stop_streams(app->dev); return r; }
     struct event_thread et = { .app = app };
+    pthread_mutex_init(&et.mu, NULL);
+    pthread_cond_init(&et.cv, NULL);
+    struct lost lost = { 0 };
     pthread_t th;
     if (!app->fifo && (r = pthread_create(&th, NULL, event_main, &et)) != 0) {
         kin_stop_streams(app->dev);
@@ -299,6 +375,13 @@ int avb_app_run(struct avb_app *app, const struct avb_app_hooks *hooks, int prin
         }
         uint64_t now = avb_now_ns();
         if (got) t_last_frame = now;
+        if (got && lost.first_frame_pending) {
+            lost.first_frame_pending = 0;
+            uint64_t ms = (now - lost.t_back_ns) / 1000000ull;
+            if (now - lost.t_lost_ns > st->lost_max_ns) st->lost_max_ns = now - lost.t_lost_ns;
+            LOG_I(M, "sensor back: first frame %llu ms after the reconnect, %.3f s after the Kinect left",
+                  (unsigned long long)ms, (now - lost.t_lost_ns) / 1e9);
+        }
         if (app->wd) {
             if (st->depth_frames + st->video_frames != wd_frames) {
                 wd_frames = st->depth_frames + st->video_frames;
@@ -313,7 +396,10 @@ int avb_app_run(struct avb_app *app, const struct avb_app_hooks *hooks, int prin
                             st->kin[0].frames_no_slot + st->kin[1].frames_no_slot + st->kin[0].frames_stale + st->kin[1].frames_stale);
             if (print_stats) {
                 char line[320];
-                avb_app_format_stats(st, &prev, (now - t_start) / 1e9, interval / 1e9, line, sizeof line);
+                int kl = avb_app_format_stats(st, &prev, (now - t_start) / 1e9, interval / 1e9, line, sizeof line);
+                if (lost.on && kl > 0 && kl < (int)sizeof line)
+                    snprintf(line + kl, sizeof line - (size_t)kl, " | sensor lost for %.1f s, %u reconnect attempts",
+                             (now - lost.t_lost_ns) / 1e9, lost.attempts);
                 LOG_I(M, "%s", line);
                 if (app->wd) avb_wd_status(app->wd, line);
                 if (app->last && st->faces_frames != prev.faces_frames) {
@@ -333,14 +419,33 @@ int avb_app_run(struct avb_app *app, const struct avb_app_hooks *hooks, int prin
             t_next_stats += interval;
         }
         if (app->max_frames && st->depth_frames >= app->max_frames) { app->end = AVB_END_FRAMES; break; }
-        if (atomic_load(&et.result) == -ENODEV) {
+        int why = atomic_load(&et.result);
+        if (why && !lost.on && app->cfg->kinect.reconnect_timeout_s > 0 && !app->fifo) lost_enter(app, &lost, why, now);
+        if (lost.on) {
+            if (lost_try(app, &lost, now)) { event_wake(&et, 0); t_last_frame = avb_now_ns(); continue; }
+            uint64_t limit = (uint64_t)app->cfg->kinect.reconnect_timeout_s * 1000000000ull;
+            if (now - lost.t_lost_ns >= limit) {
+                result = -ENODEV;
+                app->end = AVB_END_GONE;
+                LOG_E(M, "sensor lost: the Kinect did not come back within %d s (kinect.reconnect_timeout_s; %u attempts, "
+                      "the last: %s)", app->cfg->kinect.reconnect_timeout_s, lost.attempts, usb_strerror(lost.last_err));
+                break;
+            }
+            uint64_t until = lost.t_try_ns < lost.t_lost_ns + limit ? lost.t_try_ns : lost.t_lost_ns + limit;
+            if (interval && t_next_stats < until) until = t_next_stats;
+            struct pollfd pf = { avb_sig_fd(), POLLIN, 0 };
+            int ms = until > now ? (int)((until - now + 999999ull) / 1000000ull) : 0;
+            if (ms > 0) poll(&pf, 1, ms); /* a stop request wakes it at once */
+            continue;
+        }
+        if (why == -ENODEV) {
             result = -ENODEV;
             app->end = AVB_END_GONE;
             LOG_W(M, "the Kinect left");
             break;
         }
-        if (atomic_load(&et.result)) {
-            result = atomic_load(&et.result);
+        if (why) {
+            result = why;
             LOG_E(M, "the Kinect's streams stopped: %s", usb_strerror(result));
             break;
         }
@@ -351,8 +456,10 @@ int avb_app_run(struct avb_app *app, const struct avb_app_hooks *hooks, int prin
         }
         if (!got && !app->fifo) wait_for_frame(app, now, t_last_frame, interval ? t_next_stats : 0);
     }
-    atomic_store_explicit(&et.stop, 1, memory_order_release);
+    event_wake(&et, 1);
     if (!app->fifo) pthread_join(th, NULL);
+    pthread_cond_destroy(&et.cv);
+    pthread_mutex_destroy(&et.mu);
     out_stop(app->out);
     if (!kin_dev_gone(app->dev)) kin_stop_streams(app->dev);
     kin_stats(app->dev, 0, &st->kin[0]);

@@ -9,7 +9,16 @@
  * avb_app_open, sealed before streaming starts, so nothing is allocated while frames flow.
  * The loop ends on SIGINT/SIGTERM, after max_frames depth frames, when the device leaves, or when no
  * frame has arrived for idle_ms (replays end that way); app->end says which. With app->wd set, every
- * processed frame feeds the health gate (core/watchdog.h) and each pass of the loop ticks it. */
+ * processed frame feeds the health gate (core/watchdog.h) and each pass of the loop ticks it.
+ * Sensor lost (kinect.reconnect_timeout_s > 0, not in fifo mode): when the Kinect leaves mid-stream
+ * (or a stream dies: every transfer refused, e.g. ENOMEM of the usbfs limit) the loop keeps running:
+ * every output says "sensor lost" (out_note_lost), the statistics line says for how long, the
+ * health gate is no longer fed (no WATCHDOG=1; WATCHDOG_USEC is extended to the reconnect timeout
+ * + 10 s so systemd waits), and kin_reconnect is tried at once, then after 20, 40 ... ms (at most
+ * every RECONNECT_MAX_MS = 400 ms), so a Kinect listed again streams within about half a second.
+ * Every buffer of the first open is reused: nothing is allocated (the arena stays sealed). A Kinect
+ * not back within reconnect_timeout_s ends the loop with AVB_END_GONE (exit status 3); the idle
+ * timeout does not apply while the sensor is lost. */
 #ifndef AVB_APPLIANCE_H
 #define AVB_APPLIANCE_H
 #include <stdint.h>
@@ -51,6 +60,8 @@ struct avb_app_stats {
     uint32_t blend_frames;                   /* frames the blendshape meshes were evaluated */
     uint64_t blend_sum_ns, blend_max_ns;
     uint32_t waits;                          /* times the processing thread blocked for a frame */
+    uint32_t lost, reconnects, reconnect_attempts; /* the Kinect left / was reopened / attempts made */
+    uint64_t lost_max_ns;                    /* longest departure: left -> first frame after the reconnect */
 };
 
 /* Why avb_app_run returned (cmd_run maps it to the exit status). */

@@ -32,6 +32,7 @@ const struct avb_cfg_key avb_kinect_cfg_keys[] = {
     AVB_CFG_INT(KS, frame_slots, 2, 16, "4", "frame buffers per stream, carved from the arena at start"),
     AVB_CFG_ENUM(KS, damaged_frames, damaged_modes, NULL, "mark", "frames with lost packets: deliver them with the lost rows marked \"no reading\" (mark), or drop them"),
     AVB_CFG_ENUM(KS, led, led_names, led_codes, "green", "LED state while running (keep = do not touch it)"),
+    AVB_CFG_INT(KS, reconnect_timeout_s, 0, 86400, "60", "after the Kinect left mid-stream: keep running (\"sensor lost\" on every output) and reopen it when it is back, for at most this many seconds, then exit with status 3; 0 = exit 3 at once"),
     { 0 },
 };
 #undef KS

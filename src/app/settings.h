@@ -42,6 +42,7 @@ struct avb_kinect_settings {
     int frame_slots;          /* frame buffers per stream */
     int damaged_frames;       /* enum avb_damaged_frames */
     int led;                  /* SET_LED code or AVB_LED_KEEP */
+    int reconnect_timeout_s;  /* after the Kinect left: reopen it for this long, then give up (exit 3); 0 = give up at once */
 };
 
 /* [run] */

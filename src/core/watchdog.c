@@ -116,6 +116,13 @@ int avb_wd_tick(struct avb_wd *wd, uint64_t now_ns)
     return 1;
 }
 
+void avb_wd_grace(struct avb_wd *wd, unsigned grace_s)
+{
+    if (!wd->sdn.watchdog_ns) return;
+    unsigned long long usec = grace_s ? (unsigned long long)grace_s * 1000000ull : wd->sdn.watchdog_ns / 1000ull;
+    avb_sdn_sendf(&wd->sdn, "WATCHDOG_USEC=%llu", usec);
+}
+
 void avb_wd_status(struct avb_wd *wd, const char *text)
 {
     avb_sdn_sendf(&wd->sdn, "STATUS=%s", text);

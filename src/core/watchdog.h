@@ -65,6 +65,12 @@ static inline void avb_wd_feed(struct avb_wd *wd, enum avb_wd_source src, uint64
 }
 /* Returns 1 while healthy, 0 otherwise (see the top comment). */
 int avb_wd_tick(struct avb_wd *wd, uint64_t now_ns);
+/* While the sensor is away and the box reconnects (the Kinect left): grace_s > 0 sends
+ * WATCHDOG_USEC=grace_s x 10^6 (systemd >= 236 restarts its timer with that timeout), so the
+ * service is not killed while it waits, with no ping (the frames stopped); grace_s = 0 restores the
+ * environment's WATCHDOG_USEC (on the reconnect; the pings resume with the frames). A no-op
+ * without a service watchdog. */
+void avb_wd_grace(struct avb_wd *wd, unsigned grace_s);
 /* STATUS=<text> (one line, for `systemctl status`); a no-op without a manager. */
 void avb_wd_status(struct avb_wd *wd, const char *text);
 /* STOPPING=1 with a final STATUS=<why>, hardware watchdog disarmed and closed. */

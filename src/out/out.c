@@ -36,7 +36,7 @@ struct out {
     struct proto_enc enc;
     uint8_t tx[PROTO_MAX_WIRE];
     size_t tx_len, tx_off;
-    int tx_kind, fresh, status_due;
+    int tx_kind, tx_lost, fresh, status_due;
     uint64_t next_reopen_ns;
     /* the newest frame */
     struct out_frame cur;
@@ -44,6 +44,8 @@ struct out {
     uint64_t last_seq, last_result_ns;
     /* status */
     _Atomic uint32_t sensor_frames, sensor_dropped;
+    _Atomic int sensor_lost;                 /* out_note_lost */
+    int lost_seen;                           /* output thread: the state last acted on */
     uint64_t next_status_ns;
     uint32_t mark_results, mark_dropped, mark_link, mark_udp;
     struct proto_status status;
@@ -192,6 +194,7 @@ int out_open(const struct out_settings *s, struct avb_arena *a, struct out **out
     atomic_init(&o->stop, 0);
     atomic_init(&o->sensor_frames, 0);
     atomic_init(&o->sensor_dropped, 0);
+    atomic_init(&o->sensor_lost, 0);
     const char *port = board_or(o->serial.port, BOARD_UART_PATH);
     if (port[0]) {
         int r = check_budget(&o->serial, o->max_faces);
@@ -271,7 +274,7 @@ static void on_result(struct out *o, const struct rn_result *res, uint64_t now)
 static uint16_t faults_now(struct out *o, uint32_t dropped)
 {
     uint16_t f = 0;
-    if (o->status.sensor == PROTO_SENSOR_STALLED) f |= PROTO_FAULT_SENSOR;
+    if (o->status.sensor == PROTO_SENSOR_STALLED || o->status.sensor == PROTO_SENSOR_LOST) f |= PROTO_FAULT_SENSOR;
     if (dropped != o->mark_dropped) f |= PROTO_FAULT_BEHIND;
     if (o->c.link_dropped != o->mark_link) f |= PROTO_FAULT_LINK;
     if (o->gpio_failed || o->c.gpio_errors) f |= PROTO_FAULT_GPIO;
@@ -292,6 +295,7 @@ static void status_tick(struct out *o, uint64_t now)
     s->link_dropped = o->c.link_dropped;
     if (!o->last_result_ns) s->sensor = now - o->t_start_ns > 3000 * NS_PER_MS ? PROTO_SENSOR_STALLED : PROTO_SENSOR_STARTING;
     else s->sensor = now - o->last_result_ns > 1000 * NS_PER_MS ? PROTO_SENSOR_STALLED : PROTO_SENSOR_STREAMING;
+    if (o->lost_seen) s->sensor = PROTO_SENSOR_LOST;
     s->faults = faults_now(o, dropped);
     s->uptime_s = (uint32_t)((now - o->t_start_ns) / 1000000000ull);
     o->mark_results = o->c.results;
@@ -299,6 +303,11 @@ static void status_tick(struct out *o, uint64_t now)
     o->mark_link = o->c.link_dropped;
     o->mark_udp = o->c.udp_errors;
     if (o->ser_on && o->ser.fd >= 0) o->status_due = 1;
+    if (o->lost_seen && (o->vmc_on || o->ifm_on)) { /* no results while lost: the avatar relaxes */
+        o->cur.n = 0;
+        o->cur.t_ns = now;
+        send_udp(o);
+    }
     o->next_status_ns += OUT_STATUS_MS * NS_PER_MS;
     if (o->next_status_ns <= now) o->next_status_ns = now + OUT_STATUS_MS * NS_PER_MS;
 }
@@ -336,12 +345,13 @@ static void serial_tick(struct out *o, uint64_t now)
             o->c.bytes += (uint64_t)n;
             if (o->tx_off < o->tx_len) return;     /* the line is full: go on at the next tick */
             if (o->tx_kind == TX_FACES) o->c.faces_sent++;
-            else if (o->tx_kind == TX_STATUS) o->c.status_sent++;
+            else if (o->tx_kind == TX_STATUS) { o->c.status_sent++; o->c.lost_status += o->tx_lost; }
             o->tx_len = o->tx_off = 0;
         }
         if (o->status_due) {
             o->tx_len = proto_enc_status(&o->enc, t_us_of(now), &o->status, o->tx);
             o->tx_kind = TX_STATUS;
+            o->tx_lost = o->status.sensor == PROTO_SENSOR_LOST;
             o->status_due = 0;
         } else if (o->fresh) {
             o->tx_len = proto_enc_faces(&o->enc, t_us_of(o->cur.t_ns), o->cur.face, o->cur.n, o->tx);
@@ -377,6 +387,12 @@ static void *out_main(void *arg)
         uint64_t now = avb_now_ns();
         const struct rn_result *res = rn_result_acquire(o->rn);
         if (res) on_result(o, res, now);
+        int lost = atomic_load_explicit(&o->sensor_lost, memory_order_relaxed);
+        if (lost != o->lost_seen) { /* say it at once, not at the next second */
+            o->lost_seen = lost;
+            o->next_status_ns = now;
+            if (lost && o->gpio_h) gpio_put(o, L_FACE, 0);
+        }
         status_tick(o, now);
         if (o->ser_on) serial_tick(o, now);
         gpio_tick(o, now);
@@ -405,6 +421,11 @@ void out_note_sensor(struct out *o, uint32_t frames, uint32_t dropped)
     if (!o) return;
     atomic_store_explicit(&o->sensor_frames, frames, memory_order_relaxed);
     atomic_store_explicit(&o->sensor_dropped, dropped, memory_order_relaxed);
+}
+
+void out_note_lost(struct out *o, int lost)
+{
+    if (o) atomic_store_explicit(&o->sensor_lost, lost ? 1 : 0, memory_order_relaxed);
 }
 
 void out_get_counts(const struct out *o, struct out_counts *c)

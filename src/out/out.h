@@ -6,6 +6,7 @@
  *   struct out *o; out_open(&os, &arena, &o);       (init: checks, opens, carves; may allocate)
  *   out_start(o, rn);                                (after the arena is sealed: starts the thread)
  *   out_note_sensor(o, frames, dropped);             (processing thread, any time: atomics)
+ *   out_note_lost(o, 1) ... out_note_lost(o, 0);     (processing thread: the Kinect left / is back)
  *   out_stop(o);                                     (joins the thread, closes, logs the totals)
  *
  * The output thread wakes every OUT_TICK_US, takes the runner's newest result with
@@ -21,6 +22,12 @@
  *    gpio.strobe_us per processed frame: rising edges = frames), heartbeat (1 Hz square wave,
  *    5 Hz while a fault bit is set, still when the thread hangs).
  *  - UDP: VMC bundles and iFacialMocap text of the first face (vmc.h) per processed frame.
+ * Sensor lost (out_note_lost, from the Kinect leaving until the reconnect): a status frame with
+ * sensor = PROTO_SENSOR_LOST and PROTO_FAULT_SENSOR goes out at once and then every second (no
+ * faces frames: no results come); the face-present line goes low and the heartbeat blinks at
+ * 5 Hz (the fault bit); VMC and iFacialMocap get the no-face datagrams (tracking 0, every weight 0)
+ * once a second, so the avatar relaxes instead of freezing. out_note_lost(o, 0) ends it: the next
+ * status frame says streaming again.
  * The line budget is checked at out_open: a configuration whose frames cannot fit the baud rate at
  * serial.fps is refused with a message naming the settings to change.
  * Memory: struct out and its buffers come from the arena at out_open; the thread allocates nothing.
@@ -65,6 +72,7 @@ struct out_counts {
     uint32_t reopens, write_errors;
     uint32_t udp_sent, udp_errors;
     uint32_t strobes, gpio_errors;
+    uint32_t lost_status;                /* status frames sent saying sensor lost */
     uint64_t bytes;
 };
 
@@ -83,6 +91,7 @@ int out_open(const struct out_settings *s, struct avb_arena *a, struct out **out
 /* NULL-safe: without an output configured nothing is started. */
 int out_start(struct out *o, struct rn *rn);
 void out_note_sensor(struct out *o, uint32_t frames, uint32_t dropped);
+void out_note_lost(struct out *o, int lost);
 void out_stop(struct out *o);
 /* Totals so far (exact after out_stop). */
 void out_get_counts(const struct out *o, struct out_counts *c);

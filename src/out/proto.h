@@ -56,10 +56,12 @@ enum {
 #define PROTO_OCCLUDED_POINTS 6
 
 /* Sensor states of the status frame. */
-enum { PROTO_SENSOR_STARTING = 0, PROTO_SENSOR_STREAMING = 1, PROTO_SENSOR_STALLED = 2, PROTO_SENSOR_GONE = 3 };
+/* LOST: the Kinect left mid-stream; the box runs on, reconnects when it is back (then STREAMING again). */
+enum { PROTO_SENSOR_STARTING = 0, PROTO_SENSOR_STREAMING = 1, PROTO_SENSOR_STALLED = 2, PROTO_SENSOR_GONE = 3,
+       PROTO_SENSOR_LOST = 4 };
 /* Fault bits of the status frame. */
 enum {
-    PROTO_FAULT_SENSOR = 0x0001,   /* no camera frame for more than a second, or the Kinect left */
+    PROTO_FAULT_SENSOR = 0x0001,   /* no camera frame for more than a second, or the Kinect left (lost or gone) */
     PROTO_FAULT_BEHIND = 0x0002,   /* the loop dropped camera frames in the last second */
     PROTO_FAULT_LINK = 0x0004,     /* this link dropped frames in the last second (receiver not reading) */
     PROTO_FAULT_GPIO = 0x0008,     /* the GPIO lines could not be driven */
