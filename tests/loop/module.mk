@@ -21,3 +21,13 @@ EXTRA_TEST += $(B)/test-data/loop4-150.pcap
 TESTS += test_loop_alloc4
 test_loop_alloc4_SRCS := tests/loop/test_loop_alloc4.c tests/support/alloc_count.c
 test_loop_alloc4_DEPS := app
+
+# The Kinect leaving and coming back 6 times: the loop reconnects with no allocation.
+$(B)/test-data/hotplug-6x.pcap: $(B)/default-scene/INDEX.txt | $(B)/avatarbox
+	@mkdir -p $(@D)
+	$(B)/avatarbox synth --force $@.tmp --depth $(B)/default-scene --rgb $(B)/default-scene --frames 70 --hotplug 6 --hotplug-gap 150 --faults /dev/null
+	mv $@.tmp $@
+EXTRA_TEST += $(B)/test-data/hotplug-6x.pcap
+TESTS += test_loop_hotplug
+test_loop_hotplug_SRCS := tests/loop/test_loop_hotplug.c tests/support/alloc_count.c
+test_loop_hotplug_DEPS := app
