@@ -138,6 +138,7 @@ static void lost_enter(struct avb_app *app, struct lost *l, int why, uint64_t no
           why == -ENODEV ? "the Kinect left" : usb_strerror(why), app->cfg->kinect.reconnect_timeout_s);
     out_note_lost(app->out, 1);
     if (app->wd) {
+        avb_wd_feed(app->wd, AVB_WD_FRAMES, 0); /* unhealthy now, not a window later: no ping while away */
         avb_wd_status(app->wd, "sensor lost: reconnecting");
         avb_wd_grace(app->wd, (unsigned)app->cfg->kinect.reconnect_timeout_s + 10u);
     }

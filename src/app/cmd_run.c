@@ -40,7 +40,8 @@ static void usage(FILE *f)
         "Under systemd (Type=notify) it sends READY=1 at the first frame and WATCHDOG=1 while frames flow.\n"
         "Exit status: 0 stopped by SIGTERM/SIGINT, --frames reached or the replay ended; 1 failed to start\n"
         "or to run (a live Kinect that sent no frame for run.idle_timeout_ms too); 2 usage or settings\n"
-        "error; 3 sensor lost (the Kinect left).\n");
+        "error; 3 sensor lost (the Kinect left and was not back within kinect.reconnect_timeout_s; while\n"
+        "it is away the box runs on, says \"sensor lost\" on every output and reopens it when it is back).\n");
 }
 
 /* The exit status for a supervisor (README, "Exit statuses"; board/common/avatarbox.service restarts
@@ -49,7 +50,11 @@ static void usage(FILE *f)
 #define RUN_EXIT_SENSOR_LOST 3
 static int exit_status(const struct avb_app *app, const struct avb_settings *s, int r, const char **why)
 {
-    if (r == -ENODEV || (!r && app->end == AVB_END_GONE)) { *why = "sensor lost: the Kinect left"; return RUN_EXIT_SENSOR_LOST; }
+    if (r == -ENODEV || (!r && app->end == AVB_END_GONE)) {
+        *why = s->kinect.reconnect_timeout_s > 0 ? "sensor lost: the Kinect left and did not come back within "
+                                                    "kinect.reconnect_timeout_s" : "sensor lost: the Kinect left";
+        return RUN_EXIT_SENSOR_LOST;
+    }
     if (r) { *why = "failed"; return RUN_EXIT_FAILED; }
     if (app->end == AVB_END_IDLE && s->run.source == AVB_SOURCE_KINECT) {
         *why = "failed: the Kinect stopped sending frames"; /* still there: a restart may bring it back */

@@ -2,7 +2,8 @@
 # SPDX-License-Identifier: Apache-2.0
 # test_run_exit.sh — exit statuses of `avatarbox run` for a supervisor (README "Exit statuses"):
 # 0 for the end of a replay, --frames reached and SIGTERM; 3 (sensor lost) when the Kinect leaves
-# mid-stream (a synthesised capture with an unplug); 1 for a start that fails and for a live Kinect
+# mid-stream (a synthesised capture with an unplug) and does not come back (at once with
+# kinect.reconnect_timeout_s = 0, after it otherwise: the capture ends while it is away); 1 for a start that fails and for a live Kinect
 # that stops sending frames (the shim preloaded by hand, so the app believes it is a real device);
 # 2 for usage and settings errors. Prints ok/not ok/skip lines.
 B=${B:-build}
@@ -33,7 +34,11 @@ expect() {
 }
 expect run_exit_replay_end_0 0 "exit status 0: the replay ended" -- "$bin" run --capture "$tmp/ok.pcap" $quick
 expect run_exit_frames_0 0 "exit status 0: frame count reached" -- "$bin" run --capture "$tmp/ok.pcap" $quick --frames 5
-expect run_exit_device_left_3 3 "exit status 3: sensor lost: the Kinect left" -- "$bin" run --capture "$tmp/unplug.pcap" $quick
+expect run_exit_device_left_3 3 "exit status 3: sensor lost: the Kinect left" -- "$bin" run --capture "$tmp/unplug.pcap" $quick \
+    --set kinect.reconnect_timeout_s=0
+# hot-plug recovery on, but the capture ends while the device is away: gone for good after the timeout
+expect run_exit_device_not_back_3 3 "did not come back within 1 s" -- "$bin" run --capture "$tmp/unplug.pcap" $quick \
+    --set kinect.reconnect_timeout_s=1
 # a "live" Kinect that goes quiet: the shim under a run with source = kinect
 expect run_exit_live_kinect_silent_1 1 "exit status 1: failed: the Kinect stopped sending frames" -- \
     env LD_PRELOAD="$shim" AVATARBOX_REPLAY="$tmp/ok.pcap" "$bin" run --kinect $quick

@@ -157,8 +157,8 @@ static int avatar_render(struct avatar *av, const struct dopts *o, const struct 
 
 static const char *sensor_name(int s)
 {
-    static const char *const n[] = { "starting", "streaming", "stalled", "gone" };
-    return s >= 0 && s < 4 ? n[s] : "?";
+    static const char *const n[] = { "starting", "streaming", "stalled", "gone", "lost" };
+    return s >= 0 && s < 5 ? n[s] : "?";
 }
 
 static void dump_msg(const struct proto_msg *m)
