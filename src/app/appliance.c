@@ -455,6 +455,13 @@ int avb_app_run(struct avb_app *app, const struct avb_app_hooks *hooks, int prin
             LOG_I(M, "no frame for %d ms: end of input", app->idle_ms);
             break;
         }
+        if (!got && !app->fifo && kin_dev_gone(app->dev)) {
+            /* the event thread is still stopping the streams of the departed device (a few ms):
+             * kin_frame_wait would return at once, so nap until it reports */
+            struct pollfd pf = { avb_sig_fd(), POLLIN, 0 };
+            poll(&pf, 1, 1);
+            continue;
+        }
         if (!got && !app->fifo) wait_for_frame(app, now, t_last_frame, interval ? t_next_stats : 0);
     }
     event_wake(&et, 1);

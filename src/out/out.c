@@ -392,6 +392,7 @@ static void *out_main(void *arg)
             o->lost_seen = lost;
             o->next_status_ns = now;
             if (lost && o->gpio_h) gpio_put(o, L_FACE, 0);
+            if (!lost) o->last_result_ns = now; /* back: streaming, its first frame is on the way */
         }
         status_tick(o, now);
         if (o->ser_on) serial_tick(o, now);
