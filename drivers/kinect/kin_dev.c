@@ -162,7 +162,11 @@ int kin_claim_camera(struct kin_dev *dev, unsigned busy_ms)
     for (;;) {
         int r = usb_claim(dev->cam, KIN_CAM_IFACE);
         if (r != -EBUSY || waited_ms >= busy_ms) {
-            if (r == -EBUSY)
+            if (r == -EBUSY && !busy_ms)
+                LOG_E("kinect", "camera %03u/%03u: interface 0 busy: another process holds the Kinect (a previous "
+                      "avatarbox not yet gone after an unclean exit, or a libfreenect program); find it with: fuser -v "
+                      "/dev/bus/usb/%03u/%03u", in->bus, in->address, in->bus, in->address);
+            else if (r == -EBUSY)
                 LOG_E("kinect", "camera %03u/%03u: interface 0 still busy after %u ms: another process holds the Kinect "
                       "(a previous avatarbox not yet gone after an unclean exit, or a libfreenect program); "
                       "find it with: fuser -v /dev/bus/usb/%03u/%03u", in->bus, in->address, waited_ms, in->bus,

@@ -199,4 +199,9 @@ void rp_hp_tick(uint64_t now, uint64_t *wake);
 void rp_hp_opened(const struct libusb_device_handle *h);
 int rp_hp_stale(const struct libusb_device_handle *h);
 int rp_hp_write_stats(char *b, int n, int cap);
+/* AVATARBOX_REPLAY_REOPEN (docs/replay.md): 0 or -EINVAL (logged); the faults of the reopen after a
+ * return: LIBUSB_ERROR_BUSY for a claim, NO_MEM / IO for an iso submit, or 0. */
+int rp_hp_parse_env(void);
+int rp_hp_claim_fault(const struct libusb_device *d);
+int rp_hp_submit_fault(const struct libusb_device *d);
 #endif

@@ -13,9 +13,14 @@
  * again as a fresh device: claims and alternate settings cleared, handles opened before the
  * departure stay dead (a generation per device, one per handle), and its streams continue at the
  * first packet recorded after the "returned" record, delivered once a new open starts them.
+ * AVATARBOX_REPLAY_REOPEN=busy:N,nomem:N,submit:N (read at libusb_init) makes the reopen after
+ * every return of a camera fail the way a real one can: its first N interface claims
+ * LIBUSB_ERROR_BUSY (a previous process still holds it), then its first N iso submits
+ * LIBUSB_ERROR_NO_MEM (the usbfs memory limit), then N more LIBUSB_ERROR_IO.
  * All state is static (no allocation); called with rp.lock held. */
 #include <errno.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include "replay/replay.h"
 #include "core/log.h"
@@ -34,6 +39,45 @@ static uint32_t ret_record[RP_MAX_DEVS];   /* the "returned" record the device c
 static uint32_t dev_gen[RP_MAX_DEVS];
 static uint32_t h_gen[RP_MAX_HANDLES];
 static uint64_t n_left, n_returned;
+/* AVATARBOX_REPLAY_REOPEN faults, armed again at every return of a camera */
+static unsigned cfg_busy, cfg_nomem, cfg_io, left_busy, left_nomem, left_io;
+
+int rp_hp_parse_env(void)
+{
+    cfg_busy = cfg_nomem = cfg_io = left_busy = left_nomem = left_io = 0;
+    const char *e = getenv("AVATARBOX_REPLAY_REOPEN");
+    if (!e || !*e) return 0;
+    char buf[128];
+    snprintf(buf, sizeof buf, "%s", e);
+    for (char *save = NULL, *t = strtok_r(buf, ",", &save); t; t = strtok_r(NULL, ",", &save)) {
+        char *c = strchr(t, ':'), *end = NULL;
+        unsigned long n = c ? strtoul(c + 1, &end, 10) : 0;
+        if (c) *c = 0;
+        unsigned *dst = !strcmp(t, "busy") ? &cfg_busy : !strcmp(t, "nomem") ? &cfg_nomem : !strcmp(t, "submit") ? &cfg_io : NULL;
+        if (!dst || !c || end == c + 1 || *end || n > 1000) {
+            LOG_E("replay", "AVATARBOX_REPLAY_REOPEN=%s: want busy:N,nomem:N,submit:N (N 0..1000), e.g. busy:2,nomem:1", e);
+            return -EINVAL;
+        }
+        *dst = (unsigned)n;
+    }
+    return 0;
+}
+
+int rp_hp_claim_fault(const struct libusb_device *d)
+{
+    if (d->kind != RP_KIND_CAMERA || !left_busy) return 0;
+    left_busy--;
+    LOG_D("replay", "%s: claim of bus %u addr %u: LIBUSB_ERROR_BUSY (AVATARBOX_REPLAY_REOPEN)", rp.path, d->bus, d->addr);
+    return LIBUSB_ERROR_BUSY;
+}
+
+int rp_hp_submit_fault(const struct libusb_device *d)
+{
+    if (d->kind != RP_KIND_CAMERA) return 0;
+    if (left_nomem) { left_nomem--; return LIBUSB_ERROR_NO_MEM; }
+    if (left_io) { left_io--; return LIBUSB_ERROR_IO; }
+    return 0;
+}
 
 void rp_hp_reset(void)
 {
@@ -111,6 +155,7 @@ static void come_back(struct libusb_device *d)
         s->ended = 0;
     }
     if (d->parent && d->parent->gone) d->parent->gone = 0; /* its Kinect hub is back with it */
+    if (d->kind == RP_KIND_CAMERA) { left_busy = cfg_busy; left_nomem = cfg_nomem; left_io = cfg_io; }
     n_returned++;
     LOG_I("replay", "%s: device bus %u addr %u returned (as recorded, record %u)", rp.path, d->bus, d->addr, ret_record[d->idx]);
 }

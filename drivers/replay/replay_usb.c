@@ -57,7 +57,7 @@ static int parse_env(void)
     rp.loop = l && (!strcmp(l, "1") || !strcasecmp(l, "yes") || !strcasecmp(l, "true") || !strcasecmp(l, "on"));
     const char *st = getenv("AVATARBOX_REPLAY_STATS");
     snprintf(rp.stats_path, sizeof rp.stats_path, "%s", st ? st : "");
-    return 0;
+    return rp_hp_parse_env();
 }
 
 static int errno_to_libusb(int e)
@@ -326,6 +326,7 @@ int libusb_claim_interface(libusb_device_handle *h, int iface)
     pthread_mutex_lock(&rp.lock);
     int r = iface_ok(h, iface);
     if (!r && (h->dev->claimed & (1u << iface)) && !(h->claimed & (1u << iface))) r = LIBUSB_ERROR_BUSY;
+    if (!r) r = rp_hp_claim_fault(h->dev);
     if (!r) { h->claimed |= 1u << iface; h->dev->claimed |= 1u << iface; }
     pthread_mutex_unlock(&rp.lock);
     return r;

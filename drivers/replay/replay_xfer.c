@@ -319,6 +319,7 @@ int libusb_submit_transfer(struct libusb_transfer *t)
     if (t->type == LIBUSB_TRANSFER_TYPE_ISOCHRONOUS) {
         if (t->num_iso_packets < 1 || t->length < 0) { x->state = X_IDLE; r = LIBUSB_ERROR_INVALID_PARAM; goto out; }
         struct rp_stream *s = stream_of(d, t->endpoint);
+        if ((t->endpoint & 0x80) && (r = rp_hp_submit_fault(d)) != 0) { x->state = X_IDLE; goto out; }
         if (!(t->endpoint & 0x80)) { /* iso OUT: the device takes everything */
             for (int i = 0; i < t->num_iso_packets; i++) {
                 t->iso_packet_desc[i].actual_length = t->iso_packet_desc[i].length;

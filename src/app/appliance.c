@@ -426,8 +426,9 @@ int avb_app_run(struct avb_app *app, const struct avb_app_hooks *hooks, int prin
             if (lost_try(app, &lost, now)) { event_wake(&et, 0); t_last_frame = avb_now_ns(); continue; }
             uint64_t limit = (uint64_t)app->cfg->kinect.reconnect_timeout_s * 1000000000ull;
             if (now - lost.t_lost_ns >= limit) {
-                result = -ENODEV;
-                app->end = AVB_END_GONE;
+                /* gone for good, or there but never streaming again (busy, usbfs ENOMEM...): a failure */
+                result = !lost.last_err || lost.last_err == -ENODEV ? -ENODEV : lost.last_err;
+                app->end = result == -ENODEV ? AVB_END_GONE : AVB_END_ERROR;
                 LOG_E(M, "sensor lost: the Kinect did not come back within %d s (kinect.reconnect_timeout_s; %u attempts, "
                       "the last: %s)", app->cfg->kinect.reconnect_timeout_s, lost.attempts, usb_strerror(lost.last_err));
                 break;

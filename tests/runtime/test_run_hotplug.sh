@@ -11,6 +11,8 @@
 #     manager: status frames say sensor = lost (fault bit 0) while away and streaming after, the
 #     statistics line says "sensor lost for", WATCHDOG=1 stops from "sensor lost" to "sensor back"
 #     (WATCHDOG_USEC extended meanwhile) and resumes after.
+#  3. The reopen refused with EBUSY twice, ENOMEM and EIO at the stream start: each named in the
+#     log (the holder's fuser command, the usbfs limit file), retried, then streaming again.
 # Prints ok/not ok/skip lines and the figures as '#' lines.
 B=${B:-build}
 bin=$B/avatarbox
@@ -137,5 +139,20 @@ if [ "$1" -eq 2 ] && [ "$2" -eq 0 ] && [ "$3" -ge 2 ] && [ "$4" -ge 4 ]; then
 else
     fail "run_hotplug_watchdog_pings_stop_while_away" "departures $1, pings while away $2, pings after a return $3, WATCHDOG_USEC $4" \
          "$(grep -v 'STATUS=t=' "$tmp/m" | tail -12)"
+fi
+
+# ---- 3. the reopen fails the ways a real one can, then succeeds: interface busy (a previous process
+# still holds it), usbfs ENOMEM at the stream start, a failed iso submit (AVATARBOX_REPLAY_REOPEN)
+"$bin" synth "$tmp/h1.pcap" --depth "$tmp/d" --bayer "$tmp/v" --frames 9 --replug 4:200 --faults /dev/null >/dev/null 2>&1
+AVATARBOX_REPLAY_REOPEN=busy:2,nomem:1,submit:1 "$bin" run --capture "$tmp/h1.pcap" $quick --set run.idle_timeout_ms=800 \
+    >"$tmp/r3.log" 2>&1
+rc=$?
+if [ $rc -eq 0 ] && grep -q 'interface 0 busy: another process holds the Kinect.*fuser -v /dev/bus/usb/' "$tmp/r3.log" &&
+   grep -q 'refused with ENOMEM: the usbfs memory limit /sys/module/usbcore/parameters/usbfs_memory_mb' "$tmp/r3.log" &&
+   grep -q 'isochronous submit at stream start on ep 0x8[12] failed: EIO' "$tmp/r3.log" &&
+   grep -q 'sensor back: first frame' "$tmp/r3.log"; then
+    pass "run_hotplug_reopen_busy_nomem_submit_retried ($(grep -c 'reconnect attempt' "$tmp/r3.log") failed attempts named, then back: $(sed -n 's/.*sensor back: the Kinect streams again \(.*\)/\1/p' "$tmp/r3.log"))"
+else
+    fail "run_hotplug_reopen_busy_nomem_submit_retried" "exit $rc" "$(grep -v '^[DI] ' "$tmp/r3.log" | tail -8)"
 fi
 exit 0
