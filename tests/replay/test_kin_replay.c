@@ -8,11 +8,13 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include <unistd.h>
 #include <sys/stat.h>
 #include "capture/cap_frames.h"
 #include "capture/cap_synth.h"
 #include "core/arena.h"
+#include "core/clock.h"
 #include "kinect/kinect.h"
 #include "../support/test.h"
 #include "../support/shim_exec.h"
@@ -204,6 +206,79 @@ TEST(device_leaves)
     usb_exit(usb);
 }
 
+/* The device leaves at depth frame 3 and comes back 300 ms later (a "returned" hot-plug record):
+ * while away it is not listed and kin_reconnect says -ENODEV; once back, kin_reconnect reopens it on
+ * the same buffers and the frames after the departure arrive byte-equal to the input, in order. */
+TEST(device_leaves_and_returns)
+{
+    if (skip_reason) SKIP(skip_reason);
+    setenv("AVATARBOX_REPLAY_SPEED", "1", 1);
+    struct cap_synth_config c;
+    cap_synth_defaults(&c);
+    c.depth_frames = c.video_frames = 8;
+    static struct cap_hotplug_plan plan;
+    plan.n = 1;
+    plan.c[0] = (struct cap_hotplug_cycle){ 3, 0, 300 };
+    snprintf(cap, sizeof cap, "%s/kin-replug.pcap", dir);
+    struct cap_writer *w;
+    struct cap_synth_report rep;
+    CHECK_EQ_INT(cap_pcap_create(cap, 0, &w), 0);
+    CHECK_EQ_INT(cap_synth_hotplug_run(&c, &plan, pattern, NULL, w, NULL, NULL, &rep), 0);
+    CHECK_EQ_INT(cap_pcap_finish(w), 0);
+    CHECK_EQ_INT(rep.replugs, 1);
+    setenv("AVATARBOX_REPLAY", cap, 1);
+    struct usb_ctx *usb;
+    CHECK_EQ_INT(usb_init(&usb), 0);
+    struct kin_settings s;
+    kin_settings_default(&s);
+    avb_arena_reset(&arena);
+    struct kin_dev *dev = NULL;
+    CHECK_EQ_INT(kin_open(usb, NULL, 0, &s, KIN_DEPTH_11BIT, KIN_VIDEO_BAYER, &arena, &dev), 0);
+    if (!dev) { usb_exit(usb); return; }
+    size_t used = arena.used;
+    CHECK_EQ_INT(kin_start_streams(dev), 0);
+    int r = 0, seen[16], n_seen = 0;
+    for (int it = 0; it < 4000 && r != -ENODEV; it++) {
+        r = kin_poll(dev, 5);
+        struct kin_frame f;
+        while (kin_frame_get(dev, KIN_STREAM_DEPTH, &f) == 0) {
+            if (n_seen < 16) seen[n_seen++] = which_input(KIN_STREAM_DEPTH, &f);
+            kin_frame_release(dev, KIN_STREAM_DEPTH, &f);
+        }
+    }
+    CHECK_EQ_INT(r, -ENODEV);
+    uint64_t t_gone = avb_now_ns();
+    struct kin_desc d[KIN_MAX_DEVICES];
+    CHECK_EQ_INT(kin_list(usb, d, KIN_MAX_DEVICES), 0);          /* away: not listed */
+    CHECK_EQ_INT(kin_reconnect(dev), -ENODEV);
+    int tries = 0;
+    while ((r = kin_reconnect(dev)) == -ENODEV && tries++ < 400) {
+        struct timespec ts = { 0, 10000000 };
+        nanosleep(&ts, NULL);
+    }
+    double away_s = (avb_now_ns() - t_gone) / 1e9;
+    CHECK_EQ_INT(r, 0);
+    NOTE("back after %.3f s (recorded gap 0.3 s), %d reconnect attempts; frames before: %d", away_s, tries + 2, n_seen);
+    CHECK(away_s >= 0.25);                                    /* never before the recorded return */
+    CHECK_EQ_INT((int)arena.used, (int)used);                 /* nothing carved: the same buffers */
+    CHECK(!kin_dev_gone(dev));
+    int before = n_seen;
+    for (int it = 0; it < 4000 && n_seen < before + 4; it++) {
+        kin_poll(dev, 5);
+        struct kin_frame f;
+        while (kin_frame_get(dev, KIN_STREAM_DEPTH, &f) == 0) {
+            if (n_seen < 16) seen[n_seen++] = which_input(KIN_STREAM_DEPTH, &f);
+            kin_frame_release(dev, KIN_STREAM_DEPTH, &f);
+        }
+    }
+    CHECK_EQ_INT(n_seen, before + 4);                         /* frames 4..7 after the return */
+    for (int i = before; i < n_seen; i++) CHECK_EQ_INT(seen[i], (4 + i - before) % N_IN);
+    for (int i = 0; i < before; i++) CHECK_EQ_INT(seen[i], i % N_IN);
+    kin_stop_streams(dev);
+    kin_close(dev);
+    usb_exit(usb);
+}
+
 int main(int argc, char **argv)
 {
     (void)argc;
@@ -218,6 +293,7 @@ int main(int argc, char **argv)
     RUN(streams_speed0);
     RUN(streams_paced);
     RUN(device_leaves);
+    RUN(device_leaves_and_returns);
     int r = test_summary();
     char cmd[200];
     snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
