@@ -8,6 +8,10 @@ test_replay_ctl_DEPS := replay
 test_replay_iso_SRCS := tests/replay/test_replay_iso.c tests/replay/rp_client.c tests/replay/rp_gen.c \
     tests/support/alloc_count.c
 test_replay_iso_DEPS := replay
+# devices that leave and come back (hot-plug records), on cap_synth_hotplug_run captures
+TESTS += test_replay_hotplug
+test_replay_hotplug_SRCS := tests/replay/test_replay_hotplug.c tests/replay/rp_client.c tests/replay/rp_gen.c
+test_replay_hotplug_DEPS := replay capsynth
 
 # The libfreenect peer and the checker of its output, used by tests/replay/test_fn_peer.sh (and by
 # the differential tests). fn_peer links Debian's libfreenect, never our code.
