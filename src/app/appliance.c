@@ -57,6 +57,7 @@ int avb_app_open(struct avb_app *app, const struct avb_settings *s, const struct
     r = usb_init(&app->usb);
     if (r) { LOG_E(M, "USB init failed: %s", usb_strerror(r)); return r; }
     if (io && io->tap) usb_set_tap(app->usb, io->tap, io->tapctx);
+    if (io && io->on_hotplug) { app->on_hotplug = io->on_hotplug; app->hotplug_ctx = io->tapctx; }
     if (io && io->pre_open && (r = io->pre_open(io->tapctx, app->usb, s)) != 0) return r;
 
     r = kin_open(app->usb, s->kinect.serial[0] ? s->kinect.serial : NULL, s->kinect.index, &ks,
@@ -137,6 +138,7 @@ static void lost_enter(struct avb_app *app, struct lost *l, int why, uint64_t no
     LOG_W(M, "sensor lost: %s; the box runs on and reopens the Kinect when it is back (for up to %d s)",
           why == -ENODEV ? "the Kinect left" : usb_strerror(why), app->cfg->kinect.reconnect_timeout_s);
     out_note_lost(app->out, 1);
+    if (app->on_hotplug) app->on_hotplug(app->hotplug_ctx, kin_dev_desc(app->dev), 0);
     if (app->wd) {
         avb_wd_feed(app->wd, AVB_WD_FRAMES, 0); /* unhealthy now, not a window later: no ping while away */
         avb_wd_status(app->wd, "sensor lost: reconnecting");
@@ -161,6 +163,7 @@ static int lost_try(struct avb_app *app, struct lost *l, uint64_t now)
               l->attempts);
         if (app->cfg->kinect.led != AVB_LED_KEEP) kin_set_led(app->dev, (enum kin_led)app->cfg->kinect.led);
         out_note_lost(app->out, 0);
+        if (app->on_hotplug) app->on_hotplug(app->hotplug_ctx, kin_dev_desc(app->dev), 1);
         if (app->wd) { avb_wd_grace(app->wd, 0); avb_wd_status(app->wd, "sensor back: streaming"); }
         return 1;
     }

@@ -89,6 +89,8 @@ struct avb_app {
     /* Set after avb_app_open: the health gate fed and ticked by the loop (NULL = none). */
     struct avb_wd *wd;
     enum avb_app_end end;                    /* set by avb_app_run */
+    void (*on_hotplug)(void *tapctx, const struct kin_desc *d, int returned); /* from avb_app_io */
+    void *hotplug_ctx;
 };
 
 /* Optional open-time wiring (recording): a tap that sees every USB event from the start, and a
@@ -99,6 +101,9 @@ struct avb_app_io {
     int (*pre_open)(void *tapctx, struct usb_ctx *usb, const struct avb_settings *s);
     const char *au_csv;
     unsigned pre_outputs;  /* preprocess images the caller reads besides the stages' (PRE_OUT_*) */
+    /* Sensor lost / back (processing thread, from avb_app_run): returned = 0 when the Kinect d left,
+     * 1 once it streams again (d: its devices now). The recorder writes hot-plug records with it. */
+    void (*on_hotplug)(void *tapctx, const struct kin_desc *d, int returned);
 };
 /* Opens the Kinect chosen by the settings (usb_init, kin_open, preprocess buffers). io may be NULL;
  * io->au_csv names the CSV to write (NULL: none). 0 or -errno (logged). */

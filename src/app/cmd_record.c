@@ -9,6 +9,8 @@
  * enumerate them, exactly as a usbmon capture started before plugging the Kinect in would.
  * Stops after --frames N depth frames, --seconds S, or on SIGINT/SIGTERM. --capture FILE records
  * from a replay instead of a device (for tests: a recorded replay must replay identically).
+ * When the Kinect leaves and comes back while recording, the recording goes on across the
+ * reconnect and carries the hot-plug records (on_hotplug) a replay needs to do the same.
  * The records go to a temporary file renamed onto OUT.pcap at the end (cap_pcap.h): when no Kinect
  * can be opened nothing is written, and an existing OUT.pcap is refused unless --force. */
 #include <errno.h>
@@ -16,6 +18,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include <unistd.h>
 #include "app/appliance.h"
 #include "app/commands.h"
@@ -62,6 +65,33 @@ static int pre_open(void *tapctx, struct usb_ctx *usb, const struct avb_settings
         return r;
     }
     return 0; /* kin_open reports the missing device */
+}
+
+/* The Kinect left / streams again: one hot-plug record per device (docs/capture-format.md,
+ * "Hot-plug events"), so a replay of the recording leaves and comes back where the device did. The
+ * "returned" records are written once the reopen succeeded, before the new streams' first
+ * completion (the event thread resumes after this call); the camera commands of the reopen are
+ * before them in the file, which a replay matches regardless of their position. */
+static void on_hotplug(void *tapctx, const struct kin_desc *d, int returned)
+{
+    struct cap_writer *w = tapctx;
+    const struct usb_dev_info *devs[3] = { d->has_motor ? &d->motor : NULL, d->has_audio ? &d->audio : NULL, &d->camera };
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
+    for (int i = 0; i < 3; i++) {
+        if (!devs[i]) continue;
+        struct usb_event ev;
+        memset(&ev, 0, sizeof ev);
+        ev.urb_id = returned ? CAP_HOTPLUG_ID_RETURNED : CAP_HOTPLUG_ID_LEFT;
+        ev.type = 'C';
+        ev.xfer_type = USB_XFER_CONTROL;
+        ev.devnum = devs[i]->address;
+        ev.busnum = devs[i]->bus;
+        ev.status = returned ? 0 : -ENODEV;
+        ev.ts_sec = ts.tv_sec;
+        ev.ts_usec = (int32_t)(ts.tv_nsec / 1000);
+        cap_pcap_write(w, &ev);
+    }
 }
 
 int cmd_record(int argc, char **argv)
@@ -111,7 +141,7 @@ int cmd_record(int argc, char **argv)
     if (cap_pcap_create_ex(out, 0, force ? 0 : CAP_PCAP_NO_CLOBBER, &w)) return 1;
     if (avb_sig_install()) { cap_pcap_discard(w); return 1; }
     static struct avb_app app;
-    struct avb_app_io io = { .tap = cap_pcap_tap, .tapctx = w, .pre_open = pre_open };
+    struct avb_app_io io = { .tap = cap_pcap_tap, .tapctx = w, .pre_open = pre_open, .on_hotplug = on_hotplug };
     int r = avb_app_open(&app, &s, &io);
     if (r) { /* no device opened: nothing worth keeping, OUT stays as it was */
         avb_app_close(&app);

@@ -13,6 +13,8 @@
 #     (WATCHDOG_USEC extended meanwhile) and resumes after.
 #  3. The reopen refused with EBUSY twice, ENOMEM and EIO at the stream start: each named in the
 #     log (the holder's fuser command, the usbfs limit file), retried, then streaming again.
+#  4. `avatarbox record` across a departure: its recording carries the hot-plug records and
+#     replays with the same reconnect and frame count.
 # Prints ok/not ok/skip lines and the figures as '#' lines.
 B=${B:-build}
 bin=$B/avatarbox
@@ -154,5 +156,22 @@ if [ $rc -eq 0 ] && grep -q 'interface 0 busy: another process holds the Kinect.
     pass "run_hotplug_reopen_busy_nomem_submit_retried ($(grep -c 'reconnect attempt' "$tmp/r3.log") failed attempts named, then back: $(sed -n 's/.*sensor back: the Kinect streams again \(.*\)/\1/p' "$tmp/r3.log"))"
 else
     fail "run_hotplug_reopen_busy_nomem_submit_retried" "exit $rc" "$(grep -v '^[DI] ' "$tmp/r3.log" | tail -8)"
+fi
+
+# ---- 4. recording across a departure: `avatarbox record` goes on over the reconnect and writes the
+# hot-plug records, so its recording replays with the same departure and return
+"$bin" record "$tmp/rec.pcap" --capture "$tmp/h1.pcap" --frames 200 --set run.idle_timeout_ms=800 >"$tmp/rec.log" 2>&1
+rc=$?
+nrec=$(grep -c 'sensor back: first frame' "$tmp/rec.log")
+"$bin" run --capture "$tmp/rec.pcap" $quick --set run.idle_timeout_ms=800 >"$tmp/r4.log" 2>&1
+rc4=$?
+nrep=$(grep -c 'sensor back: first frame' "$tmp/r4.log")
+f_rec=$(sed -n 's/^avatarbox record: \([0-9]*\) depth.*/\1/p' "$tmp/rec.log")
+f_rep=$(sed -n 's/^I run: total: t=[0-9.]*s depth \([0-9]*\) .*/\1/p' "$tmp/r4.log")
+if [ $rc -eq 0 ] && [ $rc4 -eq 0 ] && [ "$nrec" -eq 1 ] && [ "$nrep" -eq 1 ] && [ -n "$f_rec" ] && [ "$f_rec" = "$f_rep" ]; then
+    pass "run_hotplug_record_replay (recorded $f_rec depth frames across a reconnect; the recording replays them with 1 reconnect)"
+else
+    fail "run_hotplug_record_replay" "record exit $rc ($nrec reconnects, ${f_rec:-?} frames), replay exit $rc4 ($nrep reconnects, ${f_rep:-?} frames)" \
+         "$(grep -v '^[DI] ' "$tmp/r4.log" | tail -4)"
 fi
 exit 0
