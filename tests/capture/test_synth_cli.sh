@@ -98,4 +98,37 @@ rc=$?
 left=$(ls "$tmp" | grep -c '\.tmp\.' || true)
 [ $rc -eq 0 ] && [ "$(cksum <"$tmp/f50.pcap")" != "$sum" ] && [ "$left" -eq 0 ] && pass "synth_cli_force_overwrites" ||
     fail "synth_cli_force_overwrites" "rc=$rc, $left temporary files left"
+# 5. hot-plug cycles: tshark and capinfos read the hot-plug records (one "left" and one "returned"
+# per device and cycle, sidecar replug lines), and values out of range are errors naming the option
+out=$("$bin" synth "$tmp/hp.pcap" --depth "$tmp/d" --bayer "$tmp/v" --frames 9 --hotplug 3 --hotplug-gap 200 2>&1)
+rc=$?
+recs=$(echo "$out" | sed -n 's/^.*: \([0-9]*\) records;.*$/\1/p')
+ci=$(capinfos -c -M "$tmp/hp.pcap" 2>/dev/null | sed -n 's/^Number of packets: *//p')
+nl=$(tshark -r "$tmp/hp.pcap" -Y 'usb.urb_id == 0x686f74706c75674c && usb.urb_status == -19' 2>/dev/null | wc -l)
+nr=$(tshark -r "$tmp/hp.pcap" -Y 'usb.urb_id == 0x686f74706c756752 && usb.urb_status == 0' 2>/dev/null | wc -l)
+ns=$(grep -c '^replug	' "$tmp/hp.pcap.faults")
+if [ $rc -eq 0 ] && [ -n "$recs" ] && [ "$recs" = "$ci" ] && [ "$nl" -eq 9 ] && [ "$nr" -eq 9 ] && [ "$ns" -eq 3 ]; then
+    pass "synth_cli_hotplug_records_read_by_tshark (3 cycles: $nl left, $nr returned records, $recs records = capinfos)"
+else
+    fail "synth_cli_hotplug_records_read_by_tshark" "rc=$rc records=$recs capinfos=$ci left=$nl returned=$nr sidecar=$ns" "$out"
+fi
+hp_ok=1
+hp_err() { # ARGS... -- the message expected (exit 2)
+    want=$1; shift
+    "$bin" synth "$tmp/he.pcap" --force --depth "$tmp/d" --bayer "$tmp/v" --frames 9 "$@" >/dev/null 2>"$tmp/err"
+    rc=$?
+    if [ $rc -ne 2 ] || ! grep -q -- "$want" "$tmp/err"; then hp_ok=0; echo "#   '$*' gave rc=$rc: $(cat "$tmp/err")"; fi
+}
+hp_err "--replug 8:100: frame 8 is beyond the capture's 9 depth frames" --replug 8:100
+hp_err "--replug 50:100: frame 50 is beyond" --replug 50:100
+hp_err "--replug 3:0: gap 0 ms is out of range (1..600000 ms)" --replug 3:0
+hp_err "--replug 3:700000: gap 700000 ms is out of range" --replug 3:700000
+hp_err "--replug 2: the frames of --replug must increase (previous 5)" --replug 5 --replug 2
+hp_err "--hotplug 5 needs at least 11 depth frames" --hotplug 5
+hp_err "--hotplug 0: want 1..1000 cycles" --hotplug 0
+hp_err "--hotplug-gap 0: want 1..600000 ms" --hotplug 2 --hotplug-gap 0
+hp_err "--hotplug-gap needs --hotplug N" --hotplug-gap 10
+hp_err "--hotplug and --replug exclude each other" --hotplug 2 --replug 3
+hp_err "combine only with --loss, --seed and a final --unplug" --hotplug 2 --bad-magic 1
+[ $hp_ok -eq 1 ] && pass "synth_cli_hotplug_errors_name_the_option (exit 2)" || fail "synth_cli_hotplug_errors_name_the_option"
 exit 0
