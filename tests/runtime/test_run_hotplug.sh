@@ -10,7 +10,8 @@
 #  2. Two departures of 1.5 s with the display line, the statistics line and a fake service
 #     manager: status frames say sensor = lost (fault bit 0) while away and streaming after, the
 #     statistics line says "sensor lost for", WATCHDOG=1 stops from "sensor lost" to "sensor back"
-#     (WATCHDOG_USEC extended meanwhile) and resumes after.
+#     (WATCHDOG_USEC extended meanwhile) and resumes after; VMC gets the no-face bundle once a
+#     second while away (oscdump, when liblo-tools is installed).
 #  3. The reopen refused with EBUSY twice, ENOMEM and EIO at the stream start: each named in the
 #     log (the holder's fuser command, the usbfs limit file), retried, then streaming again.
 #  4. `avatarbox record` across a departure: its recording carries the hot-plug records and
@@ -95,12 +96,19 @@ if [ $have_socat -eq 1 ]; then
     serial_opt="--serial $tmp/box"
     sleep 0.3
 fi
+vmc_opt=""
+if command -v oscdump >/dev/null; then
+    port=$((40000 + $$ % 20000))
+    oscdump -L "$port" >"$tmp/osc.txt" 2>"$tmp/osc.err" &
+    op=$!; pids="$pids $op"
+    vmc_opt="--vmc 127.0.0.1:$port"
+fi
 sock=$tmp/notify.sock
 "$listen" "$sock" "$tmp/msgs" 2>"$tmp/listen.err" &
 lp=$!; pids="$pids $lp"
 i=0; while [ ! -s "$tmp/msgs" ] && [ $i -lt 100 ]; do sleep 0.05; i=$((i + 1)); done
 NOTIFY_SOCKET=$sock WATCHDOG_USEC=400000 sh -c 'WATCHDOG_PID=$$ exec "$@"' sh \
-    "$bin" run --capture "$tmp/h2.pcap" $quick $serial_opt --set run.idle_timeout_ms=1500 --set run.stats_interval_ms=250 \
+    "$bin" run --capture "$tmp/h2.pcap" $quick $serial_opt $vmc_opt --set run.idle_timeout_ms=1500 --set run.stats_interval_ms=250 \
     --set watchdog.window_ms=300 >"$tmp/r2.log" 2>&1
 rc=$?
 [ $have_socat -eq 1 ] && { wait $dp 2>/dev/null; kill $sp 2>/dev/null; }
@@ -125,6 +133,18 @@ if [ $have_socat -eq 1 ]; then
     fi
 else
     echo "skip - run_hotplug_serial_sensor_lost: socat not installed"
+fi
+
+# VMC: one bundle per processed frame, plus the no-face bundle (tracking 0) once a second while away
+if [ -n "$vmc_opt" ]; then
+    sleep 0.3; kill $op 2>/dev/null; wait $op 2>/dev/null
+    oks=$(grep -c '/VMC/Ext/OK iiii 1 3 0 0' "$tmp/osc.txt")
+    vf=$(sed -n 's/^I run: total: t=[0-9.]*s depth [0-9]* ([0-9.]*\/s) video \([0-9]*\) .*/\1/p' "$tmp/r2.log")
+    extra=$((oks - ${vf:-0}))
+    [ "$extra" -ge 2 ] && pass "run_hotplug_vmc_relaxes_while_away ($oks no-face /VMC/Ext/OK for $vf frames: $extra sent while the sensor was lost)" ||
+        fail "run_hotplug_vmc_relaxes_while_away" "$oks /VMC/Ext/OK with tracking 0, $vf video frames"
+else
+    echo "skip - run_hotplug_vmc_relaxes_while_away: oscdump (liblo-tools) not installed"
 fi
 
 # watchdog: no WATCHDOG=1 between "STATUS=sensor lost" and the next "STATUS=sensor back"; pings after
