@@ -183,6 +183,41 @@ TEST(gate_pings_only_while_frames_arrive)
     close(l);
 }
 
+/* Sensor lost: the frames source made stale at once (fed 0) stops the pings on the next tick, the
+ * grace extends WATCHDOG_USEC, grace 0 restores the environment's value; without a service
+ * watchdog the grace sends nothing. */
+TEST(gate_sensor_lost_grace)
+{
+    char name[64];
+    snprintf(name, sizeof name, "@avb_wd_grace_%d", (int)getpid());
+    struct avb_wd_settings s = { .window_ms = 1000, .device = "", .device_timeout_s = 0 };
+    static struct avb_wd wd;
+    int l = gate(&wd, name, &s);
+    CHECK(l >= 0);
+    uint64_t t = 1000 * MS;
+    for (int i = 0; i < 10; i++) { avb_wd_feed(&wd, AVB_WD_FRAMES, t += 33 * MS); avb_wd_tick(&wd, t); }
+    CHECK(count_msgs(l, "READY=1") == 1);
+    avb_wd_feed(&wd, AVB_WD_FRAMES, 0);        /* the Kinect left */
+    avb_wd_grace(&wd, 70);
+    CHECK(!strcmp(next_msg(l), "WATCHDOG_USEC=70000000"));
+    CHECK_EQ_INT(avb_wd_tick(&wd, t += 1 * MS), 0);
+    CHECK(strstr(next_msg(l), "STATUS=unhealthy") != NULL);
+    int pings = 0;
+    for (int i = 0; i < 300; i++) { avb_wd_tick(&wd, t += 10 * MS); pings += count_msgs(l, "WATCHDOG=1"); }
+    CHECK_EQ_INT(pings, 0);
+    avb_wd_grace(&wd, 0);                       /* back */
+    CHECK(!strcmp(next_msg(l), "WATCHDOG_USEC=2000000"));
+    avb_wd_feed(&wd, AVB_WD_FRAMES, t += 33 * MS);
+    CHECK_EQ_INT(avb_wd_tick(&wd, t), 1);
+    CHECK(count_msgs(l, "WATCHDOG=1") == 1);
+    close(l);
+    static struct avb_wd none;
+    unsetenv("NOTIFY_SOCKET");
+    CHECK_EQ_INT(avb_wd_open(&none, &s), 0);
+    avb_wd_grace(&none, 70);                    /* no manager, no watchdog: a no-op */
+    CHECK_EQ_INT(none.sdn.sent, 0);
+}
+
 TEST(gate_requires_outputs_once_asked)
 {
     char name[64];
@@ -258,6 +293,7 @@ int main(void)
     RUN(sdn_abstract_socket);
     RUN(sdn_environment_rules);
     RUN(gate_pings_only_while_frames_arrive);
+    RUN(gate_sensor_lost_grace);
     RUN(gate_requires_outputs_once_asked);
     RUN(hardware_watchdog_petted_by_writes_and_magic_closed);
     return test_summary();
