@@ -82,7 +82,7 @@ int avb_app_open(struct avb_app *app, const struct avb_settings *s, const struct
 
 /* The event thread runs kin_poll until the device leaves or a stream dies: it stores why in
  * `result` and then waits (no USB calls) until the processing thread has reconnected and clears it
- * (event_resume), or the loop ends. So kin_reconnect never runs beside kin_poll. */
+ * (event_wake), or the loop ends. So kin_reconnect never runs beside kin_poll. */
 struct event_thread {
     struct avb_app *app;
     _Atomic int stop;
