@@ -4,7 +4,9 @@
  * running, reconnects every time, the face stages go on tracking, and every heap entry point of the
  * process (tests/support/alloc_count.c: libc, libusb shim, our code) counts zero calls from the
  * first frame to the last reconnect's frames: departures, reconnect attempts, the reopen (listing,
- * serial read, open sequence, stream start) and the frames after it all reuse the init arena. */
+ * serial read, open sequence, stream start) and the frames after it all reuse the init arena. The
+ * output thread drives the GPIO fake meanwhile: the face-present line drops at every departure and
+ * the heartbeat blinks at 5 Hz (the sensor fault) while the sensor is away. */
 #include "../support/test.h"
 #include "../support/alloc_count.h"
 #include <errno.h>
@@ -13,6 +15,7 @@
 #include "app/appliance.h"
 #include "app/replay_exec.h"
 #include "core/log.h"
+#include "out/gpio.h"
 
 #define CAPTURE "build/test-data/hotplug-6x.pcap"
 #define HOTPLUG_N 6
@@ -61,6 +64,7 @@ TEST(loop_reconnects_allocate_nothing)
     s.run.idle_timeout_ms = 3000;
     s.kinect.led = AVB_LED_KEEP;
     s.kinect.reconnect_timeout_s = 10;
+    snprintf(s.gpio.chip, sizeof s.gpio.chip, "fake");
     struct probe p = { 0 };
     struct avb_app_hooks hooks = { &p, on_depth, on_video, on_result };
     int r = avb_app_open(&app, &s, NULL);
@@ -72,7 +76,28 @@ TEST(loop_reconnects_allocate_nothing)
          app.stats.lost_max_ns / 1e9);
     NOTE("while armed: malloc %ld calloc %ld realloc %ld posix_memalign %ld aligned_alloc %ld free %ld",
          p.counts.malloc, p.counts.calloc, p.counts.realloc, p.counts.posix_memalign, p.counts.aligned_alloc, p.counts.free);
+    uint32_t ne;
+    const struct gpio_edge *e = gpio_fake_edges(&ne);
+    int face = -1, hb = -1;
+    for (int l = 0; l < 3; l++) {
+        const char *n = gpio_fake_line_name(l);
+        if (n && !strcmp(n, "avb-face")) face = l;
+        if (n && !strcmp(n, "avb-heartbeat")) hb = l;
+    }
+    uint32_t face_falls = 0, hb_fast = 0, hb_edges = 0;
+    uint64_t t_hb = 0;
+    for (uint32_t i = 0; i < ne; i++) {
+        if (e[i].line == face && !e[i].value) face_falls++;
+        if (e[i].line == hb) {
+            if (hb_edges++ && e[i].t_ns - t_hb < 150000000ull) hb_fast++; /* 100 ms half periods: a fault */
+            t_hb = e[i].t_ns;
+        }
+    }
+    NOTE("gpio fake: face line fell %u times, heartbeat %u edges (%u at the 5 Hz fault rate)", face_falls, hb_edges, hb_fast);
     avb_app_close(&app);
+    CHECK(face >= 0 && hb >= 0);
+    CHECK(face_falls >= HOTPLUG_N);
+    CHECK(hb_fast >= 2 * HOTPLUG_N);
     CHECK_EQ_INT(app.stats.lost, HOTPLUG_N);
     CHECK_EQ_INT(app.stats.reconnects, HOTPLUG_N);
     CHECK(p.disarmed);
