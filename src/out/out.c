@@ -263,10 +263,13 @@ static void on_result(struct out *o, const struct rn_result *res, uint64_t now)
     }
     if (o->gpio_h) {
         gpio_put(o, L_FACE, o->cur.n > 0);
+        /* A result within strobe_us of the last (the thread was late) extends the pulse: the
+         * controller sees one edge for both, and the merge is counted. */
+        if (o->strobe_high) o->c.strobes_merged++;
+        else o->c.strobes++;
         gpio_put(o, L_STROBE, 1);
         o->strobe_high = 1;
         o->strobe_off_ns = avb_now_ns() + (uint64_t)o->gpio.strobe_us * 1000u;   /* after the edge: >= strobe_us */
-        o->c.strobes++;
     }
     if (o->vmc_on || o->ifm_on) send_udp(o);
 }
@@ -469,7 +472,8 @@ void out_stop(struct out *o)
         LOG_I(M, "serial %s: %u faces frames and %u status frames sent (%llu bytes), %u dropped while the line was busy, "
               "%u while it was closed, %u reopens", o->ser.path, c->faces_sent, c->status_sent, (unsigned long long)c->bytes,
               c->link_dropped, c->link_down, c->reopens);
-    if (o->gpio_h) LOG_I(M, "gpio: %u frame strobes, %u errors", c->strobes, c->gpio_errors);
+    if (o->gpio_h) LOG_I(M, "gpio: %u frame strobes (%u results merged into a pulse still high), %u errors", c->strobes,
+                         c->strobes_merged, c->gpio_errors);
     if (o->vmc_on || o->ifm_on) LOG_I(M, "udp: %u datagrams sent, %u errors", c->udp_sent, c->udp_errors);
     if (c->results) LOG_I(M, "output thread: %u results taken, %u overtaken", c->results, c->missed);
     if (o->ser_on) ser_close(&o->ser);

@@ -72,6 +72,7 @@ struct out_counts {
     uint32_t reopens, write_errors;
     uint32_t udp_sent, udp_errors;
     uint32_t strobes, gpio_errors;
+    uint32_t strobes_merged;   /* results that came while the strobe was still high: no new edge */
     uint32_t lost_status;                /* status frames sent saying sensor lost */
     uint64_t bytes;
 };

@@ -184,7 +184,7 @@ TEST(outputs_run_with_the_loop_and_allocate_nothing)
         if (e[i].line == hb) hb_edges++;
         if (e[i].line != strobe) continue;
         if (e[i].value) {
-            if (!c.missed && rises < MAX_RES && face_level != (P.faces[rises] > 0)) mism++; /* one to one */
+            if (!c.missed && !c.strobes_merged && rises < MAX_RES && face_level != (P.faces[rises] > 0)) mism++; /* one to one */
             with_face += face_level;
             rises++;
             t_rise = e[i].t_ns;
@@ -196,7 +196,9 @@ TEST(outputs_run_with_the_loop_and_allocate_nothing)
     NOTE("gpio fake: %u edges; strobe %u rising / %u falling (shortest pulse %.2f ms), face line %u edges, high at %u "
          "strobes, %u mismatches with the tracker; heartbeat %u edges", ne, rises, falls, min_pulse / 1e6, face_edges,
          with_face, mism, hb_edges);
-    CHECK_EQ_INT(rises, c.results);
+    CHECK_EQ_INT(rises, c.strobes);
+    CHECK_EQ_INT(rises + c.strobes_merged, c.results);   /* a late result extends the pulse */
+    CHECK(c.strobes_merged <= c.results / 10);
     CHECK(falls + 1 >= rises && falls <= rises);
     CHECK(min_pulse >= 1000000);             /* gpio.strobe_us = 1000 */
     CHECK_EQ_INT(mism, 0);
