@@ -43,7 +43,10 @@ echo "# $(wc -l <"$T/m.txt") OSC messages, $frames frames; run: $(grep 'udp:' "$
 grep -m3 'Blend/Val\|Bone/Pos\|Ext/OK' "$T/m.txt" | sed 's/^/# /'
 check "run --vmc exits 0" '[ $rc -eq 0 ]'
 check "no listening socket while the outputs run ($listen)" '[ "$listen" -eq 0 ]'
-check "one /VMC/Ext/Blend/Apply per processed video frame ($frames of ${vf:-?})" '[ "$frames" -ge 30 ] && [ "$frames" = "${vf:-x}" ]'
+# A result overtaken in the triple buffer on a loaded machine is never sent (latest state wins).
+over=$(sed -n 's/.*output thread: [0-9]* results taken, \([0-9]*\) overtaken.*/\1/p' "$T/run.log" | head -1)
+check "one /VMC/Ext/Blend/Apply per processed video frame ($frames of ${vf:-?}, ${over:-?} overtaken)" \
+    '[ "$frames" -ge 30 ] && [ -n "${vf:-}" ] && [ -n "${over:-}" ] && [ "$frames" -eq $((vf - over)) ] && [ "$over" -le $((vf / 10)) ]'
 missing=0
 for n in eyeBlinkLeft eyeLookDownLeft eyeLookInLeft eyeLookOutLeft eyeLookUpLeft eyeSquintLeft eyeWideLeft \
          eyeBlinkRight eyeLookDownRight eyeLookInRight eyeLookOutRight eyeLookUpRight eyeSquintRight eyeWideRight \
