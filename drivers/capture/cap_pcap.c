@@ -38,8 +38,13 @@ static void st64(uint8_t *p, uint64_t v, int be) { if (be) avb_put_be64(p, v); e
 /* ---------------------------------------------------------------- reader */
 struct cap_reader {
     char path[PATH_MAX];
-    const uint8_t *map;
+    const uint8_t *map;  /* the whole file, or NULL in window mode */
     size_t size;
+    int fd;              /* kept open for the window mode */
+    size_t win_bytes;    /* window mode: at least this much of the file mapped at a time, 0 = whole file */
+    const uint8_t *win;  /* window mode: file bytes [win_off, win_off + win_len) */
+    size_t win_off, win_len;
+    size_t data_off;     /* file offset of the last record's data */
     int swap, nsec;
     uint32_t snaplen;
     size_t pos;          /* offset of the next record header */
@@ -84,9 +89,9 @@ int cap_pcap_open(const char *path, struct cap_reader **out)
         return hdr_error(path, "file is %zu bytes, shorter than the %d-byte pcap header", size, GHDR_LEN);
     }
     const uint8_t *map = mmap(NULL, size, PROT_READ, MAP_PRIVATE, fd, 0);
-    close(fd);
     if (map == MAP_FAILED) {
         int e = errno;
+        close(fd);
         LOG_E("capture", "%s: mmap: %s", path, strerror(e));
         return -e;
     }
@@ -115,9 +120,11 @@ int cap_pcap_open(const char *path, struct cap_reader **out)
     struct cap_reader *r = rc ? NULL : calloc(1, sizeof *r);
     if (!r) {
         munmap((void *)map, size);
+        close(fd);
         return rc ? rc : -ENOMEM;
     }
     snprintf(r->path, sizeof r->path, "%s", path);
+    r->fd = fd;
     r->map = map;
     r->size = size;
     r->swap = swap;
@@ -131,9 +138,46 @@ int cap_pcap_open(const char *path, struct cap_reader **out)
 void cap_pcap_close(struct cap_reader *r)
 {
     if (!r) return;
-    munmap((void *)r->map, r->size);
+    if (r->map) munmap((void *)r->map, r->size);
+    if (r->win) munmap((void *)r->win, r->win_len);
+    close(r->fd);
     free(r);
 }
+
+/* The file bytes [off, off + len) (within the file): a pointer into the whole mapping, or in window
+ * mode into the window, moved first when it does not hold them (then earlier pointers are stale).
+ * NULL when the window cannot be mapped. */
+static const uint8_t *file_at(struct cap_reader *r, size_t off, size_t len)
+{
+    if (r->map) return r->map + off;
+    if (r->win && off >= r->win_off && off + len <= r->win_off + r->win_len) return r->win + (off - r->win_off);
+    size_t page = (size_t)sysconf(_SC_PAGESIZE), base = off & ~(page - 1);
+    size_t n = r->win_bytes > off + len - base ? r->win_bytes : off + len - base;
+    if (n > r->size - base) n = r->size - base;
+    if (r->win) munmap((void *)r->win, r->win_len);
+    r->win = NULL;
+    void *m = mmap(NULL, n, PROT_READ, MAP_PRIVATE, r->fd, (off_t)base);
+    if (m == MAP_FAILED) {
+        LOG_E("capture", "%s: mmap of %zu bytes at offset %zu: %s", r->path, n, base, strerror(errno));
+        return NULL;
+    }
+    madvise(m, n, MADV_SEQUENTIAL); /* a hint: read ahead, drop behind */
+    r->win = m;
+    r->win_off = base;
+    r->win_len = n;
+    return r->win + (off - base);
+}
+
+int cap_pcap_set_window(struct cap_reader *r, size_t bytes)
+{
+    if (!bytes || !r->map) return 0;
+    r->win_bytes = bytes;
+    munmap((void *)r->map, r->size);
+    r->map = NULL;
+    return file_at(r, 0, GHDR_LEN) ? 0 : -ENOMEM;
+}
+
+size_t cap_pcap_data_offset(const struct cap_reader *r) { return r->data_off; }
 
 void cap_pcap_rewind(struct cap_reader *r)
 {
@@ -152,10 +196,12 @@ int cap_pcap_is_swapped(const struct cap_reader *r) { return r->swap; }
 
 /* Does a plausible record start at off? Its 16-byte header and usbmon header agree with each other
  * (both carry the timestamp, len_cap matches incl_len), and the record fits in the file. */
-static int plausible_record(const struct cap_reader *r, size_t off)
+static int plausible_record(struct cap_reader *r, size_t off)
 {
     if (off + RHDR_LEN + CAP_USBMON_HDR_LEN > r->size) return 0;
-    const uint8_t *p = r->map + off, *h = p + RHDR_LEN;
+    const uint8_t *p = file_at(r, off, RHDR_LEN + CAP_USBMON_HDR_LEN);
+    if (!p) return 0;
+    const uint8_t *h = p + RHDR_LEN;
     uint32_t incl = ld32(p + 8, r->swap), orig = ld32(p + 12, r->swap);
     if (incl < CAP_USBMON_HDR_LEN || incl > r->size - off - RHDR_LEN || orig < incl) return 0;
     if (r->snaplen && incl > r->snaplen) return 0;
@@ -171,11 +217,13 @@ static int plausible_record(const struct cap_reader *r, size_t off)
 
 /* The next offset after from where a plausible record starts and is followed by another one (or
  * by the end of the file); 0 when there is none. */
-static size_t resync(const struct cap_reader *r, size_t from)
+static size_t resync(struct cap_reader *r, size_t from)
 {
     for (size_t o = from; o + RHDR_LEN + CAP_USBMON_HDR_LEN <= r->size; o++) {
         if (!plausible_record(r, o)) continue;
-        size_t next = o + RHDR_LEN + ld32(r->map + o + 8, r->swap);
+        const uint8_t *q = file_at(r, o, RHDR_LEN);
+        if (!q) return 0;
+        size_t next = o + RHDR_LEN + ld32(q + 8, r->swap);
         if (next == r->size || plausible_record(r, next)) return o;
     }
     return 0;
@@ -287,7 +335,8 @@ static int next_once(struct cap_reader *r, struct usb_event *ev)
         rc = rec_error(r, "truncated record header: %zu of %u bytes", left, RHDR_LEN);
         return rc < 0 ? rc : 2;
     }
-    const uint8_t *p = r->map + r->pos;
+    const uint8_t *p = file_at(r, r->pos, RHDR_LEN);
+    if (!p) { r->pos = r->size; return -ENOMEM; }
     uint32_t incl = ld32(p + 8, r->swap), orig = ld32(p + 12, r->swap);
     if (incl > left - RHDR_LEN)
         rc = rec_error(r, "truncated record: incl_len %u but only %zu bytes left in the file", incl, left - RHDR_LEN);
@@ -297,7 +346,10 @@ static int next_once(struct cap_reader *r, struct usb_event *ev)
         rc = rec_error(r, "incl_len %u exceeds the file's snaplen %u", incl, r->snaplen);
     else if (orig < incl)
         rc = rec_error(r, "orig_len %u smaller than incl_len %u", orig, incl);
-    else {
+    else if (!(p = file_at(r, r->pos, RHDR_LEN + incl))) {
+        r->pos = r->size;
+        return -ENOMEM;
+    } else {
         const uint8_t *h = p + RHDR_LEN;
         if (h[8] == '@') { /* ring filler */
             r->pos += RHDR_LEN + incl;
@@ -307,6 +359,7 @@ static int next_once(struct cap_reader *r, struct usb_event *ev)
         size_t at = r->pos;
         rc = decode_usbmon(r, h, incl - CAP_USBMON_HDR_LEN, incl < orig, ev);
         if (rc == 1) {
+            r->data_off = ev->data ? at + (size_t)(ev->data - p) : 0;
             r->last_index = r->next_index++;
             r->last_offset = at;
             r->pos += RHDR_LEN + incl;

@@ -3,7 +3,8 @@
  * dumpcap/tshark write from usbmon, read and written by our own code (no libpcap in the product).
  *
  * Reader: the file is mapped read-only; records are visited in order without copying (event.data
- * points into the mapping and stays valid until cap_pcap_close). Every length is bound-checked: a
+ * points into the mapping and stays valid until cap_pcap_close; in window mode, see
+ * cap_pcap_set_window, until the next call). Every length is bound-checked: a
  * truncated record, a foreign link type or a bad magic gives -EINVAL with a message naming the file,
  * the record number and the byte offset. Both byte orders and both µs/ns magics are accepted.
  * Writer: buffered, one record per usb_event; thread-safe (one mutex) so several USB threads can tee
@@ -70,6 +71,13 @@ void cap_pcap_set_lenient(struct cap_reader *r, int on);
 /* Damaged spans seen so far (lenient mode), with the first one's record index and offset and the
  * bytes skipped in all. */
 size_t cap_pcap_damage(const struct cap_reader *r, size_t *first_index, size_t *first_offset, size_t *bytes);
+/* Window mode (the replay shim, captures of any size): from here on at most max(bytes, the record
+ * being read) of the file is mapped at a time, so the resident memory stays bounded whatever the
+ * file's size; event.data (and every pointer into the file) is then valid only until the next call
+ * on the reader. 0 or -ENOMEM (logged). bytes = 0 changes nothing. */
+int cap_pcap_set_window(struct cap_reader *r, size_t bytes);
+/* File offset of the data of the record last returned (event.data), 0 when it had none. */
+size_t cap_pcap_data_offset(const struct cap_reader *r);
 /* Reader facts from the global header. */
 uint32_t cap_pcap_snaplen(const struct cap_reader *r);
 int cap_pcap_is_nsec(const struct cap_reader *r);

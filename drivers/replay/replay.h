@@ -41,13 +41,19 @@
 
 /* One recorded iso packet, in capture order for its endpoint. */
 struct rp_pkt {
-    const uint8_t *data;  /* into the capture mapping */
+    uint64_t off;         /* file offset of its bytes in the capture (read through the stream's window) */
     int64_t ts_us;        /* usbmon timestamp of the completion that carried it */
     uint32_t len;         /* actual length */
     int16_t status;       /* per-packet status, -errno */
     int16_t urb_status;   /* the completion's status: 0, -EPIPE (stall), -ESHUTDOWN/-ENODEV (gone) */
     uint32_t record;      /* 0-based pcap record index of that completion (messages) */
 };
+
+/* A stream's view of the capture file: RP_WINDOW_BYTES (or the one packet, if larger) mapped at a
+ * time and moved as the stream advances, so the resident memory of a replay is bounded by the
+ * windows (one per streaming endpoint), not the capture's size. */
+#define RP_WINDOW_BYTES (8u << 20)
+struct rp_window { const uint8_t *map; uint64_t off; size_t len; };
 
 struct rp_xfer;
 struct rp_queue { struct rp_xfer *head, *tail; int n; };
@@ -60,6 +66,7 @@ struct rp_stream {
     int64_t cap_base_us;       /* capture time mapped to wall_base_ns */
     uint64_t wall_base_ns, last_due_ns;
     struct rp_queue q;         /* submitted transfers, filled in order */
+    struct rp_window win;      /* the part of the capture its next packets are read from */
     uint64_t st_packets, st_bytes, st_frames, st_loops;
     int shrunk;                /* the capture shrank under this stream: it ended at the first lost packet */
     /* indexing: timestamp discontinuities (clock steps while recording) are bridged */
@@ -140,7 +147,9 @@ struct rp_state {
     char stats_path[1024];
     uint32_t speed_q16;        /* 65536 = recorded pace, 0 = as fast as taken; 131072 = twice */
     int loop;
-    struct cap_reader *cap;
+    struct cap_reader *cap;    /* while indexing (window mode) */
+    int fd;                    /* the capture, for the streams' windows; -1 when not loaded */
+    uint64_t size;             /* the capture's size when it was indexed */
     void *mem;
     struct avb_arena arena;
     struct libusb_device devs[RP_MAX_DEVS];
@@ -159,6 +168,11 @@ extern struct rp_state rp;
  * when the file shrank under the mapping (installed at libusb_init). */
 void rp_guard_install(void);
 int rp_copy_guarded(void *dst, const void *src, size_t n);
+/* The capture bytes [off, off + len) through window w (rp.fd), moved when it does not hold them;
+ * NULL when the window cannot be mapped (logged). The bytes may be gone (the file shrank): read
+ * them with rp_copy_guarded. rp_window_drop unmaps it. */
+const uint8_t *rp_window_at(struct rp_window *w, uint64_t off, uint32_t len);
+void rp_window_drop(struct rp_window *w);
 /* Timestamp discontinuities bridged by the index: a jump forward of more than RP_TS_JUMP_US or
  * back by more than RP_TS_BACK_US between two completions of one endpoint (which completes every
  * 2 ms while it streams) is a clock step while recording. */

@@ -1,9 +1,12 @@
 /* SPDX-License-Identifier: Apache-2.0 */
 /* replay_index.c — reads the capture once into the replay model (see replay.h). */
 #include <errno.h>
+#include <fcntl.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 #include "replay/replay.h"
 #include "core/log.h"
 
@@ -233,11 +236,11 @@ static void on_iso(struct libusb_device *d, const struct usb_event *ev, int fill
         uint32_t off = ev->iso[i].offset, len = ev->iso[i].length;
         if (!ev->data || off > ev->data_len) len = 0;
         else if (len > ev->data_len - off) len = ev->data_len - off; /* cut by snaplen */
-        *p = (struct rp_pkt){ len ? ev->data + off : NULL, ts, len, (int16_t)ev->iso[i].status,
+        *p = (struct rp_pkt){ len ? cap_pcap_data_offset(rp.cap) + off : 0, ts, len, (int16_t)ev->iso[i].status,
                               (int16_t)ev->status, rec };
     }
     if (ev->n_iso == 0 && (gone || ev->status == -EPIPE))
-        s->pkt[s->n++] = (struct rp_pkt){ NULL, ts, 0, (int16_t)ev->status, (int16_t)ev->status, rec };
+        s->pkt[s->n++] = (struct rp_pkt){ 0, ts, 0, (int16_t)ev->status, (int16_t)ev->status, rec };
     if (gone) { gone_seen[si] = 1; d->gone_recorded = 1; }
 }
 
@@ -284,6 +287,7 @@ static void *carve(size_t n, size_t size, const char *tag)
 
 int rp_index_load(void)
 {
+    rp.fd = -1;
     int r = cap_pcap_open(rp.path, &rp.cap);
     if (r < 0) {
         LOG_E("replay", "cannot read capture %s: %s", rp.path, strerror(-r));
@@ -291,6 +295,17 @@ int rp_index_load(void)
         return r;
     }
     cap_pcap_set_lenient(rp.cap, 1); /* damage is warned by record and offset; the intact records replay */
+    /* a window, not the whole file: the index reads the headers once, the streams read their packets
+     * through windows of their own (rp.fd) */
+    if ((r = cap_pcap_set_window(rp.cap, RP_WINDOW_BYTES)) < 0) goto fail;
+    rp.fd = open(rp.path, O_RDONLY | O_CLOEXEC);
+    struct stat st;
+    if (rp.fd < 0 || fstat(rp.fd, &st) != 0) {
+        r = -errno;
+        LOG_E("replay", "cannot read capture %s: %s", rp.path, strerror(errno));
+        goto fail;
+    }
+    rp.size = (uint64_t)st.st_size;
     rp_guard_install();
     rp.n_devs = 0;
     keep_bytes = 0;
@@ -327,6 +342,8 @@ int rp_index_load(void)
     avb_arena_seal(&rp.arena);
     if ((r = scan(1)) < 0) goto fail;
     if ((r = rp_finalize_devices()) < 0) goto fail;
+    cap_pcap_close(rp.cap); /* indexed: control data copied, iso packets by offset */
+    rp.cap = NULL;
     return 0;
 fail:
     rp_index_unload();
@@ -337,6 +354,10 @@ void rp_index_unload(void)
 {
     if (rp.cap) cap_pcap_close(rp.cap);
     rp.cap = NULL;
+    for (int i = 0; i < rp.n_devs; i++)
+        for (int k = 0; k < rp.devs[i].n_streams; k++) rp_window_drop(&rp.devs[i].streams[k].win);
+    if (rp.fd >= 0) close(rp.fd);
+    rp.fd = -1;
     free(rp.mem);
     rp.mem = NULL;
     rp.n_devs = 0;

@@ -188,7 +188,8 @@ static int put_packet(struct rp_stream *s, struct rp_xfer *x, const struct rp_pk
     int st = rp_ms_errno_to_status(p->status);
     if (n > slot) { n = slot; st = LIBUSB_TRANSFER_OVERFLOW; }
     uint8_t *b = t->buffer + x->fill_off;
-    if (n && rp_copy_guarded(b, p->data, n)) return -EFAULT;
+    const uint8_t *src = n ? rp_window_at(&s->win, p->off, n) : NULL;
+    if (n && (!src || rp_copy_guarded(b, src, n))) return -EFAULT;
     pd->actual_length = n;
     pd->status = (enum libusb_transfer_status)st;
     x->fill_off += pd->length;

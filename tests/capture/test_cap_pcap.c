@@ -426,6 +426,67 @@ TEST(reader_survives_random_corruption)
     NOTE("%d opened, %d with a damaged record, %d read to the end", opened, damaged, clean);
 }
 
+/* Window mode gives the same records as the whole mapping, with data at cap_pcap_data_offset, on
+ * records larger than the window too, and on a damaged file read leniently (resynchronising). */
+static void window_matches_whole(const char *p, size_t win, int lenient)
+{
+    struct cap_reader *a, *b;
+    CHECK_EQ_INT(cap_pcap_open(p, &a), 0);
+    CHECK_EQ_INT(cap_pcap_open(p, &b), 0);
+    if (!a || !b) return;
+    cap_pcap_set_lenient(a, lenient);
+    cap_pcap_set_lenient(b, lenient);
+    CHECK_EQ_INT(cap_pcap_set_window(b, win), 0);
+    FILE *f = fopen(p, "rb");
+    struct usb_event ea, eb;
+    int ra, rb, n = 0, bad = 0;
+    static uint8_t file_bytes[4096];
+    while ((ra = cap_pcap_next(a, &ea)) == 1) {
+        rb = cap_pcap_next(b, &eb);
+        CHECK_EQ_INT(rb, 1);
+        if (rb != 1) break;
+        check_same(&ea, &eb, n);
+        CHECK_EQ_INT(cap_pcap_record_offset(a), cap_pcap_record_offset(b));
+        CHECK_EQ_INT(cap_pcap_data_offset(a), cap_pcap_data_offset(b));
+        if (eb.data_len && eb.data_len <= sizeof file_bytes && f) {
+            fseek(f, (long)cap_pcap_data_offset(b), SEEK_SET);
+            bad += fread(file_bytes, 1, eb.data_len, f) != eb.data_len || memcmp(file_bytes, eb.data, eb.data_len);
+        }
+        n++;
+    }
+    CHECK_EQ_INT(cap_pcap_next(b, &eb), ra);
+    CHECK_EQ_INT(bad, 0);
+    CHECK(n > 10);
+    if (f) fclose(f);
+    NOTE("%d records, window %zu bytes%s", n, win, lenient ? ", damaged file, lenient" : "");
+    cap_pcap_close(a);
+    cap_pcap_close(b);
+}
+
+TEST(window_mode_reads_what_the_whole_mapping_reads)
+{
+    const char *p = t_path("win.pcap");
+    struct cap_writer *w;
+    CHECK_EQ_INT(cap_pcap_create(p, 0, &w), 0);
+    if (!w) return;
+    static uint8_t data[20000];
+    static const struct usb_iso_packet d[1] = { { 0, 0, 8 } };
+    for (int i = 0; i < 600; i++) { /* records of 8 bytes up to 20 kB: larger than a 4 kB window */
+        uint32_t len = i % 50 == 7 ? 20000 : 8 + (uint32_t)(i * 37 % 1900);
+        for (uint32_t k = 0; k < len; k++) data[k] = (uint8_t)(i + k * 7);
+        struct usb_event ev = { .urb_id = (uint64_t)i, .type = 'C', .xfer_type = USB_XFER_ISO, .endpoint = 0x81,
+                                .devnum = 5, .busnum = 1, .length = len, .data = data, .data_len = len,
+                                .n_iso = 1, .iso = d, .ts_sec = 1, .ts_usec = i };
+        CHECK_EQ_INT(cap_pcap_write(w, &ev), 0);
+    }
+    CHECK_EQ_INT(cap_pcap_finish(w), 0);
+    window_matches_whole(p, 4096, 0);
+    window_matches_whole(p, 65536, 0);
+    FILE *f = fopen(p, "r+b"); /* damage a record header in the middle: both resynchronise alike */
+    if (f) { fseek(f, 200000, SEEK_SET); fwrite("\xff\xff\xff\xff\xff\xff\xff\xff", 1, 8, f); fclose(f); }
+    window_matches_whole(p, 4096, 1);
+}
+
 #define THREADS 4
 #define PER_THREAD 2000
 struct thr { struct cap_writer *w; int k; };
@@ -509,6 +570,7 @@ int main(void)
     RUN(ring_filler_records_are_skipped);
     RUN(snaplen_cuts_records_and_reader_accepts_them);
     RUN(reader_survives_random_corruption);
+    RUN(window_mode_reads_what_the_whole_mapping_reads);
     RUN(tap_from_several_threads_keeps_every_record_whole);
     RUN(write_errors_are_reported);
     t_teardown();
