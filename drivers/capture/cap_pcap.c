@@ -42,8 +42,8 @@ struct cap_reader {
     size_t size;
     int fd;              /* kept open for the window mode */
     size_t win_bytes;    /* window mode: at least this much of the file mapped at a time, 0 = whole file */
-    const uint8_t *win;  /* window mode: file bytes [win_off, win_off + win_len) */
-    size_t win_off, win_len;
+    uint8_t *win;        /* window mode: file bytes [win_off, win_off + win_len), win_cap allocated */
+    size_t win_off, win_len, win_cap;
     size_t data_off;     /* file offset of the last record's data */
     int swap, nsec;
     uint32_t snaplen;
@@ -139,33 +139,42 @@ void cap_pcap_close(struct cap_reader *r)
 {
     if (!r) return;
     if (r->map) munmap((void *)r->map, r->size);
-    if (r->win) munmap((void *)r->win, r->win_len);
+    free(r->win);
     close(r->fd);
     free(r);
 }
 
 /* The file bytes [off, off + len) (within the file): a pointer into the whole mapping, or in window
- * mode into the window, moved first when it does not hold them (then earlier pointers are stale).
- * NULL when the window cannot be mapped. */
+ * mode into the window buffer, refilled first (pread: no page faults, nothing stays mapped) when it
+ * does not hold them (then earlier pointers are stale). NULL when they cannot be read. */
 static const uint8_t *file_at(struct cap_reader *r, size_t off, size_t len)
 {
     if (r->map) return r->map + off;
     if (r->win && off >= r->win_off && off + len <= r->win_off + r->win_len) return r->win + (off - r->win_off);
-    size_t page = (size_t)sysconf(_SC_PAGESIZE), base = off & ~(page - 1);
-    size_t n = r->win_bytes > off + len - base ? r->win_bytes : off + len - base;
-    if (n > r->size - base) n = r->size - base;
-    if (r->win) munmap((void *)r->win, r->win_len);
-    r->win = NULL;
-    void *m = mmap(NULL, n, PROT_READ, MAP_PRIVATE, r->fd, (off_t)base);
-    if (m == MAP_FAILED) {
-        LOG_E("capture", "%s: mmap of %zu bytes at offset %zu: %s", r->path, n, base, strerror(errno));
+    size_t n = r->win_bytes > len ? r->win_bytes : len;
+    if (n > r->size - off) n = r->size - off;
+    if (n > r->win_cap) { /* a record larger than the window: the buffer grows to it */
+        uint8_t *b = realloc(r->win, n);
+        if (!b) { LOG_E("capture", "%s: no memory for a %zu-byte record at offset %zu", r->path, len, off); return NULL; }
+        r->win = b;
+        r->win_cap = n;
+    }
+    r->win_len = 0;
+    size_t got = 0;
+    while (got < n) {
+        ssize_t k = pread(r->fd, r->win + got, n - got, (off_t)(off + got));
+        if (k < 0 && errno == EINTR) continue;
+        if (k <= 0) break;
+        got += (size_t)k;
+    }
+    if (got < len) {
+        LOG_E("capture", "%s: cannot read %zu bytes at offset %zu: %s", r->path, len, off,
+              got < n && errno ? strerror(errno) : "the file is shorter than it was");
         return NULL;
     }
-    madvise(m, n, MADV_SEQUENTIAL); /* a hint: read ahead, drop behind */
-    r->win = m;
-    r->win_off = base;
-    r->win_len = n;
-    return r->win + (off - base);
+    r->win_off = off;
+    r->win_len = got;
+    return r->win;
 }
 
 int cap_pcap_set_window(struct cap_reader *r, size_t bytes)

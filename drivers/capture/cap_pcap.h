@@ -71,10 +71,11 @@ void cap_pcap_set_lenient(struct cap_reader *r, int on);
 /* Damaged spans seen so far (lenient mode), with the first one's record index and offset and the
  * bytes skipped in all. */
 size_t cap_pcap_damage(const struct cap_reader *r, size_t *first_index, size_t *first_offset, size_t *bytes);
-/* Window mode (the replay shim, captures of any size): from here on at most max(bytes, the record
- * being read) of the file is mapped at a time, so the resident memory stays bounded whatever the
- * file's size; event.data (and every pointer into the file) is then valid only until the next call
- * on the reader. 0 or -ENOMEM (logged). bytes = 0 changes nothing. */
+/* Window mode (the replay shim, captures of any size): the whole-file mapping is dropped and from
+ * here on the file is read (pread) into a buffer of max(bytes, the largest record read) allocated
+ * here, so the resident memory stays bounded whatever the file's size and reading causes no page
+ * faults; event.data is then valid only until the next call on the reader. 0 or -ENOMEM (logged).
+ * bytes = 0 changes nothing. */
 int cap_pcap_set_window(struct cap_reader *r, size_t bytes);
 /* File offset of the data of the record last returned (event.data), 0 when it had none. */
 size_t cap_pcap_data_offset(const struct cap_reader *r);

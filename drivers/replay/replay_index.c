@@ -295,9 +295,9 @@ int rp_index_load(void)
         return r;
     }
     cap_pcap_set_lenient(rp.cap, 1); /* damage is warned by record and offset; the intact records replay */
-    /* a window, not the whole file: the index reads the headers once, the streams read their packets
-     * through windows of their own (rp.fd) */
-    if ((r = cap_pcap_set_window(rp.cap, RP_WINDOW_BYTES)) < 0) goto fail;
+    /* a 1 MiB window, not the whole file: the index reads the file once per pass, the streams read
+     * their packets through windows of their own (rp.fd) */
+    if ((r = cap_pcap_set_window(rp.cap, 1u << 20)) < 0) goto fail;
     rp.fd = open(rp.path, O_RDONLY | O_CLOEXEC);
     struct stat st;
     if (rp.fd < 0 || fstat(rp.fd, &st) != 0) {
