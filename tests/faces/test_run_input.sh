@@ -35,6 +35,14 @@ if [ -d "$DATA/faces/lfpw-train" ]; then
 else
     echo "skip - folder: $DATA/faces/lfpw-train not found (shared test data absent)"
 fi
+# OpenCV is a plugin loaded at the first decode: the binary does not link it (start-up, memory)
+check "avatarbox does not link OpenCV (build/avatarbox-cv.so is loaded by --input)" \
+    '! ldd "$AB" | grep -q opencv && [ -f "$(dirname "$AB")/avatarbox-cv.so" ]'
+printf 'P6 64 48 255\n' >"$T/one.ppm"; head -c 9216 /dev/zero >>"$T/one.ppm"
+AVATARBOX_CV_LIB="$T/no-such-cv.so" $AB run --input "$T/one.ppm" >"$T/p.log" 2>&1
+rc=$?
+check "a missing OpenCV plugin is an error naming it (exit $rc)" \
+    '[ $rc -eq 1 ] && grep -q "no-such-cv.so: cannot load the OpenCV plugin" "$T/p.log"'
 $AB run --input "$T/missing.avi" >"$T/e.log" 2>&1
 rc=$?
 check "a missing input is an error naming it" '[ $rc -ne 0 ] && grep -q missing.avi "$T/e.log"'

@@ -14,5 +14,5 @@ VALGRIND_TESTS ?= test_loop_alloc test_loop_alloc4
 check-sanitize: deps-test
 	@$(MAKE) --no-print-directory tests-build
 	@$(MAKE) --no-print-directory B=$(SAN_B) OPT='$(SAN_OPT)' LDFLAGS='$(SAN_LDFLAGS)' \
-	    $(SAN_B)/libusb-replay.so $(SAN_B)/avatarbox $(SAN_B)/lm_convert $(addprefix $(SAN_B)/tests/,$(SAN_TESTS))
+	    $(SAN_B)/libusb-replay.so $(SAN_B)/avatarbox $(SAN_B)/avatarbox-cv.so $(SAN_B)/lm_convert $(addprefix $(SAN_B)/tests/,$(SAN_TESTS))
 	@tests/sanitize/check-sanitize.sh $(SAN_B) $(B) "$(SAN_TESTS)" "$(VALGRIND_TESTS)"
