@@ -242,6 +242,8 @@ void kin_close(struct kin_dev *dev)
     for (int i = 0; i < 2; i++) {
         if (dev->s[i].iso) usb_iso_free(dev->s[i].iso);
         dev->s[i].iso = NULL;
+        if (dev->s[i].mode && dev->s[i].pool.free_fd >= 0) close(dev->s[i].pool.free_fd); /* a mode: the pool was initialised */
+        dev->s[i].pool.free_fd = -1;
     }
     if (dev->motor) { usb_release(dev->motor, 0); usb_close(dev->motor); dev->motor = NULL; }
     if (dev->audio) { usb_release(dev->audio, 0); usb_close(dev->audio); dev->audio = NULL; }
@@ -332,6 +334,16 @@ void kin_frame_release(struct kin_dev *dev, int stream, const struct kin_frame *
 {
     if (stream < 0 || stream > 1 || !dev->s[stream].mode) return;
     kin_pool_release(&dev->s[stream].pool, f->slot);
+}
+
+int kin_set_backpressure(struct kin_dev *dev, int on)
+{
+    for (int i = 0; i < 2; i++) {
+        if (!dev->s[i].mode) continue;
+        int r = kin_pool_set_backpressure(&dev->s[i].pool, on);
+        if (r) return r;
+    }
+    return 0;
 }
 
 void kin_stats(struct kin_dev *dev, int stream, struct kin_stream_stats *out)

@@ -10,7 +10,8 @@
  * machine counts frames_no_slot. kin_pool_reset only while neither thread uses the pool.
  * Wake-up: when wake_fd >= 0 (an eventfd, set by the owner after init; kin_dev shares one between
  * its two streams) every delivery adds 1 to it, after the slot is on the full ring, so a consumer
- * blocked in poll() on it wakes with the frame already there (kin_frame_wait). */
+ * blocked in poll() on it wakes with the frame already there (kin_frame_wait).
+ * Backpressure (kin_pool_set_backpressure): the producer waits for a free slot instead. */
 #ifndef AVB_KIN_POOL_H
 #define AVB_KIN_POOL_H
 #include <stdatomic.h>
@@ -28,6 +29,8 @@ struct kin_pool {
     struct avb_ring full, free;
     _Atomic uint32_t stale;
     int wake_fd;            /* -1: nobody to wake */
+    _Atomic int backpressure; /* kin_pool_set_backpressure */
+    int free_fd;            /* eventfd: a slot was released (backpressure only), -1 none */
 };
 
 int kin_pool_init(struct kin_pool *p, uint32_t n, uint32_t slot_bytes, struct avb_arena *a);
@@ -40,5 +43,13 @@ int kin_pool_get(struct kin_pool *p);
 /* Adds 1 to an eventfd (the wake-up of kin_pool_deliver; also used for "device gone"). */
 void kin_pool_wake(int fd);
 void kin_pool_release(struct kin_pool *p, int slot);
+/* Backpressure (a replay at "as fast as taken", never a live Kinect: blocking the event thread
+ * there loses what the device sends meanwhile): on, kin_pool_acquire with no free slot waits for
+ * the consumer's next release (an eventfd; at most KIN_POOL_WAIT_MS, then NULL as without) and
+ * kin_pool_get hands out the oldest full frame, not the newest, so every delivered frame reaches
+ * the consumer and none is stale. Off (any thread) wakes a waiting producer at once. The first
+ * call on creates the eventfd: 0 or -errno. */
+#define KIN_POOL_WAIT_MS 2000
+int kin_pool_set_backpressure(struct kin_pool *p, int on);
 static inline uint8_t *kin_pool_slot(const struct kin_pool *p, int slot) { return p->mem + (size_t)slot * p->slot_bytes; }
 #endif

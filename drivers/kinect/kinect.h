@@ -185,8 +185,8 @@ int kin_stop_streams(struct kin_dev *dev);
  * resubmission error (-ENOMEM: usbfs memory limit, -EIO...) once a stream has lost every transfer
  * (logged with the cause): the stream is dead, the device must be closed and opened again. */
 int kin_poll(struct kin_dev *dev, int timeout_ms);
-/* Consumer: the newest complete frame of a stream (older queued ones go back, counted stale), or
- * -EAGAIN. The frame stays valid until kin_frame_release. */
+/* Consumer: the newest complete frame of a stream (older queued ones go back, counted stale; with
+ * kin_set_backpressure the oldest, none stale), or -EAGAIN. The frame stays valid until kin_frame_release. */
 int kin_frame_get(struct kin_dev *dev, int stream, struct kin_frame *out);
 void kin_frame_release(struct kin_dev *dev, int stream, const struct kin_frame *f);
 /* Consumer thread: blocks until a frame was delivered on either stream since the last call (then
@@ -195,6 +195,13 @@ void kin_frame_release(struct kin_dev *dev, int stream, const struct kin_frame *
  * No polling: the event thread's delivery writes an eventfd (kin_pool.h). A frame delivered while
  * the consumer runs makes the next call return at once, so no frame waits for a timeout. */
 int kin_frame_wait(struct kin_dev *dev, int other_fd, int timeout_ms);
+/* Backpressure for a replay "as fast as taken" (AVATARBOX_REPLAY_SPEED=0; never a live Kinect,
+ * which would lose what it sends while the event thread waits): on, a stream with no free frame
+ * slot holds the event thread until the consumer releases one, and kin_frame_get hands out every
+ * frame in order (oldest first, none stale), so the replay runs at the consumer's pace and every
+ * frame is processed. Off (any thread; before stopping the event thread) frees a waiting event
+ * thread at once. 0 or -errno. */
+int kin_set_backpressure(struct kin_dev *dev, int on);
 /* Latest published counters (any one thread). */
 void kin_stats(struct kin_dev *dev, int stream, struct kin_stream_stats *out);
 int kin_dev_gone(const struct kin_dev *dev);

@@ -8,6 +8,7 @@
 #include <string.h>
 #include <sys/mman.h>
 #include "app/csv_sink.h"
+#include "app/replay_exec.h"
 #include "core/clock.h"
 #include "core/log.h"
 #include "core/rt.h"
@@ -67,6 +68,10 @@ int avb_app_open(struct avb_app *app, const struct avb_settings *s, const struct
     if (s->kinect.led != AVB_LED_KEEP) {
         int lr = kin_set_led(app->dev, (enum kin_led)s->kinect.led);
         if (lr) LOG_W(M, "LED not set: %s", strerror(-lr));
+    }
+    if (avb_replay_unpaced()) { /* a replay as fast as taken: at the loop's pace, every frame */
+        if ((r = kin_set_backpressure(app->dev, 1)) != 0) return r;
+        LOG_I(M, "replay as fast as the loop takes frames: every frame is processed");
     }
     rc.reg = kin_registration(app->dev);
     if ((r = rn_open(&rc, &app->arena, &app->rn)) != 0) return r;
@@ -351,6 +356,7 @@ int avb_app_run(struct avb_app *app, const struct avb_app_hooks *hooks, int prin
         }
         if (!got && !app->fifo) wait_for_frame(app, now, t_last_frame, interval ? t_next_stats : 0);
     }
+    kin_set_backpressure(app->dev, 0); /* an event thread waiting for a slot goes on at once */
     atomic_store_explicit(&et.stop, 1, memory_order_release);
     if (!app->fifo) pthread_join(th, NULL);
     out_stop(app->out);
@@ -363,6 +369,9 @@ int avb_app_run(struct avb_app *app, const struct avb_app_hooks *hooks, int prin
         LOG_I(M, "total: %s", line);
         double secs = (avb_now_ns() - t_start) / 1e9;
         LOG_I(M, "processing thread blocked %u times for a frame (%.1f/s)", st->waits, secs > 0 ? st->waits / secs : 0.0);
+        double busy = (t_last_frame - t_start) / 1e9; /* to the last frame: the idle wait at the end left out */
+        LOG_I(M, "throughput: %u depth and %u video frames in %.2f s to the last frame (%.1f video frames/s)",
+              st->depth_frames, st->video_frames, busy, busy > 0 ? st->video_frames / busy : 0.0);
     }
     return result;
 }

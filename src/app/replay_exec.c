@@ -16,6 +16,15 @@ int avb_replay_active(void)
     return a && !strcmp(a, "1");
 }
 
+int avb_replay_unpaced(void)
+{
+    const char *v = getenv("AVATARBOX_REPLAY_SPEED");
+    if (!avb_replay_active() || !v || !*v) return 0;
+    char *end;
+    double x = strtod(v, &end);
+    return *end == 0 && x == 0.0;
+}
+
 int avb_replay_exec(const char *capture, const char *speed, char **argv)
 {
     if (avb_replay_active()) return 0;

@@ -11,4 +11,7 @@
 int avb_replay_exec(const char *capture, const char *speed, char **argv);
 /* 1 when this process runs under the replay shim. */
 int avb_replay_active(void);
+/* 1 when it runs under the shim "as fast as taken" (AVATARBOX_REPLAY_SPEED=0): the loop then paces
+ * the replay by its own consumption (kin_set_backpressure), so every frame is processed. */
+int avb_replay_unpaced(void);
 #endif

@@ -9,5 +9,5 @@ $(B)/tests/runtime/sdn_listen: $(B)/obj/tests/runtime/sdn_listen.o
 	@mkdir -p $(@D)
 	$(CC) $(LDFLAGS) -o $@ $^ $(LDLIBS)
 EXTRA_TEST += $(B)/tests/runtime/sdn_listen $(B)/libusb-replay.so $(DEFAULT_CAPTURE)
-SCRIPT_TESTS += tests/runtime/test_run_notify.sh tests/runtime/test_run_exit.sh
+SCRIPT_TESTS += tests/runtime/test_run_notify.sh tests/runtime/test_run_exit.sh tests/runtime/test_run_unpaced.sh
 SCRIPT_TESTS += tests/runtime/test_systemd_unit.sh tests/runtime/test_board_files.sh
