@@ -66,7 +66,8 @@ void *avb_arena_map(size_t size, size_t *mapped)
 #ifdef MADV_HUGEPAGE
     madvise(mem, len, MADV_HUGEPAGE); /* a hint: refused (no THP) it changes nothing else */
 #endif
-    memset(mem, 0, len);              /* prefault */
+    /* no prefault here: avb_arena_alloc zeroes what it hands out, which faults every carved page in
+     * at init; the part never carved (sizing slack) is never touched, so it costs no memory */
     *mapped = len;
     return mem;
 }

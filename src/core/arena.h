@@ -32,8 +32,10 @@ static inline size_t avb_arena_free_bytes(const struct avb_arena *a) { return a-
 /* Memory for an arena: one private anonymous mapping of at least `size` bytes, 2 MiB aligned and
  * marked for transparent huge pages (madvise: with THP in "madvise" or "always" mode the large
  * read-mostly tables — the landmark leaves, 33 MB read at random — need 17 TLB entries instead of
- * 8,000), then prefaulted (every page written now, so none faults in the loop). Returns NULL
- * (logged) on failure; *mapped gets the mapping's size for avb_arena_unmap. Init time only. */
+ * 8,000). Not prefaulted as a whole: avb_arena_alloc zeroes every block it carves, so each page
+ * carved at init is written then and none faults in the loop, while the slack of the sizing (never
+ * carved) is never touched and costs no resident memory. Returns NULL (logged) on failure;
+ * *mapped gets the mapping's size for avb_arena_unmap. Init time only. */
 void *avb_arena_map(size_t size, size_t *mapped);
 void avb_arena_unmap(void *mem, size_t mapped);
 
