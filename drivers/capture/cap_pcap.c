@@ -51,6 +51,7 @@ struct cap_reader {
     size_t next_index;   /* index the next record will have */
     size_t last_index, last_offset;
     int lenient;         /* damage: warn, resynchronise on the next intact record */
+    int skip_iso_data;   /* window mode: iso payloads not read (cap_pcap_set_iso_data) */
     size_t warned_upto;  /* damage at or before this offset was already reported (rewind, rescan) */
     size_t n_damaged, damaged_bytes, first_damage_index, first_damage_offset;
     struct usb_iso_packet iso[CAP_MAX_ISO_PER_RECORD];
@@ -187,6 +188,8 @@ int cap_pcap_set_window(struct cap_reader *r, size_t bytes)
 }
 
 size_t cap_pcap_data_offset(const struct cap_reader *r) { return r->data_off; }
+
+void cap_pcap_set_iso_data(struct cap_reader *r, int on) { r->skip_iso_data = !on && !r->map; }
 
 void cap_pcap_rewind(struct cap_reader *r)
 {
@@ -328,9 +331,22 @@ static int decode_usbmon(struct cap_reader *r, const uint8_t *h, uint32_t avail,
     }
     ev->n_iso = ndesc;
     ev->iso = ndesc ? r->iso : NULL;
-    ev->data = dlen ? d : NULL;
+    ev->data = dlen && !(r->skip_iso_data && ev->xfer_type == USB_XFER_ISO) ? d : NULL;
     ev->data_len = dlen;
     return 1;
+}
+
+/* The bytes of the record at pos (incl after its 16-byte header) to read: all of it, or without
+ * the payload of an iso record when those are skipped (the usbmon header says the type and the
+ * descriptor count; a header that cannot be read is left to the full read to report). */
+static size_t record_bytes(struct cap_reader *r, size_t pos, uint32_t incl)
+{
+    size_t all = RHDR_LEN + (size_t)incl;
+    if (!r->skip_iso_data) return all;
+    const uint8_t *h = file_at(r, pos + RHDR_LEN, CAP_USBMON_HDR_LEN);
+    if (!h || h[9] != USB_XFER_ISO) return all;
+    uint64_t need = RHDR_LEN + CAP_USBMON_HDR_LEN + (uint64_t)ld32(h + 60, r->swap) * ISODESC_LEN;
+    return need < all ? (size_t)need : all;
 }
 
 /* One attempt at the record at r->pos: 1 decoded, 0 end of file, -EINVAL damaged (strict), 2 damaged
@@ -355,7 +371,7 @@ static int next_once(struct cap_reader *r, struct usb_event *ev)
         rc = rec_error(r, "incl_len %u exceeds the file's snaplen %u", incl, r->snaplen);
     else if (orig < incl)
         rc = rec_error(r, "orig_len %u smaller than incl_len %u", orig, incl);
-    else if (!(p = file_at(r, r->pos, RHDR_LEN + incl))) {
+    else if (!(p = file_at(r, r->pos, record_bytes(r, r->pos, incl)))) {
         r->pos = r->size;
         return -ENOMEM;
     } else {
@@ -368,7 +384,7 @@ static int next_once(struct cap_reader *r, struct usb_event *ev)
         size_t at = r->pos;
         rc = decode_usbmon(r, h, incl - CAP_USBMON_HDR_LEN, incl < orig, ev);
         if (rc == 1) {
-            r->data_off = ev->data ? at + (size_t)(ev->data - p) : 0;
+            r->data_off = ev->data_len ? at + RHDR_LEN + CAP_USBMON_HDR_LEN + (size_t)ev->n_iso * ISODESC_LEN : 0;
             r->last_index = r->next_index++;
             r->last_offset = at;
             r->pos += RHDR_LEN + incl;

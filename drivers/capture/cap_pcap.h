@@ -77,6 +77,10 @@ size_t cap_pcap_damage(const struct cap_reader *r, size_t *first_index, size_t *
  * faults; event.data is then valid only until the next call on the reader. 0 or -ENOMEM (logged).
  * bytes = 0 changes nothing. */
 int cap_pcap_set_window(struct cap_reader *r, size_t bytes);
+/* Window mode only: on = 0, iso records come without their payload (event.data NULL, data_len
+ * and the descriptors as recorded, the bytes at cap_pcap_data_offset): only the headers and
+ * descriptors are read, a few hundred bytes a record instead of ~30 kB (an index of a capture). */
+void cap_pcap_set_iso_data(struct cap_reader *r, int on);
 /* File offset of the data of the record last returned (event.data), 0 when it had none. */
 size_t cap_pcap_data_offset(const struct cap_reader *r);
 /* Reader facts from the global header. */

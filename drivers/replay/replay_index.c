@@ -234,7 +234,7 @@ static void on_iso(struct libusb_device *d, const struct usb_event *ev, int fill
     for (uint32_t i = 0; i < ev->n_iso; i++) {
         struct rp_pkt *p = &s->pkt[s->n++];
         uint32_t off = ev->iso[i].offset, len = ev->iso[i].length;
-        if (!ev->data || off > ev->data_len) len = 0;
+        if (off > ev->data_len) len = 0; /* the payload is not read here: its offset is kept */
         else if (len > ev->data_len - off) len = ev->data_len - off; /* cut by snaplen */
         *p = (struct rp_pkt){ len ? cap_pcap_data_offset(rp.cap) + off : 0, ts, len, (int16_t)ev->iso[i].status,
                               (int16_t)ev->status, rec };
@@ -295,9 +295,10 @@ int rp_index_load(void)
         return r;
     }
     cap_pcap_set_lenient(rp.cap, 1); /* damage is warned by record and offset; the intact records replay */
-    /* a 1 MiB window, not the whole file: the index reads the file once per pass, the streams read
-     * their packets through windows of their own (rp.fd) */
-    if ((r = cap_pcap_set_window(rp.cap, 1u << 20)) < 0) goto fail;
+    /* a 4 KiB window, not the whole file: the index reads each record's headers once per pass, the
+     * streams read their packets through windows of their own (rp.fd) */
+    if ((r = cap_pcap_set_window(rp.cap, 4096)) < 0) goto fail;
+    cap_pcap_set_iso_data(rp.cap, 0); /* headers and descriptors only: payloads are read when replayed */
     rp.fd = open(rp.path, O_RDONLY | O_CLOEXEC);
     struct stat st;
     if (rp.fd < 0 || fstat(rp.fd, &st) != 0) {

@@ -428,7 +428,7 @@ TEST(reader_survives_random_corruption)
 
 /* Window mode gives the same records as the whole mapping, with data at cap_pcap_data_offset, on
  * records larger than the window too, and on a damaged file read leniently (resynchronising). */
-static void window_matches_whole(const char *p, size_t win, int lenient)
+static void window_matches_whole(const char *p, size_t win, int lenient, int with_iso)
 {
     struct cap_reader *a, *b;
     CHECK_EQ_INT(cap_pcap_open(p, &a), 0);
@@ -437,6 +437,7 @@ static void window_matches_whole(const char *p, size_t win, int lenient)
     cap_pcap_set_lenient(a, lenient);
     cap_pcap_set_lenient(b, lenient);
     CHECK_EQ_INT(cap_pcap_set_window(b, win), 0);
+    cap_pcap_set_iso_data(b, with_iso);
     FILE *f = fopen(p, "rb");
     struct usb_event ea, eb;
     int ra, rb, n = 0, bad = 0;
@@ -445,10 +446,14 @@ static void window_matches_whole(const char *p, size_t win, int lenient)
         rb = cap_pcap_next(b, &eb);
         CHECK_EQ_INT(rb, 1);
         if (rb != 1) break;
+        if (!with_iso && eb.xfer_type == USB_XFER_ISO) { /* payload not read: the rest as recorded */
+            CHECK(eb.data == NULL);
+            eb.data = ea.data;
+        }
         check_same(&ea, &eb, n);
         CHECK_EQ_INT(cap_pcap_record_offset(a), cap_pcap_record_offset(b));
         CHECK_EQ_INT(cap_pcap_data_offset(a), cap_pcap_data_offset(b));
-        if (eb.data_len && eb.data_len <= sizeof file_bytes && f) {
+        if (eb.data_len && eb.data_len <= sizeof file_bytes && f) { /* the bytes at the offset are the data */
             fseek(f, (long)cap_pcap_data_offset(b), SEEK_SET);
             bad += fread(file_bytes, 1, eb.data_len, f) != eb.data_len || memcmp(file_bytes, eb.data, eb.data_len);
         }
@@ -458,7 +463,8 @@ static void window_matches_whole(const char *p, size_t win, int lenient)
     CHECK_EQ_INT(bad, 0);
     CHECK(n > 10);
     if (f) fclose(f);
-    NOTE("%d records, window %zu bytes%s", n, win, lenient ? ", damaged file, lenient" : "");
+    NOTE("%d records, window %zu bytes%s%s", n, win, lenient ? ", damaged file, lenient" : "",
+         with_iso ? "" : ", iso payloads not read");
     cap_pcap_close(a);
     cap_pcap_close(b);
 }
@@ -480,11 +486,13 @@ TEST(window_mode_reads_what_the_whole_mapping_reads)
         CHECK_EQ_INT(cap_pcap_write(w, &ev), 0);
     }
     CHECK_EQ_INT(cap_pcap_finish(w), 0);
-    window_matches_whole(p, 4096, 0);
-    window_matches_whole(p, 65536, 0);
+    window_matches_whole(p, 4096, 0, 1);
+    window_matches_whole(p, 65536, 0, 1);
+    window_matches_whole(p, 4096, 0, 0);
     FILE *f = fopen(p, "r+b"); /* damage a record header in the middle: both resynchronise alike */
     if (f) { fseek(f, 200000, SEEK_SET); fwrite("\xff\xff\xff\xff\xff\xff\xff\xff", 1, 8, f); fclose(f); }
-    window_matches_whole(p, 4096, 1);
+    window_matches_whole(p, 4096, 1, 1);
+    window_matches_whole(p, 4096, 1, 0);
 }
 
 #define THREADS 4
