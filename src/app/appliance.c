@@ -29,6 +29,9 @@ static enum kin_mode_id video_mode_of(const struct avb_kinect_settings *k)
 int avb_app_open(struct avb_app *app, const struct avb_settings *s, const struct avb_app_io *io)
 {
     memset(app, 0, sizeof *app);
+    app->t_open_ns = avb_now_ns();
+    const char *t0 = getenv(AVB_T0_ENV);
+    app->t_cmd_ns = t0 ? strtoull(t0, NULL, 10) : 0;
     app->cfg = s;
     app->max_frames = (uint32_t)s->run.max_frames;
     app->idle_ms = s->run.idle_timeout_ms;
@@ -56,12 +59,14 @@ int avb_app_open(struct avb_app *app, const struct avb_settings *s, const struct
     avb_arena_init(&app->arena, "appliance", app->arena_mem, app->arena_bytes);
     r = usb_init(&app->usb);
     if (r) { LOG_E(M, "USB init failed: %s", usb_strerror(r)); return r; }
+    app->t_usb_ns = avb_now_ns();
     if (io && io->tap) usb_set_tap(app->usb, io->tap, io->tapctx);
     if (io && io->pre_open && (r = io->pre_open(io->tapctx, app->usb, s)) != 0) return r;
 
     r = kin_open(app->usb, s->kinect.serial[0] ? s->kinect.serial : NULL, s->kinect.index, &ks,
                  depth_mode_of(&s->kinect), video_mode_of(&s->kinect), &app->arena, &app->dev);
     if (r) return r;
+    app->t_kin_ns = avb_now_ns();
     const struct kin_desc *d = kin_dev_desc(app->dev);
     LOG_I(M, "%s, serial %s, bus %u address %u", kin_model_name(d->model), d->serial,
           d->camera.bus, d->camera.address);
@@ -75,6 +80,7 @@ int avb_app_open(struct avb_app *app, const struct avb_settings *s, const struct
     }
     rc.reg = kin_registration(app->dev);
     if ((r = rn_open(&rc, &app->arena, &app->rn)) != 0) return r;
+    app->t_stages_ns = avb_now_ns();
     if (io && io->au_csv && (r = avb_au_csv_open(io->au_csv, &app->arena, &app->csv)) != 0) return r;
     struct out_settings os = { &s->serial, &s->gpio, &s->udp, s->faces.max_faces, s->faces.enabled };
     if ((r = out_open(&os, &app->arena, &app->out)) != 0) return r;
@@ -139,6 +145,16 @@ int avb_app_format_stats(const struct avb_app_stats *st, const struct avb_app_st
                      "(max %.0f) video %.0f (max %.0f)", d->frames_damaged + v->frames_damaged, damaged_dropped,
                      behind, dlat, st->lat_max_ns[0] / 1e3, vlat, st->lat_max_ns[1] / 1e3);
     return m < 0 ? m : n + m;
+}
+
+/* Where the start-up went, at the first processed video frame (once; no per-frame cost). */
+static void log_startup(const struct avb_app *app)
+{
+    uint64_t now = avb_now_ns(), t0 = app->t_cmd_ns && app->t_cmd_ns <= app->t_open_ns ? app->t_cmd_ns : app->t_open_ns;
+    LOG_I(M, "start-up: first frame processed %.1f ms after the command started (to the loop's open %.1f, USB and "
+          "capture index %.1f, Kinect open %.1f, stages and models %.1f, first frame %.1f)", (now - t0) / 1e6,
+          (app->t_open_ns - t0) / 1e6, (app->t_usb_ns - app->t_open_ns) / 1e6, (app->t_kin_ns - app->t_usb_ns) / 1e6,
+          (app->t_stages_ns - app->t_kin_ns) / 1e6, (now - app->t_stages_ns) / 1e6);
 }
 
 /* Processing thread, nothing to do: block until a frame is delivered (the driver's eventfd), a stop
@@ -294,7 +310,7 @@ int avb_app_run(struct avb_app *app, const struct avb_app_hooks *hooks, int prin
             const struct rn_result *res = NULL;
             uint64_t t0 = avb_now_ns();
             if (rn_video_frame(app->rn, &f, t0, &res) == 0) {
-                st->video_frames++;
+                if (!st->video_frames++ && print_stats) log_startup(app);
                 note_latency(st, 1, f.info->t_ready_ns);
                 if (hooks && hooks->on_video) hooks->on_video(hooks->ctx, &f, &rn_images(app->rn)->video);
                 if (res) note_result(app, res, hooks);

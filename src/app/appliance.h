@@ -68,6 +68,10 @@ struct avb_app {
     struct out *out;                         /* the outputs (serial, GPIO, UDP) on their own thread */
     const struct rn_result *last;            /* the newest result (processing thread), or NULL */
     uint64_t t_start_ns;
+    /* start-up (CLOCK_MONOTONIC ns): the command's start (AVATARBOX_T0_NS, kept across the re-exec
+     * under the shim; 0 unknown), avb_app_open's start, USB up (a replay: capture indexed), Kinect
+     * open, stages and models ready; logged with the first processed frame. */
+    uint64_t t_cmd_ns, t_open_ns, t_usb_ns, t_kin_ns, t_stages_ns;
     struct avb_app_stats stats;
     int idle_ms;
     uint32_t max_frames;

@@ -12,6 +12,7 @@
 #include "app/replay_exec.h"
 #include "app/settings.h"
 #include "core/bytes.h"
+#include "core/clock.h"
 #include "core/log.h"
 #include "core/sig.h"
 #include "preview/pv_io.h"
@@ -85,6 +86,11 @@ int cmd_run(int argc, char **argv)
         { "input", required_argument, NULL, 'i' }, { "au-csv", required_argument, NULL, 'A' },
         { "serial", required_argument, NULL, 'S' }, { "vmc", required_argument, NULL, 'V' }, { "ifm", required_argument, NULL, 'F' },
         { "help", no_argument, NULL, 'h' }, { 0 } };
+    if (!avb_replay_active()) { /* the start-up line counts from here, across the re-exec */
+        char t0[32];
+        snprintf(t0, sizeof t0, "%llu", (unsigned long long)avb_now_ns());
+        setenv(AVB_T0_ENV, t0, 1);
+    }
     const char *config = avb_settings_default_path(), *overlay = NULL, *input = NULL, *au_csv = NULL;
     const char *sets[32];
     int nsets = 0, opt;

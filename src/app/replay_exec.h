@@ -9,6 +9,9 @@
  * the AVATARBOX_REPLAY_SPEED to use unless the caller's environment sets one ("1" recorded pace,
  * "0" as fast as the client takes packets). */
 int avb_replay_exec(const char *capture, const char *speed, char **argv);
+/* The command's start, CLOCK_MONOTONIC ns in decimal, set by `run` before the re-exec (kept if
+ * already set), read by avb_app_open for the start-up line. */
+#define AVB_T0_ENV "AVATARBOX_T0_NS"
 /* 1 when this process runs under the replay shim. */
 int avb_replay_active(void);
 /* 1 when it runs under the shim "as fast as taken" (AVATARBOX_REPLAY_SPEED=0): the loop then paces

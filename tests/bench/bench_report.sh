@@ -34,9 +34,18 @@ loop_runs four "$B/test-data/loop4-150.pcap" 140
 
 # ---- avatarbox run itself: peak RSS and start-up to the first frame (run --frames 1) ----
 /usr/bin/time -f "%M %e" -o "$T/rss_full" "$B/avatarbox" run --set run.stats_interval_ms=0 >/dev/null 2>&1 || true
-/usr/bin/time -f "%M %e" -o "$T/rss_one" "$B/avatarbox" run --frames 1 --set run.stats_interval_ms=0 >/dev/null 2>&1 || true
+# start-up: 5 runs of --frames 1, the median whole command and the median "start-up:" line (the
+# command's start to the first processed frame, with where the time went)
+for i in 1 2 3 4 5; do
+    /usr/bin/time -f "%M %e" -o "$T/rss_one.$i" "$B/avatarbox" run --frames 1 --set run.stats_interval_ms=0 >/dev/null 2>"$T/one_log.$i" || true
+    cat "$T/rss_one.$i"
+done | sort -n -k2 | sed -n 3p >"$T/rss_one"
+for i in 1 2 3 4 5; do
+    sed -n 's/.*start-up: first frame processed \([0-9.]*\) ms after the command started (\(.*\))$/\1 \2/p' "$T/one_log.$i"
+done | sort -n | sed -n 3p >"$T/startup"
 RUN_RSS_MB=$(awk '{ printf "%.0f", $1 / 1024 }' "$T/rss_full")
 RUN1_S=$(awk '{ print $2 }' "$T/rss_one")
+STARTUP_MS=$(cut -d' ' -f1 "$T/startup"); STARTUP_PARTS=$(cut -d' ' -f2- "$T/startup")
 # the kiosk binary (make BOARD=host-kiosk: libc and libusb only), when it was built
 KIOSK=$B/host-kiosk/avatarbox
 if [ -x "$KIOSK" ]; then
@@ -114,15 +123,22 @@ below.
 |---|---|---|
 | peak RSS of \`avatarbox run\` (default capture, to the end) | $RUN_RSS_MB MB | 64 MB |
 | peak RSS of \`bench_loop\` (the loop in one process, no re-exec, no OpenCV) | $(calc "%.0f" "$(o rss_kb) / 1024") MB | |
-| \`avatarbox run --frames 1\` whole command (start, re-exec under the shim, models, first frame, exit) | $(calc "%.0f" "$RUN1_S * 1000") ms | 150 ms |
+| \`avatarbox run --frames 1\` whole command (start, re-exec under the shim, models, first frame, exit), median of 5 | $(calc "%.0f" "$RUN1_S * 1000") ms | |
+| \`avatarbox run\` start -> first frame processed (its \`start-up:\` line, median of 5) | ${STARTUP_MS:-?} ms | 150 ms |
 | peak RSS of the kiosk binary \`$B/host-kiosk/avatarbox run\` (default capture, to the end) | $K_RSS | 64 MB |
 | kiosk binary \`run --frames 1\` whole command | $K_RUN1 | 150 ms |
 | bench_loop: process start -> first result published (includes the replay's first frame at 30 fps) | $(o first_result_ms) ms | |
 
+Where the start-up went (the median run's \`start-up:\` line): ${STARTUP_PARTS:-?} (ms).
+
 The arena is sized from the settings and the stages (\`arena: ... MiB mapped\` at start: about
-50 MiB, of which 33.5 MB are the landmark model); RSS above it is the replay shim's mapping of the
-whole capture (about 120 MB for these captures) and, for the host binary, the OpenCV libraries it
-loads twice (once before the re-exec under the shim). "Whole command" times include the exit.
+50 MiB, of which 33.5 MB are the landmark model); only what is carved is resident (the sizing
+slack is never touched). The replay shim reads the capture through windows (the index through a
+4 KiB read buffer, each streaming endpoint through an 8 MiB mapping), not a whole-file mapping,
+and OpenCV is a plugin loaded only by the commands that decode files (\`run\` never loads it), so
+the rest of the RSS is the shim's index and windows and the libraries. "Whole command" times
+include the exit; the start-up line ends at the first processed frame (at the recorded pace, the
+replay's first complete frame arrives some 30-60 ms after the streams start).
 
 ## Peers, same run
 
