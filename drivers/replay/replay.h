@@ -9,6 +9,7 @@
  *   replay_answer.c answers control/bulk requests like the device (GM tag rewrite, 0x16 matching,
  *                   stream start registers, motor defaults, descriptors);
  *   replay_xfer.c   async transfers, the event loop, pacing and the stats file;
+ *   replay_guard.c  the streams' read windows on the capture file;
  *   replay_usb.c    the remaining libusb API (context, listing, handles, descriptors).
  * Nothing is allocated after init except what a client asks for (libusb_alloc_transfer, and the
  * config-descriptor/device-list calls return static storage).
@@ -49,11 +50,15 @@ struct rp_pkt {
     uint32_t record;      /* 0-based pcap record index of that completion (messages) */
 };
 
-/* A stream's view of the capture file: RP_WINDOW_BYTES (or the one packet, if larger) mapped at a
- * time and moved as the stream advances, so the resident memory of a replay is bounded by the
- * windows (one per streaming endpoint), not the capture's size. */
-#define RP_WINDOW_BYTES (8u << 20)
-struct rp_window { const uint8_t *map; uint64_t off; size_t len; };
+/* A stream's view of the capture file: RP_WINDOW_BYTES of it read (pread) into a buffer of the
+ * stream's own (carved from the index arena at init) and refilled as the stream advances, so a
+ * replay's resident memory is the index and these buffers, whatever the capture's size. pread, not
+ * a sliding mapping: mapping each page of a 345 MB capture once per stream cost ~1 ms of CPU per
+ * frame pair in page-table work (measured against the whole-file mapping, whose pages were all
+ * mapped by the index at init), copying it costs a fraction of that; and a file that shrinks
+ * under the replay gives a short read, never SIGBUS. A packet is at most RP_WINDOW_BYTES. */
+#define RP_WINDOW_BYTES (256u << 10)
+struct rp_window { uint8_t *buf; uint64_t off; size_t len; };
 
 struct rp_xfer;
 struct rp_queue { struct rp_xfer *head, *tail; int n; };
@@ -164,13 +169,10 @@ struct rp_state {
 
 extern struct rp_state rp;
 
-/* replay_guard.c: copies from the capture mapping that return -EFAULT instead of dying of SIGBUS
- * when the file shrank under the mapping (installed at libusb_init). */
-void rp_guard_install(void);
-int rp_copy_guarded(void *dst, const void *src, size_t n);
-/* The capture bytes [off, off + len) through window w (rp.fd), moved when it does not hold them;
- * NULL when the window cannot be mapped (logged). The bytes may be gone (the file shrank): read
- * them with rp_copy_guarded. rp_window_drop unmaps it. */
+/* replay_guard.c */
+/* The capture bytes [off, off + len) through window w (rp.fd), refilled when it does not hold
+ * them; NULL when they are no longer in the file (it shrank under the replay: warned by the
+ * caller) or a read fails (logged). rp_window_drop forgets what it holds. */
 const uint8_t *rp_window_at(struct rp_window *w, uint64_t off, uint32_t len);
 void rp_window_drop(struct rp_window *w);
 /* Timestamp discontinuities bridged by the index: a jump forward of more than RP_TS_JUMP_US or

@@ -17,7 +17,7 @@ static struct pending pend[PENDING_MAX];
 
 /* Control and bulk data are copied out of the mapping into the index (a few kB: descriptors, camera
  * commands and replies), so only iso payloads are read from the file while replaying (through
- * rp_copy_guarded). Pass 1 sums the bytes, pass 2 copies. */
+ * the stream's read window). Pass 1 sums the bytes, pass 2 copies. */
 static size_t keep_bytes;
 static uint8_t *keep_pool, *keep_end;
 
@@ -307,7 +307,6 @@ int rp_index_load(void)
         goto fail;
     }
     rp.size = (uint64_t)st.st_size;
-    rp_guard_install();
     rp.n_devs = 0;
     keep_bytes = 0;
     keep_pool = keep_end = NULL;
@@ -323,7 +322,7 @@ int rp_index_load(void)
         struct libusb_device *d = &rp.devs[i];
         d->idx = i;
         bytes += d->n_ctl * sizeof(struct rp_ctl) + d->n_gm * sizeof(struct rp_gm) + 64;
-        for (int k = 0; k < d->n_streams; k++) bytes += d->streams[k].n * sizeof(struct rp_pkt) + 32;
+        for (int k = 0; k < d->n_streams; k++) bytes += d->streams[k].n * sizeof(struct rp_pkt) + 32 + RP_WINDOW_BYTES + 64;
     }
     rp.mem = malloc(bytes);
     if (!rp.mem) { r = -ENOMEM; LOG_E("replay", "%s: no memory for the index (%zu bytes)", rp.path, bytes); goto fail; }
@@ -335,6 +334,7 @@ int rp_index_load(void)
         d->n_ctl = d->n_gm = 0;
         for (int k = 0; k < d->n_streams; k++) {
             d->streams[k].pkt = carve(d->streams[k].n, sizeof(struct rp_pkt), "pkt");
+            d->streams[k].win = (struct rp_window){ carve(RP_WINDOW_BYTES, 1, "read window"), 0, 0 };
             d->streams[k].n = 0;
         }
     }

@@ -177,7 +177,7 @@ static uint64_t due_ns(const struct rp_stream *s, const struct rp_pkt *p)
 }
 
 /* Copies one recorded packet into the transfer's next slot: 0, or -EFAULT when its bytes are no
- * longer in the capture file (it shrank under the mapping; nothing was delivered). */
+ * longer in the capture file (it shrank under the replay; nothing was delivered). */
 static int put_packet(struct rp_stream *s, struct rp_xfer *x, const struct rp_pkt *p)
 {
     struct libusb_transfer *t = XPUB(x);
@@ -189,7 +189,8 @@ static int put_packet(struct rp_stream *s, struct rp_xfer *x, const struct rp_pk
     if (n > slot) { n = slot; st = LIBUSB_TRANSFER_OVERFLOW; }
     uint8_t *b = t->buffer + x->fill_off;
     const uint8_t *src = n ? rp_window_at(&s->win, p->off, n) : NULL;
-    if (n && (!src || rp_copy_guarded(b, src, n))) return -EFAULT;
+    if (n && !src) return -EFAULT;
+    if (n) memcpy(b, src, n);
     pd->actual_length = n;
     pd->status = (enum libusb_transfer_status)st;
     x->fill_off += pd->length;

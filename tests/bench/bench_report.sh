@@ -134,7 +134,7 @@ Where the start-up went (the median run's \`start-up:\` line): ${STARTUP_PARTS:-
 The arena is sized from the settings and the stages (\`arena: ... MiB mapped\` at start: about
 50 MiB, of which 33.5 MB are the landmark model); only what is carved is resident (the sizing
 slack is never touched). The replay shim reads the capture through windows (the index through a
-4 KiB read buffer, each streaming endpoint through an 8 MiB mapping), not a whole-file mapping,
+4 KiB read buffer, each streaming endpoint through a 256 KiB read window), not a whole-file mapping,
 and OpenCV is a plugin loaded only by the commands that decode files (\`run\` never loads it), so
 the rest of the RSS is the shim's index and windows and the libraries. "Whole command" times
 include the exit; the start-up line ends at the first processed frame (at the recorded pace, the
