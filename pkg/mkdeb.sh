@@ -16,6 +16,8 @@ elfs="$root/usr/bin/avatarbox $root/usr/lib/avatarbox/libusb-replay.so"
 for f in $elfs "$root/etc/avatarbox/avatarbox.conf"; do
     [ -f "$f" ] || { echo "mkdeb.sh: $f is not in the staged install" >&2; exit 1; }
 done
+# a host package's OpenCV plugin: its libraries are the package's too
+[ -f "$root/usr/lib/avatarbox/avatarbox-cv.so" ] && elfs="$elfs $root/usr/lib/avatarbox/avatarbox-cv.so"
 
 # Depends from the NEEDED libraries
 deps=""

@@ -3,6 +3,7 @@
 # build with dpkg-deb: avatarbox_VERSION_ARCH.deb). Layout (docs/install.md; core/paths.h finds it):
 #   $(PREFIX)/bin/avatarbox                     the board's binary
 #   $(PREFIX)/lib/avatarbox/libusb-replay.so    the replay shim (run on a capture, no Kinect)
+#   $(PREFIX)/lib/avatarbox/avatarbox-cv.so     the OpenCV plugin of a host build (files, video)
 #   $(PREFIX)/share/avatarbox/models/           lm68.bin face_hog.bin face_cascade.bin
 #   $(PREFIX)/share/avatarbox/basis/face.avbs   the blendshape basis
 #   $(PREFIX)/share/avatarbox/default-capture.pcap   the default scene capture
@@ -49,14 +50,18 @@ $(PKG_DATA):
 	@echo "$@ is made by the host build: run make (BOARD=$(HOST_BOARD)) first" >&2; exit 1
 endif
 
+# The host build's OpenCV plugin (src/host/cvload), loaded at the first decode; a kiosk has none.
+PKG_CV := $(if $(filter 1,$(KIOSK)),,$(B)/avatarbox-cv.so)
+
 .PHONY: install uninstall deb
-install: $(B)/avatarbox $(B)/libusb-replay.so $(PKG_DATA)
+install: $(B)/avatarbox $(B)/libusb-replay.so $(PKG_CV) $(PKG_DATA)
 	@test -n "$(AVB_VERSION_STR)" || { echo "no AVB_VERSION in src/app/cmd_version.c" >&2; exit 1; }
 	$(INSTALL) -d $(DESTDIR)$(BINDIR) $(DESTDIR)$(AVB_LIBDIR) $(DESTDIR)$(AVB_DATADIR)/models \
 	    $(DESTDIR)$(AVB_DATADIR)/basis $(DESTDIR)$(AVB_DOCDIR) $(DESTDIR)$(AVB_CONFDIR) \
 	    $(DESTDIR)$(UDEVRULESDIR) $(DESTDIR)$(MODPROBEDIR) $(DESTDIR)$(TMPFILESDIR) $(DESTDIR)$(SYSTEMDUNITDIR)
 	$(INSTALL) -m 0755 $(B)/avatarbox $(DESTDIR)$(BINDIR)/avatarbox
 	$(INSTALL) -m 0644 $(B)/libusb-replay.so $(DESTDIR)$(AVB_LIBDIR)/libusb-replay.so
+	$(if $(PKG_CV),$(INSTALL) -m 0644 $(PKG_CV) $(DESTDIR)$(AVB_LIBDIR)/avatarbox-cv.so)
 	for m in $(PKG_MODELS); do $(INSTALL_BIG) $(HOST_B)/models/$$m $(DESTDIR)$(AVB_DATADIR)/models/$$m || exit 1; done
 	$(INSTALL_BIG) $(HOST_B)/basis/face.avbs $(DESTDIR)$(AVB_DATADIR)/basis/face.avbs
 	$(INSTALL_BIG) $(HOST_B)/default-capture.pcap $(DESTDIR)$(AVB_DATADIR)/default-capture.pcap
@@ -77,7 +82,7 @@ install: $(B)/avatarbox $(B)/libusb-replay.so $(PKG_DATA)
 
 # Removes what install put there; the settings file only when it is the shipped one unchanged.
 uninstall:
-	rm -f $(DESTDIR)$(BINDIR)/avatarbox $(DESTDIR)$(AVB_LIBDIR)/libusb-replay.so
+	rm -f $(DESTDIR)$(BINDIR)/avatarbox $(DESTDIR)$(AVB_LIBDIR)/libusb-replay.so $(DESTDIR)$(AVB_LIBDIR)/avatarbox-cv.so
 	rm -f $(addprefix $(DESTDIR)$(AVB_DATADIR)/models/,$(PKG_MODELS)) $(DESTDIR)$(AVB_DATADIR)/basis/face.avbs \
 	    $(DESTDIR)$(AVB_DATADIR)/default-capture.pcap $(DESTDIR)$(AVB_DATADIR)/avatarbox.conf.dist
 	rm -f $(addprefix $(DESTDIR)$(AVB_DOCDIR)/,$(notdir $(PKG_DOCS)) copyright)
@@ -92,7 +97,7 @@ uninstall:
 
 # make deb [BOARD=rpi4]: $(B)/deb/avatarbox_VERSION_ARCH.deb, ARCH from the board's compiler.
 DEB_ARCH = $(if $(filter aarch64-%,$(notdir $(CC))),arm64,$(shell dpkg --print-architecture))
-deb: $(B)/avatarbox $(B)/libusb-replay.so $(PKG_DATA)
+deb: $(B)/avatarbox $(B)/libusb-replay.so $(PKG_CV) $(PKG_DATA)
 	@rm -rf $(B)/deb/stage && mkdir -p $(B)/deb
 	@$(MAKE) --no-print-directory install PREFIX=/usr SYSCONFDIR=/etc DESTDIR=$(abspath $(B)/deb/stage)/debian/avatarbox \
 	    "INSTALL_BIG=ln -f" >$(B)/deb/install.log || { cat $(B)/deb/install.log; exit 1; }

@@ -38,14 +38,20 @@ static void st64(uint8_t *p, uint64_t v, int be) { if (be) avb_put_be64(p, v); e
 /* ---------------------------------------------------------------- reader */
 struct cap_reader {
     char path[PATH_MAX];
-    const uint8_t *map;
+    const uint8_t *map;  /* the whole file, or NULL in window mode */
     size_t size;
+    int fd;              /* kept open for the window mode */
+    size_t win_bytes;    /* window mode: at least this much of the file mapped at a time, 0 = whole file */
+    uint8_t *win;        /* window mode: file bytes [win_off, win_off + win_len), win_cap allocated */
+    size_t win_off, win_len, win_cap;
+    size_t data_off;     /* file offset of the last record's data */
     int swap, nsec;
     uint32_t snaplen;
     size_t pos;          /* offset of the next record header */
     size_t next_index;   /* index the next record will have */
     size_t last_index, last_offset;
     int lenient;         /* damage: warn, resynchronise on the next intact record */
+    int skip_iso_data;   /* window mode: iso payloads not read (cap_pcap_set_iso_data) */
     size_t warned_upto;  /* damage at or before this offset was already reported (rewind, rescan) */
     size_t n_damaged, damaged_bytes, first_damage_index, first_damage_offset;
     struct usb_iso_packet iso[CAP_MAX_ISO_PER_RECORD];
@@ -84,9 +90,9 @@ int cap_pcap_open(const char *path, struct cap_reader **out)
         return hdr_error(path, "file is %zu bytes, shorter than the %d-byte pcap header", size, GHDR_LEN);
     }
     const uint8_t *map = mmap(NULL, size, PROT_READ, MAP_PRIVATE, fd, 0);
-    close(fd);
     if (map == MAP_FAILED) {
         int e = errno;
+        close(fd);
         LOG_E("capture", "%s: mmap: %s", path, strerror(e));
         return -e;
     }
@@ -115,9 +121,11 @@ int cap_pcap_open(const char *path, struct cap_reader **out)
     struct cap_reader *r = rc ? NULL : calloc(1, sizeof *r);
     if (!r) {
         munmap((void *)map, size);
+        close(fd);
         return rc ? rc : -ENOMEM;
     }
     snprintf(r->path, sizeof r->path, "%s", path);
+    r->fd = fd;
     r->map = map;
     r->size = size;
     r->swap = swap;
@@ -131,9 +139,57 @@ int cap_pcap_open(const char *path, struct cap_reader **out)
 void cap_pcap_close(struct cap_reader *r)
 {
     if (!r) return;
-    munmap((void *)r->map, r->size);
+    if (r->map) munmap((void *)r->map, r->size);
+    free(r->win);
+    close(r->fd);
     free(r);
 }
+
+/* The file bytes [off, off + len) (within the file): a pointer into the whole mapping, or in window
+ * mode into the window buffer, refilled first (pread: no page faults, nothing stays mapped) when it
+ * does not hold them (then earlier pointers are stale). NULL when they cannot be read. */
+static const uint8_t *file_at(struct cap_reader *r, size_t off, size_t len)
+{
+    if (r->map) return r->map + off;
+    if (r->win && off >= r->win_off && off + len <= r->win_off + r->win_len) return r->win + (off - r->win_off);
+    size_t n = r->win_bytes > len ? r->win_bytes : len;
+    if (n > r->size - off) n = r->size - off;
+    if (n > r->win_cap) { /* a record larger than the window: the buffer grows to it */
+        uint8_t *b = realloc(r->win, n);
+        if (!b) { LOG_E("capture", "%s: no memory for a %zu-byte record at offset %zu", r->path, len, off); return NULL; }
+        r->win = b;
+        r->win_cap = n;
+    }
+    r->win_len = 0;
+    size_t got = 0;
+    while (got < n) {
+        ssize_t k = pread(r->fd, r->win + got, n - got, (off_t)(off + got));
+        if (k < 0 && errno == EINTR) continue;
+        if (k <= 0) break;
+        got += (size_t)k;
+    }
+    if (got < len) {
+        LOG_E("capture", "%s: cannot read %zu bytes at offset %zu: %s", r->path, len, off,
+              got < n && errno ? strerror(errno) : "the file is shorter than it was");
+        return NULL;
+    }
+    r->win_off = off;
+    r->win_len = got;
+    return r->win;
+}
+
+int cap_pcap_set_window(struct cap_reader *r, size_t bytes)
+{
+    if (!bytes || !r->map) return 0;
+    r->win_bytes = bytes;
+    munmap((void *)r->map, r->size);
+    r->map = NULL;
+    return file_at(r, 0, GHDR_LEN) ? 0 : -ENOMEM;
+}
+
+size_t cap_pcap_data_offset(const struct cap_reader *r) { return r->data_off; }
+
+void cap_pcap_set_iso_data(struct cap_reader *r, int on) { r->skip_iso_data = !on && !r->map; }
 
 void cap_pcap_rewind(struct cap_reader *r)
 {
@@ -152,10 +208,12 @@ int cap_pcap_is_swapped(const struct cap_reader *r) { return r->swap; }
 
 /* Does a plausible record start at off? Its 16-byte header and usbmon header agree with each other
  * (both carry the timestamp, len_cap matches incl_len), and the record fits in the file. */
-static int plausible_record(const struct cap_reader *r, size_t off)
+static int plausible_record(struct cap_reader *r, size_t off)
 {
     if (off + RHDR_LEN + CAP_USBMON_HDR_LEN > r->size) return 0;
-    const uint8_t *p = r->map + off, *h = p + RHDR_LEN;
+    const uint8_t *p = file_at(r, off, RHDR_LEN + CAP_USBMON_HDR_LEN);
+    if (!p) return 0;
+    const uint8_t *h = p + RHDR_LEN;
     uint32_t incl = ld32(p + 8, r->swap), orig = ld32(p + 12, r->swap);
     if (incl < CAP_USBMON_HDR_LEN || incl > r->size - off - RHDR_LEN || orig < incl) return 0;
     if (r->snaplen && incl > r->snaplen) return 0;
@@ -171,11 +229,13 @@ static int plausible_record(const struct cap_reader *r, size_t off)
 
 /* The next offset after from where a plausible record starts and is followed by another one (or
  * by the end of the file); 0 when there is none. */
-static size_t resync(const struct cap_reader *r, size_t from)
+static size_t resync(struct cap_reader *r, size_t from)
 {
     for (size_t o = from; o + RHDR_LEN + CAP_USBMON_HDR_LEN <= r->size; o++) {
         if (!plausible_record(r, o)) continue;
-        size_t next = o + RHDR_LEN + ld32(r->map + o + 8, r->swap);
+        const uint8_t *q = file_at(r, o, RHDR_LEN);
+        if (!q) return 0;
+        size_t next = o + RHDR_LEN + ld32(q + 8, r->swap);
         if (next == r->size || plausible_record(r, next)) return o;
     }
     return 0;
@@ -271,9 +331,22 @@ static int decode_usbmon(struct cap_reader *r, const uint8_t *h, uint32_t avail,
     }
     ev->n_iso = ndesc;
     ev->iso = ndesc ? r->iso : NULL;
-    ev->data = dlen ? d : NULL;
+    ev->data = dlen && !(r->skip_iso_data && ev->xfer_type == USB_XFER_ISO) ? d : NULL;
     ev->data_len = dlen;
     return 1;
+}
+
+/* The bytes of the record at pos (incl after its 16-byte header) to read: all of it, or without
+ * the payload of an iso record when those are skipped (the usbmon header says the type and the
+ * descriptor count; a header that cannot be read is left to the full read to report). */
+static size_t record_bytes(struct cap_reader *r, size_t pos, uint32_t incl)
+{
+    size_t all = RHDR_LEN + (size_t)incl;
+    if (!r->skip_iso_data) return all;
+    const uint8_t *h = file_at(r, pos + RHDR_LEN, CAP_USBMON_HDR_LEN);
+    if (!h || h[9] != USB_XFER_ISO) return all;
+    uint64_t need = RHDR_LEN + CAP_USBMON_HDR_LEN + (uint64_t)ld32(h + 60, r->swap) * ISODESC_LEN;
+    return need < all ? (size_t)need : all;
 }
 
 /* One attempt at the record at r->pos: 1 decoded, 0 end of file, -EINVAL damaged (strict), 2 damaged
@@ -287,7 +360,8 @@ static int next_once(struct cap_reader *r, struct usb_event *ev)
         rc = rec_error(r, "truncated record header: %zu of %u bytes", left, RHDR_LEN);
         return rc < 0 ? rc : 2;
     }
-    const uint8_t *p = r->map + r->pos;
+    const uint8_t *p = file_at(r, r->pos, RHDR_LEN);
+    if (!p) { r->pos = r->size; return -ENOMEM; }
     uint32_t incl = ld32(p + 8, r->swap), orig = ld32(p + 12, r->swap);
     if (incl > left - RHDR_LEN)
         rc = rec_error(r, "truncated record: incl_len %u but only %zu bytes left in the file", incl, left - RHDR_LEN);
@@ -297,7 +371,10 @@ static int next_once(struct cap_reader *r, struct usb_event *ev)
         rc = rec_error(r, "incl_len %u exceeds the file's snaplen %u", incl, r->snaplen);
     else if (orig < incl)
         rc = rec_error(r, "orig_len %u smaller than incl_len %u", orig, incl);
-    else {
+    else if (!(p = file_at(r, r->pos, record_bytes(r, r->pos, incl)))) {
+        r->pos = r->size;
+        return -ENOMEM;
+    } else {
         const uint8_t *h = p + RHDR_LEN;
         if (h[8] == '@') { /* ring filler */
             r->pos += RHDR_LEN + incl;
@@ -307,6 +384,7 @@ static int next_once(struct cap_reader *r, struct usb_event *ev)
         size_t at = r->pos;
         rc = decode_usbmon(r, h, incl - CAP_USBMON_HDR_LEN, incl < orig, ev);
         if (rc == 1) {
+            r->data_off = ev->data_len ? at + RHDR_LEN + CAP_USBMON_HDR_LEN + (size_t)ev->n_iso * ISODESC_LEN : 0;
             r->last_index = r->next_index++;
             r->last_offset = at;
             r->pos += RHDR_LEN + incl;

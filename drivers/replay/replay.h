@@ -9,6 +9,7 @@
  *   replay_answer.c answers control/bulk requests like the device (GM tag rewrite, 0x16 matching,
  *                   stream start registers, motor defaults, descriptors);
  *   replay_xfer.c   async transfers, the event loop, pacing and the stats file;
+ *   replay_guard.c  the streams' read windows on the capture file;
  *   replay_usb.c    the remaining libusb API (context, listing, handles, descriptors);
  *   replay_hotplug.c devices that leave and come back (hot-plug records of the capture).
  * Nothing is allocated after init except what a client asks for (libusb_alloc_transfer, and the
@@ -42,13 +43,23 @@
 
 /* One recorded iso packet, in capture order for its endpoint. */
 struct rp_pkt {
-    const uint8_t *data;  /* into the capture mapping */
+    uint64_t off;         /* file offset of its bytes in the capture (read through the stream's window) */
     int64_t ts_us;        /* usbmon timestamp of the completion that carried it */
     uint32_t len;         /* actual length */
     int16_t status;       /* per-packet status, -errno */
     int16_t urb_status;   /* the completion's status: 0, -EPIPE (stall), -ESHUTDOWN/-ENODEV (gone) */
     uint32_t record;      /* 0-based pcap record index of that completion (messages) */
 };
+
+/* A stream's view of the capture file: RP_WINDOW_BYTES of it read (pread) into a buffer of the
+ * stream's own (carved from the index arena at init) and refilled as the stream advances, so a
+ * replay's resident memory is the index and these buffers, whatever the capture's size. pread, not
+ * a sliding mapping: mapping each page of a 345 MB capture once per stream cost ~1 ms of CPU per
+ * frame pair in page-table work (measured against the whole-file mapping, whose pages were all
+ * mapped by the index at init), copying it costs a fraction of that; and a file that shrinks
+ * under the replay gives a short read, never SIGBUS. A packet is at most RP_WINDOW_BYTES. */
+#define RP_WINDOW_BYTES (256u << 10)
+struct rp_window { uint8_t *buf; uint64_t off; size_t len; };
 
 struct rp_xfer;
 struct rp_queue { struct rp_xfer *head, *tail; int n; };
@@ -61,6 +72,7 @@ struct rp_stream {
     int64_t cap_base_us;       /* capture time mapped to wall_base_ns */
     uint64_t wall_base_ns, last_due_ns;
     struct rp_queue q;         /* submitted transfers, filled in order */
+    struct rp_window win;      /* the part of the capture its next packets are read from */
     uint64_t st_packets, st_bytes, st_frames, st_loops;
     int shrunk;                /* the capture shrank under this stream: it ended at the first lost packet */
     /* indexing: timestamp discontinuities (clock steps while recording) are bridged */
@@ -141,7 +153,9 @@ struct rp_state {
     char stats_path[1024];
     uint32_t speed_q16;        /* 65536 = recorded pace, 0 = as fast as taken; 131072 = twice */
     int loop;
-    struct cap_reader *cap;
+    struct cap_reader *cap;    /* while indexing (window mode) */
+    int fd;                    /* the capture, for the streams' windows; -1 when not loaded */
+    uint64_t size;             /* the capture's size when it was indexed */
     void *mem;
     struct avb_arena arena;
     struct libusb_device devs[RP_MAX_DEVS];
@@ -156,10 +170,12 @@ struct rp_state {
 
 extern struct rp_state rp;
 
-/* replay_guard.c: copies from the capture mapping that return -EFAULT instead of dying of SIGBUS
- * when the file shrank under the mapping (installed at libusb_init). */
-void rp_guard_install(void);
-int rp_copy_guarded(void *dst, const void *src, size_t n);
+/* replay_guard.c */
+/* The capture bytes [off, off + len) through window w (rp.fd), refilled when it does not hold
+ * them; NULL when they are no longer in the file (it shrank under the replay: warned by the
+ * caller) or a read fails (logged). rp_window_drop forgets what it holds. */
+const uint8_t *rp_window_at(struct rp_window *w, uint64_t off, uint32_t len);
+void rp_window_drop(struct rp_window *w);
 /* Timestamp discontinuities bridged by the index: a jump forward of more than RP_TS_JUMP_US or
  * back by more than RP_TS_BACK_US between two completions of one endpoint (which completes every
  * 2 ms while it streams) is a clock step while recording. */

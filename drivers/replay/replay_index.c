@@ -1,9 +1,12 @@
 /* SPDX-License-Identifier: Apache-2.0 */
 /* replay_index.c — reads the capture once into the replay model (see replay.h). */
 #include <errno.h>
+#include <fcntl.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 #include "replay/replay.h"
 #include "core/log.h"
 
@@ -14,7 +17,7 @@ static struct pending pend[PENDING_MAX];
 
 /* Control and bulk data are copied out of the mapping into the index (a few kB: descriptors, camera
  * commands and replies), so only iso payloads are read from the file while replaying (through
- * rp_copy_guarded). Pass 1 sums the bytes, pass 2 copies. */
+ * the stream's read window). Pass 1 sums the bytes, pass 2 copies. */
 static size_t keep_bytes;
 static uint8_t *keep_pool, *keep_end;
 
@@ -231,13 +234,13 @@ static void on_iso(struct libusb_device *d, const struct usb_event *ev, int fill
     for (uint32_t i = 0; i < ev->n_iso; i++) {
         struct rp_pkt *p = &s->pkt[s->n++];
         uint32_t off = ev->iso[i].offset, len = ev->iso[i].length;
-        if (!ev->data || off > ev->data_len) len = 0;
+        if (off > ev->data_len) len = 0; /* the payload is not read here: its offset is kept */
         else if (len > ev->data_len - off) len = ev->data_len - off; /* cut by snaplen */
-        *p = (struct rp_pkt){ len ? ev->data + off : NULL, ts, len, (int16_t)ev->iso[i].status,
+        *p = (struct rp_pkt){ len ? cap_pcap_data_offset(rp.cap) + off : 0, ts, len, (int16_t)ev->iso[i].status,
                               (int16_t)ev->status, rec };
     }
     if (ev->n_iso == 0 && (gone || ev->status == -EPIPE))
-        s->pkt[s->n++] = (struct rp_pkt){ NULL, ts, 0, (int16_t)ev->status, (int16_t)ev->status, rec };
+        s->pkt[s->n++] = (struct rp_pkt){ 0, ts, 0, (int16_t)ev->status, (int16_t)ev->status, rec };
     if (gone) { gone_seen[si] = 1; d->gone_recorded = 1; }
 }
 
@@ -286,6 +289,7 @@ static void *carve(size_t n, size_t size, const char *tag)
 
 int rp_index_load(void)
 {
+    rp.fd = -1;
     int r = cap_pcap_open(rp.path, &rp.cap);
     if (r < 0) {
         LOG_E("replay", "cannot read capture %s: %s", rp.path, strerror(-r));
@@ -293,7 +297,18 @@ int rp_index_load(void)
         return r;
     }
     cap_pcap_set_lenient(rp.cap, 1); /* damage is warned by record and offset; the intact records replay */
-    rp_guard_install();
+    /* a 4 KiB window, not the whole file: the index reads each record's headers once per pass, the
+     * streams read their packets through windows of their own (rp.fd) */
+    if ((r = cap_pcap_set_window(rp.cap, 4096)) < 0) goto fail;
+    cap_pcap_set_iso_data(rp.cap, 0); /* headers and descriptors only: payloads are read when replayed */
+    rp.fd = open(rp.path, O_RDONLY | O_CLOEXEC);
+    struct stat st;
+    if (rp.fd < 0 || fstat(rp.fd, &st) != 0) {
+        r = -errno;
+        LOG_E("replay", "cannot read capture %s: %s", rp.path, strerror(errno));
+        goto fail;
+    }
+    rp.size = (uint64_t)st.st_size;
     rp_hp_reset();
     rp.n_devs = 0;
     keep_bytes = 0;
@@ -310,7 +325,7 @@ int rp_index_load(void)
         struct libusb_device *d = &rp.devs[i];
         d->idx = i;
         bytes += d->n_ctl * sizeof(struct rp_ctl) + d->n_gm * sizeof(struct rp_gm) + 64;
-        for (int k = 0; k < d->n_streams; k++) bytes += d->streams[k].n * sizeof(struct rp_pkt) + 32;
+        for (int k = 0; k < d->n_streams; k++) bytes += d->streams[k].n * sizeof(struct rp_pkt) + 32 + RP_WINDOW_BYTES + 64;
     }
     rp.mem = malloc(bytes);
     if (!rp.mem) { r = -ENOMEM; LOG_E("replay", "%s: no memory for the index (%zu bytes)", rp.path, bytes); goto fail; }
@@ -322,6 +337,7 @@ int rp_index_load(void)
         d->n_ctl = d->n_gm = 0;
         for (int k = 0; k < d->n_streams; k++) {
             d->streams[k].pkt = carve(d->streams[k].n, sizeof(struct rp_pkt), "pkt");
+            d->streams[k].win = (struct rp_window){ carve(RP_WINDOW_BYTES, 1, "read window"), 0, 0 };
             d->streams[k].n = 0;
         }
     }
@@ -330,6 +346,8 @@ int rp_index_load(void)
     avb_arena_seal(&rp.arena);
     if ((r = scan(1)) < 0) goto fail;
     if ((r = rp_finalize_devices()) < 0) goto fail;
+    cap_pcap_close(rp.cap); /* indexed: control data copied, iso packets by offset */
+    rp.cap = NULL;
     return 0;
 fail:
     rp_index_unload();
@@ -340,6 +358,10 @@ void rp_index_unload(void)
 {
     if (rp.cap) cap_pcap_close(rp.cap);
     rp.cap = NULL;
+    for (int i = 0; i < rp.n_devs; i++)
+        for (int k = 0; k < rp.devs[i].n_streams; k++) rp_window_drop(&rp.devs[i].streams[k].win);
+    if (rp.fd >= 0) close(rp.fd);
+    rp.fd = -1;
     free(rp.mem);
     rp.mem = NULL;
     rp.n_devs = 0;

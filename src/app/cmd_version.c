@@ -22,6 +22,7 @@
 #include "app/settings.h"
 #include "board.h"
 #include "core/bytes.h"
+#include "core/paths.h"
 #include "out/gpio.h"
 #include "usb/usb.h"
 #ifndef AVB_KIOSK
@@ -158,7 +159,10 @@ int cmd_version(int argc, char **argv)
         model_line(line, sizeof line, path, models[i].fm);
         printf(" %s;", line);
     }
-    model_line(line, sizeof line, s.blend.basis, &ver_basis);
+    char basis[AVB_PATH_MAX];
+    if (avb_path_search(AVB_PATH_BASIS, s.blend.basis, NULL, basis, sizeof basis, NULL, NULL, 0) != 0)
+        snprintf(basis, sizeof basis, "%s", s.blend.basis[0] ? s.blend.basis : "face.avbs");
+    model_line(line, sizeof line, basis, &ver_basis);
     printf(" basis %s\n", line);
     printf("build: %s, OPT %s, C%ld, %s\n", VER_COMPILER, AVB_BUILD_OPT, (__STDC_VERSION__ / 100) % 100, VER_SANITIZERS);
     return 0;

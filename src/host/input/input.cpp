@@ -347,4 +347,3 @@ extern "C" int inp_load_image(const char *path, uint8_t **rgb, int *w, int *h)
     return 0;
 }
 
-extern "C" const char *inp_backend_version(void) { return CV_VERSION; }

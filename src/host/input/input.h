@@ -45,7 +45,8 @@ int inp_next(struct inp_source *s, uint8_t *rgb, const char **name, double *fps)
 int64_t inp_frame_time_us(const struct inp_source *s);
 void inp_close(struct inp_source *s);
 
-/* The OpenCV version the input decodes with ("4.6.0", `avatarbox version`). */
+/* The OpenCV version the input decodes with ("4.6.0 (plugin ...)", `avatarbox version`): defined by
+ * src/host/cvload, from the build, without loading the plugin. */
 const char *inp_backend_version(void);
 
 /* One image at its own size: *rgb is malloc'ed (free it). For tools (`avatarbox faces`). */
