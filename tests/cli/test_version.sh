@@ -28,17 +28,18 @@ usb=$(pkg-config --modversion libusb-1.0 2>/dev/null); gpiod=$(pkg-config --modv
 cv=$(pkg-config --modversion opencv4 2>/dev/null)
 check "backends: libusb $usb, libgpiod $gpiod, OpenCV $cv (pkg-config)" \
     'echo "$be" | grep -q "usb libusb $usb\." && echo "$be" | grep -q "gpio libgpiod [0-9.]* (library $gpiod)" &&
-     echo "$be" | grep -q "opencv $cv\$"' "$T/v.txt"
-models=$(sed -n 's/^models (config\/avatarbox.conf): //p' "$T/v.txt")
+     echo "$be" | grep -q "opencv $cv\( (plugin [^)]*)\)\?\$"' "$T/v.txt"
+# the files as the search found them (absolute paths: src/core/paths.h)
+models=$(sed -n 's/^models ([^)]*avatarbox.conf): //p' "$T/v.txt")
 bad=""
 for m in lm68.bin:8:20 face_hog.bin:4:76 face_cascade.bin:4:60; do
     f=$B/models/${m%%:*}; o=${m#*:}; vo=${o%%:*}; co=${o#*:}
     [ -r "$f" ] || { bad="$bad ${m%%:*}(no file)"; continue; }
     v=$(od -An -tu4 -j"$vo" -N4 "$f" | tr -d ' '); c=$(od -An -tx4 -j"$co" -N4 "$f" | tr -d ' ')
-    echo "$models" | grep -q "$f v$v crc32 $c (" || bad="$bad ${m%%:*}(want v$v crc32 $c)"
+    echo "$models" | grep -q "/models/${m%%:*} v$v crc32 $c (" || bad="$bad ${m%%:*}(want v$v crc32 $c)"
 done
 bv=$(od -An -tu2 -j4 -N2 $B/basis/face.avbs | tr -d ' '); bc=$(od -An -tx4 -j20 -N4 $B/basis/face.avbs | tr -d ' ')
-echo "$models" | grep -q "basis $B/basis/face.avbs v$bv crc32 $bc (" || bad="$bad basis(want v$bv crc32 $bc)"
+echo "$models" | grep -q "basis [^ ]*/basis/face.avbs v$bv crc32 $bc (" || bad="$bad basis(want v$bv crc32 $bc)"
 check "models: format version and stored CRC-32 of each, as in the file headers (wrong:${bad:- none})" '[ -z "$bad" ]' "$T/v.txt"
 printf '[faces]\nmodels = %s/none\n[blend]\nbasis = %s/none.avbs\n' "$T" "$T" >"$T/c.conf"
 $AB version --config "$T/c.conf" >"$T/n.txt" 2>&1
@@ -47,7 +48,7 @@ check "a model that is not there is named absent" \
 $AB version --config "$T/no-such.conf" >"$T/d.txt" 2>"$T/d.err"
 rc=$?
 check "a config file that does not load: the defaults, and the line says so (exit $rc)" \
-    '[ $rc -eq 0 ] && grep -q "^models (the defaults: not read: $T/no-such.conf): build/models/lm68.bin" "$T/d.txt"' "$T/d.txt"
+    '[ $rc -eq 0 ] && grep -q "^models (the defaults: not read: $T/no-such.conf): [^ ]*/models/lm68.bin" "$T/d.txt"' "$T/d.txt"
 gv=$(gcc -dumpfullversion 2>/dev/null)
 check "build: the compiler (gcc $gv) and OPT" \
     'field build "$T/v.txt" | grep -q "^gcc $gv, OPT -O2, C11, no sanitizers"' "$T/v.txt"
