@@ -36,6 +36,7 @@
 #include "core/arena.h"
 #include "core/config.h"
 #include "core/view.h"
+#include "detect/det_propose.h"
 #include "detect/detect.h"
 #include "detect/hog.h"
 #include "landmarks/landmarks.h"
@@ -83,9 +84,19 @@ struct faces_out {
     uint64_t t_ns;
     int n;
     struct faces_face face[FACES_MAX_OUT];
-    struct det_stats det;  /* the detector's work in this frame */
+    struct det_stats det;  /* the detector's work in this frame (proposal regions and full-frame slice summed) */
     int detected;              /* the detector ran this frame */
+    int proposals;             /* depth proposals this frame (heads; -1: not used: no depth or not the Haar path) */
+    int proposals_new;         /* ... of them not on a tracked face */
+    int proposals_scanned;     /* ... of them searched this frame */
+    int full_slice;            /* a full-frame (budgeted) detector slice ran this frame */
 };
+
+/* A proposal searched without a face found, remembered across frames: after PROP_WIDE_AFTER
+ * failures it is searched over the whole face size range, after PROP_FALLBACK_AFTER the budgeted
+ * full-frame sweep helps (faces.c). */
+#define FACES_PROP_MEM 8
+struct faces_prop_mem { int32_t cx, top, face_px; uint32_t fails, seen; };
 
 struct faces;
 /* Arena bytes faces_open needs for images up to w x h with these settings (reads the landmark
@@ -107,6 +118,9 @@ int faces_frame(struct faces *f, const struct avb_grey *luma, const struct avb_g
 /* One photograph, on its own: returns the number of faces in out (0..FACES_MAX_OUT) or -errno. */
 int faces_still(struct faces *f, const struct avb_grey *luma, const struct avb_grey *avg,
                 const struct avb_depth *depth, struct faces_out *out);
+/* The region a depth proposal is searched in (inclusive corners, clipped to w x h) and the expected
+ * detector box side there (about 1.1 face widths: *box_side). */
+void faces_proposal_region(const struct det_proposal *pr, int w, int h, struct lm_box *roi, int32_t *box_side);
 /* Re-anchors so far (a track's landmarks replaced by a fresh detection's fit; track.h). */
 uint32_t faces_reanchor_count(const struct faces *f);
 
