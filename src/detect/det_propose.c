@@ -1,5 +1,6 @@
 /* SPDX-License-Identifier: Apache-2.0 */
 /* det_propose.c — head-sized foreground blobs in the registered depth (det_propose.h). */
+#pragma GCC optimize("tree-vectorize")
 #include "detect/det_propose.h"
 #include <errno.h>
 #include <string.h>
@@ -15,6 +16,7 @@ struct det_prop {
     uint16_t *blk;     /* nearest valid reading per block, 0 = none */
     uint8_t *head;     /* 1 = head block, 2 = grouped */
     int32_t *stack;    /* grouping */
+    uint16_t *colmin;  /* one block row's column minima */
 };
 
 void det_prop_params_default(struct det_prop_params *p)
@@ -45,26 +47,36 @@ int det_propose_init(struct avb_arena *a, int max_w, int max_h, struct det_prop 
     pp->blk = AVB_ARENA_NEW(a, uint16_t, nb, "det proposal blocks");
     pp->head = AVB_ARENA_NEW(a, uint8_t, nb, "det proposal heads");
     pp->stack = AVB_ARENA_NEW(a, int32_t, nb, "det proposal stack");
-    if (!pp->blk || !pp->head || !pp->stack) return -ENOMEM;
+    pp->colmin = AVB_ARENA_NEW(a, uint16_t, (size_t)max_w, "det proposal columns");
+    if (!pp->blk || !pp->head || !pp->stack || !pp->colmin) return -ENOMEM;
     *out = pp;
     return 0;
 }
 
+/* Column minima over a block row's 8 image rows (a loop over contiguous pixels the compiler
+ * vectorises), then the minimum of each block's 8 columns. */
 static void block_minima(struct det_prop *pp, const struct avb_depth *d, const struct det_prop_params *p, int bw, int bh)
 {
+    const uint16_t zmin = p->z_min_mm, range = (uint16_t)(p->z_max_mm - p->z_min_mm);
+    uint16_t *cm = pp->colmin;
+    const int w = d->w;
     for (int by = 0; by < bh; by++) {
         uint16_t *row = pp->blk + (size_t)by * (size_t)bw;
-        for (int bx = 0; bx < bw; bx++) row[bx] = 0xffff;
+        for (int x = 0; x < w; x++) cm[x] = 0xffff;
         int y1 = by * DET_BLOCK + DET_BLOCK < d->h ? by * DET_BLOCK + DET_BLOCK : d->h;
         for (int y = by * DET_BLOCK; y < y1; y++) {
             const uint16_t *r = d->mm + (size_t)y * (size_t)d->stride;
-            for (int x = 0; x < d->w; x++) {
-                uint16_t z = r[x];
-                if (z >= p->z_min_mm && z <= p->z_max_mm && z < row[x / DET_BLOCK]) row[x / DET_BLOCK] = z;
+            for (int x = 0; x < w; x++) { /* valid: z_min <= z <= z_max, as one unsigned compare */
+                uint16_t z = r[x], v = (uint16_t)(z - zmin) <= range ? z : 0xffff;
+                cm[x] = v < cm[x] ? v : cm[x];
             }
         }
-        for (int bx = 0; bx < bw; bx++)
-            if (row[bx] == 0xffff) row[bx] = 0;
+        for (int bx = 0; bx < bw; bx++) {
+            uint16_t m = 0xffff;
+            int x1 = bx * DET_BLOCK + DET_BLOCK < w ? bx * DET_BLOCK + DET_BLOCK : w;
+            for (int x = bx * DET_BLOCK; x < x1; x++) m = cm[x] < m ? cm[x] : m;
+            row[bx] = m == 0xffff ? 0 : m;
+        }
     }
 }
 
@@ -100,6 +112,18 @@ static int is_head(const struct det_prop *pp, int bw, int bh, int bx, int by, co
     int r = rnd_q8(hq, 3, 10);
     if (r < 1) r = 1;
     const int s = (r + 3) / 4; /* at most 9 samples a side */
+    int s0 = rnd_q8(hq, 100, 100), s1 = rnd_q8(hq, 130, 100);
+    if (s1 <= s0) s1 = s0 + 1;
+    struct tally left = { 0, 0 }, right = { 0, 0 };
+    count_free(pp, bw, bh, bx - s1, bx - s0, by, by, 1, z, p, &left);
+    if (left.hit * 100 < PCT_FREE * left.n) return 0; /* the cheap tests first: most blocks fail them */
+    count_free(pp, bw, bh, bx + s0, bx + s1, by, by, 1, z, p, &right);
+    if (right.hit * 100 < PCT_FREE * right.n) return 0;
+    struct tally above = { 0, 0 };
+    int a0 = rnd_q8(hq, 105, 100), a1 = rnd_q8(hq, 140, 100);
+    if (a1 <= a0) a1 = a0 + 1;
+    count_free(pp, bw, bh, bx - r, bx + r, by - a1, by - a0, s, z, p, &above);
+    if (above.hit * 100 < PCT_FREE * above.n) return 0;
     struct tally solid = { 0, 0 };
     for (int y = by - r; y <= by + r; y += s)
         for (int x = bx - r; x <= bx + r; x += s) {
@@ -108,18 +132,7 @@ static int is_head(const struct det_prop *pp, int bw, int bh, int bx, int by, co
             solid.n++;
             solid.hit += v && (v > z ? v - z : z - v) <= p->near_mm;
         }
-    if (solid.n == 0 || solid.hit * 100 < PCT_SOLID * solid.n) return 0;
-    struct tally above = { 0, 0 };
-    int a0 = rnd_q8(hq, 105, 100), a1 = rnd_q8(hq, 140, 100);
-    if (a1 <= a0) a1 = a0 + 1;
-    count_free(pp, bw, bh, bx - r, bx + r, by - a1, by - a0, s, z, p, &above);
-    if (above.hit * 100 < PCT_FREE * above.n) return 0;
-    int s0 = rnd_q8(hq, 100, 100), s1 = rnd_q8(hq, 130, 100);
-    if (s1 <= s0) s1 = s0 + 1;
-    struct tally left = { 0, 0 }, right = { 0, 0 };
-    count_free(pp, bw, bh, bx - s1, bx - s0, by, by, 1, z, p, &left);
-    count_free(pp, bw, bh, bx + s0, bx + s1, by, by, 1, z, p, &right);
-    return left.hit * 100 >= PCT_FREE * left.n && right.hit * 100 >= PCT_FREE * right.n;
+    return solid.n > 0 && solid.hit * 100 >= PCT_SOLID * solid.n;
 }
 
 int det_propose(struct det_prop *pp, const struct avb_depth *d, const struct det_prop_params *p,

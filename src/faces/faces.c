@@ -246,10 +246,11 @@ static int32_t prop_box_side(const struct det_proposal *pr) { return (int32_t)((
 void faces_proposal_region(const struct det_proposal *pr, int w, int h, struct lm_box *roi, int32_t *box_side)
 {
     int32_t e = prop_box_side(pr);
-    roi->left = pr->cx - e < 0 ? 0 : pr->cx - e;
-    roi->top = pr->top - e / 4 < 0 ? 0 : pr->top - e / 4;
-    roi->right = pr->cx + e > w - 1 ? w - 1 : pr->cx + e;
-    roi->bottom = pr->top + e * 7 / 4 > h - 1 ? h - 1 : pr->top + e * 7 / 4;
+    int32_t hw = e * 85 / 100, x0 = pr->cx - hw, x1 = pr->cx + hw, y0 = pr->top - e / 10, y1 = pr->top + e * 16 / 10;
+    roi->left = x0 < 0 ? 0 : x0;
+    roi->top = y0 < 0 ? 0 : y0;
+    roi->right = x1 > w - 1 ? w - 1 : x1;
+    roi->bottom = y1 > h - 1 ? h - 1 : y1;
     if (box_side) *box_side = e;
 }
 
@@ -288,8 +289,10 @@ static struct faces_prop_mem *prop_mem(struct faces *f, const struct det_proposa
     return old;
 }
 
-/* The Haar detector on one proposal's region: 2 face widths wide around cx, from a quarter above
- * the head top down 1.75; box sides 0.9..1.1 of the expected one (wide: 0.7..1.5). */
+/* The Haar detector on one proposal's region (faces_proposal_region: 1.7 expected box sides wide
+ * around cx, from 0.1 above the head top down 1.6; on the synthetic scenes the box's top is 0.3
+ * below the head top, its centre within 0.2 of cx); box sides 0.92..1.08 of the expected one, one
+ * or two levels of the 1.1 pyramid (wide: 0.7..1.5). */
 static int scan_proposal(struct faces *f, const struct avb_grey *luma, const struct avb_depth *tdp,
                          const struct det_proposal *pr, int wide, struct det_box *boxes, int max, struct det_stats *st)
 {
@@ -301,8 +304,8 @@ static int scan_proposal(struct faces *f, const struct avb_grey *luma, const str
     det_model_window(f->dm, &win_w, &win_h);
     struct det_params p = f->dp;
     p.window_budget = 0;
-    p.min_size = wide ? e * 7 / 10 : e * 9 / 10;
-    p.max_size = wide ? e * 15 / 10 : e * 11 / 10;
+    p.min_size = wide ? e * 70 / 100 : e * 92 / 100;
+    p.max_size = wide ? e * 150 / 100 : e * 108 / 100;
     if (p.min_size < win_w) p.min_size = win_w;
     if (p.max_size > rw) p.max_size = rw;
     if (p.max_size > rh) p.max_size = rh;
@@ -316,6 +319,20 @@ static int scan_proposal(struct faces *f, const struct avb_grey *luma, const str
         boxes[k].y += y0;
     }
     return n;
+}
+
+int faces_proposals(struct faces *f, const struct avb_depth *depth, struct det_proposal *out, int max_out)
+{
+    return det_propose(f->prop, depth, &f->ppar, out, max_out, NULL);
+}
+
+int faces_scan_proposal(struct faces *f, const struct avb_grey *luma, const struct avb_depth *depth,
+                        const struct det_proposal *pr, int wide, struct det_box *boxes, int max, struct det_stats *st)
+{
+    if (!luma || !luma->px || !avb_depth_present(depth) || depth->w != luma->w || depth->h != luma->h || luma->w > f->w ||
+        luma->h > f->h)
+        return -EINVAL;
+    return scan_proposal(f, luma, depth, pr, wide, boxes, max, st);
 }
 
 /* Kinect: new faces from the depth proposals not on a tracked face, PROP_SCANS per frame in turn;

@@ -1,7 +1,10 @@
 /* SPDX-License-Identifier: Apache-2.0 */
 /* faces.h — the face stages of the loop, wired in order for one frame: track the known faces
- * (landmarks on each track's predicted box), look for new ones with the depth-gated detector
- * within a per-frame window budget, smooth, lift to 3D and estimate each head's pose.
+ * (landmarks on each track's predicted box), look for new ones, smooth, lift to 3D and estimate
+ * each head's pose. New faces: with depth (the Haar path) only in the regions of the depth
+ * proposals not on a tracked face (detect/det_propose.h; at most two regions per frame at one or
+ * two scales; the budgeted full-frame sweep only for a proposal three searches did not explain);
+ * without depth on a schedule that finds a new face within a third of a second.
  *
  *   size_t need; faces_arena_bytes(&settings.faces, 640, 480, &need);            (sizing)
  *   struct faces *f; faces_open(&settings.faces, arena, 640, 480, &f);             (init)
@@ -121,6 +124,12 @@ int faces_still(struct faces *f, const struct avb_grey *luma, const struct avb_g
 /* The region a depth proposal is searched in (inclusive corners, clipped to w x h) and the expected
  * detector box side there (about 1.1 face widths: *box_side). */
 void faces_proposal_region(const struct det_proposal *pr, int w, int h, struct lm_box *roi, int32_t *box_side);
+/* The proposal search of faces_frame, step by step (benchmarks, tests): the depth proposals of a
+ * frame (det_propose with the stage's camera) and the detector on one proposal's region (wide:
+ * its whole face size range); boxes in image pixels. Return counts or -errno. */
+int faces_proposals(struct faces *f, const struct avb_depth *depth, struct det_proposal *out, int max_out);
+int faces_scan_proposal(struct faces *f, const struct avb_grey *luma, const struct avb_depth *depth,
+                        const struct det_proposal *pr, int wide, struct det_box *boxes, int max, struct det_stats *st);
 /* Re-anchors so far (a track's landmarks replaced by a fresh detection's fit; track.h). */
 uint32_t faces_reanchor_count(const struct faces *f);
 

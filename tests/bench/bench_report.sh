@@ -154,10 +154,11 @@ Landmarks (\`bench_landmarks\`):
 $(sed -n '/^landmarks per face/,$p' "$T/lm")
 \`\`\`
 
-Detection (\`bench_detect\`, ours against OpenCV's cascade on the same images):
+Detection (\`bench_detect\`, ours against OpenCV's cascade on the same images; on the Kinect scenes
+the depth proposals that the loop runs beside the full-frame search they replace):
 
 \`\`\`
-$(head -12 "$T/det")
+$(grep -v '^[IWE] ' "$T/det")
 \`\`\`
 
 Decode against libfreenect (\`bench_decode.sh\`):

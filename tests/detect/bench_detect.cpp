@@ -9,10 +9,25 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
+#include <ctime>
+#include "../faces/dump_seq.h"
+extern "C" {
+#include "faces/faces.h"
+#include "preprocess/preprocess.h"
+}
 
 static double now_ms()
 {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+/* CPU time of this thread (the Kinect section: a loaded shared machine preempts, CPU time
+ * holds better; OpenCV runs with 1 thread, in this thread too) */
+static double cpu_ms()
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return ts.tv_sec * 1e3 + ts.tv_nsec / 1e6;
 }
 
 static double median(std::vector<double> t)
@@ -93,6 +108,134 @@ static void bench_frame(det_env &e, det_env *lbp, const char *name, const cv::Ma
     printf("  ours budget 20000     %8.2f ms worst call, full sweep over %d calls\n", worst, calls);
 }
 
+/* ---- Kinect frames as the loop sees them: depth proposals against the full-frame search ---- */
+
+static struct faces *open_faces(std::vector<unsigned char> &mem, int detector)
+{
+    struct faces_settings s;
+    memset(&s, 0, sizeof s);
+    s.enabled = true;
+    s.max_faces = TRK_MAX_FACES;
+    s.detect_budget = 20000;
+    s.depth_gating = true;
+    s.reanchor_frames = 10;
+    s.reid_ms = 2000;
+    s.detector = detector;
+    snprintf(s.models, sizeof s.models, "build/models");
+    size_t bytes = 0;
+    if (faces_arena_bytes(&s, 640, 480, &bytes)) return nullptr;
+    mem.assign(bytes, 0);
+    static struct avb_arena a;
+    avb_arena_init(&a, "bench faces", mem.data(), mem.size());
+    struct faces *f = nullptr;
+    return faces_open(&s, &a, 640, 480, &f) ? nullptr : f;
+}
+
+static uint8_t k_rgb[640 * 480 * 3], k_luma[640 * 480], k_avg[640 * 480];
+static uint16_t k_depth[640 * 480];
+static struct ds_seq k_seq;
+static struct faces_out k_out;
+
+/* Per frame (median over `frames` frames with depth): the proposals alone (every person tracked:
+ * the steady state), the proposals and a narrow search of every one (nobody tracked yet), the
+ * full-frame depth-gated sweep, one budgeted full-frame slice of 20000 windows (the former
+ * per-frame cost while a slot was free) and OpenCV's detectMultiScale (1 thread). */
+static void bench_kinect(det_env &e, const char *dir, const char *what, int frames)
+{
+    std::vector<unsigned char> mem;
+    struct faces *f = open_faces(mem, FACES_DET_HAAR);
+    if (!f || ds_open(&k_seq, dir)) { printf("%s: %s absent, not measured\n", what, dir); return; }
+    det_params p;
+    det_params_default(&p, nullptr);
+    std::vector<double> tp, ts, tf, tb, tc;
+    int have = 0, got = 0, nprop = 0, nfound = 0, nfull = 0, ncv = 0;
+    uint32_t wscan = 0, wfull = 0;
+    for (int i = 0; i < k_seq.n && got < frames; i++) {
+        if (ds_entry(&k_seq, i, k_rgb, k_depth, &have) <= 0 || !have) continue;
+        got++;
+        pre_rgb_to_luma(k_rgb, k_luma, 640 * 480);
+        cv::Mat grey(480, 640, CV_8UC1, k_luma);
+        const avb_grey gl = { k_luma, 640, 480, 640 };
+        const avb_depth dv = { k_depth, 640, 480, 640 };
+        struct det_proposal pr[DET_MAX_PROPOSALS];
+        struct det_box boxes[16];
+        struct det_stats st;
+        double t0 = cpu_ms();
+        int n = faces_proposals(f, &dv, pr, DET_MAX_PROPOSALS);
+        double t1 = cpu_ms();
+        for (int k = 0; k < n; k++) {
+            nfound += faces_scan_proposal(f, &gl, &dv, &pr[k], 0, boxes, 16, &st) > 0;
+            wscan += st.windows;
+        }
+        double t2 = cpu_ms();
+        det_stats sf;
+        nfull += (int)det_ours(e, grey, p, &dv, &sf).size();
+        wfull += sf.windows;
+        double t3 = cpu_ms();
+        det_params pb = p;
+        pb.window_budget = 20000;
+        det_reset_sweep(e.det);
+        det_detect(e.det, &gl, &dv, &pb, boxes, 16, &st);
+        double t4 = cpu_ms();
+        cv::setNumThreads(1);
+        ncv += (int)det_opencv(e, grey).size();
+        double t5 = cpu_ms();
+        nprop += n;
+        tp.push_back(t1 - t0);
+        ts.push_back(t2 - t0);
+        tf.push_back(t3 - t2);
+        tb.push_back(t4 - t3);
+        tc.push_back(t5 - t4);
+    }
+    if (!got) { printf("%s: no frame with depth\n", what); return; }
+    printf("%s (640x480 with registered depth, CPU time, median of %d frames):\n", what, got);
+    printf("  proposals only (every person tracked)  %7.3f ms  %.1f proposals per frame\n", median(tp), (double)nprop / got);
+    printf("  proposals + search of each (entering)   %7.3f ms  %6u windows per frame, a face in %d of %d regions\n", median(ts),
+           wscan / (unsigned)got, nfound, nprop);
+    printf("  ours full-frame depth-gated sweep      %8.2f ms  %6u windows per frame, %.1f faces\n", median(tf), wfull / (unsigned)got,
+           (double)nfull / got);
+    printf("  ours one budgeted slice (20000 windows) %7.2f ms  (the former cost of every frame with a free slot)\n", median(tb));
+    printf("  opencv 1 thread (full frame)           %8.2f ms  %.1f faces\n", median(tc), (double)ncv / got);
+}
+
+/* The bottom-right quarter (four-person scene) or the whole frame (one person) hidden until
+ * frame `enter`: the backdrop colour and the wall's depth. */
+static void hide(int x0, int y0)
+{
+    for (int y = y0; y < 480; y++)
+        for (int x = x0; x < 640; x++) {
+            uint8_t *q = k_rgb + ((size_t)y * 640 + x) * 3;
+            q[0] = 78; q[1] = 84; q[2] = 92;
+            if (k_depth[(size_t)y * 640 + x]) k_depth[(size_t)y * 640 + x] = 2600;
+        }
+}
+
+/* Frames from a face entering (frame `enter`) to its first landmarks (an accepted track there). */
+static int frames_to_landmarks(const char *dir, int quadrant, int use_depth, int detector)
+{
+    std::vector<unsigned char> mem;
+    struct faces *f = open_faces(mem, detector);
+    if (!f || ds_open(&k_seq, dir)) return -1;
+    const int enter = 45;
+    int have = 0, video = 0;
+    for (int i = 0; i < k_seq.n; i++) {
+        if (ds_entry(&k_seq, i, k_rgb, k_depth, &have) <= 0) continue;
+        if (video < enter) hide(quadrant ? 320 : 0, quadrant ? 240 : 0);
+        pre_rgb_to_luma(k_rgb, k_luma, 640 * 480);
+        pre_rgb_to_avg(k_rgb, k_avg, 640 * 480);
+        const avb_grey gl = { k_luma, 640, 480, 640 }, ga = { k_avg, 640, 480, 640 };
+        const avb_depth dv = { have && use_depth ? k_depth : nullptr, 640, 480, 640 };
+        int n = faces_frame(f, &gl, &ga, &dv, (uint64_t)video * 33333333ull, &k_out);
+        for (int k = 0; k < n && video >= enter; k++) {
+            const lm_box &b = k_out.face[k].box;
+            int cx = (b.left + b.right) / 2, cy = (b.top + b.bottom) / 2;
+            if (k_out.face[k].state == TRK_ACTIVE && (!quadrant || (cx >= 320 && cy >= 240))) return video - enter;
+        }
+        video++;
+    }
+    return -1;
+}
+
 int main()
 {
     const char *data = getenv("AVATARBOX_SHARED_DATA");
@@ -113,5 +256,14 @@ int main()
     cv::Mat wg, wd;
     if (det_load_webnect(d, wg, wd) == 0)
         bench_frame(e, lbp, "webnect Kinect frame (real; depth not registered)", wg, wd, 5);
+    bench_kinect(e, "build/test-data/track/scene4-dump", "Kinect: four-person scene (loop4-150)", 15);
+    bench_kinect(e, "build/test-data/faces/default-dump", "Kinect: default scene", 15);
+    printf("frames from a face entering to its first landmarks (30 fps; -1: not found):\n");
+    printf("  Kinect, four-person scene, the fourth person: %d; default scene: %d (depth proposals)\n",
+           frames_to_landmarks("build/test-data/track/scene4-dump", 1, 1, FACES_DET_HAAR),
+           frames_to_landmarks("build/test-data/faces/default-dump", 0, 1, FACES_DET_HAAR));
+    printf("  RGB only, default scene: HOG %d, Haar %d (the schedule allows 10)\n",
+           frames_to_landmarks("build/test-data/faces/default-dump", 0, 0, FACES_DET_HOG),
+           frames_to_landmarks("build/test-data/faces/default-dump", 0, 0, FACES_DET_HAAR));
     return 0;
 }

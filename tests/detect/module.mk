@@ -16,8 +16,9 @@ test_detect_cv_LDLIBS := $(DET_CV_LIBS)
 
 BENCHES += bench_detect
 bench_detect_SRCS := tests/detect/bench_detect.cpp
-bench_detect_DEPS := detect core
+bench_detect_DEPS := detect faces preprocess core
 bench_detect_LDLIBS := $(DET_CV_LIBS)
+EXTRA_BENCH += $(B)/test-data/track/scene4-dump/INDEX.txt $(B)/test-data/faces/default-dump/INDEX.txt
 
 # dlib's HOG detector as the oracle of the box convention the landmark model was trained on.
 TESTS += test_detect_dlib

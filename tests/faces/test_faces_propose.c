@@ -33,10 +33,17 @@ static struct ds_truth truth;
 static struct faces_out fo;
 
 /* 1 when the truth box (x y w h) lies inside a proposal's region and its side is within the
- * proposal's size range (narrow: 0.9..1.1, wide 0.7..1.5 of the expected side) */
+ * proposal's size range (narrow: 0.92..1.08, wide 0.7..1.5 of the expected side) */
+static double off_min[3] = { 9, 9, 9 }, off_max[3] = { -9, -9, -9 };
 static int covered(const struct det_proposal *pr, int n, const int *box, int *narrow)
 {
     int ok = 0;
+    for (int k = 0; k < n; k++) {
+        double e = pr[k].face_px * 282 / 256.0;
+        double o[3] = { (box[0] + box[2] / 2.0 - pr[k].cx) / e, (box[1] - pr[k].top) / e, box[2] / e };
+        if (fabs(o[0]) > 1 || fabs(o[1]) > 1) continue;
+        for (int j = 0; j < 3; j++) { if (o[j] < off_min[j]) off_min[j] = o[j]; if (o[j] > off_max[j]) off_max[j] = o[j]; }
+    }
     *narrow = 0;
     for (int k = 0; k < n; k++) {
         struct lm_box roi;
@@ -46,7 +53,7 @@ static int covered(const struct det_proposal *pr, int n, const int *box, int *na
                      box[1] + box[3] - 1 <= roi.bottom;
         if (!inside) continue;
         if (box[2] * 10 >= e * 7 && box[2] * 10 <= e * 15) ok = 1;
-        if (box[2] * 10 >= e * 9 && box[2] * 10 <= e * 11) *narrow = 1;
+        if (box[2] * 100 >= e * 92 && box[2] * 100 <= e * 108) *narrow = 1;
     }
     return ok;
 }
@@ -108,9 +115,12 @@ TEST(proposals_cover_every_truth_face)
         snprintf(tp, sizeof tp, "%s/%s", FACES_BUILD_DIR, sc[c].truth);
         if (cover_run(dir, tp, sc[c].loop, &cs[c])) SKIP("a scene dump or its truth is absent (make test makes them)");
         NOTE("%s: %d frames with depth, %d truth faces, %d inside a proposal's region and size range (%d in the narrow "
-             "0.9..1.1 range), %.2f proposals per frame, %d proposals on no face",
+             "0.92..1.08 range), %.2f proposals per frame, %d proposals on no face",
              sc[c].what, cs[c].frames, cs[c].faces, cs[c].covered, cs[c].narrow, cs[c].frames ? (double)cs[c].props / cs[c].frames : 0,
              cs[c].extra);
+        NOTE("  in expected box sides: truth box centre %.2f..%.2f from cx, its top %.2f..%.2f below the head top, its side "
+             "%.2f..%.2f", off_min[0], off_max[0], off_min[1], off_max[1], off_min[2], off_max[2]);
+        for (int j = 0; j < 3; j++) { off_min[j] = 9; off_max[j] = -9; }
         CHECK(cs[c].frames >= 100);
         CHECK_EQ_INT(cs[c].covered, cs[c].faces);
         CHECK(cs[c].narrow * 10 >= cs[c].faces * 9);
@@ -118,7 +128,9 @@ TEST(proposals_cover_every_truth_face)
     }
 }
 
-static int open_faces(struct faces **f, struct avb_arena *a, void **mem)
+static int open_faces_with(struct faces **f, struct avb_arena *a, void **mem, int detector);
+static int open_faces(struct faces **f, struct avb_arena *a, void **mem) { return open_faces_with(f, a, mem, FACES_DET_HAAR); }
+static int open_faces_with(struct faces **f, struct avb_arena *a, void **mem, int detector)
 {
     struct faces_settings s;
     memset(&s, 0, sizeof s);
@@ -128,7 +140,7 @@ static int open_faces(struct faces **f, struct avb_arena *a, void **mem)
     s.depth_gating = true;
     s.reanchor_frames = 10;
     s.reid_ms = 2000;
-    s.detector = FACES_DET_HAAR;
+    s.detector = detector;
     snprintf(s.models, sizeof s.models, "%s/models", FACES_BUILD_DIR);
     size_t bytes = 0;
     if (faces_arena_bytes(&s, W, H, &bytes)) return -ENOENT;
@@ -209,9 +221,49 @@ TEST(a_face_entering_is_found_and_tracked_faces_cost_no_windows)
     free(mem);
 }
 
+/* RGB only (the default scene's frames without depth, the person hidden until frame 45): the
+ * detector's schedule finds the face within a third of a second (10 frames at 30 fps), and HOG
+ * (a whole pyramid per run) does not run on every frame. */
+TEST(rgb_only_schedule_finds_a_new_face_within_a_third_of_a_second)
+{
+    char dir[600];
+    snprintf(dir, sizeof dir, "%s/test-data/faces/default-dump", FACES_BUILD_DIR);
+    if (ds_open(&seq, dir)) SKIP("build/test-data/faces/default-dump absent (make test makes it)");
+    static const int dets[2] = { FACES_DET_HOG, FACES_DET_HAAR };
+    for (int c = 0; c < 2; c++) {
+        struct faces *f;
+        struct avb_arena a;
+        void *mem = NULL;
+        CHECK_EQ_INT(open_faces_with(&f, &a, &mem, dets[c]), 0);
+        if (!mem) return;
+        const int enter = 45;
+        int have = 0, video = 0, found = -1, runs = 0;
+        for (int i = 0; i < seq.n && video < enter + 30; i++) {
+            int r = ds_entry(&seq, i, rgb, depth_mm, &have);
+            if (r <= 0) continue;
+            if (video < enter) memset(rgb, 80, sizeof rgb);
+            pre_rgb_to_luma(rgb, luma, W * H);
+            pre_rgb_to_avg(rgb, avg, W * H);
+            const struct avb_grey gl = { luma, W, H, W }, ga = { avg, W, H, W };
+            int n = faces_frame(f, &gl, &ga, NULL, (uint64_t)video * 33333333ull, &fo);
+            runs += fo.detected && video < enter;
+            for (int k = 0; k < n && found < 0 && video >= enter; k++)
+                if (fo.face[k].state == TRK_ACTIVE) found = video;
+            video++;
+        }
+        NOTE("RGB only, %s: the face entering at frame %d has landmarks at frame %d (%d frames later; 1/3 s = 10 frames); "
+             "the detector ran on %d of the %d empty frames before",
+             c ? "Haar (budgeted sweep)" : "HOG (whole pyramid per run)", enter, found, found - enter, runs, enter);
+        CHECK(found >= enter && found - enter <= 10);
+        if (c == 0) CHECK(runs <= enter / 8 + 1);
+        free(mem);
+    }
+}
+
 int main(void)
 {
     RUN(proposals_cover_every_truth_face);
     RUN(a_face_entering_is_found_and_tracked_faces_cost_no_windows);
+    RUN(rgb_only_schedule_finds_a_new_face_within_a_third_of_a_second);
     return test_summary();
 }
