@@ -223,7 +223,9 @@ static int add_new(struct faces *f, const struct avb_grey *avg, const struct avb
         if (!trk_is_new(&f->trk, &nb)) { if (known) *known = 1; continue; }
         (*fitted)++;
         if (lm_fit_fixed(f->lm, avg->px, avg->w, avg->h, avg->stride, &nb, &s) == 0) {
-            int slot = trk_add(&f->trk, &nb, &s, tdp);
+            struct trk_sig sg;
+            trk_signature(avg, s.q8, tdp, f->cam.fx_q8, &sg); /* n = 0 when none: the place rule */
+            int slot = trk_add_sig(&f->trk, &nb, &s, tdp, &sg);
             if (slot >= 0 && slot < TRK_MAX_FACES) { found[slot] = boxes[k]; added++; }
         }
     }
@@ -440,6 +442,12 @@ int faces_frame(struct faces *f, const struct avb_grey *luma, const struct avb_g
     }
     f->last_t_ns = t_ns;
     trk_end(&f->trk);
+    for (int i = 0; i < TRK_MAX_FACES; i++) { /* appearance of every accepted face, for re-identification */
+        const struct trk_face *tf = &f->trk.face[i];
+        struct trk_sig sg;
+        if (tf->id && tf->state == TRK_ACTIVE && tf->age > 0 && trk_signature(avg, tf->raw.q8, tdp, f->cam.fx_q8, &sg) == 0)
+            trk_sig_update(&f->trk, i, &sg);
+    }
     out->t_ns = t_ns;
     out->n = 0;
     for (int i = 0; i < TRK_MAX_FACES; i++) {
@@ -491,3 +499,4 @@ int faces_still(struct faces *f, const struct avb_grey *luma, const struct avb_g
 }
 
 uint32_t faces_reanchor_count(const struct faces *f) { return f->trk.reanchors; }
+uint32_t faces_reid_count(const struct faces *f) { return f->trk.reids; }

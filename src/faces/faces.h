@@ -132,6 +132,8 @@ int faces_scan_proposal(struct faces *f, const struct avb_grey *luma, const stru
                         const struct det_proposal *pr, int wide, struct det_box *boxes, int max, struct det_stats *st);
 /* Re-anchors so far (a track's landmarks replaced by a fresh detection's fit; track.h). */
 uint32_t faces_reanchor_count(const struct faces *f);
+/* Ids given back by re-identification so far (track.h). */
+uint32_t faces_reid_count(const struct faces *f);
 
 /* Re-anchoring, one track per frame (faces_anchor.c): the Haar detector on a small region around
  * the track that is due (trk_reanchor_due), the landmark fit from the best detection, trk_reanchor.

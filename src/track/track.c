@@ -36,6 +36,9 @@ void trk_params_default(struct trk_params *p)
     p->reanchor_q16 = 5243;         /* 0.08 IOD */
     p->reid_ms = 2000;
     p->reid_dist_q16 = 98304;       /* 1.5 box sides */
+    p->reid_sig_ms = 20000;
+    p->reid_sig_q16 = 52429;        /* 0.80 */
+    p->reid_place_sig_q16 = 32768;  /* 0.50 */
 }
 
 int trk_init(struct trk *t, const struct trk_params *p)
@@ -53,6 +56,9 @@ int trk_init(struct trk *t, const struct trk_params *p)
     else if (p->euro.min_cutoff_q16 <= 0 || p->euro.beta_q16 < 0 || p->euro.d_cutoff_q16 <= 0) bad = "euro parameters";
     else if (p->reanchor_frames < 0 || p->reanchor_q16 <= 0) bad = "reanchor_frames (>= 0) / reanchor_q16 (> 0)";
     else if (p->reid_ms < 0 || p->reid_dist_q16 <= 0) bad = "reid_ms (>= 0) / reid_dist_q16 (> 0)";
+    else if (p->reid_sig_ms < 0 || p->reid_sig_q16 <= 0 || p->reid_sig_q16 > Q16_ONE || p->reid_place_sig_q16 < 0 ||
+             p->reid_place_sig_q16 > p->reid_sig_q16)
+        bad = "reid_sig_ms (>= 0) / reid_sig_q16 (0..1] / reid_place_sig_q16 (0..reid_sig_q16)";
     if (bad) {
         LOG_E("track", "init: bad parameter %s", bad);
         return -EINVAL;
@@ -273,27 +279,65 @@ static void lost_push(struct trk *t, const struct trk_face *f)
     e->side = f->raw_side;
     e->z_mm = f->z_mm;
     e->t_ns = f->t_ns;
+    e->sig = f->sig;
 }
 
-/* The id a new face at centre c (px Q8), side (px), depth z (0 = none) takes back, or 0. */
-static uint32_t lost_match(struct trk *t, const int32_t c[2], int32_t side, int32_t z)
+#define SIG_PER_SIDE_Q16 1311 /* 0.02 of correlation per box side of distance */
+#define SIG_IOD_PCT 15        /* physical IODs agree within this */
+
+/* The place rule: lost at most reid_ms ago, within reid_dist_q16 box sides (d2: squared centre
+ * distance, px Q8 squared), side within max_scale_q16, depth (both known) within max_dz_mm. */
+static int place_ok(const struct trk *t, const struct trk_lost *e, int64_t d2, int32_t side, int32_t big, int32_t z)
+{
+    if (t->t_ns > e->t_ns + (uint64_t)t->p.reid_ms * 1000000ull) return 0;
+    if ((int64_t)side * 65536 > (int64_t)e->side * t->p.max_scale_q16 || (int64_t)e->side * 65536 > (int64_t)side * t->p.max_scale_q16)
+        return 0;
+    if (z && e->z_mm && (z - e->z_mm > t->p.max_dz_mm || e->z_mm - z > t->p.max_dz_mm)) return 0;
+    int64_t lim = avb_rshift_round((int64_t)big * 256 * t->p.reid_dist_q16, 16);
+    return d2 <= lim * lim;
+}
+
+/* The id a new face at centre c (px Q8), side (px), depth z (0 = none), signature sig (NULL or
+ * n = 0: none) takes back, or 0. */
+static uint32_t lost_match(struct trk *t, const int32_t c[2], int32_t side, int32_t z, const struct trk_sig *sig)
 {
     int best = -1;
-    int64_t best_d2 = 0;
-    uint64_t window = (uint64_t)t->p.reid_ms * 1000000ull;
+    int64_t best_key = 0; /* larger is better */
+    const uint64_t window = (uint64_t)t->p.reid_ms * 1000000ull, sig_window = (uint64_t)t->p.reid_sig_ms * 1000000ull;
+    const int use_sig = sig && sig->n > 0 && t->p.reid_sig_ms > 0;
     for (int i = 0; i < TRK_LOST_MAX; i++) {
         struct trk_lost *e = &t->lost[i];
         if (!e->id) continue;
-        if (t->t_ns > e->t_ns + window) { e->id = 0; continue; } /* expired */
-        if ((int64_t)side * 65536 > (int64_t)e->side * t->p.max_scale_q16 ||
-            (int64_t)e->side * 65536 > (int64_t)side * t->p.max_scale_q16)
-            continue;
-        if (z && e->z_mm && (z - e->z_mm > t->p.max_dz_mm || e->z_mm - z > t->p.max_dz_mm)) continue;
+        uint64_t keep = window > sig_window ? window : sig_window;
+        if (t->t_ns > e->t_ns + keep) { e->id = 0; continue; } /* expired */
         int64_t dx = c[0] - e->c_q8[0], dy = c[1] - e->c_q8[1], d2 = dx * dx + dy * dy;
-        int64_t lim = avb_rshift_round((int64_t)(side > e->side ? side : e->side) * 256 * t->p.reid_dist_q16, 16);
-        if (d2 > lim * lim || (best >= 0 && d2 >= best_d2)) continue;
-        best = i;
-        best_d2 = d2;
+        int32_t big = side > e->side ? side : e->side;
+        if (use_sig && e->sig.n > 0) {
+            /* appearance, wherever the face is now */
+            if (t->t_ns > e->t_ns + sig_window) continue;
+            if (sig->iod_mm && e->sig.iod_mm &&
+                (sig->iod_mm * 100 > e->sig.iod_mm * (100 + SIG_IOD_PCT) || e->sig.iod_mm * 100 > sig->iod_mm * (100 + SIG_IOD_PCT)))
+                continue;
+            q16_t sim = trk_sig_similarity(sig, &e->sig);
+            if (sim < t->p.reid_sig_q16) {
+                /* not the same look: the place rule may still give it back when the look is not
+                 * clearly another's (an expression or a turn changes it) */
+                if (sim >= t->p.reid_place_sig_q16 && place_ok(t, e, d2, side, big, z)) {
+                    int64_t key = -(int64_t)65536 - d2 / 65536;
+                    if (best < 0 || key > best_key) { best = i; best_key = key; }
+                }
+                continue;
+            }
+            int64_t sides_q16 = big > 0 ? ((int64_t)avb_isqrt64((uint64_t)d2) << 8) / big : 0; /* px Q8 / px -> Q16 */
+            if (sides_q16 > 10 * 65536) sides_q16 = 10 * 65536;
+            int64_t key = sim - ((sides_q16 * SIG_PER_SIDE_Q16) >> 16);
+            if (best < 0 || key > best_key) { best = i; best_key = key; }
+            continue;
+        }
+        /* the place rule (no signature on one side) */
+        if (!place_ok(t, e, d2, side, big, z)) continue;
+        int64_t key = -(int64_t)65536 - d2 / 65536; /* below every appearance match, nearer first */
+        if (best < 0 || key > best_key) { best = i; best_key = key; }
     }
     if (best < 0) return 0;
     uint32_t id = t->lost[best].id;
@@ -362,6 +406,18 @@ int trk_is_new(struct trk *t, const struct lm_box *det)
 
 int trk_add(struct trk *t, const struct lm_box *box, const struct lm_shape *s, const struct avb_depth *d)
 {
+    return trk_add_sig(t, box, s, d, NULL);
+}
+
+void trk_sig_update(struct trk *t, int slot, const struct trk_sig *sig)
+{
+    if (!t || !sig || slot < 0 || slot >= TRK_MAX_FACES || !t->face[slot].id) return;
+    trk_sig_blend(&t->face[slot].sig, sig);
+}
+
+int trk_add_sig(struct trk *t, const struct lm_box *box, const struct lm_shape *s, const struct avb_depth *d,
+                const struct trk_sig *sig)
+{
     if (!t || !box || !s) return -EINVAL;
     if (trk_count(t) >= t->p.max_faces) return -ENOSPC;
     int slot = -1;
@@ -374,7 +430,8 @@ int trk_add(struct trk *t, const struct lm_box *box, const struct lm_shape *s, c
     struct trk_face *f = &t->face[slot];
     memset(f, 0, sizeof *f);
     int32_t c[2] = { (nb.left + nb.right) * 128, (nb.top + nb.bottom) * 128 };
-    f->id = lost_match(t, c, nb.right - nb.left, z);
+    f->id = lost_match(t, c, nb.right - nb.left, z, sig);
+    if (sig && sig->n) f->sig = *sig;
     if (!f->id) {
         f->id = t->next_id++;
         if (!t->next_id) t->next_id = 1;

@@ -57,10 +57,21 @@
  * if the fresh fit passes the outside/depth checks, recovered from it instead of coasting.
  *
  * Re-identification: a track dropped after lost_frames bad frames is remembered (TRK_LOST_MAX
- * entries: id, last accepted centre, box side, depth, time). trk_add gives a new face the id of the
- * nearest remembered track lost at most reid_ms ago whose centre is within reid_dist_q16 box sides
- * of the new one, whose side is within max_scale_q16 and (both with depth) whose depth is within
- * max_dz_mm; the entry is then used up. Tracks dropped unconfirmed or as duplicates are forgotten.
+ * entries: id, last accepted centre, box side, depth, time, appearance signature). A new face
+ * started with a signature (trk_add_sig) and a remembered track with one are compared by
+ * appearance, wherever the face is: the signature (trk_signature) is the grey image sampled in
+ * the face's own frame (origin between the eye centres, axes along and across the eye line, unit
+ * the eye-centre distance D): 8 x 8 cells from the brows to the chin and 4 x 2 cells of the
+ * clothes below the neck, each region as z-scores (Q8; lighting gain and offset cancel), averaged
+ * over the accepted frames (about 8), plus the physical outer IOD with depth. The id goes back when
+ * the normalised correlation is at least reid_sig_q16 (0.80), the face was lost at most
+ * reid_sig_ms ago (20 s) and (both with depth) the physical IODs agree within 15 %; among several,
+ * the best correlation less 0.02 per box side of distance (so identical-looking people are told
+ * apart by place). Otherwise the place rule: the nearest remembered track lost at most reid_ms
+ * ago whose centre is within reid_dist_q16 box sides of the new one, whose side is within
+ * max_scale_q16 and (both with depth) whose depth is within max_dz_mm, and, when both have
+ * signatures, whose correlation is at least reid_place_sig_q16 (0.50: an expression or a turn
+ * lowers it; a stranger at that place is a new person). The entry is used up. Tracks dropped unconfirmed or as duplicates are forgotten.
  *
  * Smoothing: a one-euro filter (Casiez, Roussel, Vogel, CHI 2012) per landmark coordinate in fixed
  * point: cutoff = min_cutoff + beta |dx/dt smoothed at d_cutoff|, alpha = r / (1 + r) with
@@ -109,9 +120,18 @@ struct trk_params {
     q16_t reanchor_q16;       /* re-anchor when the fresh fit differs by more than this mean point distance, IODs (0.08) */
     int reid_ms;              /* a lost track's id is given back to a face found within this time (2000; 0 = off) */
     q16_t reid_dist_q16;      /* ... whose centre is within this many box sides of where it was lost (1.5) */
+    int reid_sig_ms;          /* ... or, by appearance, anywhere within this time (20000; 0 = signatures unused) */
+    q16_t reid_sig_q16;       /* ... with a signature correlation of at least this (0.80 -> 52429) */
+    q16_t reid_place_sig_q16; /* the place rule, both with signatures, needs at least this (0.50) */
 };
 
 /* Depth maps registered to the landmark image: struct avb_depth (core/view.h), mm, 0 = no reading. */
+
+/* Appearance signature (re-identification, trk_sig.c): 72 cells, z-scores Q8 (1.0 -> 256, clipped
+ * to +-4), TRK_SIG_NONE for cells of a region off the image or flat; n frames averaged (0 = none). */
+#define TRK_SIG_CELLS 72
+#define TRK_SIG_NONE INT16_MIN
+struct trk_sig { int16_t v[TRK_SIG_CELLS]; int32_t iod_mm; int32_t n; };
 
 struct trk_face {
     uint32_t id;              /* 1, 2, 3, ... never reused; 0 = empty slot */
@@ -132,12 +152,13 @@ struct trk_face {
     q16_t drift_q16;          /* last check: mean point distance of the tracked to the fresh fit, IODs (-1 none) */
     uint32_t reanchors;       /* times this track's landmarks were replaced by a fresh fit */
     int observed;             /* internal: observed in the current frame */
+    struct trk_sig sig;       /* appearance, averaged over accepted frames (trk_sig_update) */
     struct trk_euro euro[TRK_COORDS];
 };
 
 #define TRK_LOST_MAX 8
 /* A recently lost track (re-identification): where and when it was last accepted. */
-struct trk_lost { uint32_t id; int32_t c_q8[2]; int32_t side; int32_t z_mm; uint64_t t_ns; };
+struct trk_lost { uint32_t id; int32_t c_q8[2]; int32_t side; int32_t z_mm; uint64_t t_ns; struct trk_sig sig; };
 
 struct trk {
     struct trk_params p;
@@ -168,6 +189,21 @@ int trk_is_new(struct trk *t, const struct lm_box *det);
 /* Starts a track from a detection's box and its first fit: the slot index, -ENOSPC (max_faces
  * tracks already), -EBADMSG (the fit fails the depth/outside checks: not a face). */
 int trk_add(struct trk *t, const struct lm_box *box, const struct lm_shape *s, const struct avb_depth *d);
+/* trk_add with the new face's appearance signature (NULL: none), for re-identification by appearance. */
+int trk_add_sig(struct trk *t, const struct lm_box *box, const struct lm_shape *s, const struct avb_depth *d,
+                const struct trk_sig *sig);
+/* An accepted track's signature of this frame, blended into its running one. */
+void trk_sig_update(struct trk *t, int slot, const struct trk_sig *sig);
+/* The signature of the face with landmarks pts in grey g (the landmark grey); d (optional, with
+ * fx_q8 the focal length, px Q8) gives the physical IOD. 0, or -1 (eyes off the image, too close
+ * together, or a flat face region): out->n = 0. Work: 648 pixel reads, a sort of <= 51 depths. */
+int trk_signature(const struct avb_grey *g, const struct lm_px_q8 *pts, const struct avb_depth *d, int32_t fx_q8,
+                  struct trk_sig *out);
+/* Normalised correlation of two signatures over the cells both hold, Q16 (1.0 -> 65536); 0 when
+ * either has none. */
+q16_t trk_sig_similarity(const struct trk_sig *a, const struct trk_sig *b);
+/* acc := running mean of acc and s (a plain copy when acc has none). */
+void trk_sig_blend(struct trk_sig *acc, const struct trk_sig *s);
 /* Ends the frame: unobserved slots count a bad frame, lost/unconfirmed/duplicate tracks are
  * dropped. Returns the number of occupied slots. */
 int trk_end(struct trk *t);

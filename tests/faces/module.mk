@@ -19,3 +19,6 @@ $(B)/test-data/faces/default-dump/INDEX.txt: $(DEFAULT_CAPTURE) | $(B)/avatarbox
 	$(B)/avatarbox dump $< $(@D).tmp --depth registered --frames 120 >/dev/null
 	mv $(@D).tmp $(@D)
 EXTRA_TEST += $(B)/test-data/faces/default-dump/INDEX.txt $(B)/test-data/track/scene4-dump/INDEX.txt
+TESTS += test_faces_reid
+test_faces_reid_SRCS := tests/faces/test_faces_reid.c
+test_faces_reid_DEPS := faces preprocess

@@ -327,6 +327,105 @@ TEST(reid_two_faces_and_a_stranger)
     CHECK(d && d2 && d2 != d);
 }
 
+/* ---- re-identification by appearance: faces rendered with a texture fixed to the face ---- */
+
+static uint8_t app_img[SIM_W * SIM_H];
+
+/* The grey image of one face with landmarks pts: a pattern of 0.25 D cells in the face's own frame
+ * (D = eye-centre distance), chosen by `who`, over a plain background. */
+static void render_person(const struct lm_shape *sh, uint32_t who)
+{
+    double lx = 0, ly = 0, rx = 0, ry = 0;
+    for (int i = 0; i < 6; i++) {
+        lx += sh->q8[36 + i].x / 1536.0; ly += sh->q8[36 + i].y / 1536.0;
+        rx += sh->q8[42 + i].x / 1536.0; ry += sh->q8[42 + i].y / 1536.0;
+    }
+    double ex = rx - lx, ey = ry - ly, d2 = ex * ex + ey * ey, mx = (lx + rx) / 2, my = (ly + ry) / 2;
+    for (int y = 0; y < SIM_H; y++)
+        for (int x = 0; x < SIM_W; x++) {
+            double u = ((x - mx) * ex + (y - my) * ey) / d2, v = (-(x - mx) * ey + (y - my) * ex) / d2;
+            uint8_t g = 100;
+            if (u > -2.2 && u < 2.2 && v > -1.2 && v < 4.2) {
+                uint32_t h = who * 2654435761u ^ (uint32_t)(int)floor(u * 4 + 100) * 40503u ^ (uint32_t)(int)floor(v * 4 + 100) * 9973u;
+                h ^= h >> 13;
+                h *= 0x5bd1e995u;
+                h ^= h >> 15;
+                g = (uint8_t)(30 + h % 190);
+            }
+            app_img[(size_t)y * SIM_W + x] = g;
+        }
+}
+
+/* One frame of one person (who) at face f: observed or, for a free tracker, added with its
+ * signature. Returns the id on it. */
+static uint32_t appearance_frame(struct trk *t, const struct sim_face *f, uint32_t who, int frame, q16_t *sim_to)
+{
+    struct lm_shape sh;
+    uint32_t seed = (uint32_t)frame + 7;
+    sim_shape(f, &sh, 0.3, &seed);
+    render_person(&sh, who);
+    const struct avb_grey g = { app_img, SIM_W, SIM_H, SIM_W };
+    struct trk_sig sg;
+    trk_signature(&g, sh.q8, NULL, 0, &sg);
+    if (sim_to) *sim_to = sg.n ? 0 : -1;
+    trk_begin(t, (uint64_t)frame * FRAME_NS);
+    int slot = -1;
+    for (int i = 0; i < TRK_MAX_FACES; i++) if (t->face[i].id) slot = i;
+    if (slot >= 0) { if (trk_observe(t, slot, &sh, NULL) == 0) trk_sig_update(t, slot, &sg); }
+    else {
+        for (int i = 0; i < TRK_LOST_MAX && sim_to; i++)
+            if (t->lost[i].id) { q16_t v = trk_sig_similarity(&sg, &t->lost[i].sig); if (v > *sim_to) *sim_to = v; }
+        struct lm_box b;
+        sim_true_box(f, &b);
+        slot = trk_add_sig(t, &b, &sh, NULL, &sg);
+    }
+    trk_end(t);
+    return slot >= 0 && slot < TRK_MAX_FACES ? t->face[slot].id : 0;
+}
+
+/* A person lost at one place gets its id back at another (6 box sides away) by appearance; a
+ * stranger appearing where the person was lost gets a new id (the place rule alone gives it the
+ * lost id: the control); the same person back after reid_sig_ms gets a new one. */
+TEST(reid_by_appearance_anywhere_but_not_a_stranger)
+{
+    static const struct { int sig; const char *what; } mode[2] = { { 1, "signatures" }, { 0, "place rule only" } };
+    for (int m = 0; m < 2; m++) {
+        struct trk_params p = tp;
+        if (!mode[m].sig) p.reid_sig_ms = 0;
+        struct trk t;
+        CHECK_EQ_INT(trk_init(&t, &p), 0);
+        const struct sim_face here = { 1, 200, 200, 44, 1000 }, there = { 1, 470, 300, 44, 1000 };
+        int fr = 0;
+        uint32_t a = 0, stranger, back, later;
+        q16_t s_str = 0, s_back = 0;
+        for (; fr < 15; fr++) a = appearance_frame(&t, &here, 1, fr, NULL);
+        for (int k = 0; k < 10; k++, fr++) { trk_begin(&t, (uint64_t)fr * FRAME_NS); trk_end(&t); } /* person 1 gone */
+        CHECK_EQ_INT(trk_count(&t), 0);
+        stranger = appearance_frame(&t, &here, 2, fr++, &s_str);       /* a stranger at the same place */
+        for (int k = 0; k < 8; k++, fr++) { trk_begin(&t, (uint64_t)fr * FRAME_NS); trk_end(&t); }
+        for (int k = 0; k < 8; k++, fr++) appearance_frame(&t, &here, 2, fr, NULL);
+        for (int k = 0; k < 10; k++, fr++) { trk_begin(&t, (uint64_t)fr * FRAME_NS); trk_end(&t); } /* stranger gone */
+        back = appearance_frame(&t, &there, 1, fr++, &s_back);            /* person 1, elsewhere */
+        NOTE("%s: person 1 id %u; a stranger where it was lost: id %u (best correlation with a lost face %.2f); person 1 back "
+             "%.0f px away: id %u (correlation %.2f)",
+             mode[m].what, a, stranger, s_str / 65536.0, hypot(there.cx - here.cx, there.cy - here.cy), back, s_back / 65536.0);
+        if (mode[m].sig) {
+            CHECK(a != 0 && stranger != 0 && stranger != a);
+            CHECK_EQ_INT(back, a);
+            CHECK(s_back >= p.reid_sig_q16 && s_str < p.reid_sig_q16);
+            /* away longer than reid_sig_ms: a new id */
+            for (int k = 0; k < 10; k++, fr++) { trk_begin(&t, (uint64_t)fr * FRAME_NS); trk_end(&t); }
+            fr += p.reid_sig_ms / 33 + 30;
+            later = appearance_frame(&t, &here, 1, fr, NULL);
+            NOTE("person 1 back after more than reid_sig_ms: id %u", later);
+            CHECK(later != 0 && later != a);
+        } else {
+            CHECK_EQ_INT(stranger, a); /* the place rule hands the stranger the lost id */
+            CHECK(back != a);
+        }
+    }
+}
+
 /* Motion model: at a reversal the velocity restarts from zero, so the next box is off by at most
  * the new move (averaging 6 px/frame with -2 would keep predicting +2, 4 px off); coasting lets
  * the velocity fade. */
@@ -539,6 +638,7 @@ int main(void)
     RUN(reid_two_faces_and_a_stranger);
     RUN(reanchor_fixes_a_slid_fit);
     RUN(velocity_reversal_and_coasting);
+    RUN(reid_by_appearance_anywhere_but_not_a_stranger);
     RUN(budget_and_max_faces);
     RUN(depth_rejects_and_drops_background);
     RUN(smoothing_in_tracker_and_no_allocation);
