@@ -41,3 +41,10 @@ $(B)/test-data/track/scene4-dump/INDEX.txt: $(B)/test-data/loop4-150.pcap | $(B)
 	$(B)/avatarbox dump $< $(@D).tmp --depth registered >/dev/null
 	mv $(@D).tmp $(@D)
 EXTRA_TEST += $(B)/test-data/track/scene4-dump/INDEX.txt
+
+# The face stages on the expression video against dlib's fresh detection + fit on every frame
+# (NME figures; the reference is cached in build/test-data/track/ by trk_clip_oracle).
+TESTS += test_track_expr
+test_track_expr_SRCS := tests/track/test_track_expr.c
+test_track_expr_DEPS := faces input preprocess
+test_track_expr_LDLIBS := $(shell pkg-config --libs opencv4 2>/dev/null)
