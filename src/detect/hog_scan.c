@@ -25,6 +25,9 @@
 #include <string.h>
 #include "core/fixed.h"
 #include "core/log.h"
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #define MOD "hog"
 
@@ -214,12 +217,38 @@ void hog_scan_float(struct hog *d, const struct hog_map *map, int level, double 
     }
 }
 
-/* 32 int16 features of one cell times 32 weights: a fixed trip count the compiler vectorises. */
-static inline int32_t dot_cell(const int16_t *a, const int16_t *b)
+/* One window's score: rows x (cols x 32) int16 features times the same number of int16 weights,
+ * each filter row one contiguous run of cols x 32 values (the feature rows rstride apart). One
+ * accumulation per window, reduced once: with SSE2 pmaddwd (8 products per instruction, two
+ * accumulators); elsewhere a plain loop per row the compiler vectorises. Exact integer sums either
+ * way: no partial sum exceeds the bound on the whole (sum of |w| |f| < 2^31, hog.h), so every path
+ * gives the same int32. */
+static inline __attribute__((always_inline)) int32_t dot_window(const int16_t *win, size_t rstride, const int16_t *w, int rows, int cols)
 {
+    const int n = cols * HOG_PLANES_PAD;
+#if defined(__SSE2__)
+    __m128i acc0 = _mm_setzero_si128(), acc1 = _mm_setzero_si128();
+    for (int y = 0; y < rows; y++) {
+        const int16_t *a = win + (size_t)y * rstride, *b = w + (size_t)y * (size_t)n;
+        for (int k = 0; k < n; k += 16) {
+            acc0 = _mm_add_epi32(acc0, _mm_madd_epi16(_mm_loadu_si128((const __m128i *)(const void *)(a + k)),
+                                                      _mm_loadu_si128((const __m128i *)(const void *)(b + k))));
+            acc1 = _mm_add_epi32(acc1, _mm_madd_epi16(_mm_loadu_si128((const __m128i *)(const void *)(a + k + 8)),
+                                                      _mm_loadu_si128((const __m128i *)(const void *)(b + k + 8))));
+        }
+    }
+    acc0 = _mm_add_epi32(acc0, acc1);
+    acc0 = _mm_add_epi32(acc0, _mm_shuffle_epi32(acc0, 0x4e));
+    acc0 = _mm_add_epi32(acc0, _mm_shuffle_epi32(acc0, 0xb1));
+    return _mm_cvtsi128_si32(acc0);
+#else
     int32_t s = 0;
-    for (int p = 0; p < HOG_PLANES_PAD; p++) s += (int32_t)a[p] * (int32_t)b[p];
+    for (int y = 0; y < rows; y++) {
+        const int16_t *a = win + (size_t)y * rstride, *b = w + (size_t)y * (size_t)n;
+        for (int k = 0; k < n; k++) s += (int32_t)a[k] * (int32_t)b[k];
+    }
     return s;
+#endif
 }
 
 void hog_scan_fixed(struct hog *d, const struct hog_map *map, int level, double adjust, uint32_t *positions)
@@ -238,11 +267,9 @@ void hog_scan_fixed(struct hog *d, const struct hog_map *map, int level, double 
         for (int r = first_row; r < last_row; r++)
             for (int c = first_col; c < last_col; c++) {
                 const int16_t *win = d->feat_q + (size_t)(r - first_row) * rstride + (size_t)(c - first_col) * HOG_PLANES_PAD;
-                int32_t s = 0;
-                for (int y = 0; y < m->rows; y++) {
-                    const int16_t *a = win + (size_t)y * rstride, *w = f->w_q + (size_t)y * (size_t)m->cols * HOG_PLANES_PAD;
-                    for (int x = 0; x < m->cols; x++) s += dot_cell(a + x * HOG_PLANES_PAD, w + x * HOG_PLANES_PAD);
-                }
+                /* dlib's model: 10 x 10 cells, a constant trip count the compiler unrolls */
+                const int32_t s = m->rows == 10 && m->cols == 10 ? dot_window(win, rstride, f->w_q, 10, 10)
+                                                                  : dot_window(win, rstride, f->w_q, m->rows, m->cols);
                 if (s >= thr_q) add_cand(d, i, level, r, c, (float)(s / scale), s / scale - f->thresh);
             }
         *positions += (uint32_t)((last_row - first_row) * (last_col - first_col));
