@@ -26,7 +26,8 @@
  *
  * Memory: hog_init carves everything from the arena for images up to max_w x max_h (and
  * max_upsample): layer ping-pong buffers, histograms, the padded feature planes (float: 31 planes;
- * fixed: 32 int16 per cell), filter scratch and HOG_MAX_CANDIDATES hits. hog_detect
+ * fixed: 32 int16 per cell), filter scratch, HOG_MAX_CANDIDATES hits and, for the fixed path, the
+ * 511 x 511 orientation bin table (261 KB, filled at init). hog_detect
  * allocates nothing. Work: one whole pyramid per call (no budget); 640x480 numbers in
  * docs/detect.md. Not thread-safe: one struct hog per thread.
  *

@@ -178,6 +178,13 @@ static inline int bin_fixed(int32_t gx, int32_t gy)
     return bo;
 }
 
+void hog_bin_table(uint8_t *tab)
+{
+    for (int gy = -255; gy <= 255; gy++)
+        for (int gx = -255; gx <= 255; gx++)
+            tab[(size_t)(gy + 255) * HOG_BIN_SIDE + (size_t)(gx + 255)] = (uint8_t)bin_fixed(gx, gy);
+}
+
 static inline float sum4(const float v[4]) { return (v[0] + v[2]) + (v[1] + v[3]); }
 static inline float minf(float a, float b) { return a < b ? a : b; }
 
@@ -300,7 +307,7 @@ void hog_fhog_fixed(struct hog *d, const struct avb_grey *img, const struct hog_
             const uint32_t len = (uint32_t)(gx * gx + gy * gy);
             if (!len) continue;
             const int32_t v_q6 = (int32_t)d->sqrt_q6[len];
-            const int o = bin_fixed(gx, gy);
+            const int o = d->bin_q[(size_t)(gy + 255) * HOG_BIN_SIDE + (size_t)(gx + 255)]; /* bin_fixed(gx, gy) */
             const int xp16 = 2 * x - 7, ixp = (xp16 >> 4) + 1, vx0 = xp16 & 15, vx1 = 16 - vx0;
             const int32_t a1 = v_q6 * vx1, a0 = v_q6 * vx0; /* Q10 */
             h0[(size_t)ixp * 18 + o] += a1 * vy1;             /* Q14 */
@@ -318,23 +325,26 @@ void hog_fhog_fixed(struct hog *d, const struct avb_grey *img, const struct hog_
         }
     const int pr = (m->rows - 1) / 2, pc = (m->cols - 1) / 2;
     const int64_t eps_q28 = 26844; /* 0.0001 * 2^28 */
+    /* Each 2x2 block of cells normalises the 4 cells it covers: its square root and division once
+     * per block, not once per cell (block (r, c) holds cells r..r+1 x c..c+1 of norm). */
+    const int bnc = map->hog_nc + 1;
+    for (int r = 0; r <= map->hog_nr; r++)
+        for (int c = 0; c <= map->hog_nc; c++) {
+#define N(rr, cc) norm[(size_t)(rr) * (size_t)cnc + (size_t)(cc)]
+            const int64_t sb = N(r, c) + N(r, c + 1) + N(r + 1, c) + N(r + 1, c + 1);
+#undef N
+            int64_t nn = ((int64_t)avb_isqrt64((uint64_t)(sb + eps_q28)) * 13107 + 32768) >> 16; /* 0.2 Q16 */
+            if (nn < 1) nn = 1;
+            d->blk_nn[(size_t)r * (size_t)bnc + (size_t)c] = nn;
+            d->blk_k[(size_t)r * (size_t)bnc + (size_t)c] = ((uint64_t)8192 << 32) / (5 * (uint64_t)nn);
+        }
     for (int y = 0; y < map->hog_nr; y++)
         for (int x = 0; x < map->hog_nc; x++) {
-#define N(r, c) norm[(size_t)(r) * (size_t)cnc + (size_t)(c)]
-            const int64_t s[4] = {
-                N(y + 1, x + 1) + N(y + 1, x + 2) + N(y + 2, x + 1) + N(y + 2, x + 2),
-                N(y, x + 1) + N(y, x + 2) + N(y + 1, x + 1) + N(y + 1, x + 2),
-                N(y + 1, x) + N(y + 1, x + 1) + N(y + 2, x) + N(y + 2, x + 1),
-                N(y, x) + N(y, x + 1) + N(y + 1, x) + N(y + 1, x + 1),
-            };
-#undef N
-            int64_t nn[4];
-            uint64_t k[4]; /* 0.1 * 2^14 / nn in Q32: a block's term_q14 = min(h, nn) * k >> 32 */
-            for (int l = 0; l < 4; l++) {
-                nn[l] = ((int64_t)avb_isqrt64((uint64_t)(s[l] + eps_q28)) * 13107 + 32768) >> 16; /* 0.2 Q16 */
-                if (nn[l] < 1) nn[l] = 1;
-                k[l] = ((uint64_t)8192 << 32) / (5 * (uint64_t)nn[l]);
-            }
+            /* the cell's 4 blocks: below-right, above-right, below-left, above-left (dlib's order) */
+            const size_t b0 = (size_t)(y + 1) * (size_t)bnc + (size_t)(x + 1), b1 = (size_t)y * (size_t)bnc + (size_t)(x + 1),
+                         b2 = (size_t)(y + 1) * (size_t)bnc + (size_t)x, b3 = (size_t)y * (size_t)bnc + (size_t)x;
+            const int64_t nn[4] = { d->blk_nn[b0], d->blk_nn[b1], d->blk_nn[b2], d->blk_nn[b3] };
+            const uint64_t k[4] = { d->blk_k[b0], d->blk_k[b1], d->blk_k[b2], d->blk_k[b3] }; /* 0.1 * 2^14 / nn, Q32 */
             const int32_t *h = hist + ((size_t)(y + 2) * (size_t)hs + (size_t)(x + 2)) * 18;
             int16_t *f = d->feat_q + ((size_t)(y + pr) * (size_t)map->pw + (size_t)(x + pc)) * HOG_PLANES_PAD;
             int64_t tb[4] = { 0, 0, 0, 0 };

@@ -38,8 +38,11 @@ struct hog {
     float *scratch, *sal;           /* separable filtering */
     float *acc;                     /* 3 accumulator rows */
     uint16_t *sqrt_q6;              /* fixed: isqrt(len << 12) for len = gx^2 + gy^2 <= 2 x 255^2 */
+    uint8_t *bin_q;                 /* fixed: orientation bin of (gx, gy), [(gy + 255) * 511 + gx + 255] */
     int32_t *hist_q;                /* fixed: as hist, Q14 */
     int64_t *norm_q;                /* fixed: Q28 */
+    int64_t *blk_nn;                /* fixed: per 2x2 block of cells, 0.2 x its normaliser, Q14 */
+    uint64_t *blk_k;                /* fixed: 0.1 * 2^14 / nn, Q32 */
     int16_t *feat_q;                /* fixed: ph x pw x 32, Q14 */
     int32_t *xl;                    /* fixed resize: source column, Q16 fraction, rounds (1) or truncates (0) */
     uint32_t *xw;
@@ -55,6 +58,10 @@ void hog_resize_fixed(struct hog *d, const struct avb_grey *in, uint8_t *out, in
 void hog_map_size(const struct hog_model *m, int w, int h, struct hog_map *map);
 void hog_fhog_float(struct hog *d, const struct avb_grey *img, const struct hog_map *map);
 void hog_fhog_fixed(struct hog *d, const struct avb_grey *img, const struct hog_map *map);
+/* The fixed path's orientation bin table (HOG_BIN_TABLE bytes), filled once at init. */
+#define HOG_BIN_SIDE 511
+#define HOG_BIN_TABLE (HOG_BIN_SIDE * HOG_BIN_SIDE)
+void hog_bin_table(uint8_t *tab);
 /* hog_scan.c */
 void hog_scan_float(struct hog *d, const struct hog_map *map, int level, double adjust, uint32_t *positions);
 void hog_scan_fixed(struct hog *d, const struct hog_map *map, int level, double adjust, uint32_t *positions);

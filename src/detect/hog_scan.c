@@ -66,7 +66,7 @@ size_t hog_arena_bytes(const struct hog_model *m, int max_w, int max_h, int max_
     sizes_for(m, max_w, max_h, max_upsample, &s);
     size_t b = sizeof(struct hog) + 64 * 16;
     b += (max_upsample ? s.img : 0) + 2 * s.img;
-    b += s.cells_h * 8 + s.norm * 12;
+    b += s.cells_h * 8 + s.norm * 28 + 2 * 64 + HOG_BIN_TABLE + 64;
     b += s.plane * 4 * (HOG_PLANES + 2) + s.plane * 2 * HOG_PLANES_PAD;
     b += ((size_t)(max_upsample ? 2 * max_w + 2 : max_w) + 8) * 9 + 3 * 64;
     b += 12 * ((size_t)(max_upsample ? 2 * max_w + 2 : max_w) / 8 + HOG_MAX_FILT + 8) + 2 * (HOG_LEN_MAX + 1) + 128;
@@ -102,8 +102,11 @@ int hog_init(const struct hog_model *m, struct avb_arena *a, int max_w, int max_
     d->sal = avb_arena_alloc(a, s.plane * 4, 64, "hog saliency");
     d->acc = AVB_ARENA_NEW(a, float, 3 * ((size_t)(max_upsample ? 2 * max_w + 2 : max_w) / 8 + HOG_MAX_FILT + 8), "hog accumulators");
     d->sqrt_q6 = AVB_ARENA_NEW(a, uint16_t, HOG_LEN_MAX + 1, "hog sqrt table");
+    d->bin_q = avb_arena_alloc(a, HOG_BIN_TABLE, 64, "hog bin table");
     d->hist_q = avb_arena_alloc(a, s.cells_h * 4, 64, "hog hist q");
     d->norm_q = avb_arena_alloc(a, s.norm * 8, 64, "hog norm q");
+    d->blk_nn = AVB_ARENA_NEW(a, int64_t, s.norm, "hog block norms");
+    d->blk_k = AVB_ARENA_NEW(a, uint64_t, s.norm, "hog block scales");
     d->feat_q = avb_arena_alloc(a, s.plane * 2 * HOG_PLANES_PAD, 64, "hog cells q");
     const size_t maxcols = (size_t)(max_upsample ? 2 * max_w + 2 : max_w) + 8;
     d->xl = AVB_ARENA_NEW(a, int32_t, maxcols, "hog resize cols");
@@ -112,9 +115,10 @@ int hog_init(const struct hog_model *m, struct avb_arena *a, int max_w, int max_
     d->cand = AVB_ARENA_NEW(a, struct hog_cand, HOG_MAX_CANDIDATES, "hog candidates");
     d->kept = AVB_ARENA_NEW(a, struct hog_box, HOG_MAX_KEPT, "hog kept");
     if ((max_upsample && !d->up) || !d->lay[0] || !d->lay[1] || !d->hist || !d->norm || !d->feat || !d->scratch ||
-        !d->sal || !d->acc || !d->sqrt_q6 || !d->hist_q || !d->norm_q || !d->feat_q || !d->xl || !d->xw || !d->xr || !d->cand || !d->kept)
+        !d->sal || !d->acc || !d->sqrt_q6 || !d->bin_q || !d->hist_q || !d->norm_q || !d->blk_nn || !d->blk_k || !d->feat_q || !d->xl || !d->xw || !d->xr || !d->cand || !d->kept)
         return -ENOMEM;
     for (uint32_t k = 0; k <= HOG_LEN_MAX; k++) d->sqrt_q6[k] = avb_isqrt32(k << 12);
+    hog_bin_table(d->bin_q);
     *out = d;
     return 0;
 }
@@ -251,6 +255,45 @@ static inline __attribute__((always_inline)) int32_t dot_window(const int16_t *w
 #endif
 }
 
+#if defined(__SSE2__)
+static inline __m128i madd(const int16_t *a, const int16_t *b)
+{
+    return _mm_madd_epi16(_mm_loadu_si128((const __m128i *)(const void *)a), _mm_loadu_si128((const __m128i *)(const void *)b));
+}
+static inline int32_t hsum(__m128i v)
+{
+    v = _mm_add_epi32(v, _mm_shuffle_epi32(v, 0x4e));
+    v = _mm_add_epi32(v, _mm_shuffle_epi32(v, 0xb1));
+    return _mm_cvtsi128_si32(v);
+}
+
+/* Five filters' scores of one window in one pass: each feature vector is loaded once for all
+ * five (dlib's model has five filters); the same exact integer sums as dot_window. */
+static void dot_window5(const int16_t *win, size_t rstride, const int16_t *const w[5], int rows, int cols, int32_t out[5])
+{
+    const int n = cols * HOG_PLANES_PAD;
+    __m128i a0 = _mm_setzero_si128(), a1 = a0, a2 = a0, a3 = a0, a4 = a0;
+    for (int y = 0; y < rows; y++) {
+        const int16_t *a = win + (size_t)y * rstride;
+        const size_t o = (size_t)y * (size_t)n;
+        const int16_t *w0 = w[0] + o, *w1 = w[1] + o, *w2 = w[2] + o, *w3 = w[3] + o, *w4 = w[4] + o;
+        for (int k = 0; k < n; k += 8) {
+            const __m128i f = _mm_loadu_si128((const __m128i *)(const void *)(a + k));
+            a0 = _mm_add_epi32(a0, _mm_madd_epi16(f, _mm_loadu_si128((const __m128i *)(const void *)(w0 + k))));
+            a1 = _mm_add_epi32(a1, _mm_madd_epi16(f, _mm_loadu_si128((const __m128i *)(const void *)(w1 + k))));
+            a2 = _mm_add_epi32(a2, _mm_madd_epi16(f, _mm_loadu_si128((const __m128i *)(const void *)(w2 + k))));
+            a3 = _mm_add_epi32(a3, _mm_madd_epi16(f, _mm_loadu_si128((const __m128i *)(const void *)(w3 + k))));
+            a4 = _mm_add_epi32(a4, _mm_madd_epi16(f, _mm_loadu_si128((const __m128i *)(const void *)(w4 + k))));
+        }
+    }
+    out[0] = hsum(a0);
+    out[1] = hsum(a1);
+    out[2] = hsum(a2);
+    out[3] = hsum(a3);
+    out[4] = hsum(a4);
+}
+#endif
+
 void hog_scan_fixed(struct hog *d, const struct hog_map *map, int level, double adjust, uint32_t *positions)
 {
     const struct hog_model *m = d->m;
@@ -259,6 +302,30 @@ void hog_scan_fixed(struct hog *d, const struct hog_map *map, int level, double 
     const int last_row = map->ph - (m->rows - 1) / 2, last_col = map->pw - (m->cols - 1) / 2;
     const double scale = ldexp(1.0, HOG_FEAT_FRAC + m->w_frac);
     const size_t rstride = (size_t)map->pw * HOG_PLANES_PAD;
+#if defined(__SSE2__)
+    if (m->n_filters == 5) { /* dlib's model: the five filters together, window by window */
+        const int16_t *w[5];
+        int32_t thr_q[5];
+        for (int i = 0; i < 5; i++) {
+            const struct hog_filter *f = &m->f[i];
+            const double thr_d = ceil((f->thresh + adjust) * scale);
+            w[i] = f->w_q;
+            thr_q[i] = !f->n_terms ? INT32_MAX /* dlib: an empty filter has no hits */
+                       : thr_d > 2147483647.0 ? INT32_MAX : thr_d < -2147483647.0 ? -INT32_MAX : (int32_t)thr_d;
+            if (f->n_terms) *positions += (uint32_t)((last_row - first_row) * (last_col - first_col));
+        }
+        for (int r = first_row; r < last_row; r++)
+            for (int c = first_col; c < last_col; c++) {
+                const int16_t *win = d->feat_q + (size_t)(r - first_row) * rstride + (size_t)(c - first_col) * HOG_PLANES_PAD;
+                int32_t sc[5];
+                dot_window5(win, rstride, w, m->rows, m->cols, sc);
+                for (int i = 0; i < 5; i++)
+                    if (m->f[i].n_terms && sc[i] >= thr_q[i])
+                        add_cand(d, i, level, r, c, (float)(sc[i] / scale), sc[i] / scale - m->f[i].thresh);
+            }
+        return;
+    }
+#endif
     for (int i = 0; i < m->n_filters; i++) {
         const struct hog_filter *f = &m->f[i];
         if (!f->n_terms) continue;
