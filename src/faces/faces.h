@@ -1,7 +1,10 @@
 /* SPDX-License-Identifier: Apache-2.0 */
 /* faces.h — the face stages of the loop, wired in order for one frame: track the known faces
- * (landmarks on each track's predicted box), look for new ones with the depth-gated detector
- * within a per-frame window budget, smooth, lift to 3D and estimate each head's pose.
+ * (landmarks on each track's predicted box), look for new ones, smooth, lift to 3D and estimate
+ * each head's pose. New faces: with depth (the Haar path) only in the regions of the depth
+ * proposals not on a tracked face (detect/det_propose.h; at most two regions per frame at one or
+ * two scales; the budgeted full-frame sweep only for a proposal three searches did not explain);
+ * without depth on a schedule that finds a new face within a third of a second.
  *
  *   size_t need; faces_arena_bytes(&settings.faces, 640, 480, &need);            (sizing)
  *   struct faces *f; faces_open(&settings.faces, arena, 640, 480, &f);             (init)
@@ -36,6 +39,7 @@
 #include "core/arena.h"
 #include "core/config.h"
 #include "core/view.h"
+#include "detect/det_propose.h"
 #include "detect/detect.h"
 #include "detect/hog.h"
 #include "landmarks/landmarks.h"
@@ -83,9 +87,19 @@ struct faces_out {
     uint64_t t_ns;
     int n;
     struct faces_face face[FACES_MAX_OUT];
-    struct det_stats det;  /* the detector's work in this frame */
+    struct det_stats det;  /* the detector's work in this frame (proposal regions and full-frame slice summed) */
     int detected;              /* the detector ran this frame */
+    int proposals;             /* depth proposals this frame (heads; -1: not used: no depth or not the Haar path) */
+    int proposals_new;         /* ... of them not on a tracked face */
+    int proposals_scanned;     /* ... of them searched this frame */
+    int full_slice;            /* a full-frame (budgeted) detector slice ran this frame */
 };
+
+/* A proposal searched without a face found, remembered across frames: after PROP_WIDE_AFTER
+ * failures it is searched over the whole face size range, after PROP_FALLBACK_AFTER the budgeted
+ * full-frame sweep helps (faces.c). */
+#define FACES_PROP_MEM 8
+struct faces_prop_mem { int32_t cx, top, face_px; uint32_t fails, seen; };
 
 struct faces;
 /* Arena bytes faces_open needs for images up to w x h with these settings (reads the landmark
@@ -107,8 +121,19 @@ int faces_frame(struct faces *f, const struct avb_grey *luma, const struct avb_g
 /* One photograph, on its own: returns the number of faces in out (0..FACES_MAX_OUT) or -errno. */
 int faces_still(struct faces *f, const struct avb_grey *luma, const struct avb_grey *avg,
                 const struct avb_depth *depth, struct faces_out *out);
+/* The region a depth proposal is searched in (inclusive corners, clipped to w x h) and the expected
+ * detector box side there (about 1.1 face widths: *box_side). */
+void faces_proposal_region(const struct det_proposal *pr, int w, int h, struct lm_box *roi, int32_t *box_side);
+/* The proposal search of faces_frame, step by step (benchmarks, tests): the depth proposals of a
+ * frame (det_propose with the stage's camera) and the detector on one proposal's region (wide:
+ * its whole face size range); boxes in image pixels. Return counts or -errno. */
+int faces_proposals(struct faces *f, const struct avb_depth *depth, struct det_proposal *out, int max_out);
+int faces_scan_proposal(struct faces *f, const struct avb_grey *luma, const struct avb_depth *depth,
+                        const struct det_proposal *pr, int wide, struct det_box *boxes, int max, struct det_stats *st);
 /* Re-anchors so far (a track's landmarks replaced by a fresh detection's fit; track.h). */
 uint32_t faces_reanchor_count(const struct faces *f);
+/* Ids given back by re-identification so far (track.h). */
+uint32_t faces_reid_count(const struct faces *f);
 
 /* Re-anchoring, one track per frame (faces_anchor.c): the Haar detector on a small region around
  * the track that is due (trk_reanchor_due), the landmark fit from the best detection, trk_reanchor.
