@@ -46,7 +46,7 @@ struct au_person {
     q16_t sigw_q16[AU_N_MEAS];    /* the last sample's uncertainty in weight units */
     q16_t sig_q16[AU_N_MEAS];     /* the last sample's uncertainty, measurement units */
     int filt_init;
-    uint32_t hw[AU_N_LEARN][AU_BINS];  /* bin weight (q10 x gain) */
+    uint32_t hw[AU_N_LEARN][AU_BINS];  /* bin weight (q12 x gain) */
     int64_t hm[AU_N_LEARN][AU_BINS];   /* bin weight x (m - lo), q16 */
 };
 
@@ -57,10 +57,11 @@ struct au {
     struct au_person *p;
     uint32_t cursor;
     uint64_t inv_decay_q30;       /* 2^(1 / (half_life x 30)) */
-    uint64_t prior_q10;           /* prior mass of the min and max clusters, q10 frames */
-    uint64_t prior_rest_q10;      /* prior mass of the rest cluster */
+    uint64_t prior_q12;           /* prior mass of the min and max clusters, q12 frames */
+    uint64_t prior_rest_q12;      /* prior mass of the rest cluster */
     uint32_t learn_gate_frames;   /* expressive samples are down-weighted after this many frames */
     q16_t span_floor_q16, dead_q16, fmin_q16, conf_min_q16;
+    q16_t range_step_q16;
     q16_t yaw_max_q16, pitch_max_q16, noise_px_q16, attack_q16, noise_dz_q16, expr_w_q16, turn_sig_q16;
     q16_t g_q16[AU_N_MEAS];       /* sqrt(1/|A| + 1/|B|): noise gain of a row's two group means */
     uint64_t retain_ns;
@@ -124,6 +125,7 @@ int au_open(const struct au_settings *s, const struct pose_camera *cam, struct a
     AU_CHECK(s->pitch_max_deg > 0, "pitch_max_deg");
     AU_CHECK(s->landmark_noise_px > 0, "landmark_noise_px");
     AU_CHECK(s->expressive_weight >= 0 && s->expressive_weight <= 1, "expressive_weight");
+    AU_CHECK(s->range_step > 0 && s->range_step <= 1, "range_step");
 #undef AU_CHECK
     for (int m = 0; m < AU_N_MEAS; m++) {
         const struct au_measure_info *mi = &au_measures[m];
@@ -141,8 +143,8 @@ int au_open(const struct au_settings *s, const struct pose_camera *cam, struct a
     if (cam) au->cam = *cam; else pose_camera_kinect(&au->cam);
     au->n_persons = s->max_persons;
     au->inv_decay_q30 = (uint64_t)llround(ldexp(pow(2.0, 1.0 / (s->half_life_s * 30.0)), 30));
-    au->prior_q10 = (uint64_t)llround(s->prior_frames * 1024.0);
-    au->prior_rest_q10 = (uint64_t)llround(s->prior_rest_frames * 1024.0);
+    au->prior_q12 = (uint64_t)llround(s->prior_frames * 4096.0);
+    au->prior_rest_q12 = (uint64_t)llround(s->prior_rest_frames * 4096.0);
     au->learn_gate_frames = (uint32_t)llround(s->learn_gate_s * 30.0);
     au->span_floor_q16 = q16_from_double(s->span_floor);
     au->dead_q16 = q16_from_double(s->dead_zone);
@@ -156,6 +158,7 @@ int au_open(const struct au_settings *s, const struct pose_camera *cam, struct a
     au->noise_dz_q16 = q16_from_double(s->noise_dead_zone);
     au->expr_w_q16 = q16_from_double(s->expressive_weight);
     au->turn_sig_q16 = q16_from_double(s->turn_sigma);
+    au->range_step_q16 = q16_from_double(s->range_step);
     for (int m = 0; m < AU_N_MEAS; m++) {
         int na = 0, nb = 0;
         for (int k = 0; k < 3; k++) { na += au_measures[m].a[k] >= 0; nb += au_measures[m].b[k] >= 0; }
@@ -176,15 +179,18 @@ int au_open(const struct au_settings *s, const struct pose_camera *cam, struct a
 /* ---- geometry ---- */
 
 /* Camera point of landmark i (mm_q4, for the CSV) and its head-frame position in mm Q12: at
- * mm_q4 the rounding (1/16 mm) would be 5 % of a 1.2 mm lid span. */
+ * mm_q4 the rounding (1/16 mm) would be 5 % of a 1.2 mm lid span. The ray (x/z, y/z) is Q30
+ * (Q16 would put 0.015 mm of rounding on a point 1 m away, 2.4e-4 IOD: a tenth of a weight step
+ * on the lower-lid rows). Products stay below 2^62: |R| <= 2^30, |ray| < 2^30 (+-45 degrees of
+ * field), head-frame points below 2^24 (4 m in Q12). */
 static void point_head(const struct au *au, const struct pose_result *ps, const struct lm_px_q8 *pt, int i,
                        mm_q4 cam_out[3], int32_t h_q12[3])
 {
     const q30_t (*R)[3] = (const q30_t (*)[3])ps->r_q30;
     int64_t P[3], t[3];
     for (int k = 0; k < 3; k++) t[k] = (int64_t)ps->t_mm_q4[k] * 256;
-    int64_t dx = avb_div_round((int64_t)(pt->x - au->cam.cx_q8) * 65536, au->cam.fx_q8);   /* ray, Q16 */
-    int64_t dy = avb_div_round((int64_t)(pt->y - au->cam.cy_q8) * 65536, au->cam.fy_q8);
+    int64_t dx = avb_div_round((int64_t)(pt->x - au->cam.cx_q8) * ((int64_t)1 << 30), au->cam.fx_q8);   /* ray, Q30 */
+    int64_t dy = avb_div_round((int64_t)(pt->y - au->cam.cy_q8) * ((int64_t)1 << 30), au->cam.fy_q8);
     int64_t z;
     if (ps->method == POSE_KABSCH && (ps->flags[i] & POSE_PT_DEPTH) && !(ps->flags[i] & POSE_PT_OCCLUDED)) {
         z = (int64_t)ps->pt_mm_q4[i][2] * 256;   /* the lifted point's depth, mm Q12 */
@@ -195,11 +201,11 @@ static void point_head(const struct au *au, const struct pose_result *ps, const 
             p0[r] = avb_rshift_round((int64_t)R[r][0] * m[0] + (int64_t)R[r][1] * m[1] + (int64_t)R[r][2] * m[2], 22) + t[r];
         /* plane through p0 with normal n = R e_z (the head's z axis) */
         int64_t num = avb_rshift_round(R[0][2] * p0[0] + R[1][2] * p0[1] + R[2][2] * p0[2], 30);   /* mm Q12 */
-        int64_t den = avb_rshift_round(R[0][2] * dx + R[1][2] * dy + (int64_t)R[2][2] * 65536, 30); /* Q16 */
-        z = den > 16384 ? avb_div_round(num * 65536, den) : p0[2]; /* grazing: model depth */
+        int64_t den = avb_rshift_round(R[0][2] * dx + R[1][2] * dy + ((int64_t)R[2][2] << 30), 30); /* Q30 */
+        z = den > ((int64_t)1 << 28) ? avb_div_round(num * ((int64_t)1 << 30), den) : p0[2]; /* grazing: model depth */
     }
-    P[0] = avb_rshift_round(dx * z, 16);
-    P[1] = avb_rshift_round(dy * z, 16);
+    P[0] = avb_rshift_round(dx * z, 30);
+    P[1] = avb_rshift_round(dy * z, 30);
     P[2] = z;
     for (int k = 0; k < 3; k++) cam_out[k] = avb_sat_i32(avb_rshift_round(P[k], 8));
     int64_t d[3] = { P[0] - t[0], P[1] - t[1], P[2] - t[2] };
@@ -235,16 +241,35 @@ static q15_t q15_of_q16(q16_t x) { return avb_sat_i16(avb_rshift_round(x, 1)); }
 
 /* ---- histogram and k-means ---- */
 
+/* Bin position of v: the bin below it and the share (q16) of the one above, bin centres at
+ * lo + (b + 1/2) width, clamped to the first and last bin. */
+static int bin_split(const struct au *au, int m, int64_t off, int64_t *frac)
+{
+    int64_t u = avb_div_round(off * 65536, au->width_q16[m]) - 32768;
+    int64_t b = u >> 16;   /* floor */
+    *frac = u & 0xffff;
+    if (b < 0) { *frac = 0; return 0; }
+    if (b >= AU_BINS - 1) { *frac = 0; return AU_BINS - 1; }
+    return (int)b;
+}
+
+/* The sample goes to the two bins around it, shared linearly by its distance to their centres,
+ * with its exact value in their first moments: the histogram is continuous in v (a sample on a
+ * bin edge does not land in a different bin for a rounding difference). */
 static void hist_add(const struct au *au, struct au_person *p, int m, q16_t v, q16_t w_q16)
 {
-    uint64_t wq10 = (uint64_t)(w_q16 >> 6);                      /* q16 -> q10 */
-    uint32_t c = (uint32_t)((wq10 * p->gain_q32) >> 32);
+    uint64_t w = (uint64_t)(w_q16 < 0 ? 0 : w_q16);                           /* q16 */
+    uint32_t c = (uint32_t)((w * p->gain_q32 + ((uint64_t)1 << 35)) >> 36);   /* q12 x gain: q16 x q32 >> 36 */
     if (!c) return;
-    int64_t off = (int64_t)v - au->lo_q16[m];
-    int b = off < 0 ? 0 : (int)(off / au->width_q16[m]);
-    if (b >= AU_BINS) b = AU_BINS - 1;
-    p->hw[m][b] += c;
-    p->hm[m][b] += (int64_t)c * off;
+    int64_t off = (int64_t)v - au->lo_q16[m], frac;
+    int b = bin_split(au, m, off, &frac);
+    uint32_t c1 = (uint32_t)(((uint64_t)c * (uint64_t)frac + 32768) >> 16), c0 = c - c1;
+    p->hw[m][b] += c0;
+    p->hm[m][b] += (int64_t)c0 * off;
+    if (c1) {
+        p->hw[m][b + 1] += c1;
+        p->hm[m][b + 1] += (int64_t)c1 * off;
+    }
 }
 
 static void person_decay(const struct au *au, struct au_person *p)
@@ -273,48 +298,67 @@ static void kmeans_refresh(const struct au *au, struct au_person *p, int m)
 {
     const struct au_measure_info *mi = &au_measures[m];
     q16_t lo = au->lo_q16[m];
-    int64_t pm = (int64_t)((au->prior_q10 * p->gain_q32) >> 32);
-    int64_t pr = (int64_t)((au->prior_rest_q10 * p->gain_q32) >> 32);
-    q16_t *c = p->c_q16[m];
+    int64_t pm = (int64_t)((au->prior_q12 * p->gain_q32 + (1u << 31)) >> 32);
+    int64_t pr = (int64_t)((au->prior_rest_q12 * p->gain_q32 + (1u << 31)) >> 32);
+    q16_t *cp = p->c_q16[m], c[3] = { cp[0], cp[1], cp[2] };
     const uint32_t *hw = p->hw[m];
     const int64_t *hm = p->hm[m];
     /* seed: the rest moves towards the histogram's mode by a share that grows smoothly with how
      * much heavier that window is than the one around the current rest: 0 up to 1.25x, all of
      * the way from 2x (1.5x and 3x once the person is known, learn_gate_s): a rest captured by an
      * early expression is recovered, near-equal modes do not make it hop */
-    int64_t best = -1, cur = 0;
-    int64_t cbl = ((int64_t)c[1] - lo) / au->width_q16[m];
-    int bb = 0, cb = (int)(cbl < 0 ? 0 : cbl >= AU_BINS ? AU_BINS - 1 : cbl);
+    int64_t S[AU_BINS], best = 0;           /* 5-bin window masses */
     for (int b = 0; b < AU_BINS; b++) {
         int64_t sum = 0;
         for (int j = b - 2; j <= b + 2; j++)
             if (j >= 0 && j < AU_BINS) sum += hw[j];
-        if (sum > best) { best = sum; bb = b; }
-        if (b == cb) cur = sum;
+        S[b] = sum;
+        if (sum > best) best = sum;
     }
-    /* a row whose expressions go one way only rests at the other end of its distribution: the
-     * mode is then the lowest (or highest) window holding at least half the heaviest's mass */
-    int one_way = (mi->ch_pos >= 0) != (mi->ch_neg >= 0);
-    if (one_way) {
-        for (int k = 0; k < AU_BINS; k++) {
-            int b = mi->ch_pos >= 0 ? k : AU_BINS - 1 - k;
-            int64_t sum = 0;
+    if (best > 0) {
+        /* the window around the current rest, interpolated between the two bins around it */
+        int64_t fr;
+        int cb = bin_split(au, m, (int64_t)c[1] - lo, &fr);
+        int64_t cur = S[cb] + (cb + 1 < AU_BINS ? avb_rshift_round((S[cb + 1] - S[cb]) * fr, 16) : 0);
+        /* the mode, continuous in the data: a soft argmax, each window's centroid weighted by
+         * (mass / heaviest)^16; a row whose expressions go one way only rests at the other end
+         * of its distribution: from that end, the first window holding about half the heaviest's
+         * mass (a ramp from 0.4 to 0.6 of it, each window taking what the ones before left) */
+        int one_way = (mi->ch_pos >= 0) != (mi->ch_neg >= 0);
+        int64_t A = 0, AC = 0, AS = 0, rem = 65536;
+        for (int k = 0; k < AU_BINS && rem > 0; k++) {
+            int b = one_way && mi->ch_neg >= 0 ? AU_BINS - 1 - k : k;
+            if (S[b] <= 0) continue;
+            int64_t q = avb_div_round(S[b] * 65536, best), a;
+            if (one_way) {
+                int64_t g = avb_div_round((q - 26214) * 65536, 13107);
+                g = g < 0 ? 0 : g > 65536 ? 65536 : g;
+                a = avb_rshift_round(rem * g, 16);
+                rem -= a;
+            } else {
+                a = q;
+                for (int e = 0; e < 4; e++) a = avb_rshift_round(a * a, 16);
+            }
+            if (!a) continue;
+            int64_t W = 0, M = 0;
             for (int j = b - 2; j <= b + 2; j++)
-                if (j >= 0 && j < AU_BINS) sum += hw[j];
-            if (sum * 2 >= best) { bb = b; best = sum; break; }
+                if (j >= 0 && j < AU_BINS) { W += hw[j]; M += hm[j]; }
+            A += a;
+            AC += a * avb_div_round(M, W);
+            AS += avb_rshift_round(a * S[b], 16);
         }
-    }
-    int young = p->frames <= au->learn_gate_frames;
-    int64_t r0 = young ? 81920 : 98304, r1 = young ? 131072 : 196608; /* ratio Q16: 1.25/2, 1.5/3 */
-    int64_t ratio = cur > 0 ? avb_div_round(best * 65536, cur) : (best > 0 ? r1 : 0);
-    if (ratio > r0 && bb != cb) {
-        int64_t W = 0, M = 0;
-        for (int j = bb - 2; j <= bb + 2; j++)
-            if (j >= 0 && j < AU_BINS) { W += hw[j]; M += hm[j]; }
-        int64_t t = ratio >= r1 ? 65536 : avb_div_round((ratio - r0) * 65536, r1 - r0);
-        int64_t sh = (t * t >> 16) * (3 * 65536 - 2 * t) >> 16; /* smoothstep, Q16 */
-        if (W > 0) {
-            int64_t mode = lo + avb_div_round(M, W);
+        int64_t target = one_way && A > 0 ? avb_div_round(AS * 65536, A) : best;
+        /* the rest moves towards the mode by a share that grows smoothly with how much heavier
+         * that window is than the one around the current rest: 0 up to 1.25x, all of the way
+         * from 2x (1.5x and 3x once the person is known, learn_gate_s): a rest captured by an
+         * early expression is recovered, near-equal modes do not make it hop */
+        int young = p->frames <= au->learn_gate_frames;
+        int64_t r0 = young ? 81920 : 98304, r1 = young ? 131072 : 196608; /* ratio Q16: 1.25/2, 1.5/3 */
+        int64_t ratio = cur > 0 ? avb_div_round(target * 65536, cur) : r1;
+        if (ratio > r0 && A > 0) {
+            int64_t t = ratio >= r1 ? 65536 : avb_div_round((ratio - r0) * 65536, r1 - r0);
+            int64_t sh = (t * t >> 16) * (3 * 65536 - 2 * t) >> 16; /* smoothstep, Q16 */
+            int64_t mode = lo + avb_div_round(AC, A);
             c[1] = avb_sat_i32(c[1] + avb_rshift_round((mode - c[1]) * sh, 16));
         }
     }
@@ -358,6 +402,9 @@ static void kmeans_refresh(const struct au *au, struct au_person *p, int m)
     }
     if (c[0] > c[1]) c[0] = c[1];
     if (c[2] < c[1]) c[2] = c[1];
+    /* a known person's centroids take range_step of the move (a new face's all of it) */
+    q16_t k = p->frames <= au->learn_gate_frames ? Q16_ONE : au->range_step_q16;
+    for (int j = 0; j < 3; j++) cp[j] = avb_sat_i32(cp[j] + avb_rshift_round((int64_t)(c[j] - cp[j]) * k, 16));
 }
 
 /* The range in use: rest, and min/max no closer to rest than span_floor x the prior's spans. */
@@ -682,7 +729,9 @@ int au_frame(struct au *au, const struct au_face_in *faces, int n, uint64_t t_ns
                 q16_t r[3];
                 range_of(au, p, m, r);
                 q16_t x = two_sided(r, fm[k].v[m]);
-                q16_t span = x >= 0 ? r[2] - r[1] : r[1] - r[0];
+                /* the span on x's side, blended across x = -0.05..0.05 (sigma_w continuous in x) */
+                q16_t bl = q16_clamp(q16_div(x + 3277, 6554), 0, Q16_ONE);
+                q16_t span = (r[1] - r[0]) + q16_mul(bl, (r[2] - r[1]) - (r[1] - r[0]));
                 q16_t sigw = q16_div(fm[k].sig[m], span);
                 if (!p->filt_init) { p->filt_q16[m] = m < AU_N_LEARN ? 0 : x; p->sigw_q16[m] = sigw; }
                 else if (fm[k].w[m] >= au->conf_min_q16) {

@@ -117,6 +117,7 @@ struct au_settings {
     double noise_dead_zone;   /* the dead zone grows by this x the weight's sigma */
     double turn_sigma;        /* uncertainty added per unit of sin^2 yaw + sin^2 pitch (IOD): pose and landmark errors of a turned head */
     double expressive_weight; /* learning weight of samples read as expressive (|w2| 0.2..0.4 smoothstep) */
+    double range_step;        /* share of each refresh's k-means move the centroids take (after learn_gate_s; 1 before) */
 };
 extern const struct avb_cfg_key au_cfg_keys[];
 /* The documented defaults (the same text as au_cfg_keys), for callers without a config file. */

@@ -52,40 +52,58 @@ static void range_of(const struct ref_au *r, const struct ref_person *p, int m, 
     o[0] = fmin(p->c[m][0], o[1] - dn);
 }
 
+/* the bin below off and the share of the one above (bin centres at (b + 1/2) width), clamped */
+static int split(const struct ref_au *r, int m, double off, double *fr)
+{
+    double u = off / r->width[m] - 0.5, b = floor(u);
+    *fr = u - b;
+    if (b < 0) { *fr = 0; return 0; }
+    if (b >= AU_BINS - 1) { *fr = 0; return AU_BINS - 1; }
+    return (int)b;
+}
+
 static void kmeans(const struct ref_au *r, struct ref_person *p, int m)
 {
     const struct au_measure_info *mi = &au_measures[m];
-    double *c = p->c[m];
+    double c[3] = { p->c[m][0], p->c[m][1], p->c[m][2] };
     double pm = r->s.prior_frames, pr = r->s.prior_rest_frames;
-    double best = -1, cur = 0;
-    int bb = 0, cb = (int)fmin(AU_BINS - 1, fmax(0, floor((c[1] - r->lo[m]) / r->width[m])));
+    double S[AU_BINS], best = 0;
     for (int b = 0; b < AU_BINS; b++) {
-        double sum = 0;
+        S[b] = 0;
         for (int j = b - 2; j <= b + 2; j++)
-            if (j >= 0 && j < AU_BINS) sum += p->hw[m][j];
-        if (sum > best + 1e-12) { best = sum; bb = b; }
-        if (b == cb) cur = sum;
+            if (j >= 0 && j < AU_BINS) S[b] += p->hw[m][j];
+        best = fmax(best, S[b]);
     }
-    if ((mi->ch_pos >= 0) != (mi->ch_neg >= 0)) {
-        for (int k = 0; k < AU_BINS; k++) {
-            int b = mi->ch_pos >= 0 ? k : AU_BINS - 1 - k;
-            double sum = 0;
-            for (int j = b - 2; j <= b + 2; j++)
-                if (j >= 0 && j < AU_BINS) sum += p->hw[m][j];
-            if (sum * 2 >= best) { bb = b; best = sum; break; }
-        }
-    }
-    int young = p->frames <= (uint32_t)llround(r->s.learn_gate_s * 30.0);
-    double r0 = young ? 1.25 : 1.5, r1 = young ? 2 : 3;
-    double ratio = cur > 0 ? best / cur : (best > 0 ? r1 : 0);
-    if (ratio > r0 && bb != cb) {
-        double W = 0, M = 0;
-        for (int j = bb - 2; j <= bb + 2; j++)
-            if (j >= 0 && j < AU_BINS) {
-                W += p->hw[m][j]; M += p->hw[m][j] * r->lo[m] + p->hm[m][j];
+    if (best > 0) {
+        double fr;
+        int cb = split(r, m, c[1] - r->lo[m], &fr);
+        double cur = S[cb] + (cb + 1 < AU_BINS ? (S[cb + 1] - S[cb]) * fr : 0);
+        int one_way = (mi->ch_pos >= 0) != (mi->ch_neg >= 0);
+        double A = 0, AC = 0, AS = 0, rem = 1;
+        for (int k = 0; k < AU_BINS && rem > 0; k++) {
+            int b = one_way && mi->ch_neg >= 0 ? AU_BINS - 1 - k : k;
+            if (S[b] <= 0) continue;
+            double q = S[b] / best, a;
+            if (one_way) {
+                a = rem * fmin(1, fmax(0, (q - 0.4) / 0.2));
+                rem -= a;
+            } else {
+                a = pow(q, 16);
             }
-        double t = ratio >= r1 ? 1 : (ratio - r0) / (r1 - r0), sh = t * t * (3 - 2 * t);
-        if (W > 0) c[1] += (M / W - c[1]) * sh;
+            if (a <= 0) continue;
+            double W = 0, M = 0;
+            for (int j = b - 2; j <= b + 2; j++)
+                if (j >= 0 && j < AU_BINS) { W += p->hw[m][j]; M += p->hm[m][j]; }
+            A += a; AC += a * M / W; AS += a * S[b];
+        }
+        double target = one_way && A > 0 ? AS / A : best;
+        int young = p->frames <= (uint32_t)llround(r->s.learn_gate_s * 30.0);
+        double r0 = young ? 1.25 : 1.5, r1 = young ? 2 : 3;
+        double ratio = cur > 0 ? target / cur : r1;
+        if (ratio > r0 && A > 0) {
+            double t = ratio >= r1 ? 1 : (ratio - r0) / (r1 - r0), sh = t * t * (3 - 2 * t);
+            c[1] += (r->lo[m] + AC / A - c[1]) * sh;
+        }
     }
     double prior[3] = { c[1] + mi->p_min - mi->p_rest, c[1], c[1] + mi->p_max - mi->p_rest };
     double hdn = r->s.span_floor * (mi->p_rest - mi->p_min) / 2, hup = r->s.span_floor * (mi->p_max - mi->p_rest) / 2;
@@ -110,6 +128,8 @@ static void kmeans(const struct ref_au *r, struct ref_person *p, int m)
     }
     if (c[0] > c[1]) c[0] = c[1];
     if (c[2] < c[1]) c[2] = c[1];
+    double k = p->frames <= (uint32_t)llround(r->s.learn_gate_s * 30.0) ? 1 : r->s.range_step;
+    for (int j = 0; j < 3; j++) p->c[m][j] += (c[j] - p->c[m][j]) * k;
 }
 
 static double gmean(double (*h)[3], const int8_t *g, int ax)
@@ -187,7 +207,7 @@ static void ref_head_frame(const struct pose_result *ps, double R[3][3], double 
 }
 
 /* measurements and sample weights of one face; 0 if not a face */
-static int measure(const struct ref_au *r, const struct au_face_in *f, double v[AU_N_MEAS], double w[AU_N_MEAS],
+static int measure(const struct ref_au *r, uint32_t *pseed, const struct au_face_in *f, double v[AU_N_MEAS], double w[AU_N_MEAS],
                    double sig[AU_N_MEAS], double h[POSE_POINTS][3])
 {
     const struct pose_result *ps = f->pose;
@@ -246,6 +266,7 @@ static int measure(const struct ref_au *r, const struct au_face_in *f, double v[
             ww = 1;
         }
         v[m] = val;
+        if (r->perturb > 0 && m < NL) { *pseed = *pseed * 1664525u + 1013904223u; v[m] += r->perturb * ((*pseed >> 8) / 16777216.0 - 0.5); }
         w[m] = valid ? ww : 0;
         sig[m] = sg;
     }
@@ -291,7 +312,7 @@ void ref_au_frame(struct ref_au *r, const struct au_face_in *faces, int n, uint6
         if (!p) continue;
         p->last_ns = t;
         if (!meas) continue;
-        valid[k] = measure(r, f, v[k], w[k], sig[k], out->head[k]);
+        valid[k] = measure(r, &r->pseed, f, v[k], w[k], sig[k], out->head[k]);
         if (!valid[k]) continue;
         p->observed = 1;
         p->frames++;
@@ -314,11 +335,11 @@ void ref_au_frame(struct ref_au *r, const struct au_face_in *faces, int n, uint6
                 double tt = fmin(1, fmax(0, (fabs(p->filt[m]) - 0.2) / 0.2)), st = tt * tt * (3 - 2 * tt);
                 ww *= 1 - (1 - r->s.expressive_weight) * st;
             }
-            double off = v[k][m] - r->lo[m];
-            int b = off < 0 ? 0 : (int)(off / r->width[m]);
-            if (b >= AU_BINS) b = AU_BINS - 1;
-            p->hw[m][b] += ww;
-            p->hm[m][b] += ww * off;
+            double off = v[k][m] - r->lo[m], fr;
+            int b = split(r, m, off, &fr);
+            p->hw[m][b] += ww * (1 - fr);
+            p->hm[m][b] += ww * (1 - fr) * off;
+            if (fr > 0) { p->hw[m][b + 1] += ww * fr; p->hm[m][b + 1] += ww * fr * off; }
         }
     }
     uint32_t total = (uint32_t)r->n * NL;
@@ -343,7 +364,8 @@ void ref_au_frame(struct ref_au *r, const struct au_face_in *faces, int n, uint6
                 double d = v[k][m] - rg[1];
                 double x = d >= 0 ? d / (rg[2] - rg[1]) : d / (rg[1] - rg[0]);
                 x = fmin(1, fmax(-1, x));
-                double sigw = sig[k][m] / (x >= 0 ? rg[2] - rg[1] : rg[1] - rg[0]);
+                double bl = fmin(1, fmax(0, (x + 0.05) / 0.1));
+                double sigw = sig[k][m] / ((rg[1] - rg[0]) + bl * ((rg[2] - rg[1]) - (rg[1] - rg[0])));
                 if (!p->filt_init) { p->filt[m] = m < NL ? 0 : x; p->sigw[m] = sigw; }
                 else if (w[k][m] >= r->s.conf_min) {
                     double band = r->s.attack_sigmas * sigw + 0.01, y = p->filt[m];

@@ -23,6 +23,8 @@ struct ref_au {
     struct ref_person p[AU_MAX_PERSONS];
     uint32_t cursor;
     double decay, lo[REF_N_LEARN], width[REF_N_LEARN];
+    double perturb;   /* 0, or every measurement moved by uniform noise of +-perturb/2 (conditioning) */
+    uint32_t pseed;
 };
 struct ref_out {
     double meas[AU_MAX_FACES][AU_N_MEAS], two[AU_MAX_FACES][AU_N_MEAS];

@@ -495,14 +495,19 @@ TEST(person_memory)
 
 /* Four persons with random expressions and motion; fixed vs the double reference. */
 static long g_cmp_n, g_cmp_over;
-static double g_cmp_sum, g_meas_worst;
-static double run_vs_ref(int nf, int depth, int check_alloc, long *allocs)
+static double g_cmp_sum, g_meas_worst, g_floor_worst;
+#define PERTURB_IOD 0.00004
+static double run_vs_ref(const struct au_settings *set, int nf, int depth, int check_alloc, long *allocs)
 {
     g_cmp_n = g_cmp_over = 0;
     g_cmp_sum = g_meas_worst = 0;
-    struct au *au = open_au(&S);
-    static struct ref_au ref;
-    ref_au_open(&ref, &S, NULL);
+    struct au *au = open_au(set);
+    static struct ref_au ref, ref2;
+    static struct ref_out rout2;
+    ref_au_open(&ref, set, NULL);
+    ref_au_open(&ref2, set, NULL);
+    ref2.perturb = PERTURB_IOD;
+    g_floor_worst = 0;
     struct as_person p[AU_MAX_FACES];
     static double act[AU_MAX_FACES][AU_N_CH][MAXF];
     for (int k = 0; k < AU_MAX_FACES; k++) {
@@ -534,6 +539,14 @@ static double run_vs_ref(int nf, int depth, int check_alloc, long *allocs)
         if (check_alloc) { alloc_count_disarm(); n_alloc += alloc_count_allocations(); }
         CHECK_EQ_INT(rc, 0);
         ref_au_frame(&ref, in, n, t, &rout);
+        /* the algorithm's own conditioning: the reference against itself with every measurement
+         * moved by up to +-PERTURB_IOD (the fixed path's measurement error is below it) */
+        ref_au_frame(&ref2, in, n, t, &rout2);
+        for (int k = 0; k < n; k++)
+            for (int c = 0; c < AU_N_CH; c++) {
+                double dd = fabs(rout2.w[k][c] - rout.w[k][c]);
+                if (dd > g_floor_worst) g_floor_worst = dd;
+            }
         for (int k = 0; k < n; k++) {
             for (int c = 0; c < AU_N_CH; c++) {
                 double dd = fabs(g_out.face[k].w_q15[c] / 32768.0 - rout.w[k][c]);
@@ -561,24 +574,32 @@ static double run_vs_ref(int nf, int depth, int check_alloc, long *allocs)
 TEST(fixed_vs_double)
 {
     /* The measurements depend on this frame only: they must agree closely. The weights carry
-     * state (histograms, filter) fed back through the learning gate, so a rounding difference
-     * can move a range or an attack decision a frame earlier in one of the two: reported as the
-     * share of channel weights that differ by more than 0.01 and the mean difference. */
-    double w0 = run_vs_ref(MAXF, 0, 0, NULL);
+     * state (histograms, k-means ranges, filter) fed back through the learning gate; every step
+     * of the algorithm is continuous in its inputs (split bins, soft mode, blended spans), but
+     * the range learning of an expressive person is not contractive: the double reference
+     * against itself with measurements moved by +-PERTURB_IOD (less than the fixed path's
+     * measurement error) separates as well, printed as the floor of this comparison. */
+    double w0 = run_vs_ref(&S, MAXF, 0, 0, NULL), l0 = g_floor_worst;
     double f0 = (double)g_cmp_over / g_cmp_n, a0 = g_cmp_sum / g_cmp_n, m0 = g_meas_worst;
-    double w1 = run_vs_ref(1800, 1, 0, NULL);
+    double w1 = run_vs_ref(&S, 1800, 1, 0, NULL), l1 = g_floor_worst;
     double f1 = (double)g_cmp_over / g_cmp_n, a1 = g_cmp_sum / g_cmp_n, m1 = g_meas_worst;
-    NOTE("fixed vs double, 4 faces, 120 s PnP: measurements max |dm| %.6f IOD; weights mean |dw| %.4f, %.2f %% over 0.01, max %.3f", m0, a0, 100 * f0, w0);
-    NOTE("fixed vs double, 4 faces, 60 s depth: measurements max |dm| %.6f IOD; weights mean |dw| %.4f, %.2f %% over 0.01, max %.3f", m1, a1, 100 * f1, w1);
-    CHECK(m0 <= 0.0005 && m1 <= 0.0005);
-    CHECK(a0 <= 0.01 && a1 <= 0.01);  /* docs/au.md 9: raised from 0.005 */
-    CHECK(f0 <= 0.03 && f1 <= 0.03);
+    struct au_settings slow = S;
+    slow.range_step = 0.25;
+    double w2 = run_vs_ref(&slow, MAXF, 0, 0, NULL), l2 = g_floor_worst;
+    double f2 = (double)g_cmp_over / g_cmp_n, a2 = g_cmp_sum / g_cmp_n;
+    NOTE("fixed vs double, 4 faces, 120 s PnP: measurements max |dm| %.6f IOD; weights mean |dw| %.4f, %.2f %% over 0.01, max %.3f (double vs double moved by %.0e IOD: max %.3f)", m0, a0, 100 * f0, w0, PERTURB_IOD, l0);
+    NOTE("fixed vs double, 4 faces, 60 s depth: measurements max |dm| %.6f IOD; weights mean |dw| %.4f, %.2f %% over 0.01, max %.3f (double vs double: max %.3f)", m1, a1, 100 * f1, w1, l1);
+    NOTE("fixed vs double, 120 s PnP, range_step 0.25: weights mean |dw| %.4f, %.2f %% over 0.01, max %.3f (double vs double: max %.3f)", a2, 100 * f2, w2, l2);
+    CHECK(m0 <= 0.0001 && m1 <= 0.0001);   /* was 0.0005 (Q16 rays) */
+    CHECK(a0 <= 0.005 && a1 <= 0.005);      /* restored from 0.01 */
+    CHECK(f0 <= 0.01 && f1 <= 0.01);        /* was 0.03 */
+    CHECK(w2 <= 0.2 && a2 <= 0.001);
 }
 
 TEST(no_allocation)
 {
     long n = -1;
-    run_vs_ref(300, 0, 1, &n);
+    run_vs_ref(&S, 300, 0, 1, &n);
     CHECK_EQ_INT(n, 0);
     /* the counter sees an allocation made while armed */
     alloc_count_arm();
@@ -720,25 +741,28 @@ TEST(openface_csv)
     CHECK_EQ_INT(au_csv_row(&in, r, sizeof r), -EINVAL);
 }
 
+/* AU_ONLY=name1,name2 runs only those cases (for figures while tuning). */
+#define RUN_AU(name) do { const char *o_ = getenv("AU_ONLY"); if (!o_ || strstr(o_, #name)) RUN(name); } while (0)
+
 int main(void)
 {
     au_settings_default(&S);
-    RUN(tables);
-    RUN(tracks_commanded_activation);
-    RUN(tracks_with_depth);
-    RUN(first_three_seconds);
-    RUN(onset_latency);
-    RUN(neutral_stability);
-    RUN(head_turn_decoupling);
-    RUN(blink_isolation);
-    RUN(wink_leak);
-    RUN(jitter_held_expression);
-    RUN(occlusion_and_extreme_pose);
-    RUN(person_memory);
-    RUN(fixed_vs_double);
-    RUN(no_allocation);
-    RUN(arena_and_settings);
-    RUN(arkit_mapping);
-    RUN(openface_csv);
+    RUN_AU(tables);
+    RUN_AU(tracks_commanded_activation);
+    RUN_AU(tracks_with_depth);
+    RUN_AU(first_three_seconds);
+    RUN_AU(onset_latency);
+    RUN_AU(neutral_stability);
+    RUN_AU(head_turn_decoupling);
+    RUN_AU(blink_isolation);
+    RUN_AU(wink_leak);
+    RUN_AU(jitter_held_expression);
+    RUN_AU(occlusion_and_extreme_pose);
+    RUN_AU(person_memory);
+    RUN_AU(fixed_vs_double);
+    RUN_AU(no_allocation);
+    RUN_AU(arena_and_settings);
+    RUN_AU(arkit_mapping);
+    RUN_AU(openface_csv);
     return test_summary();
 }
