@@ -46,6 +46,7 @@ struct au_person {
     q16_t sigw_q16[AU_N_MEAS];    /* the last sample's uncertainty in weight units */
     q16_t sig_q16[AU_N_MEAS];     /* the last sample's uncertainty, measurement units */
     int filt_init;
+    q16_t gate_q16[AU_N_MEAS];    /* 1: the rest sits at the histogram's mode, the learning gate applies */
     uint32_t hw[AU_N_LEARN][AU_BINS];  /* bin weight (q12 x gain) */
     int64_t hm[AU_N_LEARN][AU_BINS];   /* bin weight x (m - lo), q16 */
 };
@@ -95,6 +96,7 @@ static void person_init(const struct au *au, struct au_person *p, uint32_t id, u
         p->c_q16[m][0] = au_measures[m].p_min_q16;
         p->c_q16[m][1] = au_measures[m].p_rest_q16;
         p->c_q16[m][2] = au_measures[m].p_max_q16;
+        p->gate_q16[m] = Q16_ONE;
     }
     (void)au;
 }
@@ -355,6 +357,10 @@ static void kmeans_refresh(const struct au *au, struct au_person *p, int m)
         int young = p->frames <= au->learn_gate_frames;
         int64_t r0 = young ? 81920 : 98304, r1 = young ? 131072 : 196608; /* ratio Q16: 1.25/2, 1.5/3 */
         int64_t ratio = cur > 0 ? avb_div_round(target * 65536, cur) : r1;
+        /* the learning gate protects a rest at the mode only: one captured by an expression
+         * (a heavier window elsewhere) takes the returning neutral samples at full weight */
+        int64_t tg = ratio <= 65536 ? 0 : ratio >= r0 ? 65536 : avb_div_round((ratio - 65536) * 65536, r0 - 65536);
+        p->gate_q16[m] = (q16_t)(65536 - ((tg * tg >> 16) * (3 * 65536 - 2 * tg) >> 16));
         if (ratio > r0 && A > 0) {
             int64_t t = ratio >= r1 ? 65536 : avb_div_round((ratio - r0) * 65536, r1 - r0);
             int64_t sh = (t * t >> 16) * (3 * 65536 - 2 * t) >> 16; /* smoothstep, Q16 */
@@ -703,7 +709,7 @@ int au_frame(struct au *au, const struct au_face_in *faces, int n, uint64_t t_ns
                 /* smoothstep from |w2| = 0.2 (factor 1) to 0.4 (expressive_weight) */
                 q16_t t = q16_clamp(q16_div((y < 0 ? -y : y) - 13107, 13107), 0, Q16_ONE);
                 q16_t st = q16_mul(q16_mul(t, t), 3 * Q16_ONE - 2 * t);
-                w = q16_mul(w, Q16_ONE - q16_mul(Q16_ONE - au->expr_w_q16, st));
+                w = q16_mul(w, Q16_ONE - q16_mul(q16_mul(Q16_ONE - au->expr_w_q16, st), p->gate_q16[m]));
             }
             hist_add(au, p, m, fm[k].v[m], w);
         }

@@ -33,6 +33,7 @@ static void person_init(struct ref_person *p, uint32_t id, uint64_t t)
     p->id = id; p->used = 1; p->last_ns = t;
     for (int m = 0; m < AU_N_MEAS; m++) {
         p->c[m][0] = au_measures[m].p_min; p->c[m][1] = au_measures[m].p_rest; p->c[m][2] = au_measures[m].p_max;
+        p->gate[m] = 1;
     }
 }
 
@@ -100,6 +101,8 @@ static void kmeans(const struct ref_au *r, struct ref_person *p, int m)
         int young = p->frames <= (uint32_t)llround(r->s.learn_gate_s * 30.0);
         double r0 = young ? 1.25 : 1.5, r1 = young ? 2 : 3;
         double ratio = cur > 0 ? target / cur : r1;
+        double tg = fmin(1, fmax(0, (ratio - 1) / (r0 - 1)));
+        p->gate[m] = 1 - tg * tg * (3 - 2 * tg);
         if (ratio > r0 && A > 0) {
             double t = ratio >= r1 ? 1 : (ratio - r0) / (r1 - r0), sh = t * t * (3 - 2 * t);
             c[1] += (r->lo[m] + AC / A - c[1]) * sh;
@@ -333,7 +336,7 @@ void ref_au_frame(struct ref_au *r, const struct au_face_in *faces, int n, uint6
             int side_au = p->filt[m] > 0 ? au_measures[m].ch_pos >= 0 : au_measures[m].ch_neg >= 0;
             if (p->frames > (uint32_t)llround(r->s.learn_gate_s * 30.0) && side_au) {
                 double tt = fmin(1, fmax(0, (fabs(p->filt[m]) - 0.2) / 0.2)), st = tt * tt * (3 - 2 * tt);
-                ww *= 1 - (1 - r->s.expressive_weight) * st;
+                ww *= 1 - (1 - r->s.expressive_weight) * st * p->gate[m];
             }
             double off = v[k][m] - r->lo[m], fr;
             int b = split(r, m, off, &fr);

@@ -33,8 +33,8 @@ for au in AU01_r AU02_r AU04_r AU26_r; do
     check "$au r $r >= 0.9" "awk -v r='$r' 'BEGIN { exit !(r >= 0.9) }'"
 done
 r=$(awk '$2 == "AU12_r" { print $4; exit }' "$T/ev.txt")
-# lowered from 0.8 (docs/au.md "The default scene": 0.73..0.82 with the stable-point head frame)
-check "AU12_r r $r >= 0.7" "awk -v r='$r' 'BEGIN { exit !(r >= 0.7) }'"
+# restored to 0.8 (docs/au.md "The default scene": 0.92..0.94 with the gated rest recovery)
+check "AU12_r r $r >= 0.8" "awk -v r='$r' 'BEGIN { exit !(r >= 0.8) }'"
 ev --min-neutral 0.9
 check "neutral stability >= 0.9 of settled neutral frames" "[ $? -eq 0 ]"
 ev --max-blink-brow 0.05 --max-wink 0.1
