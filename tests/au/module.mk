@@ -10,3 +10,4 @@ BENCHES += bench_au
 bench_au_SRCS := tests/au/bench_au.c tests/au/au_synth.c
 bench_au_DEPS := au
 SCRIPT_TESTS += tests/au/test_au_scene.sh
+BENCH_SCRIPTS += tests/au/bench_au_identities.sh

@@ -1,0 +1,70 @@
+#!/bin/sh
+# SPDX-License-Identifier: Apache-2.0
+# bench_au_identities.sh — the default scene's expressions (src/host/scene/default.script) played by
+# several identities through the whole pipeline (make bench): the default photograph (the astronaut,
+# build/default-capture.pcap) and the first AU_IDENTITIES (default 5) LFPW training photographs of
+# ../shared/data/faces/lfpw-train (or $AVATARBOX_SHARED_DATA), each fitted with its human .pts
+# points and placed 900 mm away (avb-mkscene, then `avatarbox synth`; about 2 minutes per identity
+# on a loaded 2-core host, kept in build/au-identities/NAME and reused while the script and the
+# photograph are older). Each identity: `avatarbox run --capture --au-csv`, scored by avb-au-eval
+# with the thresholds of tests/au/test_au_scene.sh; one line of figures per identity.
+# Without the shared data it says so and scores the astronaut only. Prints, does not fail on a
+# missed threshold (the figures are the result; docs/au.md 9 lists them).
+set -u
+B=${B:-build}
+DATA=${AVATARBOX_SHARED_DATA:-../shared/data}
+N=${AU_IDENTITIES:-5}
+SCRIPT=src/host/scene/default.script
+O=$B/au-identities
+mkdir -p "$O"
+for f in "$B/avb-mkscene" "$B/avatarbox" "$B/avb-au-eval" "$B/default-capture.pcap" "$B/default-scene/truth.csv"; do
+    [ -e "$f" ] || { echo "bench_au_identities: $f not found (run make first)" >&2; exit 1; }
+done
+THR="--min-r 0.9 --min-neutral 0.95 --max-turn-leak 0.1 --max-blink-brow 0.05 --max-wink 0.1 --max-latency 2"
+
+col() {   # FILE TARGET FIELD: a field of the target's first (bilateral) line
+    awk -v t="$2" -v f="$3" '$1 == t { print $f; exit }' "$1"
+}
+score() {   # NAME TRUTH CSV
+    ev=$O/$1.eval.txt
+    "$B/avb-au-eval" "$2" "$3" --face 1 $THR > "$ev" 2>&1
+    neu=$(sed -n 's/^neutral: .*: \([0-9.]*\)$/\1/p' "$ev")
+    leak=$(sed -n 's/^turn leak: .*largest AU \([0-9.]*\) .*$/\1/p' "$ev")
+    res=$(sed -n 's/^result: //p' "$ev")
+    printf '%-18s' "$1"
+    for t in AU12 AU1 AU2 AU4 AU26 AU45 eyeBlinkLeft; do printf ' %6s/%-4s' "$(col "$ev" $t 4)" "$(col "$ev" $t 6)"; done
+    printf ' %6s %6s  %s\n' "$neu" "$leak" "$res"
+}
+printf '%-18s' identity
+for t in AU12 AU1 AU2 AU4 AU26 AU45 wink; do printf ' %11s' "$t r/lat"; done
+printf ' %6s %6s  %s\n' neutr leak "result (thresholds: $THR)"
+
+"$B/avatarbox" run --capture "$B/default-capture.pcap" --au-csv "$O/astronaut.csv" > "$O/astronaut.log" 2>&1 || { tail -5 "$O/astronaut.log" >&2; exit 1; }
+score astronaut "$B/default-scene/truth.csv" "$O/astronaut.csv"
+
+if [ ! -d "$DATA/faces/lfpw-train" ]; then
+    echo "skip: $DATA/faces/lfpw-train absent (the shared data): the astronaut only"
+    exit 0
+fi
+i=0
+for pts in "$DATA"/faces/lfpw-train/*.pts; do
+    [ "$i" -lt "$N" ] || break
+    photo=${pts%.pts}.png
+    [ -e "$photo" ] || continue
+    i=$((i + 1))
+    name=lfpw-$(basename "${pts%.pts}")
+    d=$O/$name
+    if [ ! -f "$O/$name.pcap" ] || [ "$SCRIPT" -nt "$O/$name.pcap" ] || [ "$photo" -nt "$O/$name.pcap" ]; then
+        mkdir -p "$d"
+        rm -f "$d"/[rd]-*.p?m
+        "$B/avb-mkscene" "$photo" "$d" --script "$SCRIPT" --pts "$pts" --face-mm 900 2> "$d/mkscene.log" || {
+            echo "$name: avb-mkscene failed:"; tail -3 "$d/mkscene.log"; continue; }
+        frames=$(($(wc -l < "$d/truth.csv") - 1))
+        "$B/avatarbox" synth --force "$O/$name.pcap" --depth "$d" --rgb "$d" --frames "$frames" --faults /dev/null > "$d/synth.log" 2>&1 || {
+            echo "$name: avatarbox synth failed:"; tail -3 "$d/synth.log"; continue; }
+        rm -f "$d"/[rd]-*.p?m
+    fi
+    "$B/avatarbox" run --capture "$O/$name.pcap" --au-csv "$O/$name.csv" > "$O/$name.log" 2>&1 || {
+        echo "$name: avatarbox run failed:"; tail -3 "$O/$name.log"; continue; }
+    score "$name" "$d/truth.csv" "$O/$name.csv"
+done
