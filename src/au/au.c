@@ -394,7 +394,7 @@ static void kmeans_refresh(const struct au *au, struct au_person *p, int m)
             int64_t f[3] = { f0, 65536 - f0 - f2, f2 };
             for (int k = 0; k < 3; k++) {
                 if (!f[k]) continue;
-                Wk[k] += (w * f[k]) >> 16;
+                Wk[k] += avb_rshift_round(w * f[k], 16);
                 Mk[k] += avb_rshift_round(hm[b] * f[k], 16);
             }
         }
@@ -579,10 +579,11 @@ static void measure_face(const struct au *au, const struct au_face_in *f, struct
     fm->valid = iod2 > 2 * 4096 * 20 && z > 0; /* an IOD under 20 mm is no face */
     /* landmark noise in IOD units at this distance: sigma_px x (z / fx) / IOD */
     q16_t mmpp = avb_sat_i32(avb_div_round(z * 16 * 65536, au->cam.fx_q8));
-    q16_t base = fm->valid ? q16_div(q16_mul(au->noise_px_q16, mmpp), avb_sat_i32(iod2 * 8)) : 0;
+    /* in Q24 (Q16 rounding of a ~0.005 IOD sigma is 0.3 %, and the square root floors) */
+    int64_t base_q24 = fm->valid ? avb_div_round((int64_t)au->noise_px_q16 * mmpp * 32, iod2) : 0;
     q16_t sp = q16_sin(ps->pitch_q16);
-    q16_t turn = q16_mul(au->turn_sig_q16, q16_mul(sy, sy) + q16_mul(sp, sp));
-    int64_t turn2 = (int64_t)turn * turn;
+    int64_t turn_q24 = avb_rshift_round((int64_t)au->turn_sig_q16 * (avb_rshift_round((int64_t)sy * sy + (int64_t)sp * sp, 8)), 16);
+    int64_t turn2 = turn_q24 * turn_q24;
     for (int m = 0; m < AU_N_MEAS; m++) {
         const struct au_measure_info *mi = &au_measures[m];
         q16_t v = 0, w = wb, sig = 0;
@@ -598,8 +599,9 @@ static void measure_face(const struct au *au, const struct au_face_in *f, struct
             if (mi->side == 'R') fs = q16_mul(fs, side_r);
             w = q16_mul(wd, fs);
             if (iod_occ || group_occluded(ps, mi->a) || group_occluded(ps, mi->b)) w = 0;
-            sig = q16_div(q16_mul(base, au->g_q16[m]), q16_sqrt(fs > 1024 ? fs : 1024));
-            sig = (q16_t)avb_isqrt64((uint64_t)((int64_t)sig * sig + turn2));
+            int64_t rf_q24 = avb_isqrt64((uint64_t)(fs > 1024 ? fs : 1024) << 32);   /* sqrt(fs), Q24 */
+            int64_t s24 = avb_div_round(avb_rshift_round(base_q24 * au->g_q16[m], 16) << 24, rf_q24);
+            sig = avb_sat_i32(avb_rshift_round(avb_isqrt64((uint64_t)(s24 * s24 + turn2)), 8));
             break;
         }
         case AU_K_YAW: v = ps->yaw_q16; w = Q16_ONE; break;

@@ -380,6 +380,7 @@ void ref_au_frame(struct ref_au *r, const struct au_face_in *faces, int n, uint6
                     p->sigw[m] = sigw;
                 }
                 out->meas[k][m] = v[k][m];
+                out->sig[k][m] = sig[k][m];
             }
             p->filt_init = 1;
             p->last_meas_ns = t;

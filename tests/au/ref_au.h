@@ -28,7 +28,7 @@ struct ref_au {
     uint32_t pseed;
 };
 struct ref_out {
-    double meas[AU_MAX_FACES][AU_N_MEAS], two[AU_MAX_FACES][AU_N_MEAS];
+    double meas[AU_MAX_FACES][AU_N_MEAS], sig[AU_MAX_FACES][AU_N_MEAS], two[AU_MAX_FACES][AU_N_MEAS];
     double w[AU_MAX_FACES][AU_N_CH], conf[AU_MAX_FACES][AU_N_CH], arkit[AU_MAX_FACES][AU_ARKIT_N];
     double head[AU_MAX_FACES][POSE_POINTS][3];
 };

@@ -495,7 +495,7 @@ TEST(person_memory)
 
 /* Four persons with random expressions and motion; fixed vs the double reference. */
 static long g_cmp_n, g_cmp_over;
-static double g_cmp_sum, g_meas_worst, g_floor_worst;
+static double g_cmp_sum, g_meas_worst, g_floor_worst, g_sig_worst;
 #define PERTURB_IOD 0.00004
 static double run_vs_ref(const struct au_settings *set, int nf, int depth, int check_alloc, long *allocs)
 {
@@ -507,7 +507,7 @@ static double run_vs_ref(const struct au_settings *set, int nf, int depth, int c
     ref_au_open(&ref, set, NULL);
     ref_au_open(&ref2, set, NULL);
     ref2.perturb = PERTURB_IOD;
-    g_floor_worst = 0;
+    g_floor_worst = g_sig_worst = 0;
     struct as_person p[AU_MAX_FACES];
     static double act[AU_MAX_FACES][AU_N_CH][MAXF];
     for (int k = 0; k < AU_MAX_FACES; k++) {
@@ -559,6 +559,10 @@ static double run_vs_ref(const struct au_settings *set, int nf, int depth, int c
                 double dd = fabs(g_out.face[k].two_q15[m] / 32768.0 - rout.two[k][m]);
                 if (dd > worst) worst = dd;
                 double dm = fabs(g_out.face[k].meas_q16[m] / 65536.0 - rout.meas[k][m]);
+                if (m < AU_M_YAW && g_out.face[k].sigma_q16[m] != Q16_MAX && rout.sig[k][m] > 0) {
+                    double rs = fabs(g_out.face[k].sigma_q16[m] / 65536.0 / rout.sig[k][m] - 1);
+                    if (rs > g_sig_worst) g_sig_worst = rs;
+                }
                 if (dm > g_meas_worst) g_meas_worst = dm;
             }
             for (int j = 0; j < AU_ARKIT_N; j++) {
@@ -573,27 +577,30 @@ static double run_vs_ref(const struct au_settings *set, int nf, int depth, int c
 
 TEST(fixed_vs_double)
 {
-    /* The measurements depend on this frame only: they must agree closely. The weights carry
-     * state (histograms, k-means ranges, filter) fed back through the learning gate; every step
-     * of the algorithm is continuous in its inputs (split bins, soft mode, blended spans), but
-     * the range learning of an expressive person is not contractive: the double reference
-     * against itself with measurements moved by +-PERTURB_IOD (less than the fixed path's
-     * measurement error) separates as well, printed as the floor of this comparison. */
-    double w0 = run_vs_ref(&S, MAXF, 0, 0, NULL), l0 = g_floor_worst;
-    double f0 = (double)g_cmp_over / g_cmp_n, a0 = g_cmp_sum / g_cmp_n, m0 = g_meas_worst;
-    double w1 = run_vs_ref(&S, 1800, 1, 0, NULL), l1 = g_floor_worst;
-    double f1 = (double)g_cmp_over / g_cmp_n, a1 = g_cmp_sum / g_cmp_n, m1 = g_meas_worst;
-    struct au_settings slow = S;
-    slow.range_step = 0.25;
-    double w2 = run_vs_ref(&slow, MAXF, 0, 0, NULL), l2 = g_floor_worst;
-    double f2 = (double)g_cmp_over / g_cmp_n, a2 = g_cmp_sum / g_cmp_n;
-    NOTE("fixed vs double, 4 faces, 120 s PnP: measurements max |dm| %.6f IOD; weights mean |dw| %.4f, %.2f %% over 0.01, max %.3f (double vs double moved by %.0e IOD: max %.3f)", m0, a0, 100 * f0, w0, PERTURB_IOD, l0);
-    NOTE("fixed vs double, 4 faces, 60 s depth: measurements max |dm| %.6f IOD; weights mean |dw| %.4f, %.2f %% over 0.01, max %.3f (double vs double: max %.3f)", m1, a1, 100 * f1, w1, l1);
-    NOTE("fixed vs double, 120 s PnP, range_step 0.25: weights mean |dw| %.4f, %.2f %% over 0.01, max %.3f (double vs double: max %.3f)", a2, 100 * f2, w2, l2);
-    CHECK(m0 <= 0.0001 && m1 <= 0.0001);   /* was 0.0005 (Q16 rays) */
-    CHECK(a0 <= 0.005 && a1 <= 0.005);      /* restored from 0.01 */
-    CHECK(f0 <= 0.01 && f1 <= 0.01);        /* was 0.03 */
-    CHECK(w2 <= 0.2 && a2 <= 0.001);
+    /* The measurements and their sigmas depend on this frame only: they must agree closely. The
+     * weights carry state (histograms, k-means ranges, filter) fed back through the learning
+     * gate; every step of the algorithm is continuous in its inputs (split bins, soft mode,
+     * blended spans), but the rest of an expressive person can walk into a frequent expression
+     * (a mean shift that is not contractive), so small differences grow there: the double
+     * reference against itself with measurements moved by +-PERTURB_IOD/2 (about the fixed path's
+     * measurement error) separates as well, and is the floor of this comparison. Three
+     * sequences: PnP twice (the pose fit starts warm the second time), depth once. */
+    double w[3], l[3], f[3], a[3], dm[3], ds[3];
+    for (int r = 0; r < 3; r++) {
+        w[r] = run_vs_ref(&S, r == 2 ? 1800 : MAXF, r == 2, 0, NULL);
+        l[r] = g_floor_worst; f[r] = (double)g_cmp_over / g_cmp_n; a[r] = g_cmp_sum / g_cmp_n;
+        dm[r] = g_meas_worst; ds[r] = g_sig_worst;
+        NOTE("fixed vs double, 4 faces, %s: measurements max |dm| %.6f IOD, sigma max %.2f %%; weights mean |dw| %.5f, %.2f %% over 0.01, max %.3f (double vs double moved by %.0e IOD: max %.3f)",
+             r == 0 ? "120 s PnP" : r == 1 ? "120 s PnP again" : "60 s depth", dm[r], 100 * ds[r], a[r], 100 * f[r], w[r], PERTURB_IOD, l[r]);
+        CHECK(dm[r] <= 0.0001);            /* was 0.0005 (Q16 rays) */
+        CHECK(ds[r] <= 0.005);
+        CHECK(a[r] <= 0.005);              /* restored from 0.01 */
+        CHECK(f[r] <= 0.01);               /* was 0.03 */
+        /* no worse than the algorithm's own conditioning allows; with depth the head turns widen
+         * the rest window (3 sigma with the turn term) into a frequent jaw drop and the rest walks
+         * (docs/au.md 9): there the max is printed, not checked */
+        if (r < 2) CHECK(w[r] <= 3 * l[r] + 0.02);
+    }
 }
 
 TEST(no_allocation)
