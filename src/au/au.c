@@ -330,7 +330,9 @@ static void kmeans_refresh(const struct au *au, struct au_person *p, int m)
         int64_t A = 0, AC = 0, AS = 0, rem = 65536;
         for (int k = 0; k < AU_BINS && rem > 0; k++) {
             int b = one_way && mi->ch_neg >= 0 ? AU_BINS - 1 - k : k;
-            if (S[b] <= 0) continue;
+            /* windows lighter than 0.4 (one way: no share) or 0.5 (two ways: 0.5^16 = 1 / 65536)
+             * of the heaviest take nothing: skipped before the division */
+            if (S[b] <= 0 || (one_way ? S[b] * 5 < best * 2 : S[b] * 2 < best)) continue;
             int64_t q = avb_div_round(S[b] * 65536, best), a;
             if (one_way) {
                 int64_t g = avb_div_round((q - 26214) * 65536, 13107);

@@ -7,7 +7,9 @@
 # points and placed 900 mm away (avb-mkscene, then `avatarbox synth`; about 2 minutes per identity
 # on a loaded 2-core host, kept in build/au-identities/NAME and reused while the script and the
 # photograph are older). Each identity: `avatarbox run --capture --au-csv`, scored by avb-au-eval
-# with the thresholds of tests/au/test_au_scene.sh; one line of figures per identity.
+# against the targets of docs/au.md (r >= 0.9, latency <= 2, neutral >= 0.95, turn leak <= 0.1,
+# brows in blinks <= 0.05, wink leak <= 0.1), on the face id with the most rows; one line of
+# figures per identity (r / latency per target, neutral share, turn leak, face id / ids seen).
 # Without the shared data it says so and scores the astronaut only. Prints, does not fail on a
 # missed threshold (the figures are the result; docs/au.md 9 lists them).
 set -u
@@ -25,19 +27,21 @@ THR="--min-r 0.9 --min-neutral 0.95 --max-turn-leak 0.1 --max-blink-brow 0.05 --
 col() {   # FILE TARGET FIELD: a field of the target's first (bilateral) line
     awk -v t="$2" -v f="$3" '$1 == t { print $f; exit }' "$1"
 }
-score() {   # NAME TRUTH CSV
+score() {   # NAME TRUTH CSV: the face id with the most rows (a track lost and found again gets a new id)
     ev=$O/$1.eval.txt
-    "$B/avb-au-eval" "$2" "$3" --face 1 $THR > "$ev" 2>&1
+    id=$(awk -F', ' 'NR > 1 { n[$2]++ } END { b = 1; for (k in n) if (n[k] > n[b]) b = k; print b }' "$3")
+    tracks=$(awk -F', ' 'NR > 1 { n[$2]++ } END { c = 0; for (k in n) c++; print c }' "$3")
+    "$B/avb-au-eval" "$2" "$3" --face "$id" $THR > "$ev" 2>&1
     neu=$(sed -n 's/^neutral: .*: \([0-9.]*\)$/\1/p' "$ev")
     leak=$(sed -n 's/^turn leak: .*largest AU \([0-9.]*\) .*$/\1/p' "$ev")
     res=$(sed -n 's/^result: //p' "$ev")
     printf '%-18s' "$1"
     for t in AU12 AU1 AU2 AU4 AU26 AU45 eyeBlinkLeft; do printf ' %6s/%-4s' "$(col "$ev" $t 4)" "$(col "$ev" $t 6)"; done
-    printf ' %6s %6s  %s\n' "$neu" "$leak" "$res"
+    printf ' %6s %6s %3s/%-3s %s\n' "$neu" "$leak" "$id" "$tracks" "$res"
 }
 printf '%-18s' identity
 for t in AU12 AU1 AU2 AU4 AU26 AU45 wink; do printf ' %11s' "$t r/lat"; done
-printf ' %6s %6s  %s\n' neutr leak "result (thresholds: $THR)"
+printf ' %6s %6s %7s %s\n' neutr leak "id/ids" "result (thresholds: $THR)"
 
 "$B/avatarbox" run --capture "$B/default-capture.pcap" --au-csv "$O/astronaut.csv" > "$O/astronaut.log" 2>&1 || { tail -5 "$O/astronaut.log" >&2; exit 1; }
 score astronaut "$B/default-scene/truth.csv" "$O/astronaut.csv"
