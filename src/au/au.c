@@ -746,7 +746,11 @@ int au_frame(struct au *au, const struct au_face_in *faces, int n, uint64_t t_ns
                 if (!p->filt_init) { p->filt_q16[m] = m < AU_N_LEARN ? 0 : x; p->sigw_q16[m] = sigw; }
                 else if (fm[k].w[m] >= au->conf_min_q16) {
                     p->filt_q16[m] = filter_step(au, p->filt_q16[m], x, sigw, dt);
-                    p->sigw_q16[m] = sigw;
+                    /* the dead zone's sigma rises at once and falls by 8 % of the gap a frame: the
+                     * filter state taken in while the head was turned (noisy, biased samples) does
+                     * not show as the head comes back and the zone would shrink */
+                    q16_t prev = p->sigw_q16[m];
+                    p->sigw_q16[m] = sigw >= prev ? sigw : prev + q16_mul(5243, sigw - prev);
                 }
             }
             p->filt_init = 1;

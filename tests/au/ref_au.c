@@ -377,7 +377,7 @@ void ref_au_frame(struct ref_au *r, const struct au_face_in *faces, int n, uint6
                     double fb = sigw > 0.1 ? r->s.filter_min_hz * 0.1 / sigw : r->s.filter_min_hz;
                     double rr = 2 * M_PI * fb * dt;
                     p->filt[m] = y + rr / (1 + rr) * (x - y);
-                    p->sigw[m] = sigw;
+                    p->sigw[m] = sigw >= p->sigw[m] ? sigw : p->sigw[m] + 0.08 * (sigw - p->sigw[m]);
                 }
                 out->meas[k][m] = v[k][m];
                 out->sig[k][m] = sig[k][m];
