@@ -21,9 +21,11 @@
  *     sample sigma = landmark_noise_px (z/fx) / IOD x sqrt(1/|A| + 1/|B|) / sqrt(frontality);
  *  4. the person's weighted, decayed histogram of each measurement takes the sample; an
  *     incremental weighted 1-D k-means with 3 clusters (min / rest / max) over the histogram plus
- *     the population priors gives the person's range (seeded at the histogram's mode, rest window
- *     rest -/+ min(floor span / 2, 3 sigma); at most refresh_budget measurement refreshes per
- *     frame over all faces, round robin);
+ *     the population priors gives the person's range (seeded at the histogram's mode, a soft
+ *     argmax; rest window rest -/+ min(floor span / 2, 3 sigma); samples split between the two
+ *     bins around them, so every step is continuous in the data; a known person's centroids take
+ *     range_step of each refresh's move; at most refresh_budget measurement refreshes per frame
+ *     over all faces, round robin);
  *  5. two-sided weight w2 = (m - rest)/(max - rest) above rest, (m - rest)/(rest - min) below,
  *     clamped to -1..1; a fast-attack filter (base cutoff scaled down for noisy samples, opened
  *     when two successive innovations of the same sign exceed attack_sigmas x sigma); a dead zone
@@ -33,7 +35,8 @@
  * seen for retain_s is dropped; au_link() hands a person over to a new track id.
  *
  * Q formats: measurements and ranges q16 (IOD units; head angles q16 rad): 0.3859 -> 25291;
- * weights and confidences q15 (0.5 -> 16384, 1.0 saturates to 32767); points mm_q4.
+ * weights and confidences q15 (0.5 -> 16384, 1.0 saturates to 32767); points mm_q4 (head-frame
+ * points mm Q12, camera rays Q30 and sigma Q24 internally: 0.25 -> 268435456 in Q30).
  * Threads: one caller (the processing thread); au_out is a plain struct, copy it into a triple
  * buffer. Memory: everything from the arena at au_open, nothing after; work per frame bounded by
  * n <= AU_MAX_FACES faces x (68 points + AU_N_MEAS measurements) + refresh_budget x
