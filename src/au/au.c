@@ -44,7 +44,7 @@ struct au_person {
     q16_t c_q16[AU_N_MEAS][3];    /* min, rest, max centroids */
     q16_t filt_q16[AU_N_MEAS];    /* filtered two-sided weight */
     q16_t sigw_q16[AU_N_MEAS];    /* the last sample's uncertainty in weight units */
-    q16_t sig_q16[AU_N_MEAS];     /* the last sample's uncertainty, measurement units */
+    int32_t sig_q24[AU_N_MEAS];   /* the last sample's uncertainty, measurement units, Q24 */
     int filt_init;
     q16_t gate_q16[AU_N_MEAS];    /* 1: the rest sits at the histogram's mode, the learning gate applies */
     uint32_t hw[AU_N_LEARN][AU_BINS];  /* bin weight (q12 x gain) */
@@ -375,7 +375,7 @@ static void kmeans_refresh(const struct au *au, struct au_person *p, int m)
      * least one bin: wide spans (the lip gap's 15 mm) would otherwise take in the onsets */
     int64_t hdn = q16_mul(au->span_floor_q16, mi->p_rest_q16 - mi->p_min_q16) / 2;
     int64_t hup = q16_mul(au->span_floor_q16, mi->p_max_q16 - mi->p_rest_q16) / 2;
-    int64_t h3 = 3 * (int64_t)p->sig_q16[m];
+    int64_t h3 = avb_rshift_round(3 * (int64_t)p->sig_q24[m], 8);   /* q16 */
     if (h3 < au->width_q16[m]) h3 = au->width_q16[m];
     if (hdn > h3) hdn = h3;
     if (hup > h3) hup = h3;
@@ -518,7 +518,7 @@ struct face_meas {
     int valid;
     q16_t v[AU_N_MEAS];
     q16_t w[AU_N_MEAS];    /* sample weights, q16 0..1 */
-    q16_t sig[AU_N_MEAS];  /* uncertainty, measurement units */
+    int32_t sig_q24[AU_N_MEAS]; /* uncertainty, measurement units, Q24 (a 0.005 IOD sigma is 328 in Q16: 0.15 % steps) */
 };
 
 /* The head frame for the measurements, with depth: the rigid fit of the lifted points that no
@@ -588,7 +588,8 @@ static void measure_face(const struct au *au, const struct au_face_in *f, struct
     int64_t turn2 = turn_q24 * turn_q24;
     for (int m = 0; m < AU_N_MEAS; m++) {
         const struct au_measure_info *mi = &au_measures[m];
-        q16_t v = 0, w = wb, sig = 0;
+        q16_t v = 0, w = wb;
+        int32_t sig = 0;   /* Q24 */
         switch (mi->kind) {
         case AU_K_DY:
         case AU_K_DX: {
@@ -603,7 +604,7 @@ static void measure_face(const struct au *au, const struct au_face_in *f, struct
             if (iod_occ || group_occluded(ps, mi->a) || group_occluded(ps, mi->b)) w = 0;
             int64_t rf_q24 = avb_isqrt64((uint64_t)(fs > 1024 ? fs : 1024) << 32);   /* sqrt(fs), Q24 */
             int64_t s24 = avb_div_round(avb_rshift_round(base_q24 * au->g_q16[m], 16) << 24, rf_q24);
-            sig = avb_sat_i32(avb_rshift_round(avb_isqrt64((uint64_t)(s24 * s24 + turn2)), 8));
+            sig = avb_sat_i32(avb_isqrt64((uint64_t)(s24 * s24 + turn2)));   /* Q24 */
             break;
         }
         case AU_K_YAW: v = ps->yaw_q16; w = Q16_ONE; break;
@@ -613,9 +614,9 @@ static void measure_face(const struct au *au, const struct au_face_in *f, struct
         if (!fm->valid) w = 0;
         fm->v[m] = v;
         fm->w[m] = w;
-        fm->sig[m] = sig;
+        fm->sig_q24[m] = sig;
         o->meas_q16[m] = v;
-        o->sigma_q16[m] = w > 0 ? sig : Q16_MAX;
+        o->sigma_q16[m] = w > 0 ? avb_sat_i32(avb_rshift_round(sig, 8)) : Q16_MAX;
     }
 }
 
@@ -701,7 +702,7 @@ int au_frame(struct au *au, const struct au_face_in *faces, int n, uint64_t t_ns
             }
         for (int m = 0; m < AU_N_LEARN; m++) {
             if (fm[k].w[m] < au->conf_min_q16) continue;
-            p->sig_q16[m] = fm[k].sig[m];
+            p->sig_q24[m] = fm[k].sig_q24[m];
             q16_t y = p->filt_q16[m], w = fm[k].w[m];
             /* a sample taken while the weight reads an expression (|w2| beyond 0.2..0.4) learns
              * at expressive_weight: it still shapes min and max, but a held expression does not
@@ -739,10 +740,10 @@ int au_frame(struct au *au, const struct au_face_in *faces, int n, uint64_t t_ns
                 q16_t r[3];
                 range_of(au, p, m, r);
                 q16_t x = two_sided(r, fm[k].v[m]);
-                /* the span on x's side, blended across x = -0.05..0.05 (sigma_w continuous in x) */
-                q16_t bl = q16_clamp(q16_div(x + 3277, 6554), 0, Q16_ONE);
+                /* the span on x's side, blended across x = -0.25..0.25 (sigma_w continuous in x, and not steep: the spans of a row differ up to 5x) */
+                q16_t bl = q16_clamp(q16_div(x + 16384, 32768), 0, Q16_ONE);
                 q16_t span = (r[1] - r[0]) + q16_mul(bl, (r[2] - r[1]) - (r[1] - r[0]));
-                q16_t sigw = q16_div(fm[k].sig[m], span);
+                q16_t sigw = span > 0 ? avb_sat_i32(avb_div_round((int64_t)fm[k].sig_q24[m] * 256, span)) : Q16_MAX;
                 if (!p->filt_init) { p->filt_q16[m] = m < AU_N_LEARN ? 0 : x; p->sigw_q16[m] = sigw; }
                 else if (fm[k].w[m] >= au->conf_min_q16) {
                     p->filt_q16[m] = filter_step(au, p->filt_q16[m], x, sigw, dt);

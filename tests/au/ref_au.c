@@ -271,7 +271,7 @@ static int measure(const struct ref_au *r, uint32_t *pseed, const struct au_face
         v[m] = val;
         if (r->perturb > 0 && m < NL) { *pseed = *pseed * 1664525u + 1013904223u; v[m] += r->perturb * ((*pseed >> 8) / 16777216.0 - 0.5); }
         w[m] = valid ? ww : 0;
-        sig[m] = sg;
+        sig[m] = sg * (1 + r->perturb_sig);
     }
     return valid;
 }
@@ -367,7 +367,7 @@ void ref_au_frame(struct ref_au *r, const struct au_face_in *faces, int n, uint6
                 double d = v[k][m] - rg[1];
                 double x = d >= 0 ? d / (rg[2] - rg[1]) : d / (rg[1] - rg[0]);
                 x = fmin(1, fmax(-1, x));
-                double bl = fmin(1, fmax(0, (x + 0.05) / 0.1));
+                double bl = fmin(1, fmax(0, (x + 0.25) / 0.5));
                 double sigw = sig[k][m] / ((rg[1] - rg[0]) + bl * ((rg[2] - rg[1]) - (rg[1] - rg[0])));
                 if (!p->filt_init) { p->filt[m] = m < NL ? 0 : x; p->sigw[m] = sigw; }
                 else if (w[k][m] >= r->s.conf_min) {

@@ -25,6 +25,7 @@ struct ref_au {
     uint32_t cursor;
     double decay, lo[REF_N_LEARN], width[REF_N_LEARN];
     double perturb;   /* 0, or every measurement moved by uniform noise of +-perturb/2 (conditioning) */
+    double perturb_sig; /* every sigma scaled by 1 + perturb_sig (conditioning) */
     uint32_t pseed;
 };
 struct ref_out {

@@ -496,7 +496,8 @@ TEST(person_memory)
 /* Four persons with random expressions and motion; fixed vs the double reference. */
 static long g_cmp_n, g_cmp_over;
 static double g_cmp_sum, g_meas_worst, g_floor_worst, g_sig_worst;
-#define PERTURB_IOD 0.00004
+#define PERTURB_IOD 0.00004   /* measurements, +-PERTURB_IOD / 2 white (the fixed path: 0.00002..0.00004) */
+#define PERTURB_SIG 0.0002    /* sigmas scaled by 1.0002 (the fixed path: 0.01..0.02 %) */
 static double run_vs_ref(const struct au_settings *set, int nf, int depth, int check_alloc, long *allocs)
 {
     g_cmp_n = g_cmp_over = 0;
@@ -507,6 +508,7 @@ static double run_vs_ref(const struct au_settings *set, int nf, int depth, int c
     ref_au_open(&ref, set, NULL);
     ref_au_open(&ref2, set, NULL);
     ref2.perturb = PERTURB_IOD;
+    ref2.perturb_sig = PERTURB_SIG;
     g_floor_worst = g_sig_worst = 0;
     struct as_person p[AU_MAX_FACES];
     static double act[AU_MAX_FACES][AU_N_CH][MAXF];
@@ -560,7 +562,8 @@ static double run_vs_ref(const struct au_settings *set, int nf, int depth, int c
                 if (dd > worst) worst = dd;
                 double dm = fabs(g_out.face[k].meas_q16[m] / 65536.0 - rout.meas[k][m]);
                 if (m < AU_M_YAW && g_out.face[k].sigma_q16[m] != Q16_MAX && rout.sig[k][m] > 0) {
-                    double rs = fabs(g_out.face[k].sigma_q16[m] / 65536.0 / rout.sig[k][m] - 1);
+                    /* relative, beyond the half step of the Q16 output (the engine keeps it in Q24) */
+                    double rs = (fabs(g_out.face[k].sigma_q16[m] / 65536.0 - rout.sig[k][m]) - 0.5 / 65536) / rout.sig[k][m];
                     if (rs > g_sig_worst) g_sig_worst = rs;
                 }
                 if (dm > g_meas_worst) g_meas_worst = dm;
@@ -582,24 +585,23 @@ TEST(fixed_vs_double)
      * gate; every step of the algorithm is continuous in its inputs (split bins, soft mode,
      * blended spans), but the rest of an expressive person can walk into a frequent expression
      * (a mean shift that is not contractive), so small differences grow there: the double
-     * reference against itself with measurements moved by +-PERTURB_IOD/2 (about the fixed path's
-     * measurement error) separates as well, and is the floor of this comparison. Three
+     * reference against itself with measurements moved by +-PERTURB_IOD/2 and sigmas by
+     * PERTURB_SIG (about the fixed path's errors) separates as well, and is the floor of this
+     * comparison. Three
      * sequences: PnP twice (the pose fit starts warm the second time), depth once. */
     double w[3], l[3], f[3], a[3], dm[3], ds[3];
     for (int r = 0; r < 3; r++) {
         w[r] = run_vs_ref(&S, r == 2 ? 1800 : MAXF, r == 2, 0, NULL);
         l[r] = g_floor_worst; f[r] = (double)g_cmp_over / g_cmp_n; a[r] = g_cmp_sum / g_cmp_n;
         dm[r] = g_meas_worst; ds[r] = g_sig_worst;
-        NOTE("fixed vs double, 4 faces, %s: measurements max |dm| %.6f IOD, sigma max %.2f %%; weights mean |dw| %.5f, %.2f %% over 0.01, max %.3f (double vs double moved by %.0e IOD: max %.3f)",
-             r == 0 ? "120 s PnP" : r == 1 ? "120 s PnP again" : "60 s depth", dm[r], 100 * ds[r], a[r], 100 * f[r], w[r], PERTURB_IOD, l[r]);
+        NOTE("fixed vs double, 4 faces, %s: measurements max |dm| %.6f IOD, sigma max %.3f %% (beyond the Q16 output step); weights mean |dw| %.5f, %.2f %% over 0.01, max %.3f (double vs double moved by %.0e IOD, sigma x %.4f: max %.3f)",
+             r == 0 ? "120 s PnP" : r == 1 ? "120 s PnP again" : "60 s depth", dm[r], 100 * ds[r], a[r], 100 * f[r], w[r], PERTURB_IOD, 1 + PERTURB_SIG, l[r]);
         CHECK(dm[r] <= 0.0001);            /* was 0.0005 (Q16 rays) */
-        CHECK(ds[r] <= 0.005);
+        CHECK(ds[r] <= 0.0005);
         CHECK(a[r] <= 0.005);              /* restored from 0.01 */
         CHECK(f[r] <= 0.01);               /* was 0.03 */
-        /* no worse than the algorithm's own conditioning allows; with depth the head turns widen
-         * the rest window (3 sigma with the turn term) into a frequent jaw drop and the rest walks
-         * (docs/au.md 9): there the max is printed, not checked */
-        if (r < 2) CHECK(w[r] <= 3 * l[r] + 0.02);
+        CHECK(w[r] <= 3 * l[r] + 0.02);    /* no worse than the algorithm's own conditioning allows */
+        CHECK(w[r] <= 0.06);               /* measured 0.033..0.042 (0.74..0.97 before the continuous steps) */
     }
 }
 
