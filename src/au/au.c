@@ -41,7 +41,7 @@ struct au_person {
     uint64_t last_meas_ns;        /* last measured frame (filter dt) */
     uint32_t frames;
     uint64_t gain_q32;            /* decay compensation: sample weight x gain */
-    q16_t c_q16[AU_N_MEAS][3];    /* min, rest, max centroids */
+    int32_t c_q24[AU_N_MEAS][3];  /* min, rest, max centroids, Q24 (range_step moves them by fractions of a q16 step) */
     q16_t filt_q16[AU_N_MEAS];    /* filtered two-sided weight */
     q16_t sigw_q16[AU_N_MEAS];    /* the last sample's uncertainty in weight units */
     int32_t sig_q24[AU_N_MEAS];   /* the last sample's uncertainty, measurement units, Q24 */
@@ -93,9 +93,9 @@ static void person_init(const struct au *au, struct au_person *p, uint32_t id, u
     p->last_ns = t_ns;
     p->gain_q32 = GAIN_ONE;
     for (int m = 0; m < AU_N_MEAS; m++) {
-        p->c_q16[m][0] = au_measures[m].p_min_q16;
-        p->c_q16[m][1] = au_measures[m].p_rest_q16;
-        p->c_q16[m][2] = au_measures[m].p_max_q16;
+        p->c_q24[m][0] = au_measures[m].p_min_q16 * 256;
+        p->c_q24[m][1] = au_measures[m].p_rest_q16 * 256;
+        p->c_q24[m][2] = au_measures[m].p_max_q16 * 256;
         p->gate_q16[m] = Q16_ONE;
     }
     (void)au;
@@ -302,7 +302,9 @@ static void kmeans_refresh(const struct au *au, struct au_person *p, int m)
     q16_t lo = au->lo_q16[m];
     int64_t pm = (int64_t)((au->prior_q12 * p->gain_q32 + (1u << 31)) >> 32);
     int64_t pr = (int64_t)((au->prior_rest_q12 * p->gain_q32 + (1u << 31)) >> 32);
-    q16_t *cp = p->c_q16[m], c[3] = { cp[0], cp[1], cp[2] };
+    int32_t *cp = p->c_q24[m];
+    q16_t c[3];
+    for (int j = 0; j < 3; j++) c[j] = (q16_t)avb_rshift_round(cp[j], 8);
     const uint32_t *hw = p->hw[m];
     const int64_t *hm = p->hm[m];
     /* seed: the rest moves towards the histogram's mode by a share that grows smoothly with how
@@ -412,7 +414,7 @@ static void kmeans_refresh(const struct au *au, struct au_person *p, int m)
     if (c[2] < c[1]) c[2] = c[1];
     /* a known person's centroids take range_step of the move (a new face's all of it) */
     q16_t k = p->frames <= au->learn_gate_frames ? Q16_ONE : au->range_step_q16;
-    for (int j = 0; j < 3; j++) cp[j] = avb_sat_i32(cp[j] + avb_rshift_round((int64_t)(c[j] - cp[j]) * k, 16));
+    for (int j = 0; j < 3; j++) cp[j] = avb_sat_i32(cp[j] + avb_rshift_round(((int64_t)c[j] * 256 - cp[j]) * k, 16));
 }
 
 /* The range in use: rest, and min/max no closer to rest than span_floor x the prior's spans. */
@@ -420,7 +422,8 @@ static void range_of(const struct au *au, const struct au_person *p, int m, q16_
 {
     const struct au_measure_info *mi = &au_measures[m];
     if (m >= AU_N_LEARN) { r[0] = mi->p_min_q16; r[1] = mi->p_rest_q16; r[2] = mi->p_max_q16; return; }
-    const q16_t *c = p->c_q16[m];
+    q16_t c[3];
+    for (int j = 0; j < 3; j++) c[j] = (q16_t)avb_rshift_round(p->c_q24[m][j], 8);
     q16_t up = q16_mul(au->span_floor_q16, mi->p_max_q16 - mi->p_rest_q16);
     q16_t dn = q16_mul(au->span_floor_q16, mi->p_rest_q16 - mi->p_min_q16);
     r[1] = c[1];
@@ -696,9 +699,9 @@ int au_frame(struct au *au, const struct au_face_in *faces, int n, uint64_t t_ns
             for (int m = 0; m < AU_N_LEARN; m++) {
                 if (fm[k].w[m] < au->conf_min_q16) continue;
                 q16_t v = fm[k].v[m];
-                p->c_q16[m][0] = v + (au_measures[m].p_min_q16 - au_measures[m].p_rest_q16);
-                p->c_q16[m][1] = v;
-                p->c_q16[m][2] = v + (au_measures[m].p_max_q16 - au_measures[m].p_rest_q16);
+                p->c_q24[m][0] = (v + (au_measures[m].p_min_q16 - au_measures[m].p_rest_q16)) * 256;
+                p->c_q24[m][1] = v * 256;
+                p->c_q24[m][2] = (v + (au_measures[m].p_max_q16 - au_measures[m].p_rest_q16)) * 256;
             }
         for (int m = 0; m < AU_N_LEARN; m++) {
             if (fm[k].w[m] < au->conf_min_q16) continue;
