@@ -13,6 +13,7 @@ struct ref_person {
     int used, observed, filt_init;
     uint64_t last_ns, last_meas_ns;
     uint32_t frames;
+    double gate[AU_N_MEAS];
     double c[AU_N_MEAS][3], filt[AU_N_MEAS], sigw[AU_N_MEAS], sig[AU_N_MEAS];
     double hw[REF_N_LEARN][AU_BINS], hm[REF_N_LEARN][AU_BINS];
 };
@@ -23,9 +24,12 @@ struct ref_au {
     struct ref_person p[AU_MAX_PERSONS];
     uint32_t cursor;
     double decay, lo[REF_N_LEARN], width[REF_N_LEARN];
+    double perturb;   /* 0, or every measurement moved by uniform noise of +-perturb/2 (conditioning) */
+    double perturb_sig; /* every sigma scaled by 1 + perturb_sig (conditioning) */
+    uint32_t pseed;
 };
 struct ref_out {
-    double meas[AU_MAX_FACES][AU_N_MEAS], two[AU_MAX_FACES][AU_N_MEAS];
+    double meas[AU_MAX_FACES][AU_N_MEAS], sig[AU_MAX_FACES][AU_N_MEAS], two[AU_MAX_FACES][AU_N_MEAS];
     double w[AU_MAX_FACES][AU_N_CH], conf[AU_MAX_FACES][AU_N_CH], arkit[AU_MAX_FACES][AU_ARKIT_N];
     double head[AU_MAX_FACES][POSE_POINTS][3];
 };

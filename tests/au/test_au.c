@@ -495,14 +495,21 @@ TEST(person_memory)
 
 /* Four persons with random expressions and motion; fixed vs the double reference. */
 static long g_cmp_n, g_cmp_over;
-static double g_cmp_sum, g_meas_worst;
-static double run_vs_ref(int nf, int depth, int check_alloc, long *allocs)
+static double g_cmp_sum, g_meas_worst, g_floor_worst, g_sig_worst;
+#define PERTURB_IOD 0.00004   /* measurements, +-PERTURB_IOD / 2 white (the fixed path: 0.00002..0.00004) */
+#define PERTURB_SIG 0.0002    /* sigmas scaled by 1.0002 (the fixed path: 0.01..0.02 %) */
+static double run_vs_ref(const struct au_settings *set, int nf, int depth, int check_alloc, long *allocs)
 {
     g_cmp_n = g_cmp_over = 0;
     g_cmp_sum = g_meas_worst = 0;
-    struct au *au = open_au(&S);
-    static struct ref_au ref;
-    ref_au_open(&ref, &S, NULL);
+    struct au *au = open_au(set);
+    static struct ref_au ref, ref2;
+    static struct ref_out rout2;
+    ref_au_open(&ref, set, NULL);
+    ref_au_open(&ref2, set, NULL);
+    ref2.perturb = PERTURB_IOD;
+    ref2.perturb_sig = PERTURB_SIG;
+    g_floor_worst = g_sig_worst = 0;
     struct as_person p[AU_MAX_FACES];
     static double act[AU_MAX_FACES][AU_N_CH][MAXF];
     for (int k = 0; k < AU_MAX_FACES; k++) {
@@ -534,6 +541,14 @@ static double run_vs_ref(int nf, int depth, int check_alloc, long *allocs)
         if (check_alloc) { alloc_count_disarm(); n_alloc += alloc_count_allocations(); }
         CHECK_EQ_INT(rc, 0);
         ref_au_frame(&ref, in, n, t, &rout);
+        /* the algorithm's own conditioning: the reference against itself with every measurement
+         * moved by up to +-PERTURB_IOD (the fixed path's measurement error is below it) */
+        ref_au_frame(&ref2, in, n, t, &rout2);
+        for (int k = 0; k < n; k++)
+            for (int c = 0; c < AU_N_CH; c++) {
+                double dd = fabs(rout2.w[k][c] - rout.w[k][c]);
+                if (dd > g_floor_worst) g_floor_worst = dd;
+            }
         for (int k = 0; k < n; k++) {
             for (int c = 0; c < AU_N_CH; c++) {
                 double dd = fabs(g_out.face[k].w_q15[c] / 32768.0 - rout.w[k][c]);
@@ -546,6 +561,11 @@ static double run_vs_ref(int nf, int depth, int check_alloc, long *allocs)
                 double dd = fabs(g_out.face[k].two_q15[m] / 32768.0 - rout.two[k][m]);
                 if (dd > worst) worst = dd;
                 double dm = fabs(g_out.face[k].meas_q16[m] / 65536.0 - rout.meas[k][m]);
+                if (m < AU_M_YAW && g_out.face[k].sigma_q16[m] != Q16_MAX && rout.sig[k][m] > 0) {
+                    /* relative, beyond the half step of the Q16 output (the engine keeps it in Q24) */
+                    double rs = (fabs(g_out.face[k].sigma_q16[m] / 65536.0 - rout.sig[k][m]) - 0.5 / 65536) / rout.sig[k][m];
+                    if (rs > g_sig_worst) g_sig_worst = rs;
+                }
                 if (dm > g_meas_worst) g_meas_worst = dm;
             }
             for (int j = 0; j < AU_ARKIT_N; j++) {
@@ -560,25 +580,35 @@ static double run_vs_ref(int nf, int depth, int check_alloc, long *allocs)
 
 TEST(fixed_vs_double)
 {
-    /* The measurements depend on this frame only: they must agree closely. The weights carry
-     * state (histograms, filter) fed back through the learning gate, so a rounding difference
-     * can move a range or an attack decision a frame earlier in one of the two: reported as the
-     * share of channel weights that differ by more than 0.01 and the mean difference. */
-    double w0 = run_vs_ref(MAXF, 0, 0, NULL);
-    double f0 = (double)g_cmp_over / g_cmp_n, a0 = g_cmp_sum / g_cmp_n, m0 = g_meas_worst;
-    double w1 = run_vs_ref(1800, 1, 0, NULL);
-    double f1 = (double)g_cmp_over / g_cmp_n, a1 = g_cmp_sum / g_cmp_n, m1 = g_meas_worst;
-    NOTE("fixed vs double, 4 faces, 120 s PnP: measurements max |dm| %.6f IOD; weights mean |dw| %.4f, %.2f %% over 0.01, max %.3f", m0, a0, 100 * f0, w0);
-    NOTE("fixed vs double, 4 faces, 60 s depth: measurements max |dm| %.6f IOD; weights mean |dw| %.4f, %.2f %% over 0.01, max %.3f", m1, a1, 100 * f1, w1);
-    CHECK(m0 <= 0.0005 && m1 <= 0.0005);
-    CHECK(a0 <= 0.01 && a1 <= 0.01);  /* docs/au.md 9: raised from 0.005 */
-    CHECK(f0 <= 0.03 && f1 <= 0.03);
+    /* The measurements and their sigmas depend on this frame only: they must agree closely. The
+     * weights carry state (histograms, k-means ranges, filter) fed back through the learning
+     * gate; every step of the algorithm is continuous in its inputs (split bins, soft mode,
+     * blended spans), but the rest of an expressive person can walk into a frequent expression
+     * (a mean shift that is not contractive), so small differences grow there: the double
+     * reference against itself with measurements moved by +-PERTURB_IOD/2 and sigmas by
+     * PERTURB_SIG (about the fixed path's errors) separates as well, and is the floor of this
+     * comparison. Three
+     * sequences: PnP twice (the pose fit starts warm the second time), depth once. */
+    double w[3], l[3], f[3], a[3], dm[3], ds[3];
+    for (int r = 0; r < 3; r++) {
+        w[r] = run_vs_ref(&S, r == 2 ? 1800 : MAXF, r == 2, 0, NULL);
+        l[r] = g_floor_worst; f[r] = (double)g_cmp_over / g_cmp_n; a[r] = g_cmp_sum / g_cmp_n;
+        dm[r] = g_meas_worst; ds[r] = g_sig_worst;
+        NOTE("fixed vs double, 4 faces, %s: measurements max |dm| %.6f IOD, sigma max %.3f %% (beyond the Q16 output step); weights mean |dw| %.5f, %.2f %% over 0.01, max %.3f (double vs double moved by %.0e IOD, sigma x %.4f: max %.3f)",
+             r == 0 ? "120 s PnP" : r == 1 ? "120 s PnP again" : "60 s depth", dm[r], 100 * ds[r], a[r], 100 * f[r], w[r], PERTURB_IOD, 1 + PERTURB_SIG, l[r]);
+        CHECK(dm[r] <= 0.0001);            /* was 0.0005 (Q16 rays) */
+        CHECK(ds[r] <= 0.0005);
+        CHECK(a[r] <= 0.005);              /* restored from 0.01 */
+        CHECK(f[r] <= 0.01);               /* was 0.03 */
+        CHECK(w[r] <= 3 * l[r] + 0.02);    /* no worse than the algorithm's own conditioning allows */
+        CHECK(w[r] <= 0.04);               /* measured 0.020..0.026 (0.74..0.97 before the continuous steps) */
+    }
 }
 
 TEST(no_allocation)
 {
     long n = -1;
-    run_vs_ref(300, 0, 1, &n);
+    run_vs_ref(&S, 300, 0, 1, &n);
     CHECK_EQ_INT(n, 0);
     /* the counter sees an allocation made while armed */
     alloc_count_arm();
@@ -720,25 +750,28 @@ TEST(openface_csv)
     CHECK_EQ_INT(au_csv_row(&in, r, sizeof r), -EINVAL);
 }
 
+/* AU_ONLY=name1,name2 runs only those cases (for figures while tuning). */
+#define RUN_AU(name) do { const char *o_ = getenv("AU_ONLY"); if (!o_ || strstr(o_, #name)) RUN(name); } while (0)
+
 int main(void)
 {
     au_settings_default(&S);
-    RUN(tables);
-    RUN(tracks_commanded_activation);
-    RUN(tracks_with_depth);
-    RUN(first_three_seconds);
-    RUN(onset_latency);
-    RUN(neutral_stability);
-    RUN(head_turn_decoupling);
-    RUN(blink_isolation);
-    RUN(wink_leak);
-    RUN(jitter_held_expression);
-    RUN(occlusion_and_extreme_pose);
-    RUN(person_memory);
-    RUN(fixed_vs_double);
-    RUN(no_allocation);
-    RUN(arena_and_settings);
-    RUN(arkit_mapping);
-    RUN(openface_csv);
+    RUN_AU(tables);
+    RUN_AU(tracks_commanded_activation);
+    RUN_AU(tracks_with_depth);
+    RUN_AU(first_three_seconds);
+    RUN_AU(onset_latency);
+    RUN_AU(neutral_stability);
+    RUN_AU(head_turn_decoupling);
+    RUN_AU(blink_isolation);
+    RUN_AU(wink_leak);
+    RUN_AU(jitter_held_expression);
+    RUN_AU(occlusion_and_extreme_pose);
+    RUN_AU(person_memory);
+    RUN_AU(fixed_vs_double);
+    RUN_AU(no_allocation);
+    RUN_AU(arena_and_settings);
+    RUN_AU(arkit_mapping);
+    RUN_AU(openface_csv);
     return test_summary();
 }
