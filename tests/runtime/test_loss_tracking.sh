@@ -5,8 +5,9 @@
 # `kinect.damaged_frames = mark`. Nearly every frame loses a packet (242 per depth frame), so
 # dropping damaged frames would leave about 1 in 11. Shown: at least 95 % of the frames are
 # delivered (processed, or skipped because the loop was behind: the driver delivered them), the
-# face is tracked in at least 90 % of the processed video frames, and the mean face confidence
-# (the CSV's confidence column) of the damaged run is below the clean run's: lost image rows are
+# face is tracked in at least 90 % of the processed video frames, and the face confidence (the
+# CSV's confidence column) of the damaged run is below the clean run's, frame by frame, in the
+# frames whose landmarks a loss reached (at least 15 % of them here): lost image rows are
 # filled from their neighbours and their landmarks marked POSE_PT_DAMAGED, which the AU stage
 # gives no weight. Prints ok/not ok/skip lines.
 set -u
@@ -41,7 +42,13 @@ echo "# face tracked in $tracked of ${video:-0} processed video frames"
 if [ "${video:-0}" -gt 0 ] && [ $((tracked * 100)) -ge $((90 * video)) ]; then echo "ok - at 1 % loss the face is tracked in $tracked of $video video frames (>= 90 %)"
 else echo "not ok - at 1 % loss the face is tracked in $tracked of ${video:-0} video frames"; fi
 conf() { awk -F, 'NR > 1 && $5 + 0 == 1 { s += $4; n++ } END { printf "%.3f", n ? s / n : 0 }' "$1"; }
-cc=$(conf "$T/clean.csv"); cl=$(conf "$T/lossy.csv")
-# Points on rows lost in transfer count for nothing in the AUs, and the frame's confidence drops.
-if awk -v a="$cc" -v b="$cl" 'BEGIN { exit !(b < a - 0.02) }'; then echo "ok - the damage shows in the confidence: clean $cc, 1 % loss $cl"
-else echo "not ok - the confidence does not show the damage: clean $cc, 1 % loss $cl"; fi
+echo "# mean face confidence: clean $(conf "$T/clean.csv"), 1 % loss $(conf "$T/lossy.csv")"
+# Frame by frame (same frame numbers, same scene): the frames whose landmarks fall on a lost row
+# count for less, so the lossy run's confidence is lower there, and higher almost nowhere.
+set -- $(awk -F, 'FNR == 1 { next } NR == FNR { c[$1] = $4; next }
+    ($1 in c) { n++; d = c[$1] - $4; if (d > 0.01) lo++; if (d < -0.01) hi++ } END { print n + 0, lo + 0, hi + 0 }' \
+    "$T/clean.csv" "$T/lossy.csv")
+echo "# frames in both runs $1: confidence lower at 1 % loss in $2, higher in $3"
+if [ "$1" -gt 0 ] && [ $(($2 * 100)) -ge $((15 * $1)) ] && [ "$2" -ge $((5 * $3)) ]; then
+    echo "ok - the damage shows in the confidence: lower in $2 of $1 frames, higher in $3"
+else echo "not ok - the confidence does not show the damage: lower in $2 of $1 frames, higher in $3"; fi

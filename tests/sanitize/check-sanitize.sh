@@ -13,8 +13,9 @@ asan_rt=$(gcc -print-file-name=libasan.so)
 supp=$top/tests/sanitize/lsan.supp
 status=0
 
-# data the tests read from their build folder (models, decoding tools): the normal build's
-for d in models tools test-data mesh npm default-scene; do
+# data and tools the tests read from their build folder (models, decoders, the scene generator):
+# the normal build's
+for d in models tools test-data mesh npm default-scene avb-mkscene; do
     [ -e "$san_b/$d" ] || [ ! -e "$b/$d" ] || ln -s "$top/$b/$d" "$san_b/$d"
 done
 bins=""; loop_bins=""

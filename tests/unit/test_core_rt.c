@@ -72,6 +72,11 @@ static int unprivileged_child(rlim_t rtprio, rlim_t memlock)
 TEST(unprivileged_without_limits_degrades_with_hints)
 {
     if (geteuid() != 0) SKIP("not root: cannot drop to nobody with chosen limits");
+#ifdef __SANITIZE_ADDRESS__
+    /* mlockall of a process with ASan's terabytes of shadow mappings fails for other reasons than
+     * the 64 KiB limit: what this checks is the kiosk build's behaviour. */
+    SKIP("AddressSanitizer build: its shadow mappings change what mlockall reports");
+#endif
     int code = unprivileged_child(0, 64 * 1024);
     NOTE("as nobody, RLIMIT_RTPRIO 0, RLIMIT_MEMLOCK 64 KiB: %s", code == 11 ? "refused, warned with the systemd limits to set" : "unexpected");
     CHECK_EQ_INT(code, 11);

@@ -20,10 +20,15 @@ TEST(rows_arrive_in_order_and_the_file_is_renamed_at_close)
     struct csv_sink *k;
     CHECK_EQ_INT(csv_sink_open(path, "frame, value\n", &a, 32, &k), 0);
     CHECK(access(path, F_OK) != 0); /* only the .tmp exists while rows flow */
-    alloc_count_arm();
+    /* The first row before counting: the writer thread is then running (a sanitizer runtime
+     * allocates in a new thread's start-up, which is not ours to count). */
     char row[64];
     uint32_t pushed = 0;
-    for (int i = 1; i <= 2000; i++) {
+    int n0 = snprintf(row, sizeof row, "%d, %d\n", 1, 7);
+    if (csv_sink_push(k, row, (size_t)n0) == 0) pushed++;
+    for (int w = 0; w < 2000 && csv_sink_rows(k) < 1; w++) usleep(1000);
+    alloc_count_arm();
+    for (int i = 2; i <= 2000; i++) {
         int n = snprintf(row, sizeof row, "%d, %d\n", i, i * 7);
         if (csv_sink_push(k, row, (size_t)n) == 0) pushed++;
         if (i % 16 == 0) usleep(200); /* let the writer keep up most of the time */
