@@ -221,7 +221,7 @@ static int add_new(struct faces *f, const struct avb_grey *avg, const struct avb
         struct lm_box nb = landmark_box(f, &boxes[k]);
         if (!trk_is_new(&f->trk, &nb)) { if (known) *known = 1; continue; }
         (*fitted)++;
-        if (lm_fit_fixed(f->lm, avg->px, avg->w, avg->h, avg->stride, &nb, &s) == 0) {
+        if (lm_fit_fixed(f->lm, avg, &nb, &s) == 0) {
             struct trk_sig sg;
             trk_signature(avg, s.q8, tdp, f->cam.fx_q8, &sg); /* n = 0 when none: the place rule */
             int slot = trk_add_sig(&f->trk, &nb, &s, tdp, &sg);
@@ -427,10 +427,10 @@ int faces_frame(struct faces *f, const struct avb_grey *luma, const struct avb_g
     f->frame_no++;
     for (int i = 0; i < TRK_MAX_FACES; i++) {
         if (trk_box(&f->trk, i, &b)) continue;
-        if (lm_fit_fixed(f->lm, avg->px, avg->w, avg->h, avg->stride, &b, &s) == 0) trk_observe(&f->trk, i, &s, tdp);
+        if (lm_fit_fixed(f->lm, avg, &b, &s) == 0) trk_observe(&f->trk, i, &s, tdp);
     }
-    struct faces_anchor fa = { &f->trk, f->det_roi, f->dm, &f->dp, f->lm, f->w, f->h, f->s.depth_gating };
-    faces_anchor_frame(&fa, luma->px, avg->px, td.mm, (uint32_t)(f->cam.fx_q8 >> 4));
+    struct faces_anchor fa = { &f->trk, f->det_roi, f->dm, &f->dp, f->lm, f->s.depth_gating };
+    faces_anchor_frame(&fa, luma, avg, &td, (uint32_t)(f->cam.fx_q8 >> 4));
     memset(&out->det, 0, sizeof out->det);
     out->detected = 0;
     out->proposals = -1;
@@ -485,7 +485,7 @@ int faces_still(struct faces *f, const struct avb_grey *luma, const struct avb_g
         struct lm_shape s;
         memset(o, 0, sizeof *o);
         o->box = landmark_box(f, &boxes[k]);
-        if (lm_fit_fixed(f->lm, avg->px, avg->w, avg->h, avg->stride, &o->box, &s) != 0) continue;
+        if (lm_fit_fixed(f->lm, avg, &o->box, &s) != 0) continue;
         o->id = (uint32_t)out->n + 1;
         o->state = TRK_ACTIVE;
         o->det = boxes[k];

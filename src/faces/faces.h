@@ -137,17 +137,16 @@ uint32_t faces_reid_count(const struct faces *f);
 
 /* Re-anchoring, one track per frame (faces_anchor.c): the Haar detector on a small region around
  * the track that is due (trk_reanchor_due), the landmark fit from the best detection, trk_reanchor.
- * Work: one detector sweep over about (2 box sides)^2 at 0.7..1.4x the track's scale, one fit.
- * Images: w x h, stride w. */
+ * Work: one detector sweep over about (2 box sides)^2 at 0.7..1.4x the track's scale, one fit. */
 struct faces_anchor {
     struct trk *trk;
     struct det *det;                /* a detector of its own (the main one keeps its sweep) */
     const struct det_model *dm;
     const struct det_params *dp;
     const struct lm_model *lm;
-    int w, h;                           /* image size; stride = w */
     bool depth_gating;                  /* the region's detector is depth-gated (with depth) */
 };
-int faces_anchor_frame(const struct faces_anchor *a, const uint8_t *luma, const uint8_t *avg, const uint16_t *reg_mm,
-                       uint32_t fx_q4);
+/* luma: the detector's grey, avg: the landmarks' grey (same size); depth: registered mm or absent. */
+int faces_anchor_frame(const struct faces_anchor *a, const struct avb_grey *luma, const struct avb_grey *avg,
+                       const struct avb_depth *depth, uint32_t fx_q4);
 #endif

@@ -5,8 +5,8 @@
 #define DLIB_PER_HAAR_Q16 60686 /* the dlib box is 0.926 of the Haar alt2 box (detect.h) */
 #define MIN_IOU_PCT 30          /* a detection this far off an accepted track is not its face */
 
-int faces_anchor_frame(const struct faces_anchor *a, const uint8_t *luma, const uint8_t *avg, const uint16_t *reg_mm,
-                       uint32_t fx_q4)
+int faces_anchor_frame(const struct faces_anchor *a, const struct avb_grey *luma, const struct avb_grey *avg,
+                       const struct avb_depth *depth, uint32_t fx_q4)
 {
     int slot = trk_reanchor_due(a->trk);
     if (slot < 0) return 0;
@@ -19,14 +19,15 @@ int faces_anchor_frame(const struct faces_anchor *a, const uint8_t *luma, const 
     p.min_size = haar * (recover ? 6 : 7) / 10; /* a slid box may have shrunk or grown */
     p.max_size = haar * (recover ? 17 : 14) / 10;
     int rw = roi.right - roi.left + 1, rh = roi.bottom - roi.top + 1;
-    size_t off = (size_t)roi.top * (size_t)a->w + (size_t)roi.left;
     p.fx_q4 = fx_q4;
-    const struct avb_grey rg = { luma + off, rw, rh, a->w };
-    const struct avb_depth rd = { reg_mm && a->depth_gating ? reg_mm + off : NULL, rw, rh, a->w };
+    const int with_depth = avb_depth_present(depth);
+    const struct avb_grey rg = { luma->px + (size_t)roi.top * (size_t)luma->stride + (size_t)roi.left, rw, rh, luma->stride };
+    const struct avb_depth rd = {
+        with_depth && a->depth_gating ? depth->mm + (size_t)roi.top * (size_t)depth->stride + (size_t)roi.left : NULL,
+        rw, rh, with_depth ? depth->stride : rw };
     struct det_box boxes[8];
     struct det_stats st;
-    struct avb_depth td = { reg_mm, a->w, a->h, a->w };
-    const struct avb_depth *tdp = reg_mm ? &td : NULL;
+    const struct avb_depth *tdp = with_depth ? depth : NULL;
     int win_w, win_h;
     det_model_window(a->dm, &win_w, &win_h);
     if (p.min_size < win_w) p.min_size = win_w;
@@ -57,7 +58,7 @@ int faces_anchor_frame(const struct faces_anchor *a, const uint8_t *luma, const 
     }
     if (best < 0) return trk_reanchor(a->trk, slot, NULL, NULL, tdp);
     struct lm_shape s;
-    int r = lm_fit_fixed(a->lm, avg, a->w, a->h, a->w, &bb, &s);
+    int r = lm_fit_fixed(a->lm, avg, &bb, &s);
     if (r) return r;
     return trk_reanchor(a->trk, slot, &bb, &s, tdp);
 }

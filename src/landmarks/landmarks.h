@@ -5,7 +5,7 @@
  *   size_t need; lm_model_arena_bytes("build/models/lm68.bin", &need);          (init: size the arena)
  *   struct lm_model *m; lm_model_load("build/models/lm68.bin", &arena, &m);      (init only)
  *   struct lm_box box = { .left = 274, .top = 181, .right = 325, .bottom = 233 };  (dlib rectangle)
- *   struct lm_shape s; lm_fit_fixed(m, grey, w, h, stride, &box, &s);            (loop: no allocation)
+ *   struct lm_shape s; lm_fit_fixed(m, &grey, &box, &s);   (grey: struct avb_grey; loop: no allocation)
  *   s.q8[36].x == 71040 means x = 277.5 px (71040 / 256); s.px[36].x == 278 (floor(277.5 + 0.5)).
  *
  * Box: dlib's inclusive rectangle as dlib's HOG detector returns it: corners (left, top) and
@@ -34,6 +34,7 @@
 #include <stddef.h>
 #include <stdint.h>
 #include "core/arena.h"
+#include "core/view.h"
 
 #define LM_POINTS 68          /* iBUG 300-W 68-point markup */
 
@@ -57,10 +58,8 @@ int lm_model_load(const char *path, struct avb_arena *arena, struct lm_model **o
 int lm_model_has_float(const struct lm_model *m);
 
 /* -EINVAL on bad arguments (logged). */
-int lm_fit_fixed(const struct lm_model *m, const uint8_t *img, int w, int h, int stride,
-                 const struct lm_box *box, struct lm_shape *out);
-int lm_fit_float(const struct lm_model *m, const uint8_t *img, int w, int h, int stride,
-                 const struct lm_box *box, struct lm_shape *out);
+int lm_fit_fixed(const struct lm_model *m, const struct avb_grey *img, const struct lm_box *box, struct lm_shape *out);
+int lm_fit_float(const struct lm_model *m, const struct avb_grey *img, const struct lm_box *box, struct lm_shape *out);
 
 /* Model facts (tests, logs): points, cascades, trees per cascade, depth, pool size, CRC, bytes. */
 struct lm_model_info { int points, cascades, trees, depth, pool; uint32_t crc32; size_t bytes; };

@@ -71,9 +71,10 @@ static void sum_leaves(const struct lm_model *m, int c, const uint8_t *leaf, int
     }
 }
 
-int lm_fit_fixed(const struct lm_model *m, const uint8_t *img, int w, int h, int stride,
-                 const struct lm_box *box, struct lm_shape *out)
+int lm_fit_fixed(const struct lm_model *m, const struct avb_grey *g, const struct lm_box *box, struct lm_shape *out)
 {
+    const uint8_t *img = g ? g->px : NULL;
+    const int w = g ? g->w : 0, h = g ? g->h : 0, stride = g ? g->stride : 0;
     int rc = lm_check_args(m, img, w, h, stride, box, out, "lm_fit_fixed");
     if (rc)
         return rc;

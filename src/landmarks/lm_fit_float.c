@@ -15,9 +15,10 @@
 #include <math.h>
 #include <string.h>
 
-int lm_fit_float(const struct lm_model *m, const uint8_t *img, int w, int h, int stride,
-                 const struct lm_box *box, struct lm_shape *out)
+int lm_fit_float(const struct lm_model *m, const struct avb_grey *g, const struct lm_box *box, struct lm_shape *out)
 {
+    const uint8_t *img = g ? g->px : NULL;
+    const int w = g ? g->w : 0, h = g ? g->h : 0, stride = g ? g->stride : 0;
     int rc = lm_check_args(m, img, w, h, stride, box, out, "lm_fit_float");
     if (rc)
         return rc;

@@ -9,7 +9,7 @@
  *   for (int i = 0; i < TRK_MAX_FACES; i++) {                       tracked faces: fit, then observe
  *       struct lm_box b; struct lm_shape s;
  *       if (trk_box(&trk, i, &b)) continue;
- *       if (!lm_fit_fixed(m, grey, 640, 480, 640, &b, &s)) trk_observe(&trk, i, &s, &depth);
+ *       if (!lm_fit_fixed(m, &grey, &b, &s)) trk_observe(&trk, i, &s, &depth);
  *   }
  *   k = trk_reanchor_due(&trk);                                     drift check / recovery, one track
  *   if (k >= 0) { trk_search_box(&trk, k, &roi); detect in roi, fit the best box -> s;
@@ -19,7 +19,7 @@
  *       for (k = 0; k < n; k++) {
  *           struct det_box d; det_box_to_dlib(det_model, &boxes[k], &d);
  *           struct lm_box b = { d.x, d.y, d.x + d.w - 1, d.y + d.h - 1 };
- *           if (trk_is_new(&trk, &b) && !lm_fit_fixed(m, grey, ..., &b, &s)) trk_add(&trk, &b, &s, &depth);
+ *           if (trk_is_new(&trk, &b) && !lm_fit_fixed(m, &grey, &b, &s)) trk_add(&trk, &b, &s, &depth);
  *       }
  *   }
  *   trk_end(&trk);                 drops lost and duplicate tracks; trk.face[i] is the result

@@ -79,15 +79,12 @@ int __wrap_faces_frame(struct faces *f, const struct avb_grey *luma, const struc
     account(S_FACES, t0);
     return r;
 }
-int __real_lm_fit_fixed(const struct lm_model *m, const uint8_t *img, int w, int h, int stride,
-                        const struct lm_box *box, struct lm_shape *out);
-int __wrap_lm_fit_fixed(const struct lm_model *m, const uint8_t *img, int w, int h, int stride,
-                        const struct lm_box *box, struct lm_shape *out);
-int __wrap_lm_fit_fixed(const struct lm_model *m, const uint8_t *img, int w, int h, int stride,
-                        const struct lm_box *box, struct lm_shape *out)
+int __real_lm_fit_fixed(const struct lm_model *m, const struct avb_grey *img, const struct lm_box *box, struct lm_shape *out);
+int __wrap_lm_fit_fixed(const struct lm_model *m, const struct avb_grey *img, const struct lm_box *box, struct lm_shape *out);
+int __wrap_lm_fit_fixed(const struct lm_model *m, const struct avb_grey *img, const struct lm_box *box, struct lm_shape *out)
 {
     double t0 = thread_us();
-    int r = __real_lm_fit_fixed(m, img, w, h, stride, box, out);
+    int r = __real_lm_fit_fixed(m, img, box, out);
     account(S_LM, t0);
     return r;
 }

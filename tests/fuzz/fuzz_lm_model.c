@@ -30,8 +30,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (lm_model_load(path, &a, &m) == 0) {
         struct lm_box box = { 10, 10, 80, 80 };
         struct lm_shape s;
-        lm_fit_fixed(m, img, 96, 96, 96, &box, &s);
-        if (lm_model_has_float(m)) lm_fit_float(m, img, 96, 96, 96, &box, &s);
+        lm_fit_fixed(m, &(struct avb_grey){ img, 96, 96, 96 }, &box, &s);
+        if (lm_model_has_float(m)) lm_fit_float(m, &(struct avb_grey){ img, 96, 96, 96 }, &box, &s);
     }
     free(mem);
     return 0;

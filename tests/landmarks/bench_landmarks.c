@@ -46,9 +46,9 @@ static void fit(const struct lm_model *m, const struct lmt_set *s, int i, int us
     const struct lmt_image *im = &s->img[s->c[i].img];
     struct lm_shape out;
     if (use_float)
-        lm_fit_float(m, im->pix, im->w, im->h, im->w, &s->c[i].box, &out);
+        lm_fit_float(m, &(struct avb_grey){ im->pix, im->w, im->h, im->w }, &s->c[i].box, &out);
     else
-        lm_fit_fixed(m, im->pix, im->w, im->h, im->w, &s->c[i].box, &out);
+        lm_fit_fixed(m, &(struct avb_grey){ im->pix, im->w, im->h, im->w }, &s->c[i].box, &out);
     *sink += out.px[30].x;
 }
 

@@ -87,8 +87,8 @@ TEST(one_split_chooses_leaf)
         memset(img, 100, sizeof img);
         img[28 * 100 + 14] = (uint8_t)(100 + diff);
         struct lm_shape fx, fl;
-        CHECK_EQ_INT(lm_fit_fixed(m, img, 100, 100, 100, &box, &fx), 0);
-        CHECK_EQ_INT(lm_fit_float(m, img, 100, 100, 100, &box, &fl), 0);
+        CHECK_EQ_INT(lm_fit_fixed(m, &(struct avb_grey){ img, 100, 100, 100 }, &box, &fx), 0);
+        CHECK_EQ_INT(lm_fit_float(m, &(struct avb_grey){ img, 100, 100, 100 }, &box, &fl), 0);
         double dx = diff == 11 ? 0.1 : -0.1;
         for (int j = 0; j < LM_POINTS; j++) {
             double x = 10 + 40 * ((double)s.mean[2 * j] + dx), y = 20 + 40 * (double)s.mean[2 * j + 1];
@@ -104,7 +104,7 @@ TEST(one_split_chooses_leaf)
     struct lm_box off = { -16, 20, 24, 60 };          /* point 1 -> x = -10, point 0 -> x = -12 */
     memset(img, 100, sizeof img);
     struct lm_shape fx;
-    CHECK_EQ_INT(lm_fit_fixed(m, img, 100, 100, 100, &off, &fx), 0);
+    CHECK_EQ_INT(lm_fit_fixed(m, &(struct avb_grey){ img, 100, 100, 100 }, &off, &fx), 0);
     CHECK_NEAR(fx.q8[0].x, (-16 + 40 * (0.1 - 0.1)) * 256, 1.0);   /* 0 - 0 > 10 false: right leaf */
 }
 
@@ -151,8 +151,8 @@ TEST(similarity_moves_pool_points)
             img[py * 300 + px] = 255;
         }
         struct lm_shape fx, fl;
-        CHECK_EQ_INT(lm_fit_fixed(m, img, 300, 300, 300, &box, &fx), 0);
-        CHECK_EQ_INT(lm_fit_float(m, img, 300, 300, 300, &box, &fl), 0);
+        CHECK_EQ_INT(lm_fit_fixed(m, &(struct avb_grey){ img, 300, 300, 300 }, &box, &fx), 0);
+        CHECK_EQ_INT(lm_fit_float(m, &(struct avb_grey){ img, 300, 300, 300 }, &box, &fl), 0);
         double y0 = 50 + 100 * (p0y + (bright ? 0.05 : 0.0));
         CHECK_NEAR(fx.q8[0].y / 256.0, y0, 0.01);
         CHECK_NEAR(fl.q8[0].y / 256.0, y0, 0.01);
@@ -198,8 +198,8 @@ TEST(fixed_matches_float_on_random_model)
         box.right = box.left + sz;
         box.bottom = box.top + sz;
         struct lm_shape fx, fl;
-        CHECK_EQ_INT(lm_fit_fixed(m, img, 320, 240, 320, &box, &fx), 0);
-        CHECK_EQ_INT(lm_fit_float(m, img, 320, 240, 320, &box, &fl), 0);
+        CHECK_EQ_INT(lm_fit_fixed(m, &(struct avb_grey){ img, 320, 240, 320 }, &box, &fx), 0);
+        CHECK_EQ_INT(lm_fit_float(m, &(struct avb_grey){ img, 320, 240, 320 }, &box, &fl), 0);
         for (int j = 0; j < LM_POINTS; j++) {
             double d = hypot(fx.q8[j].x - fl.q8[j].x, fx.q8[j].y - fl.q8[j].y) / 256.0;
             maxd = d > maxd ? d : maxd;
@@ -221,7 +221,7 @@ static void *mt_run(void *arg)
     for (int r = 0; r < 20; r++)
         for (int f = 0; f < 16; f++) {
             struct lm_box box = { 10 + 7 * f, 5 + 3 * f, 10 + 7 * f + 60 + 4 * f, 5 + 3 * f + 60 + 4 * f };
-            lm_fit_fixed(j->m, j->img, 320, 240, 320, &box, &j->out[f]);
+            lm_fit_fixed(j->m, &(struct avb_grey){ j->img, 320, 240, 320 }, &box, &j->out[f]);
         }
     return NULL;
 }
@@ -373,11 +373,11 @@ TEST(fit_rejects_bad_arguments)
     static uint8_t img[64 * 64];
     struct lm_shape out;
     struct lm_box box = { 10, 10, 40, 40 }, inv = { 40, 10, 10, 40 };
-    CHECK_EQ_INT(lm_fit_fixed(m, img, 64, 64, 64, &box, &out), 0);
-    CHECK_EQ_INT(lm_fit_fixed(m, img, 64, 64, 63, &box, &out), -EINVAL);   /* stride < w */
-    CHECK_EQ_INT(lm_fit_fixed(m, img, 64, 64, 64, &inv, &out), -EINVAL);   /* right < left */
-    CHECK_EQ_INT(lm_fit_fixed(m, NULL, 64, 64, 64, &box, &out), -EINVAL);
-    CHECK_EQ_INT(lm_fit_float(m, img, 64, 64, 64, &box, &out), -ENOTSUP); /* compact blob */
+    CHECK_EQ_INT(lm_fit_fixed(m, &(struct avb_grey){ img, 64, 64, 64 }, &box, &out), 0);
+    CHECK_EQ_INT(lm_fit_fixed(m, &(struct avb_grey){ img, 64, 64, 63 }, &box, &out), -EINVAL);   /* stride < w */
+    CHECK_EQ_INT(lm_fit_fixed(m, &(struct avb_grey){ img, 64, 64, 64 }, &inv, &out), -EINVAL);   /* right < left */
+    CHECK_EQ_INT(lm_fit_fixed(m, &(struct avb_grey){ NULL, 64, 64, 64 }, &box, &out), -EINVAL);
+    CHECK_EQ_INT(lm_fit_float(m, &(struct avb_grey){ img, 64, 64, 64 }, &box, &out), -ENOTSUP); /* compact blob */
 }
 
 TEST(real_blob_loads_fast)
@@ -421,13 +421,13 @@ TEST(real_blob_loads_fast)
         memset(img, 128, sizeof img);
         struct lm_box box = { 100, 60, 199, 159 };
         struct lm_shape out;
-        CHECK_EQ_INT(lm_fit_fixed(m, img, 320, 240, 320, &box, &out), 0);
+        CHECK_EQ_INT(lm_fit_fixed(m, &(struct avb_grey){ img, 320, 240, 320 }, &box, &out), 0);
         for (int j = 0; j < LM_POINTS; j++) {
             double u = (out.q8[j].x / 256.0 - 100) / 99, v = (out.q8[j].y / 256.0 - 60) / 99;
             CHECK_NEAR(u, m->mean_q24[2 * j] / 16777216.0, 0.25);
             CHECK_NEAR(v, m->mean_q24[2 * j + 1] / 16777216.0, 0.25);
         }
-        CHECK_EQ_INT(lm_fit_float(m, img, 320, 240, 320, &box, &out), -ENOTSUP);
+        CHECK_EQ_INT(lm_fit_float(m, &(struct avb_grey){ img, 320, 240, 320 }, &box, &out), -ENOTSUP);
     }
     free(mem);
 }

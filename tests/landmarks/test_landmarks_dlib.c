@@ -53,8 +53,8 @@ static void need_set(void)
         }
         for (int i = 0; set_rc == 0 && i < set.n; i++) {
             const struct lmt_image *im = &set.img[set.c[i].img];
-            if (lm_fit_fixed(fix_model, im->pix, im->w, im->h, im->w, &set.c[i].box, &fixed_out[i]) ||
-                lm_fit_float(ref_model, im->pix, im->w, im->h, im->w, &set.c[i].box, &float_out[i]))
+            if (lm_fit_fixed(fix_model, &(struct avb_grey){ im->pix, im->w, im->h, im->w }, &set.c[i].box, &fixed_out[i]) ||
+                lm_fit_float(ref_model, &(struct avb_grey){ im->pix, im->w, im->h, im->w }, &set.c[i].box, &float_out[i]))
                 set_rc = -EIO;
         }
     }

@@ -102,7 +102,7 @@ TEST(real_clip_one_stable_id)
             struct lm_box b;
             struct lm_shape s;
             if (trk_box(&t, i, &b)) continue;
-            if (!lm_fit_fixed(lm, g, W, H, W, &b, &s)) trk_observe(&t, i, &s, NULL);
+            if (!lm_fit_fixed(lm, &(struct avb_grey){ g, W, H, W }, &b, &s)) trk_observe(&t, i, &s, NULL);
         }
         /* detector: every frame while nothing is tracked, else every 10th (confirmation figures) */
         if (trk_count(&t) == 0 || fr % 10 == 0) {
@@ -119,7 +119,7 @@ TEST(real_clip_one_stable_id)
                         if (iou > 0) { iou_sum += iou; checks++; if (iou < iou_min) iou_min = iou; }
                     }
                 struct lm_shape s;
-                if (trk_is_new(&t, &b) && !lm_fit_fixed(lm, g, W, H, W, &b, &s)) trk_add(&t, &b, &s, NULL);
+                if (trk_is_new(&t, &b) && !lm_fit_fixed(lm, &(struct avb_grey){ g, W, H, W }, &b, &s)) trk_add(&t, &b, &s, NULL);
             }
         }
         trk_end(&t);

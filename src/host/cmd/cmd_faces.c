@@ -238,7 +238,7 @@ int cmd_faces(int argc, char **argv)
             const struct faces_face *fc = &res->faces.face[i];
             const struct pose_result *pr = &fc->pose;
             struct lm_shape fl;
-            int have_float = lm_ref && lm_fit_float(lm_ref, avg, w, h, w, &fc->box, &fl) == 0;
+            int have_float = lm_ref && lm_fit_float(lm_ref, &(struct avb_grey){ avg, w, h, w }, &fc->box, &fl) == 0;
             printf("{\"image\":");
             print_json_string(argv[a]);
             printf(",\"face\":%d,\"box\":[%d,%d,%d,%d],\"box_dlib\":[%d,%d,%d,%d],\"neighbors\":%d,"

@@ -164,7 +164,8 @@ int fit_landmarks(const struct lm_model *lm, const struct det_model *dm, const c
             avg[(size_t)r * img.cols + c] = (uint8_t)((px[0] + px[1] + px[2]) / 3);   // dlib's grey
         }
     struct lm_shape shape;
-    if (lm_fit_fixed(lm, avg.data(), img.cols, img.rows, img.cols, &box, &shape)) return -1;
+    const struct avb_grey g = { avg.data(), img.cols, img.rows, img.cols };
+    if (lm_fit_fixed(lm, &g, &box, &shape)) return -1;
     for (int k = 0; k < 68; k++) { x[k] = shape.q8[k].x / 256.0; y[k] = shape.q8[k].y / 256.0; }
     return 0;
 }
