@@ -63,6 +63,7 @@ struct au {
     uint32_t learn_gate_frames;   /* expressive samples are down-weighted after this many frames */
     q16_t span_floor_q16, dead_q16, fmin_q16, conf_min_q16;
     q16_t range_step_q16;
+    q16_t hold_yaw_q16, hold_pitch_q16; /* rad */
     q16_t yaw_max_q16, pitch_max_q16, noise_px_q16, attack_q16, noise_dz_q16, expr_w_q16, turn_sig_q16;
     q16_t g_q16[AU_N_MEAS];       /* sqrt(1/|A| + 1/|B|): noise gain of a row's two group means */
     uint64_t retain_ns;
@@ -128,6 +129,8 @@ int au_open(const struct au_settings *s, const struct pose_camera *cam, struct a
     AU_CHECK(s->landmark_noise_px > 0, "landmark_noise_px");
     AU_CHECK(s->expressive_weight >= 0 && s->expressive_weight <= 1, "expressive_weight");
     AU_CHECK(s->range_step > 0 && s->range_step <= 1, "range_step");
+    AU_CHECK(s->hold_yaw_deg > 0, "hold_yaw_deg");
+    AU_CHECK(s->hold_pitch_deg > 0, "hold_pitch_deg");
 #undef AU_CHECK
     for (int m = 0; m < AU_N_MEAS; m++) {
         const struct au_measure_info *mi = &au_measures[m];
@@ -161,6 +164,8 @@ int au_open(const struct au_settings *s, const struct pose_camera *cam, struct a
     au->expr_w_q16 = q16_from_double(s->expressive_weight);
     au->turn_sig_q16 = q16_from_double(s->turn_sigma);
     au->range_step_q16 = q16_from_double(s->range_step);
+    au->hold_yaw_q16 = q16_from_double(s->hold_yaw_deg * M_PI / 180.0);
+    au->hold_pitch_q16 = q16_from_double(s->hold_pitch_deg * M_PI / 180.0);
     for (int m = 0; m < AU_N_MEAS; m++) {
         int na = 0, nb = 0;
         for (int k = 0; k < 3; k++) { na += au_measures[m].a[k] >= 0; nb += au_measures[m].b[k] >= 0; }
@@ -522,6 +527,7 @@ struct face_meas {
     q16_t v[AU_N_MEAS];
     q16_t w[AU_N_MEAS];    /* sample weights, q16 0..1 */
     int32_t sig_q24[AU_N_MEAS]; /* uncertainty, measurement units, Q24 (a 0.005 IOD sigma is 328 in Q16: 0.15 % steps) */
+    q16_t follow_q16[AU_N_MEAS]; /* share of the filter's step a learnt row takes: 1 frontal, 0 turned (held) */
 };
 
 /* The head frame for the measurements, with depth: the rigid fit of the lifted points that no
@@ -551,6 +557,14 @@ static void head_frame(const struct pose_result *ps, struct pose_result *hf)
     if (n < 6) return;
     if (pose_kabsch((const mm_q4 (*)[3])model, (const mm_q4 (*)[3])meas, w, AU_N_RIGID, hf->r_q30, hf->t_mm_q4, NULL) != 0) *hf = *ps;
     else pose_euler(hf->r_q30, &hf->yaw_q16, &hf->pitch_q16, &hf->roll_q16); /* weights, sigma, head angles */
+}
+
+/* 1 up to |a| = a0, 0 from 2 a0, smoothstep between (q16) */
+static q16_t hold_ramp_q16(q16_t a, q16_t a0)
+{
+    if (a < 0) a = -a;
+    q16_t t = q16_clamp(q16_div(a - a0, a0), 0, Q16_ONE);
+    return Q16_ONE - q16_mul(q16_mul(t, t), 3 * Q16_ONE - 2 * t);
 }
 
 static void measure_face(const struct au *au, const struct au_face_in *f, struct face_meas *fm, struct au_face_out *o)
@@ -584,6 +598,7 @@ static void measure_face(const struct au *au, const struct au_face_in *f, struct
     q16_t sy = q16_sin(ps->yaw_q16);
     q16_t side_l = Q16_ONE - (sy < 0 ? -sy : 0), side_r = Q16_ONE - (sy > 0 ? sy : 0);
     o->sample_w_q15 = q15_of_q16(wb);
+    q16_t hold = q16_mul(hold_ramp_q16(ps->pitch_q16, au->hold_pitch_q16), hold_ramp_q16(ps->yaw_q16, au->hold_yaw_q16));
     fm->valid = iod2 > 2 * 4096 * 20 && z > 0; /* an IOD under 20 mm is no face */
     /* landmark noise in IOD units at this distance: sigma_px x (z / fx) / IOD */
     q16_t mmpp = avb_sat_i32(avb_div_round(z * 16 * 65536, au->cam.fx_q8));
@@ -621,6 +636,7 @@ static void measure_face(const struct au *au, const struct au_face_in *f, struct
         fm->v[m] = v;
         fm->w[m] = w;
         fm->sig_q24[m] = sig;
+        fm->follow_q16[m] = au_measure_pose_held(m) ? hold : Q16_ONE;
         o->meas_q16[m] = v;
         o->sigma_q16[m] = w > 0 ? avb_sat_i32(avb_rshift_round(sig, 8)) : Q16_MAX;
     }
@@ -752,7 +768,9 @@ int au_frame(struct au *au, const struct au_face_in *faces, int n, uint64_t t_ns
                 q16_t sigw = span > 0 ? avb_sat_i32(avb_div_round((int64_t)fm[k].sig_q24[m] * 256, span)) : Q16_MAX;
                 if (!p->filt_init) { p->filt_q16[m] = m < AU_N_LEARN ? 0 : x; p->sigw_q16[m] = sigw; }
                 else if (fm[k].w[m] >= au->conf_min_q16) {
-                    p->filt_q16[m] = filter_step(au, p->filt_q16[m], x, sigw, dt);
+                    /* a turned head: the rows the landmark model misplaces hold their weight (section 4) */
+                    q16_t yn = filter_step(au, p->filt_q16[m], x, sigw, dt);
+                    p->filt_q16[m] = p->filt_q16[m] + q16_mul(fm[k].follow_q16[m], yn - p->filt_q16[m]);
                     /* the dead zone's sigma rises at once and falls by 8 % of the gap a frame: the
                      * filter state taken in while the head was turned (noisy, biased samples) does
                      * not show as the head comes back and the zone would shrink */

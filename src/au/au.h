@@ -74,6 +74,14 @@ enum au_measure {
     AU_N_MEAS
 };
 
+/* The rows the 2D landmark model misplaces on a turned neutral face (the nose wing, the mouth
+ * corner against the nose midline: up to 2 mm at 10..15 degrees of yaw on the default scene):
+ * their weight is held while the head is turned beyond hold_yaw_deg / hold_pitch_deg. */
+static inline int au_measure_pose_held(int m)
+{
+    return m == AU_M_NOSE_L || m == AU_M_NOSE_R || m == AU_M_WIDTH_L || m == AU_M_WIDTH_R;
+}
+
 enum au_arkit {
 #define ARKIT(name, c0, g0, c1, g1, c2, g2) AU_ARKIT_##name,
 #include "../../config/arkit.def"   /* relative to this header */
@@ -120,6 +128,8 @@ struct au_settings {
     double noise_dead_zone;   /* the dead zone grows by this x the weight's sigma */
     double turn_sigma;        /* uncertainty added per unit of sin^2 yaw + sin^2 pitch (IOD): pose and landmark errors of a turned head */
     double expressive_weight; /* learning weight of samples read as expressive (|w2| 0.2..0.4 smoothstep) */
+    double hold_yaw_deg;      /* the weights follow fully up to this yaw, are held from twice it (smoothstep between) */
+    double hold_pitch_deg;    /* the same for pitch */
     double range_step;        /* share of each refresh's k-means move the centroids take (after learn_gate_s; 1 before) */
 };
 extern const struct avb_cfg_key au_cfg_keys[];

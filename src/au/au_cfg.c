@@ -26,6 +26,8 @@ const struct avb_cfg_key au_cfg_keys[] = {
     AVB_CFG_DOUBLE(AS, noise_dead_zone, 0, 5, "0.5", "the dead zone grows by this many sigmas of the weight (noisy far or turned faces read 0 at rest)"),
     AVB_CFG_DOUBLE(AS, turn_sigma, 0, 1, "0.1", "uncertainty (IOD units) added in quadrature per unit of sin^2 yaw + sin^2 pitch: a turned head's pose and landmarks err (the pose under-reads a turn, the landmark model leans to the frontal shape), so its weights are held unless the change is large"),
     AVB_CFG_DOUBLE(AS, expressive_weight, 0, 1, "0.25", "histogram weight of a sample taken while its two-sided weight reads an expression (smoothstep over |w2| 0.2..0.4): it still shapes min and max, but a held expression does not become the rest"),
+    AVB_CFG_DOUBLE(AS, hold_yaw_deg, 1, 90, "90", "the nose-wing and mouth-corner-width weights (AU9, AU14, AU20) follow the face fully up to this yaw and are held from twice it (smoothstep between); 90 = never held. 5 takes the default scene's head-turn leak from 0.51 to 0.24 but the synthetic faces' AU9 r from 0.45 to 0.19 (docs/au.md 9)"),
+    AVB_CFG_DOUBLE(AS, hold_pitch_deg, 1, 90, "90", "the same hold for pitch: full up to this, held from twice it; 90 = never held"),
     AVB_CFG_DOUBLE(AS, range_step, 0.01, 1, "0.25", "once a person is known (learn_gate_s), each k-means refresh moves the centroids by this share of its step (below 1 the ranges hop less between near-equal modes of an expressive person, but a rest captured by an expression recovers more slowly: docs/au.md 9)"),
     { 0 },
 };

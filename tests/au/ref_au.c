@@ -210,8 +210,15 @@ static void ref_head_frame(const struct pose_result *ps, double R[3][3], double 
 }
 
 /* measurements and sample weights of one face; 0 if not a face */
+/* 1 up to |a| = a0, 0 from 2 a0, smoothstep between */
+static double hold_ramp(double a, double a0)
+{
+    double t = fmin(1, fmax(0, (fabs(a) - a0) / a0));
+    return 1 - t * t * (3 - 2 * t);
+}
+
 static int measure(const struct ref_au *r, uint32_t *pseed, const struct au_face_in *f, double v[AU_N_MEAS], double w[AU_N_MEAS],
-                   double sig[AU_N_MEAS], double h[POSE_POINTS][3])
+                   double sig[AU_N_MEAS], double h[POSE_POINTS][3], double follow[AU_N_MEAS])
 {
     const struct pose_result *ps = f->pose;
     const struct lm_px_q8 *pts = f->pts_raw ? f->pts_raw : f->pts;
@@ -247,6 +254,7 @@ static int measure(const struct ref_au *r, uint32_t *pseed, const struct au_face
     int valid = iod > 20 && z > 0;
     double base = valid ? r->s.landmark_noise_px * (z / r->fx) / iod : 0;
     double turn = r->s.turn_sigma * (sin(yaw) * sin(yaw) + sin(pitch) * sin(pitch));
+    double hold = hold_ramp(yaw, r->s.hold_yaw_deg * M_PI / 180) * hold_ramp(pitch, r->s.hold_pitch_deg * M_PI / 180);
     for (int m = 0; m < AU_N_MEAS; m++) {
         const struct au_measure_info *mi = &au_measures[m];
         double val = 0, ww = wd * wf, sg = 0;
@@ -272,6 +280,7 @@ static int measure(const struct ref_au *r, uint32_t *pseed, const struct au_face
         if (r->perturb > 0 && m < NL) { *pseed = *pseed * 1664525u + 1013904223u; v[m] += r->perturb * ((*pseed >> 8) / 16777216.0 - 0.5); }
         w[m] = valid ? ww : 0;
         sig[m] = sg * (1 + r->perturb_sig);
+        follow[m] = au_measure_pose_held(m) ? hold : 1;
     }
     return valid;
 }
@@ -290,6 +299,7 @@ void ref_au_frame(struct ref_au *r, const struct au_face_in *faces, int n, uint6
     struct ref_person *per[AU_MAX_FACES] = { 0 };
     double v[AU_MAX_FACES][AU_N_MEAS], w[AU_MAX_FACES][AU_N_MEAS], sig[AU_MAX_FACES][AU_N_MEAS];
     int valid[AU_MAX_FACES] = { 0 };
+    double follow[AU_MAX_FACES][AU_N_MEAS];
     memset(out, 0, sizeof *out);
     for (int i = 0; i < r->n; i++) {
         r->p[i].observed = 0;
@@ -315,7 +325,7 @@ void ref_au_frame(struct ref_au *r, const struct au_face_in *faces, int n, uint6
         if (!p) continue;
         p->last_ns = t;
         if (!meas) continue;
-        valid[k] = measure(r, &r->pseed, f, v[k], w[k], sig[k], out->head[k]);
+        valid[k] = measure(r, &r->pseed, f, v[k], w[k], sig[k], out->head[k], follow[k]);
         if (!valid[k]) continue;
         p->observed = 1;
         p->frames++;
@@ -376,7 +386,8 @@ void ref_au_frame(struct ref_au *r, const struct au_face_in *faces, int n, uint6
                     else if (x - y < -band) y = x + band;
                     double fb = sigw > 0.1 ? r->s.filter_min_hz * 0.1 / sigw : r->s.filter_min_hz;
                     double rr = 2 * M_PI * fb * dt;
-                    p->filt[m] = y + rr / (1 + rr) * (x - y);
+                    y += rr / (1 + rr) * (x - y);
+                    p->filt[m] += follow[k][m] * (y - p->filt[m]);
                     p->sigw[m] = sigw >= p->sigw[m] ? sigw : p->sigw[m] + 0.08 * (sigw - p->sigw[m]);
                 }
                 out->meas[k][m] = v[k][m];

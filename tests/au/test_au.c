@@ -285,6 +285,49 @@ TEST(neutral_stability)
     CHECK(worst_canon <= 0.35);     /* docs/au.md 9: raised from 0.3 */
 }
 
+/* hold_yaw_deg: the rows the landmark model misplaces on a turned face (nose wing, mouth-corner
+ * width) keep their weight while the head is turned. An AU20_L set frontally is released once the
+ * head is at 30 degrees of yaw: with the hold its filtered weight stays (the output moves only by
+ * the dead zone's sigma, 0.09 measured), without it (the default) it follows the face back to 0;
+ * the double reference mirrors the hold. */
+static double hold_run(double hold_yaw_deg, double *ref_w)
+{
+    struct au_settings set = S;
+    set.hold_yaw_deg = hold_yaw_deg;
+    struct au *au = open_au(&set);
+    static struct ref_au ref;
+    static struct ref_out rout;
+    ref_au_open(&ref, &set, NULL);
+    struct as_person p;
+    as_person_make(&p, 1200u, 1.0);
+    uint32_t s = 7;
+    double a[AU_N_CH], before = 0;
+    for (int f = 0; f < 300; f++) {
+        memset(a, 0, sizeof a);
+        double g = f < 240 ? 0 : f < 255 ? (f - 239) / 15.0 : 1;   /* turn over 15 frames, then hold */
+        a[AU_CH_AU20_L] = f >= 150 && f < 270 ? 0.8 : 0;   /* released once turned */
+        struct as_view v = { 30 * g * M_PI / 180, 0, 0, { 0, 0, 800 }, 0.3, 0, 0 };
+        struct au_face_in in = { 1, 1, g_pts[0], &g_pose[0], 0, NULL };
+        in.pose_ok = as_frame(&p, a, &v, &s, g_pts[0], &g_pose[0]) == 0;
+        CHECK_EQ_INT(au_frame(au, &in, 1, (uint64_t)(f + 1) * FRAME_NS, &g_out), 0);
+        ref_au_frame(&ref, &in, 1, (uint64_t)(f + 1) * FRAME_NS, &rout);
+        if (f == 269) before = g_out.face[0].w_q15[AU_CH_AU20_L] / 32768.0;   /* turned, before the release */
+    }
+    *ref_w = fmax(0, rout.two[0][AU_M_WIDTH_L]);
+    double after = g_out.face[0].w_q15[AU_CH_AU20_L] / 32768.0;
+    NOTE("hold_yaw_deg %.0f: AU20_L at 30 deg yaw %.3f, %.3f after its release (double %.3f)", hold_yaw_deg, before, after, *ref_w);
+    CHECK(before >= 0.3);
+    CHECK(fabs(after - *ref_w) <= 0.02);
+    return after - before;
+}
+
+TEST(pose_hold)
+{
+    double rw;
+    CHECK(fabs(hold_run(5, &rw)) <= 0.15);   /* held */
+    CHECK(hold_run(90, &rw) <= -0.3);        /* followed the release */
+}
+
 TEST(head_turn_decoupling)
 {
     static const double poses[4][2] = { { 30, 0 }, { -30, 0 }, { 0, 20 }, { 0, -20 } };
@@ -763,6 +806,7 @@ int main(void)
     RUN_AU(onset_latency);
     RUN_AU(neutral_stability);
     RUN_AU(head_turn_decoupling);
+    RUN_AU(pose_hold);
     RUN_AU(blink_isolation);
     RUN_AU(wink_leak);
     RUN_AU(jitter_held_expression);
