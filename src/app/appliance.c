@@ -294,13 +294,13 @@ int avb_au_csv_open(const char *path, struct avb_arena *a, struct avb_au_csv **o
 
 void avb_au_csv_result(struct avb_au_csv *c, const struct rn_result *res)
 {
-    if (!c->t0_ns) c->t0_ns = res->t_ns;
+    if (!c->t0_ns) c->t0_ns = res->t_media_ns;
     for (int i = 0; i < res->au.n && i < res->faces.n; i++) {
         const struct faces_face *f = &res->faces.face[i];
         const struct au_face_out *a = &res->au.face[i];
         /* OpenFace's confidence is the tracker's; ours: the frame's sample weight (distance and
          * frontality) when the face was measured, 0 when its weights are held */
-        struct au_csv_in in = { (uint32_t)res->frame, f->id, res->t_ns - c->t0_ns, a->valid ? a->sample_w_q15 : 0,
+        struct au_csv_in in = { (uint32_t)res->frame, f->id, res->t_media_ns - c->t0_ns, a->valid ? a->sample_w_q15 : 0,
                                 a->valid && f->pose_ok, &f->pose, f->pts, a };
         int n = au_csv_row(&in, c->row, AU_CSV_ROW_MAX);
         if (n > 0) csv_sink_push(c->sink, c->row, (size_t)n);

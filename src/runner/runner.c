@@ -30,6 +30,10 @@ struct rn {
     struct blend_sched *sched;
     int blend_on;
     uint64_t t_first_ns;
+    /* the stages' clock on Kinect frames: the sensor's frame sequence at its frame rate */
+    int have_media;
+    uint32_t media_seq;       /* frame_seq of the last video frame */
+    uint64_t media_ns, media_wall_ns;
     uint64_t seq;
     uint64_t next_frame;      /* 0: seq */
     struct rn_result res[3];
@@ -186,8 +190,9 @@ static int mark_damaged_points(const uint64_t *bad, int h, struct faces_out *fo)
     return n;
 }
 
+/* wall_ns: when the frame reached the runner; t_ns: the stages' time of the frame (media_time). */
 static int run_stages(struct rn *r, const struct avb_grey *luma, const struct avb_grey *avg,
-                      const uint64_t *bad_rows, const struct avb_depth *depth, uint64_t t_ns,
+                      const uint64_t *bad_rows, const struct avb_depth *depth, uint64_t wall_ns, uint64_t t_ns,
                       const struct rn_result **out)
 {
     struct rn_result *res = avb_tbuf_write_buf(&r->tb);
@@ -195,7 +200,8 @@ static int run_stages(struct rn *r, const struct avb_grey *luma, const struct av
     res->seq = ++r->seq;
     res->frame = r->next_frame ? r->next_frame : res->seq;
     r->next_frame = 0;
-    res->t_ns = t_ns;
+    res->t_ns = wall_ns;
+    res->t_media_ns = t_ns;
     res->depth_used = avb_depth_present(depth);
     res->meshes = 0;
     res->faces_ns = res->blend_ns = 0;
@@ -217,6 +223,24 @@ static int run_stages(struct rn *r, const struct avb_grey *luma, const struct av
     return 0;
 }
 
+/* The time the stages see for a Kinect video frame: the sensor's frame sequence at the mode's rate,
+ * so a frame the loop skipped still counts, and the filters (landmark smoothing, AU onsets, track
+ * timeouts) behave the same whether the replay runs at the sensor's pace, slower, or as fast as the
+ * loop takes it (SPEED=0). A sequence that restarts (a reconnect) continues from the last time plus
+ * the wall-clock gap. Starts at the first frame's wall time. */
+static uint64_t media_time(struct rn *r, const struct kin_frame *f, uint64_t wall_ns)
+{
+    const uint64_t period_ns = 1000000000ull / (f->mode->fps ? f->mode->fps : 30);
+    uint32_t seq = f->info->frame_seq;
+    if (!r->have_media) r->media_ns = wall_ns;
+    else if (seq > r->media_seq) r->media_ns += (uint64_t)(seq - r->media_seq) * period_ns;
+    else r->media_ns += wall_ns > r->media_wall_ns ? wall_ns - r->media_wall_ns : period_ns;
+    r->have_media = 1;
+    r->media_seq = seq;
+    r->media_wall_ns = wall_ns;
+    return r->media_ns;
+}
+
 int rn_video_frame(struct rn *r, const struct kin_frame *f, uint64_t t_ns, const struct rn_result **out)
 {
     if (!r->have_pre) return -EINVAL;
@@ -228,7 +252,7 @@ int rn_video_frame(struct rn *r, const struct kin_frame *f, uint64_t t_ns, const
     int fresh = r->pre.depth.reg_mm && r->depth_t_ns && t_ns - r->depth_t_ns < RN_DEPTH_MAX_AGE_NS;
     struct avb_depth depth = { fresh ? r->pre.depth.reg_mm : NULL, PRE_W, PRE_H, PRE_W };
     r->next_frame = f->info->frame_seq;
-    return run_stages(r, &luma, &avg, bad, &depth, t_ns, out);
+    return run_stages(r, &luma, &avg, bad, &depth, t_ns, media_time(r, f, t_ns), out);
 }
 
 int rn_image_frame(struct rn *r, const struct avb_rgb *rgb, const struct avb_depth *depth, uint64_t t_ns,
@@ -248,7 +272,7 @@ int rn_image_frame(struct rn *r, const struct avb_rgb *rgb, const struct avb_dep
     if (r->faces) faces_set_detect_budget(r->faces, (flags & RN_FULL_SEARCH) ? 0 : (uint32_t)r->c.faces->detect_budget);
     struct avb_grey luma = { r->luma, rgb->w, rgb->h, rgb->w };
     struct avb_grey avg = { r->avg, rgb->w, rgb->h, rgb->w };
-    return run_stages(r, &luma, &avg, NULL, depth, t_ns, out);
+    return run_stages(r, &luma, &avg, NULL, depth, t_ns, t_ns, out);
 }
 
 void rn_set_frame_number(struct rn *r, uint64_t frame) { r->next_frame = frame; }

@@ -63,6 +63,9 @@ struct rn_result {
     uint64_t frame;           /* the source's frame number, 1-based (the Kinect stream's frame count,
                                * or the image's index): what CSV rows are numbered by, gaps included */
     uint64_t t_ns;            /* when the frame reached the runner (core/clock.h) */
+    uint64_t t_media_ns;      /* the stages' time of the frame: a Kinect frame's sensor sequence at the
+                               * mode's rate from the first frame (the same at any replay speed, a frame
+                               * the loop skipped counted); other input: t_ns as given */
     int depth_used;           /* the faces saw registered depth */
     struct faces_out faces;   /* ids, boxes, 68 points, pose, per-point visibility (pose.flags) */
     int au_on;                /* au holds this frame's weights */

@@ -15,7 +15,9 @@ T=$(mktemp -d "${TMPDIR:-/tmp}/avb-au-scene.XXXXXX")
 trap 'rm -rf "$T"' EXIT
 check() { if eval "$2"; then echo "ok - $1"; else echo "not ok - $1"; fi; }
 
-"$B/avatarbox" run --capture "$CAP" --au-csv "$T/est.csv" > "$T/run.log" 2>&1
+# At the loop's pace (SPEED=0: every frame processed, none skipped on a loaded machine); the stages
+# run on the sensor's frame clock, so the rows are the same as at the recorded pace.
+AVATARBOX_REPLAY_SPEED=0 "$B/avatarbox" run --capture "$CAP" --au-csv "$T/est.csv" > "$T/run.log" 2>&1
 rc=$?
 check "avatarbox run --au-csv on the default capture exits 0" "[ $rc -eq 0 ]"
 [ $rc -eq 0 ] || tail -5 "$T/run.log" | sed 's/^/# /'
