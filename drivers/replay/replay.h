@@ -4,8 +4,9 @@
  * The shim is a libusb-1.0 (1.0.26 ABI) that answers from a usbmon capture instead of a bus:
  *   LD_PRELOAD=build/libusb-replay.so AVATARBOX_REPLAY=capture.pcap program
  * Three parts share one state `rp` (one mutex, rp.lock, guards all of it):
- *   replay_index.c  reads the capture once at libusb_init (two passes: count, then fill arrays carved
- *                   from one arena) into devices, control exchanges, GM commands and iso packets;
+ *   replay_index.c  reads the capture once at libusb_init (one pass over the record headers, the
+ *                   arrays grown as it goes and trimmed to size at the end) into devices, control
+ *                   exchanges, GM commands and iso packets;
  *   replay_answer.c answers control/bulk requests like the device (GM tag rewrite, 0x16 matching,
  *                   stream start registers, motor defaults, descriptors);
  *   replay_xfer.c   async transfers, the event loop, pacing and the stats file;
@@ -68,6 +69,7 @@ struct rp_stream {
     uint8_t ep;
     struct rp_pkt *pkt;
     uint32_t n, pos;
+    uint32_t ix_cap;           /* indexing: pkt entries allocated */
     int active, ended;
     int64_t cap_base_us;       /* capture time mapped to wall_base_ns */
     uint64_t wall_base_ns, last_due_ns;
@@ -119,6 +121,7 @@ struct libusb_device {
     /* capture index */
     struct rp_ctl *ctl; uint32_t n_ctl;
     struct rp_gm *gm; uint32_t n_gm;
+    uint32_t ix_ctl_cap, ix_gm_cap; /* indexing: entries allocated */
     struct rp_stream streams[RP_MAX_STREAMS]; int n_streams;
     int gone_recorded;
     /* live state */

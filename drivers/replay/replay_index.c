@@ -15,19 +15,56 @@
 struct pending { uint64_t urb_id; int dev, ctl, gm, used; };
 static struct pending pend[PENDING_MAX];
 
-/* Control and bulk data are copied out of the mapping into the index (a few kB: descriptors, camera
+/* Control and bulk data are copied out of the capture into the index (a few kB: descriptors, camera
  * commands and replies), so only iso payloads are read from the file while replaying (through
- * the stream's read window). Pass 1 sums the bytes, pass 2 copies. */
-static size_t keep_bytes;
-static uint8_t *keep_pool, *keep_end;
+ * the stream's read window). They go to chunks that never move (the exchanges point into them),
+ * freed with the index. */
+#define KEEP_CHUNK_BYTES (16u << 10)
+struct keep_chunk { struct keep_chunk *next; size_t used, cap; uint8_t data[]; };
+static struct keep_chunk *keep_head;
+static int ix_nomem; /* an allocation of the index failed: the load fails once the pass ends */
 
 static const uint8_t *keep(const uint8_t *data, uint32_t n)
 {
-    if (!data || !n || !keep_pool || (size_t)(keep_end - keep_pool) < n) return NULL;
-    uint8_t *p = keep_pool;
+    if (!data || !n) return NULL;
+    if (!keep_head || keep_head->cap - keep_head->used < n) {
+        size_t cap = n > KEEP_CHUNK_BYTES ? n : KEEP_CHUNK_BYTES;
+        struct keep_chunk *k = malloc(sizeof *k + cap);
+        if (!k) { ix_nomem = 1; return NULL; }
+        *k = (struct keep_chunk){ keep_head, 0, cap };
+        keep_head = k;
+    }
+    uint8_t *p = keep_head->data + keep_head->used;
     memcpy(p, data, n);
-    keep_pool += n;
+    keep_head->used += n;
     return p;
+}
+
+static void keep_free(void)
+{
+    while (keep_head) { struct keep_chunk *k = keep_head; keep_head = k->next; free(k); }
+}
+
+/* Room for need entries of size bytes in *arr (capacity *cap, doubled as it fills: large arrays
+ * grow by remapping, their untouched tail is never resident). 0, or -ENOMEM (flagged). */
+static int grow(void **arr, uint32_t *cap, uint64_t need, size_t size)
+{
+    if (need <= *cap) return 0;
+    uint64_t c = *cap ? *cap : 64;
+    while (c < need) c *= 2;
+    void *p = c <= UINT32_MAX ? realloc(*arr, (size_t)c * size) : NULL;
+    if (!p) { ix_nomem = 1; return -ENOMEM; }
+    *arr = p;
+    *cap = (uint32_t)c;
+    return 0;
+}
+
+/* The array trimmed to its n entries (NULL when empty), after the pass. */
+static void *trim(void *arr, uint32_t n, size_t size)
+{
+    if (!n) { free(arr); return NULL; }
+    void *p = realloc(arr, (size_t)n * size);
+    return p ? p : arr;
 }
 
 /* usbmon's s64 seconds and s32 microseconds as one count of microseconds, the seconds saturated
@@ -53,8 +90,9 @@ static struct libusb_device *add_dev(uint16_t bus, uint8_t addr)
     struct libusb_device *d = find_dev(bus, addr);
     if (d) return d;
     if (rp.n_devs >= RP_MAX_DEVS - 8) return NULL; /* room for synthesised hubs and motors */
-    d = &rp.devs[rp.n_devs++];
+    d = &rp.devs[rp.n_devs];
     memset(d, 0, sizeof *d);
+    d->idx = rp.n_devs++; /* in capture order while indexing, sorted by bus and address after */
     d->bus = bus;
     d->addr = addr;
     return d;
@@ -114,11 +152,13 @@ static void parse_descriptor(struct libusb_device *d, const struct rp_ctl *c)
     }
 }
 
-static void on_control(struct libusb_device *d, const struct usb_event *ev, int fill)
+static void on_control(struct libusb_device *d, const struct usb_event *ev)
 {
     if (ev->type == 'S') {
-        if (!fill) { d->n_ctl++; if (is_gm_out(ev)) d->n_gm++; keep_bytes += ev->data ? ev->data_len : 0; return; }
+        if (grow((void **)&d->ctl, &d->ix_ctl_cap, (uint64_t)d->n_ctl + 1, sizeof *d->ctl) < 0 ||
+            (is_gm_out(ev) && grow((void **)&d->gm, &d->ix_gm_cap, (uint64_t)d->n_gm + 1, sizeof *d->gm) < 0)) return;
         struct rp_ctl *c = &d->ctl[d->n_ctl++];
+        memset(c, 0, sizeof *c); /* grown arrays are not zeroed */
         memcpy(c->setup, ev->setup, 8);
         c->xfer_type = USB_XFER_CONTROL;
         c->status = 1;
@@ -126,6 +166,7 @@ static void on_control(struct libusb_device *d, const struct usb_event *ev, int 
         int gmi = -1;
         if (is_gm_out(ev) && c->out) {
             struct rp_gm *g = &d->gm[gmi = (int)d->n_gm++];
+            memset(g, 0, sizeof *g);
             g->cmd = avb_le16(c->out + KIN_CMD_OFF_CMD);
             g->tag = avb_le16(c->out + KIN_CMD_OFF_TAG);
             g->payload = c->out + KIN_CMD_HDR_BYTES;
@@ -140,7 +181,6 @@ static void on_control(struct libusb_device *d, const struct usb_event *ev, int 
         pend[slot] = (struct pending){ ev->urb_id, d->idx, (int)(c - d->ctl), gmi, 1 };
         return;
     }
-    if (!fill) { keep_bytes += ev->data ? ev->data_len : 0; return; }
     if (is_gone_status(ev->status)) d->gone_recorded = 1;
     int slot = -1;
     for (int i = 0; i < PENDING_MAX; i++)
@@ -173,15 +213,16 @@ static void on_control(struct libusb_device *d, const struct usb_event *ev, int 
     if (c->setup[0] == 0x80 && c->setup[1] == LIBUSB_REQUEST_GET_DESCRIPTOR) parse_descriptor(d, c);
 }
 
-static void on_bulk(struct libusb_device *d, const struct usb_event *ev, int fill)
+static void on_bulk(struct libusb_device *d, const struct usb_event *ev)
 {
     if (ev->type == 'S' || !(ev->endpoint & 0x80)) {
-        if (fill && is_gone_status(ev->status)) d->gone_recorded = 1;
+        if (is_gone_status(ev->status)) d->gone_recorded = 1;
         return;
     }
-    if (!fill) { d->n_ctl++; keep_bytes += ev->data ? ev->data_len : 0; return; }
+    if (grow((void **)&d->ctl, &d->ix_ctl_cap, (uint64_t)d->n_ctl + 1, sizeof *d->ctl) < 0) return;
     if (is_gone_status(ev->status)) d->gone_recorded = 1;
     struct rp_ctl *c = &d->ctl[d->n_ctl++];
+    memset(c, 0, sizeof *c);
     c->ep = ev->endpoint;
     c->xfer_type = ev->xfer_type;
     c->in = keep(ev->data, ev->data_len);
@@ -218,14 +259,14 @@ static int64_t bridge(struct rp_stream *s, int64_t raw_us)
     return t;
 }
 
-static void on_iso(struct libusb_device *d, const struct usb_event *ev, int fill, uint8_t *gone_seen)
+static void on_iso(struct libusb_device *d, const struct usb_event *ev, uint8_t *gone_seen)
 {
     if (ev->type == 'S' || !(ev->endpoint & 0x80)) return;
     if (ev->status == -ENOENT || ev->status == -ECONNRESET) return; /* unlinked by the host */
-    struct rp_stream *s = find_stream(d, ev->endpoint, !fill);
+    struct rp_stream *s = find_stream(d, ev->endpoint, 1);
     if (!s) return;
     uint32_t n = ev->n_iso ? ev->n_iso : 1;
-    if (!fill) { s->n += n; return; }
+    if (grow((void **)&s->pkt, &s->ix_cap, (uint64_t)s->n + n, sizeof *s->pkt) < 0) return;
     int si = (int)(s - d->streams);
     if (gone_seen[si]) return;
     int gone = is_gone_status(ev->status);
@@ -244,34 +285,33 @@ static void on_iso(struct libusb_device *d, const struct usb_event *ev, int fill
     if (gone) { gone_seen[si] = 1; d->gone_recorded = 1; }
 }
 
-static int scan(int fill)
+/* One pass over the records: devices, streams and exchanges are added as they appear. */
+static int scan(void)
 {
     struct usb_event ev;
     uint8_t gone_seen[RP_MAX_DEVS][RP_MAX_STREAMS];
     memset(gone_seen, 0, sizeof gone_seen);
     memset(pend, 0, sizeof pend);
     cap_pcap_rewind(rp.cap);
-    for (int i = 0; fill && i < rp.n_devs; i++)
-        for (int k = 0; k < rp.devs[i].n_streams; k++) {
-            struct rp_stream *st = &rp.devs[i].streams[k];
-            st->ix_last_us = st->ix_off_us = st->ix_step_us = 0;
-            st->ix_jumps = 0;
-        }
     int r, warned = 0;
     while ((r = cap_pcap_next(rp.cap, &ev)) == 1) {
         if (ev.devnum == 0) continue; /* default address during enumeration */
-        struct libusb_device *d = fill ? find_dev(ev.busnum, ev.devnum) : add_dev(ev.busnum, ev.devnum);
-        if (!d) { /* beyond the table (pass 1 warned): that device's traffic is not replayed */
-            if (!fill && !warned++)
+        struct libusb_device *d = add_dev(ev.busnum, ev.devnum);
+        if (!d) { /* beyond the table (warned once): that device's traffic is not replayed */
+            if (!warned++)
                 LOG_W("replay", "%s: record %zu: more than %d USB devices, bus %u address %u and later ones ignored",
                       rp.path, cap_pcap_record_index(rp.cap), RP_MAX_DEVS - 8, ev.busnum, ev.devnum);
             continue;
         }
-        if (fill && rp_hp_index(&ev, ts_us(&ev), (uint32_t)cap_pcap_record_index(rp.cap)) == CAP_HOTPLUG_RETURNED)
+        if (rp_hp_index(&ev, ts_us(&ev), (uint32_t)cap_pcap_record_index(rp.cap)) == CAP_HOTPLUG_RETURNED)
             memset(gone_seen[d->idx], 0, sizeof gone_seen[d->idx]); /* its streams go on after the return */
-        if (ev.xfer_type == USB_XFER_CONTROL) on_control(d, &ev, fill);
-        else if (ev.xfer_type == USB_XFER_ISO) on_iso(d, &ev, fill, gone_seen[d->idx]);
-        else on_bulk(d, &ev, fill);
+        if (ev.xfer_type == USB_XFER_CONTROL) on_control(d, &ev);
+        else if (ev.xfer_type == USB_XFER_ISO) on_iso(d, &ev, gone_seen[d->idx]);
+        else on_bulk(d, &ev);
+    }
+    if (r >= 0 && ix_nomem) {
+        LOG_E("replay", "%s: no memory for the index (at record %zu)", rp.path, cap_pcap_record_index(rp.cap));
+        r = -ENOMEM;
     }
     return r < 0 ? r : 0;
 }
@@ -297,7 +337,7 @@ int rp_index_load(void)
         return r;
     }
     cap_pcap_set_lenient(rp.cap, 1); /* damage is warned by record and offset; the intact records replay */
-    /* a 4 KiB window, not the whole file: the index reads each record's headers once per pass, the
+    /* a 4 KiB window, not the whole file: the index reads each record's headers once, the
      * streams read their packets through windows of their own (rp.fd) */
     if ((r = cap_pcap_set_window(rp.cap, 4096)) < 0) goto fail;
     cap_pcap_set_iso_data(rp.cap, 0); /* headers and descriptors only: payloads are read when replayed */
@@ -311,40 +351,38 @@ int rp_index_load(void)
     rp.size = (uint64_t)st.st_size;
     rp_hp_reset();
     rp.n_devs = 0;
-    keep_bytes = 0;
-    keep_pool = keep_end = NULL;
-    if ((r = scan(0)) < 0) goto fail;
+    ix_nomem = 0;
+    keep_free();
+    if ((r = scan()) < 0) goto fail;
     if (rp.n_devs == 0) {
         LOG_E("replay", "%s: capture holds no USB device traffic", rp.path);
         r = -EINVAL;
         goto fail;
     }
     qsort(rp.devs, (size_t)rp.n_devs, sizeof rp.devs[0], cmp_dev);
-    size_t bytes = 4096 + keep_bytes + 16;
+    /* the arrays trimmed to size; one arena holds the streams' read windows */
+    size_t bytes = 4096;
     for (int i = 0; i < rp.n_devs; i++) {
         struct libusb_device *d = &rp.devs[i];
         d->idx = i;
-        bytes += d->n_ctl * sizeof(struct rp_ctl) + d->n_gm * sizeof(struct rp_gm) + 64;
-        for (int k = 0; k < d->n_streams; k++) bytes += d->streams[k].n * sizeof(struct rp_pkt) + 32 + RP_WINDOW_BYTES + 64;
-    }
-    rp.mem = malloc(bytes);
-    if (!rp.mem) { r = -ENOMEM; LOG_E("replay", "%s: no memory for the index (%zu bytes)", rp.path, bytes); goto fail; }
-    avb_arena_init(&rp.arena, "replay", rp.mem, bytes);
-    for (int i = 0; i < rp.n_devs; i++) {
-        struct libusb_device *d = &rp.devs[i];
-        d->ctl = carve(d->n_ctl, sizeof *d->ctl, "ctl");
-        d->gm = carve(d->n_gm, sizeof *d->gm, "gm");
-        d->n_ctl = d->n_gm = 0;
+        d->ctl = trim(d->ctl, d->n_ctl, sizeof *d->ctl);
+        d->gm = trim(d->gm, d->n_gm, sizeof *d->gm);
+        d->ix_ctl_cap = d->n_ctl;
+        d->ix_gm_cap = d->n_gm;
         for (int k = 0; k < d->n_streams; k++) {
-            d->streams[k].pkt = carve(d->streams[k].n, sizeof(struct rp_pkt), "pkt");
-            d->streams[k].win = (struct rp_window){ carve(RP_WINDOW_BYTES, 1, "read window"), 0, 0 };
-            d->streams[k].n = 0;
+            struct rp_stream *sm = &d->streams[k];
+            sm->pkt = trim(sm->pkt, sm->n, sizeof *sm->pkt);
+            sm->ix_cap = sm->n;
+            bytes += RP_WINDOW_BYTES + 64;
         }
     }
-    keep_pool = carve(keep_bytes, 1, "control data");
-    keep_end = keep_pool ? keep_pool + keep_bytes : NULL;
+    rp.mem = malloc(bytes);
+    if (!rp.mem) { r = -ENOMEM; LOG_E("replay", "%s: no memory for the read windows (%zu bytes)", rp.path, bytes); goto fail; }
+    avb_arena_init(&rp.arena, "replay", rp.mem, bytes);
+    for (int i = 0; i < rp.n_devs; i++)
+        for (int k = 0; k < rp.devs[i].n_streams; k++)
+            rp.devs[i].streams[k].win = (struct rp_window){ carve(RP_WINDOW_BYTES, 1, "read window"), 0, 0 };
     avb_arena_seal(&rp.arena);
-    if ((r = scan(1)) < 0) goto fail;
     if ((r = rp_finalize_devices()) < 0) goto fail;
     cap_pcap_close(rp.cap); /* indexed: control data copied, iso packets by offset */
     rp.cap = NULL;
@@ -358,8 +396,19 @@ void rp_index_unload(void)
 {
     if (rp.cap) cap_pcap_close(rp.cap);
     rp.cap = NULL;
-    for (int i = 0; i < rp.n_devs; i++)
-        for (int k = 0; k < rp.devs[i].n_streams; k++) rp_window_drop(&rp.devs[i].streams[k].win);
+    for (int i = 0; i < rp.n_devs; i++) {
+        struct libusb_device *d = &rp.devs[i];
+        for (int k = 0; k < d->n_streams; k++) {
+            rp_window_drop(&d->streams[k].win);
+            free(d->streams[k].pkt);
+            d->streams[k].pkt = NULL;
+        }
+        free(d->ctl);
+        free(d->gm);
+        d->ctl = NULL;
+        d->gm = NULL;
+    }
+    keep_free();
     if (rp.fd >= 0) close(rp.fd);
     rp.fd = -1;
     free(rp.mem);
