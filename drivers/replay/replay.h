@@ -69,7 +69,7 @@ struct rp_stream {
     uint8_t ep;
     struct rp_pkt *pkt;
     uint32_t n, pos;
-    uint32_t ix_cap;           /* indexing: pkt entries allocated */
+    uint32_t ix_cap;           /* pkt entries mapped (a mapping of its own, replay_index.c) */
     int active, ended;
     int64_t cap_base_us;       /* capture time mapped to wall_base_ns */
     uint64_t wall_base_ns, last_due_ns;
@@ -208,7 +208,7 @@ int rp_ms_errno_to_status(int err); /* -errno of a completion -> enum libusb_tra
 /* replay_hotplug.c, called with rp.lock held (docs/replay.md, "Hot-plug"). */
 #define RP_HP_MAX 4096     /* hot-plug records kept from a capture (more are warned and ignored) */
 void rp_hp_reset(void);
-/* Index pass 2: remembers e when it is a hot-plug record; returns its cap_hotplug_kind (0: not one). */
+/* Indexing: remembers e when it is a hot-plug record; returns its cap_hotplug_kind (0: not one). */
 int rp_hp_index(const struct usb_event *e, int64_t ts_us, uint32_t record);
 /* After rp_device_gone for the completion p: schedules the return of every device that left. */
 void rp_hp_left(const struct rp_pkt *p, uint64_t now);

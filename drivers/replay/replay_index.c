@@ -5,6 +5,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 #include "replay/replay.h"
@@ -57,6 +58,46 @@ static int grow(void **arr, uint32_t *cap, uint64_t need, size_t size)
     *arr = p;
     *cap = (uint32_t)c;
     return 0;
+}
+
+/* The packet arrays (megabytes: 16 entries per recorded completion) are mappings of their own,
+ * grown by remapping in steps of 2 MiB and marked for transparent huge pages: a fresh 4 KiB page
+ * costs a page fault when the index first writes it, and those faults were a fifth of the index's
+ * CPU on the default capture. The last step is trimmed to the entries (pages of 4 KiB). */
+#define PKT_STEP_BYTES ((size_t)2 << 20)
+static size_t pkt_bytes(uint32_t cap) { return ((size_t)cap * sizeof(struct rp_pkt) + 4095) & ~(size_t)4095; }
+
+static int grow_pkts(struct rp_stream *s, uint64_t need)
+{
+    if (need <= s->ix_cap) return 0;
+    size_t old = s->pkt ? pkt_bytes(s->ix_cap) : 0;
+    uint64_t want = need * sizeof(struct rp_pkt), bytes = old ? (uint64_t)old * 2 : PKT_STEP_BYTES;
+    while (bytes < want) bytes *= 2;
+    bytes = (bytes + PKT_STEP_BYTES - 1) & ~(uint64_t)(PKT_STEP_BYTES - 1);
+    void *p = bytes / sizeof(struct rp_pkt) > UINT32_MAX ? MAP_FAILED
+              : old ? mremap(s->pkt, old, (size_t)bytes, MREMAP_MAYMOVE)
+                    : mmap(NULL, (size_t)bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (p == MAP_FAILED) { ix_nomem = 1; return -ENOMEM; }
+    (void)madvise(p, (size_t)bytes, MADV_HUGEPAGE); /* a hint: without it, 4 KiB pages */
+    s->pkt = p;
+    s->ix_cap = (uint32_t)(bytes / sizeof(struct rp_pkt));
+    return 0;
+}
+
+static void trim_pkts(struct rp_stream *s)
+{
+    if (!s->pkt) return;
+    size_t old = pkt_bytes(s->ix_cap), keep_b = pkt_bytes(s->n);
+    if (!s->n) { munmap(s->pkt, old); s->pkt = NULL; s->ix_cap = 0; return; }
+    if (keep_b < old && munmap((uint8_t *)s->pkt + keep_b, old - keep_b) == 0)
+        s->ix_cap = (uint32_t)(keep_b / sizeof(struct rp_pkt));
+}
+
+static void free_pkts(struct rp_stream *s)
+{
+    if (s->pkt) munmap(s->pkt, pkt_bytes(s->ix_cap));
+    s->pkt = NULL;
+    s->ix_cap = 0;
 }
 
 /* The array trimmed to its n entries (NULL when empty), after the pass. */
@@ -266,7 +307,7 @@ static void on_iso(struct libusb_device *d, const struct usb_event *ev, uint8_t 
     struct rp_stream *s = find_stream(d, ev->endpoint, 1);
     if (!s) return;
     uint32_t n = ev->n_iso ? ev->n_iso : 1;
-    if (grow((void **)&s->pkt, &s->ix_cap, (uint64_t)s->n + n, sizeof *s->pkt) < 0) return;
+    if (grow_pkts(s, (uint64_t)s->n + n) < 0) return;
     int si = (int)(s - d->streams);
     if (gone_seen[si]) return;
     int gone = is_gone_status(ev->status);
@@ -371,8 +412,7 @@ int rp_index_load(void)
         d->ix_gm_cap = d->n_gm;
         for (int k = 0; k < d->n_streams; k++) {
             struct rp_stream *sm = &d->streams[k];
-            sm->pkt = trim(sm->pkt, sm->n, sizeof *sm->pkt);
-            sm->ix_cap = sm->n;
+            trim_pkts(sm);
             bytes += RP_WINDOW_BYTES + 64;
         }
     }
@@ -400,8 +440,7 @@ void rp_index_unload(void)
         struct libusb_device *d = &rp.devs[i];
         for (int k = 0; k < d->n_streams; k++) {
             rp_window_drop(&d->streams[k].win);
-            free(d->streams[k].pkt);
-            d->streams[k].pkt = NULL;
+            free_pkts(&d->streams[k]);
         }
         free(d->ctl);
         free(d->gm);
