@@ -4,8 +4,9 @@
  * The shim is a libusb-1.0 (1.0.26 ABI) that answers from a usbmon capture instead of a bus:
  *   LD_PRELOAD=build/libusb-replay.so AVATARBOX_REPLAY=capture.pcap program
  * Three parts share one state `rp` (one mutex, rp.lock, guards all of it):
- *   replay_index.c  reads the capture once at libusb_init (two passes: count, then fill arrays carved
- *                   from one arena) into devices, control exchanges, GM commands and iso packets;
+ *   replay_index.c  reads the capture once at libusb_init (one pass over the record headers, the
+ *                   arrays grown as it goes and trimmed to size at the end) into devices, control
+ *                   exchanges, GM commands and iso packets;
  *   replay_answer.c answers control/bulk requests like the device (GM tag rewrite, 0x16 matching,
  *                   stream start registers, motor defaults, descriptors);
  *   replay_xfer.c   async transfers, the event loop, pacing and the stats file;
@@ -68,6 +69,7 @@ struct rp_stream {
     uint8_t ep;
     struct rp_pkt *pkt;
     uint32_t n, pos;
+    uint32_t ix_cap;           /* pkt entries mapped (a mapping of its own, replay_index.c) */
     int active, ended;
     int64_t cap_base_us;       /* capture time mapped to wall_base_ns */
     uint64_t wall_base_ns, last_due_ns;
@@ -119,6 +121,7 @@ struct libusb_device {
     /* capture index */
     struct rp_ctl *ctl; uint32_t n_ctl;
     struct rp_gm *gm; uint32_t n_gm;
+    uint32_t ix_ctl_cap, ix_gm_cap; /* indexing: entries allocated */
     struct rp_stream streams[RP_MAX_STREAMS]; int n_streams;
     int gone_recorded;
     /* live state */
@@ -205,7 +208,7 @@ int rp_ms_errno_to_status(int err); /* -errno of a completion -> enum libusb_tra
 /* replay_hotplug.c, called with rp.lock held (docs/replay.md, "Hot-plug"). */
 #define RP_HP_MAX 4096     /* hot-plug records kept from a capture (more are warned and ignored) */
 void rp_hp_reset(void);
-/* Index pass 2: remembers e when it is a hot-plug record; returns its cap_hotplug_kind (0: not one). */
+/* Indexing: remembers e when it is a hot-plug record; returns its cap_hotplug_kind (0: not one). */
 int rp_hp_index(const struct usb_event *e, int64_t ts_us, uint32_t record);
 /* After rp_device_gone for the completion p: schedules the return of every device that left. */
 void rp_hp_left(const struct rp_pkt *p, uint64_t now);
