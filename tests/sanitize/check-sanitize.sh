@@ -15,7 +15,7 @@ status=0
 
 # data and tools the tests read from their build folder (models, decoders, the scene generator):
 # the normal build's
-for d in models tools test-data mesh npm default-scene avb-mkscene; do
+for d in models tools test-data mesh npm default-scene avb-mkscene basis; do
     [ -e "$san_b/$d" ] || [ ! -e "$b/$d" ] || ln -s "$top/$b/$d" "$san_b/$d"
 done
 bins=""; loop_bins=""

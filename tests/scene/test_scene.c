@@ -179,7 +179,9 @@ TEST(jaw_drop_moves_chin_mouth_pixels_and_depth)
     struct avb_arena a;
     avb_arena_init(&a, "test", mem, sizeof mem);
     struct blend_basis b;
-    CHECK(blend_basis_load(&a, B "/basis/face.avbs", &b) == 0);
+    int loaded = blend_basis_load(&a, B "/basis/face.avbs", &b) == 0;
+    CHECK(loaded);
+    if (!loaded) return;
     int t = blend_basis_find(&b, "AU26");
     CHECK(t >= 0);
     if (t < 0) return;
