@@ -352,6 +352,7 @@ int avb_app_run(struct avb_app *app, const struct avb_app_hooks *hooks, int prin
     int r = kin_start_streams(app->dev);
     if (r) return r;
     avb_arena_seal(&app->arena); /* from here on nothing may be carved */
+    out_set_watchdog(app->out, app->wd);   /* pings need frames and outputs (NULL: no gate) */
     if ((r = out_start(app->out, app->rn)) != 0) { kin_stop_streams(app->dev); return r; }
     struct event_thread et = { .app = app };
     pthread_mutex_init(&et.mu, NULL);

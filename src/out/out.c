@@ -9,6 +9,7 @@
 #include "board.h"
 #include "core/clock.h"
 #include "core/log.h"
+#include "core/watchdog.h"
 #include "out/gpio.h"
 #include "out/serial.h"
 #include "out/udp.h"
@@ -21,6 +22,7 @@ enum { L_FACE, L_STROBE, L_HEARTBEAT, L_N };
 enum { TX_NONE, TX_FACES, TX_STATUS, TX_RESYNC };
 
 struct out {
+    struct avb_wd *wd;        /* NULL: no health gate; else fed after every output that went out */
     struct out_serial_settings serial;
     struct out_gpio_settings gpio;
     struct out_udp_settings udp;
@@ -228,6 +230,12 @@ static void gpio_put(struct out *o, int line, int v)
     if (o->gpio_h && gpio_set(o->gpio_h, line, v)) o->c.gpio_errors++;
 }
 
+/* An output went out: the health gate's OUTPUTS source (core/watchdog.h) is fed. */
+static void flowed(struct out *o, uint64_t now)
+{
+    if (o->wd) avb_wd_feed(o->wd, AVB_WD_OUTPUTS, now);
+}
+
 static void send_udp(struct out *o)
 {
     const struct proto_enc_face *f = o->cur.n > 0 ? &o->cur.face[0] : NULL;
@@ -236,14 +244,14 @@ static void send_udp(struct out *o)
         int n = vmc_build(f, t_s, o->dg, o->dglen);
         for (int i = 0; i < n; i++) {
             if (udp_send(&o->vmc, o->dg[i], o->dglen[i])) o->c.udp_errors++;
-            else o->c.udp_sent++;
+            else { o->c.udp_sent++; flowed(o, avb_now_ns()); }
         }
         if (n < 0) o->c.udp_errors++;
     }
     if (o->ifm_on) {
         int n = ifm_build(f, o->ifm_text, sizeof o->ifm_text);
         if (n < 0 || udp_send(&o->ifm, o->ifm_text, (size_t)n)) o->c.udp_errors++;
-        else o->c.udp_sent++;
+        else { o->c.udp_sent++; flowed(o, avb_now_ns()); }
     }
 }
 
@@ -267,7 +275,9 @@ static void on_result(struct out *o, const struct rn_result *res, uint64_t now)
          * controller sees one edge for both, and the merge is counted. */
         if (o->strobe_high) o->c.strobes_merged++;
         else o->c.strobes++;
+        uint32_t errs = o->c.gpio_errors;
         gpio_put(o, L_STROBE, 1);
+        if (o->c.gpio_errors == errs) flowed(o, now);
         o->strobe_high = 1;
         o->strobe_off_ns = avb_now_ns() + (uint64_t)o->gpio.strobe_us * 1000u;   /* after the edge: >= strobe_us */
     }
@@ -349,6 +359,7 @@ static void serial_tick(struct out *o, uint64_t now)
             if (o->tx_off < o->tx_len) return;     /* the line is full: go on at the next tick */
             if (o->tx_kind == TX_FACES) o->c.faces_sent++;
             else if (o->tx_kind == TX_STATUS) { o->c.status_sent++; o->c.lost_status += o->tx_lost; }
+            if (o->tx_kind == TX_FACES || o->tx_kind == TX_STATUS) flowed(o, now);
             o->tx_len = o->tx_off = 0;
         }
         if (o->status_due) {
@@ -407,9 +418,15 @@ static void *out_main(void *arg)
     return NULL;
 }
 
+void out_set_watchdog(struct out *o, struct avb_wd *wd)
+{
+    if (o) o->wd = wd;
+}
+
 int out_start(struct out *o, struct rn *rn)
 {
     if (!o || !(o->ser_on || o->gpio_h || o->vmc_on || o->ifm_on)) return 0;
+    if (o->wd) avb_wd_require(o->wd, AVB_WD_OUTPUTS);   /* from now on healthy = frames and outputs */
     o->rn = rn;
     o->t_start_ns = avb_now_ns();
     o->next_status_ns = o->t_start_ns + OUT_STATUS_MS * NS_PER_MS;

@@ -90,6 +90,11 @@ struct out;
 size_t out_arena_bytes(void);
 int out_open(const struct out_settings *s, struct avb_arena *a, struct out **out);
 /* NULL-safe: without an output configured nothing is started. */
+/* The health gate (core/watchdog.h) the output thread feeds (AVB_WD_OUTPUTS) after every serial
+ * frame written whole, UDP datagram sent and frame strobe; out_start then requires it, so the
+ * service watchdog is pinged only while frames arrive and outputs flow. Before out_start. */
+struct avb_wd;
+void out_set_watchdog(struct out *o, struct avb_wd *wd);
 int out_start(struct out *o, struct rn *rn);
 void out_note_sensor(struct out *o, uint32_t frames, uint32_t dropped);
 void out_note_lost(struct out *o, int lost);

@@ -11,4 +11,4 @@ $(B)/tests/runtime/sdn_listen: $(B)/obj/tests/runtime/sdn_listen.o
 EXTRA_TEST += $(B)/tests/runtime/sdn_listen $(B)/libusb-replay.so $(DEFAULT_CAPTURE)
 SCRIPT_TESTS += tests/runtime/test_run_notify.sh tests/runtime/test_run_exit.sh tests/runtime/test_run_hotplug.sh tests/runtime/test_run_unpaced.sh
 SCRIPT_TESTS += tests/runtime/test_systemd_unit.sh tests/runtime/test_board_files.sh
-SCRIPT_TESTS += tests/runtime/test_loss_tracking.sh
+SCRIPT_TESTS += tests/runtime/test_loss_tracking.sh tests/runtime/test_run_outputs_health.sh
