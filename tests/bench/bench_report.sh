@@ -51,11 +51,19 @@ KIOSK=$B/host-kiosk/avatarbox
 if [ -x "$KIOSK" ]; then
     export AVATARBOX_REPLAY_LIB="$PWD/$B/libusb-replay.so"
     /usr/bin/time -f "%M %e" -o "$T/krss_full" "$KIOSK" run --set run.stats_interval_ms=0 >/dev/null 2>&1 || true
-    /usr/bin/time -f "%M %e" -o "$T/krss_one" "$KIOSK" run --frames 1 --set run.stats_interval_ms=0 >/dev/null 2>&1 || true
+    # median of 5, as for the host binary (one run alone moves by 2x on a shared machine)
+    for i in 1 2 3 4 5; do
+        /usr/bin/time -f "%M %e" -o "$T/krss_one.$i" "$KIOSK" run --frames 1 --set run.stats_interval_ms=0 >/dev/null 2>"$T/kone_log.$i" || true
+        cat "$T/krss_one.$i"
+    done | sort -n -k2 | sed -n 3p >"$T/krss_one"
+    for i in 1 2 3 4 5; do
+        sed -n 's/.*start-up: first frame processed \([0-9.]*\) ms after the command started.*/\1/p' "$T/kone_log.$i"
+    done | sort -n | sed -n 3p >"$T/kstartup"
     K_RSS="$(awk '{ printf "%.0f", $1 / 1024 }' "$T/krss_full") MB"
-    K_RUN1="$(awk '{ printf "%.0f", $2 * 1000 }' "$T/krss_one") ms"
+    K_RUN1="$(awk '{ printf "%.0f", $2 * 1000 }' "$T/krss_one") ms, median of 5"
+    K_STARTUP="$(cat "$T/kstartup") ms"
 else
-    K_RSS="not built (make BOARD=host-kiosk)"; K_RUN1=$K_RSS
+    K_RSS="not built (make BOARD=host-kiosk)"; K_RUN1=$K_RSS; K_STARTUP=$K_RSS
 fi
 
 # ---- peers ----
@@ -126,7 +134,8 @@ below.
 | \`avatarbox run --frames 1\` whole command (start, re-exec under the shim, models, first frame, exit), median of 5 | $(calc "%.0f" "$RUN1_S * 1000") ms | |
 | \`avatarbox run\` start -> first frame processed (its \`start-up:\` line, median of 5) | ${STARTUP_MS:-?} ms | 150 ms |
 | peak RSS of the kiosk binary \`$B/host-kiosk/avatarbox run\` (default capture, to the end) | $K_RSS | 64 MB |
-| kiosk binary \`run --frames 1\` whole command | $K_RUN1 | 150 ms |
+| kiosk binary \`run --frames 1\` whole command | $K_RUN1 | |
+| kiosk binary start -> first frame processed (its \`start-up:\` line, median of 5) | $K_STARTUP | 150 ms |
 | bench_loop: process start -> first result published (includes the replay's first frame at 30 fps) | $(o first_result_ms) ms | |
 
 Where the start-up went (the median run's \`start-up:\` line): ${STARTUP_PARTS:-?} (ms).
