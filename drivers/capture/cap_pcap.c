@@ -57,17 +57,24 @@ struct cap_reader {
     struct usb_iso_packet iso[CAP_MAX_ISO_PER_RECORD];
 };
 
-__attribute__((format(printf, 2, 3)))
-static int hdr_error(const char *path, const char *fmt, ...)
+static int rec_damage(struct cap_reader *r, const char *why);
+
+/* Every error of a file, formatted once: r NULL while the file header is checked (always fatal),
+ * else the damage of the record at r->pos (rec_damage). */
+__attribute__((format(printf, 3, 4)))
+static int read_error(const char *path, struct cap_reader *r, const char *fmt, ...)
 {
     char why[200];
     va_list ap;
     va_start(ap, fmt);
     vsnprintf(why, sizeof why, fmt, ap);
     va_end(ap);
+    if (r) return rec_damage(r, why);
     LOG_E("capture", "%s: header at offset 0: %s", path, why);
     return -EINVAL;
 }
+#define hdr_error(path, ...) read_error(path, NULL, __VA_ARGS__)
+#define rec_error(r, ...) read_error((r)->path, r, __VA_ARGS__)
 
 int cap_pcap_open(const char *path, struct cap_reader **out)
 {
@@ -241,14 +248,9 @@ static size_t resync(struct cap_reader *r, size_t from)
     return 0;
 }
 
-__attribute__((format(printf, 2, 3)))
-static int rec_error(struct cap_reader *r, const char *fmt, ...)
+/* A damaged record: strict, the file is not read further; lenient, warned once, resynchronised. */
+static int rec_damage(struct cap_reader *r, const char *why)
 {
-    char why[200];
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(why, sizeof why, fmt, ap);
-    va_end(ap);
     if (!r->lenient) {
         LOG_E("capture", "%s: record %zu at offset %zu: %s", r->path, r->next_index, r->pos, why);
         r->pos = r->size; /* a damaged file is not read further */

@@ -5,49 +5,43 @@
 
 #include "kinect/kinect.h"
 
-/* Start sequences, reg <- value, in libfreenect's order (its src/cameras.c). */
-static const struct kin_regval depth11_start[] = {
-    { KIN_REG_PROJ_CYCLE, KIN_OFF },                 /* projector auto-cycle off ("IR-reset" in the kernel driver) */
-    { KIN_REG_DEPTH_CTL, KIN_DEPTH_CTL_STOP },
-    { KIN_REG_DEPTH_FMT, KIN_DEPTH_FMT_11BIT },
-    { KIN_REG_DEPTH_RES, KIN_RES_640 },
-    { KIN_REG_DEPTH_FPS, KIN_FPS_30 },
-    { KIN_REG_DEPTH_CTL, KIN_DEPTH_CTL_START },
-    { KIN_REG_DEPTH_MIRROR, KIN_OFF },
-};
-static const struct kin_regval depth10_start[] = {
-    { KIN_REG_PROJ_CYCLE, KIN_OFF }, { KIN_REG_DEPTH_CTL, KIN_DEPTH_CTL_STOP }, { KIN_REG_DEPTH_FMT, KIN_DEPTH_FMT_10BIT },
-    { KIN_REG_DEPTH_RES, KIN_RES_640 }, { KIN_REG_DEPTH_FPS, KIN_FPS_30 }, { KIN_REG_DEPTH_CTL, KIN_DEPTH_CTL_START },
-    { KIN_REG_DEPTH_MIRROR, KIN_OFF },
-};
-static const struct kin_regval bayer_start[] = {
-    { KIN_REG_COLOUR_FMT, KIN_COLOUR_FMT_BAYER },
-    { KIN_REG_COLOUR_RES, KIN_RES_640 },
-    { KIN_REG_COLOUR_FPS, KIN_FPS_30 },
-    { KIN_REG_VIDEO_CTL, KIN_VIDEO_CTL_COLOUR },
-    { KIN_REG_COLOUR_MIRROR, KIN_OFF },
-};
-static const struct kin_regval bayer_hi_start[] = {
-    { KIN_REG_COLOUR_FMT, KIN_COLOUR_FMT_BAYER }, { KIN_REG_COLOUR_RES, KIN_RES_1280 },
-    { KIN_REG_COLOUR_FPS, KIN_FPS_15 }, /* "15" (libfreenect advertises 10 fps) */
-    { KIN_REG_VIDEO_CTL, KIN_VIDEO_CTL_COLOUR }, { KIN_REG_COLOUR_MIRROR, KIN_OFF },
-};
-static const struct kin_regval uyvy_start[] = {
-    { KIN_REG_COLOUR_FMT, KIN_COLOUR_FMT_UYVY }, { KIN_REG_COLOUR_RES, KIN_RES_640 }, { KIN_REG_COLOUR_FPS, KIN_FPS_15 },
-    { KIN_REG_VIDEO_CTL, KIN_VIDEO_CTL_COLOUR }, { KIN_REG_COLOUR_MIRROR, KIN_OFF },
-};
-static const struct kin_regval ir_start[] = {
-    { KIN_REG_IR_FMT, KIN_IR_FMT_10BIT },
-    { KIN_REG_IR_RES, KIN_RES_640 },                 /* 640x488 */
-    { KIN_REG_IR_FPS, KIN_FPS_30 },
-    { KIN_REG_PROJ_CYCLE, KIN_OFF },
-    { KIN_REG_VIDEO_CTL, KIN_VIDEO_CTL_IR },
-    { KIN_REG_IR_MIRROR, KIN_OFF },
-};
-static const struct kin_regval ir_hi_start[] = {
-    { KIN_REG_IR_FMT, KIN_IR_FMT_10BIT }, { KIN_REG_IR_RES, KIN_RES_1280 }, { KIN_REG_IR_FPS, KIN_FPS_15 },
-    { KIN_REG_PROJ_CYCLE, KIN_OFF }, { KIN_REG_VIDEO_CTL, KIN_VIDEO_CTL_IR }, { KIN_REG_IR_MIRROR, KIN_OFF },
-};
+/* Start sequences, reg <- value, in libfreenect's order (its src/cameras.c): one sequence a stream,
+ * the modes of a stream differ in format, resolution and rate only. */
+#define DEPTH_START(fmt) {                                                                              \
+    { KIN_REG_PROJ_CYCLE, KIN_OFF },     /* projector auto-cycle off ("IR-reset" in the kernel driver) */ \
+    { KIN_REG_DEPTH_CTL, KIN_DEPTH_CTL_STOP },                                                         \
+    { KIN_REG_DEPTH_FMT, fmt },                                                                        \
+    { KIN_REG_DEPTH_RES, KIN_RES_640 },                                                                \
+    { KIN_REG_DEPTH_FPS, KIN_FPS_30 },                                                                 \
+    { KIN_REG_DEPTH_CTL, KIN_DEPTH_CTL_START },                                                        \
+    { KIN_REG_DEPTH_MIRROR, KIN_OFF },                                                                 \
+}
+#define COLOUR_START(fmt, res, fps) {                                                                  \
+    { KIN_REG_COLOUR_FMT, fmt },                                                                       \
+    { KIN_REG_COLOUR_RES, res },                                                                       \
+    { KIN_REG_COLOUR_FPS, fps },                                                                       \
+    { KIN_REG_VIDEO_CTL, KIN_VIDEO_CTL_COLOUR },                                                       \
+    { KIN_REG_COLOUR_MIRROR, KIN_OFF },                                                                \
+}
+#define IR_START(res, fps) {                                                                           \
+    { KIN_REG_IR_FMT, KIN_IR_FMT_10BIT },                                                              \
+    { KIN_REG_IR_RES, res },             /* KIN_RES_640: 640x488 */                                    \
+    { KIN_REG_IR_FPS, fps },                                                                           \
+    { KIN_REG_PROJ_CYCLE, KIN_OFF },                                                                   \
+    { KIN_REG_VIDEO_CTL, KIN_VIDEO_CTL_IR },                                                           \
+    { KIN_REG_IR_MIRROR, KIN_OFF },                                                                    \
+}
+static const struct kin_regval depth11_start[] = DEPTH_START(KIN_DEPTH_FMT_11BIT);
+static const struct kin_regval depth10_start[] = DEPTH_START(KIN_DEPTH_FMT_10BIT);
+static const struct kin_regval bayer_start[] = COLOUR_START(KIN_COLOUR_FMT_BAYER, KIN_RES_640, KIN_FPS_30);
+static const struct kin_regval bayer_hi_start[] = COLOUR_START(KIN_COLOUR_FMT_BAYER, KIN_RES_1280,
+                                                               KIN_FPS_15); /* "15" (libfreenect advertises 10 fps) */
+static const struct kin_regval uyvy_start[] = COLOUR_START(KIN_COLOUR_FMT_UYVY, KIN_RES_640, KIN_FPS_15);
+static const struct kin_regval ir_start[] = IR_START(KIN_RES_640, KIN_FPS_30);
+static const struct kin_regval ir_hi_start[] = IR_START(KIN_RES_1280, KIN_FPS_15);
+#undef DEPTH_START
+#undef COLOUR_START
+#undef IR_START
 #define N(a) (uint8_t)AVB_COUNTOF(a)
 #define FB KIN_FRAME_BYTES
 #define DD KIN_DEPTH_PKT_DATA

@@ -97,42 +97,47 @@ static int64_t pre_13_4(int32_t v) { return (int32_t)((uint32_t)v << 13) >> 4; }
 static int64_t pre_11_3(int32_t v) { return (int32_t)((uint32_t)v << 11) >> 3; }
 static int64_t pre_8(int32_t v) { return (int32_t)((uint32_t)v << 8); }
 
+/* One output coordinate's forward differences, Q17 after the pre-scaling: the value v, its first
+ * and second differences along a row (c, cc), down the image (r, rr) and the row change of c (cr).
+ * x and y run the same recurrence with their own coefficients (a: along a row; b, c, d: per row). */
+struct reg_axis { int64_t v, c, cc, cr, r, rr; };
+
+static void axis_next_row(struct reg_axis *s, int32_t b, int32_t c, int32_t d)
+{
+    s->cc += c;
+    s->c += s->cr >> 8;
+    s->cr += d;
+    s->v += s->r >> 6;
+    s->r += s->rr >> 8;
+    s->rr += b;
+}
+
+static void axis_next_col(struct reg_axis *s, int32_t a)
+{
+    s->v += s->c >> 6;
+    s->c += s->cc >> 8;
+    s->cc += a;
+}
+
 void kin_reg_pixel_table(const struct kin_reg_params *p, int32_t *x_q8, int16_t *y_out)
 {
-    /* row-level accumulators, Q17 after the shifts below */
-    int64_t x0 = pre_13_4(p->dx_start), y0 = pre_13_4(p->dy_start);
-    int64_t xdx = pre_11_3(p->dxdx_start), xdy = pre_11_3(p->dxdy_start);
-    int64_t ydx = pre_11_3(p->dydx_start), ydy = pre_11_3(p->dydy_start);
-    int64_t xxdx = pre_8(p->dxdxdx_start), yxdx = pre_8(p->dydxdx_start);
-    int64_t yxdy = pre_8(p->dydxdy_start), xxdy = pre_8(p->dxdxdy_start);
-    int64_t yydx = pre_8(p->dydydx_start), yydy = pre_8(p->dydydy_start);
+    struct reg_axis x = { pre_13_4(p->dx_start), pre_11_3(p->dxdx_start), pre_8(p->dxdxdx_start),
+                          pre_8(p->dydxdx_start), pre_11_3(p->dydx_start), pre_8(p->dydydx_start) };
+    struct reg_axis y = { pre_13_4(p->dy_start), pre_11_3(p->dxdy_start), pre_8(p->dxdxdy_start),
+                          pre_8(p->dydxdy_start), pre_11_3(p->dydy_start), pre_8(p->dydydy_start) };
     size_t i = 0;
     for (int row = 0; row < KIN_DEPTH_H; row++) {
-        xxdx += p->cx;
-        xdx += yxdx >> 8;
-        yxdx += p->dx;
-        x0 += ydx >> 6;
-        ydx += yydx >> 8;
-        yydx += p->bx;
-        xxdy += p->cy;
-        xdy += yxdy >> 8;
-        yxdy += p->dy;
-        y0 += ydy >> 6;
-        ydy += yydy >> 8;
-        yydy += p->by;
-        int64_t cx0 = x0, cxdx = xdx, cxxdx = xxdx, cy0 = y0, cxdy = xdy, cxxdy = xxdy;
+        axis_next_row(&x, p->bx, p->cx, p->dx);
+        axis_next_row(&y, p->by, p->cy, p->dy);
+        struct reg_axis cx = x, cy = y;
         for (int col = 0; col < KIN_DEPTH_W; col++, i++) {
-            int64_t vx = ((int64_t)(col + 1) << 17) + cx0; /* (x + dx + 1) in Q17 */
-            int64_t vy = ((int64_t)(row + 1) << 17) + cy0;
+            int64_t vx = ((int64_t)(col + 1) << 17) + cx.v; /* (x + dx + 1) in Q17 */
+            int64_t vy = ((int64_t)(row + 1) << 17) + cy.v;
             int out = vx < 0 || vy < 0 || vx >= ((int64_t)KIN_DEPTH_W << 17) || vy >= ((int64_t)KIN_DEPTH_H << 17);
             x_q8[i] = out ? 2 * KIN_DEPTH_W * 256 : (int32_t)(vx >> 9);
             y_out[i] = (int16_t)(vy >= 0 ? vy >> 17 : -((-vy) >> 17)); /* C truncation toward 0 */
-            cx0 += cxdx >> 6;
-            cxdx += cxxdx >> 8;
-            cxxdx += p->ax;
-            cy0 += cxdy >> 6;
-            cxdy += cxxdy >> 8;
-            cxxdy += p->ay;
+            axis_next_col(&cx, p->ax);
+            axis_next_col(&cy, p->ay);
         }
     }
 }

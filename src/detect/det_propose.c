@@ -19,15 +19,18 @@ struct det_prop {
     uint16_t *colmin;  /* one block row's column minima */
 };
 
+static const struct det_prop_params prop_defaults = {
+    .z_min_mm = 400,
+    .z_max_mm = 4000,
+    .fx_q4 = 8400,
+    .face_mm = 150,
+    .near_mm = 120,
+    .sep_mm = 250,
+};
+
 void det_prop_params_default(struct det_prop_params *p)
 {
-    memset(p, 0, sizeof *p);
-    p->z_min_mm = 400;
-    p->z_max_mm = 4000;
-    p->fx_q4 = 8400;
-    p->face_mm = 150;
-    p->near_mm = 120;
-    p->sep_mm = 250;
+    *p = prop_defaults;
 }
 
 int det_propose_init(struct avb_arena *a, int max_w, int max_h, struct det_prop **out)

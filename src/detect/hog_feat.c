@@ -153,30 +153,23 @@ void hog_map_size(const struct hog_model *m, int w, int h, struct hog_map *map)
     map->pw = map->hog_nc + m->cols - 1;
 }
 
-/* Orientation bin of gradient (gx, gy): dlib's snap to 18 directions. */
-static inline int bin_float(float gx, float gy)
-{
-    float best = 0;
-    int bo = 0;
-    for (int o = 0; o < 9; o++) {
-        const float dot = gx * k_dir[o][0] + gy * k_dir[o][1];
-        if (dot > best) { best = dot; bo = o; }
-        else if (-dot > best) { best = -dot; bo = o + 9; }
+/* Orientation bin of gradient (gx, gy): dlib's snap to 18 directions, the float reference on
+ * k_dir and the fixed-point one on k_dir_q14 (the same rule, written once). */
+#define HOG_BIN_FN(name, T, dir)                                   \
+    static inline int name(T gx, T gy)                             \
+    {                                                              \
+        T best = 0;                                                \
+        int bo = 0;                                                \
+        for (int o = 0; o < 9; o++) {                              \
+            const T dot = gx * dir[o][0] + gy * dir[o][1];         \
+            if (dot > best) { best = dot; bo = o; }                \
+            else if (-dot > best) { best = -dot; bo = o + 9; }     \
+        }                                                          \
+        return bo;                                                 \
     }
-    return bo;
-}
-
-static inline int bin_fixed(int32_t gx, int32_t gy)
-{
-    int32_t best = 0;
-    int bo = 0;
-    for (int o = 0; o < 9; o++) {
-        const int32_t dot = gx * k_dir_q14[o][0] + gy * k_dir_q14[o][1];
-        if (dot > best) { best = dot; bo = o; }
-        else if (-dot > best) { best = -dot; bo = o + 9; }
-    }
-    return bo;
-}
+HOG_BIN_FN(bin_float, float, k_dir)
+HOG_BIN_FN(bin_fixed, int32_t, k_dir_q14)
+#undef HOG_BIN_FN
 
 void hog_bin_table(uint8_t *tab)
 {

@@ -10,35 +10,38 @@
 #define EXT_Y_Q16 59440  /* 1.069708 - 0.162732 = 0.906976 */
 #define MID_Y_Q16 40384  /* (0.162732 + 1.069708) / 2 = 0.616220 */
 
+static const struct trk_params trk_defaults = {
+    .max_faces = TRK_MAX_FACES,
+    .lost_frames = 5,
+    .confirm_frames = 0,
+    .img_w = 640,
+    .img_h = 480,
+    .max_scale_q16 = 85197, /* 1.3 */
+    .max_jump_q16 = 32768,  /* 0.5 box sides */
+    .max_shape_q16 = 16384, /* 0.25 IOD */
+    .new_iou_pct = 25,
+    .dup_iou_pct = 50,
+    .iod_min_mm = 60,
+    .iod_max_mm = 130,
+    .max_dz_mm = 150,
+    .z_min_mm = 400,
+    .z_max_mm = 4000,
+    .fx_q8 = 525 * 256,
+    .euro.min_cutoff_q16 = 32768, /* 0.5 Hz */
+    .euro.beta_q16 = 3277,        /* 0.05 per px/s */
+    .euro.d_cutoff_q16 = 65536,   /* 1.0 Hz */
+    .reanchor_frames = 10,
+    .reanchor_q16 = 5243,         /* 0.08 IOD */
+    .reid_ms = 2000,
+    .reid_dist_q16 = 98304,       /* 1.5 box sides */
+    .reid_sig_ms = 20000,
+    .reid_sig_q16 = 52429,        /* 0.80 */
+    .reid_place_sig_q16 = 32768,  /* 0.50 */
+};
+
 void trk_params_default(struct trk_params *p)
 {
-    memset(p, 0, sizeof *p);
-    p->max_faces = TRK_MAX_FACES;
-    p->lost_frames = 5;
-    p->confirm_frames = 0;
-    p->img_w = 640;
-    p->img_h = 480;
-    p->max_scale_q16 = 85197; /* 1.3 */
-    p->max_jump_q16 = 32768;  /* 0.5 box sides */
-    p->max_shape_q16 = 16384; /* 0.25 IOD */
-    p->new_iou_pct = 25;
-    p->dup_iou_pct = 50;
-    p->iod_min_mm = 60;
-    p->iod_max_mm = 130;
-    p->max_dz_mm = 150;
-    p->z_min_mm = 400;
-    p->z_max_mm = 4000;
-    p->fx_q8 = 525 * 256;
-    p->euro.min_cutoff_q16 = 32768; /* 0.5 Hz */
-    p->euro.beta_q16 = 3277;        /* 0.05 per px/s */
-    p->euro.d_cutoff_q16 = 65536;   /* 1.0 Hz */
-    p->reanchor_frames = 10;
-    p->reanchor_q16 = 5243;         /* 0.08 IOD */
-    p->reid_ms = 2000;
-    p->reid_dist_q16 = 98304;       /* 1.5 box sides */
-    p->reid_sig_ms = 20000;
-    p->reid_sig_q16 = 52429;        /* 0.80 */
-    p->reid_place_sig_q16 = 32768;  /* 0.50 */
+    *p = trk_defaults;
 }
 
 int trk_init(struct trk *t, const struct trk_params *p)

@@ -20,6 +20,7 @@
 #include "out/proto_dec.h"
 #include "out/serial.h"
 #include "core/cli.h"
+#include "host/cmd/cmd_panel.h"
 #include "preview/pv_fb.h"
 #include "preview/pv_io.h"
 #include "preview/pv_video.h"
@@ -49,23 +50,19 @@ static int usage(FILE *f)
 }
 
 struct dopts {
-    const char *port, *basis, *png, *out, *fb, *fb_geom;
+    const char *port, *png;
     int baud, panels, render, dump, hex, frames, idle_ms, until_end;
-    struct avb_cli_size panel;
+    struct cmd_panel_opts pan;
 };
 
 static const struct avb_cli_opt dopts_tab[] = {
+    CMD_PANEL_OPTS(struct dopts, pan),
     AVB_CLI_STR(struct dopts, port, "--port"),
-    AVB_CLI_STR(struct dopts, basis, "--basis"),
     AVB_CLI_STR(struct dopts, png, "--png"),
-    AVB_CLI_STR(struct dopts, out, "--out"),
-    AVB_CLI_STR(struct dopts, fb, "--fb"),
-    AVB_CLI_STR(struct dopts, fb_geom, "--fb-geometry"),
     AVB_CLI_INT(struct dopts, baud, "--baud", 50, 4000000),
     AVB_CLI_INT(struct dopts, panels, "--panels", 1, PROTO_MAX_FACES),
     AVB_CLI_INT(struct dopts, frames, "--frames", 1, 2000000000),
     AVB_CLI_INT(struct dopts, idle_ms, "--idle-ms", 1, 86400000),
-    AVB_CLI_SIZE(struct dopts, panel, "--size", 32, 1024),
     AVB_CLI_SET(struct dopts, render, "--no-render", 0),
     AVB_CLI_SET(struct dopts, dump, "--dump", 1),
     AVB_CLI_SET(struct dopts, hex, "--hex", 1),
@@ -97,14 +94,14 @@ struct avatar {
 static int avatar_open(struct avatar *av, const struct dopts *o, struct avb_arena *a)
 {
     char basis[AVB_PATH_MAX];
-    int rc = avb_path_find(AVB_PATH_BASIS, o->basis, NULL, basis, sizeof basis, NULL);
+    int rc = avb_path_find(AVB_PATH_BASIS, o->pan.basis, NULL, basis, sizeof basis, NULL);
     if (!rc) rc = blend_basis_load(a, basis, &av->b);
     if (!rc) rc = blend_eval_init(&av->e, a, &av->b, o->panels);
     if (!rc) rc = pv_ctx_init(&av->c, a, av->b.n_vertices, av->b.triangles, av->b.n_triangles);
-    if (!rc) rc = pv_image_init(&av->im, a, o->panels * o->panel.w + ((o->panels * o->panel.w) & 1), o->panel.h + (o->panel.h & 1));
+    if (!rc) rc = pv_image_init(&av->im, a, o->panels * o->pan.panel.w + ((o->panels * o->pan.panel.w) & 1), o->pan.panel.h + (o->pan.panel.h & 1));
     if (rc) return rc;
     pv_ctx_paint(&av->c, av->b.neutral_mm_q10, av->b.landmarks, av->b.n_landmarks);
-    pv_view_fit(&av->view, &av->c, av->b.neutral_mm_q10, o->panel.w, o->panel.h, 0);
+    pv_view_fit(&av->view, &av->c, av->b.neutral_mm_q10, o->pan.panel.w, o->pan.panel.h, 0);
     int mapped = 0;
     for (int k = 0; k < PROTO_ARKIT_N; k++) mapped += (av->arkit_row[k] = blend_basis_find(&av->b, proto_arkit_names[k])) >= 0;
     for (int k = 0; k < PROTO_AU_COUNT; k++) {
@@ -114,8 +111,8 @@ static int avatar_open(struct avatar *av, const struct dopts *o, struct avb_aren
     LOG_I(M, "avatar: %d vertices, %d targets; %d of %d wire weights drive a target", av->b.n_vertices, av->b.n_targets,
           mapped, PROTO_ARKIT_N + PROTO_AU_COUNT);
     av->fb.fd = -1;
-    if (o->out && !(av->vid = pv_video_open(o->out, 30, av->im.w, av->im.h))) return -EIO;
-    if (o->fb && pv_fb_open(&av->fb, o->fb, o->fb_geom)) return -EIO;
+    if (o->pan.out && !(av->vid = pv_video_open(o->pan.out, 30, av->im.w, av->im.h))) return -EIO;
+    if (o->pan.fb && pv_fb_open(&av->fb, o->pan.fb, o->pan.fb_geom)) return -EIO;
     return 0;
 }
 
@@ -146,7 +143,7 @@ static int avatar_render(struct avatar *av, const struct dopts *o, const struct 
             v.yaw_deg = m->face[f].yaw_cdeg / 100.0f;
             v.pitch_deg = m->face[f].pitch_cdeg / 100.0f;
         }
-        rc = pv_render_q10(&av->c, &av->im, f * o->panel.w, 0, o->panel.w, o->panel.h, blend_eval_mesh(&av->e, f), &v);
+        rc = pv_render_q10(&av->c, &av->im, f * o->pan.panel.w, 0, o->pan.panel.w, o->pan.panel.h, blend_eval_mesh(&av->e, f), &v);
     }
     if (!rc && av->vid) rc = pv_video_write(av->vid, &av->im);
     if (!rc && av->fb.mem) pv_fb_show(&av->fb, &av->im);
@@ -190,7 +187,7 @@ int cmd_display(int argc, char **argv)
 {
     for (int i = 1; i < argc; i++)
         if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) return usage(stdout);
-    struct dopts o = { .basis = "", .baud = 921600, .panels = 1, .panel = { 320, 360 }, .render = 1 };
+    struct dopts o = { .pan = CMD_PANEL_DEFAULTS, .baud = 921600, .panels = 1, .render = 1 };
     if (parse(&o, argc, argv)) return usage(stderr);
     if (avb_sig_install()) return 1;
     static uint8_t mem[48 << 20];

@@ -14,6 +14,7 @@
 #include "blend/blend_sched.h"
 #include "core/arena.h"
 #include "core/cli.h"
+#include "host/cmd/cmd_panel.h"
 #include "preview/pv_fb.h"
 #include "preview/pv_io.h"
 #include "preview/pv_video.h"
@@ -36,24 +37,20 @@ static int usage(FILE *f)
 }
 
 struct opts {
-    const char *basis, *sched, *out, *png_dir, *beside, *fb, *fb_geom;
+    const char *sched, *png_dir, *beside;
     int demo, png_every;
-    struct avb_cli_size panel;
+    struct cmd_panel_opts pan;
     float yaw;
 };
 
 static const struct avb_cli_opt opts_tab[] = {
+    CMD_PANEL_OPTS(struct opts, pan),
     AVB_CLI_SET(struct opts, demo, "--demo", 1),
-    AVB_CLI_STR(struct opts, basis, "--basis"),
     AVB_CLI_STR(struct opts, sched, "--schedule"),
-    AVB_CLI_STR(struct opts, out, "--out"),
     AVB_CLI_STR(struct opts, png_dir, "--png-dir"),
     AVB_CLI_STR(struct opts, beside, "--beside"),
-    AVB_CLI_STR(struct opts, fb, "--fb"),
-    AVB_CLI_STR(struct opts, fb_geom, "--fb-geometry"),
     AVB_CLI_FLOAT(struct opts, yaw, "--yaw", -90, 90),
     AVB_CLI_INT(struct opts, png_every, "--png-every", 1, 1000000),
-    AVB_CLI_SIZE(struct opts, panel, "--size", 32, 1024),
     { 0 },
 };
 
@@ -68,7 +65,8 @@ int cmd_preview(int argc, char **argv)
 {
     for (int i = 1; i < argc; i++)
         if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) return usage(stdout);
-    struct opts o = { .basis = "", .out = "demo.avi", .panel = { 320, 360 } };
+    struct opts o = { .pan = CMD_PANEL_DEFAULTS };
+    o.pan.out = "demo.avi";
     if (parse(&o, argc, argv)) return usage(stderr);
     static uint8_t mem[48 << 20];
     static struct blend_sched s;
@@ -83,26 +81,26 @@ int cmd_preview(int argc, char **argv)
     char png_dir[4096] = "";
     avb_arena_init(&a, "preview", mem, sizeof mem);
     char basis[AVB_PATH_MAX];
-    int rc = avb_path_find(AVB_PATH_BASIS, o.basis, NULL, basis, sizeof basis, NULL);
+    int rc = avb_path_find(AVB_PATH_BASIS, o.pan.basis, NULL, basis, sizeof basis, NULL);
     if (!rc) rc = blend_basis_load(&a, basis, &b);
     if (!rc) rc = o.demo ? blend_sched_parse(&s, blend_sched_demo, "demo", &b) : blend_sched_load(&s, o.sched, &b);
     if (!rc) rc = blend_eval_init(&e, &a, &b, s.n_faces);
     if (!rc) rc = pv_ctx_init(&c, &a, b.n_vertices, b.triangles, b.n_triangles);
     if (!rc) pv_ctx_paint(&c, b.neutral_mm_q10, b.landmarks, b.n_landmarks);
     if (!rc && o.beside) rc = pv_ppm_read(o.beside, &a, &cam);
-    int cam_w = o.beside ? cam.w * o.panel.h / (cam.h ? cam.h : 1) : 0;   /* camera scaled to the panel height */
-    int W = cam_w + s.n_faces * o.panel.w, H = o.panel.h;
+    int cam_w = o.beside ? cam.w * o.pan.panel.h / (cam.h ? cam.h : 1) : 0;   /* camera scaled to the panel height */
+    int W = cam_w + s.n_faces * o.pan.panel.w, H = o.pan.panel.h;
     W += W & 1;   /* even sizes for the video encoder */
     H += H & 1;
     if (!rc) rc = pv_image_init(&im, &a, W, H);
     if (rc) return 1;
-    pv_view_fit(&view, &c, b.neutral_mm_q10, o.panel.w, o.panel.h, o.yaw);
-    if (o.out && strcmp(o.out, "-")) {
-        vid = pv_video_open(o.out, s.fps, W, H);
+    pv_view_fit(&view, &c, b.neutral_mm_q10, o.pan.panel.w, o.pan.panel.h, o.yaw);
+    if (o.pan.out && strcmp(o.pan.out, "-")) {
+        vid = pv_video_open(o.pan.out, s.fps, W, H);
         if (!vid) return 1;
         if (o.png_dir) snprintf(png_dir, sizeof png_dir, "%s", o.png_dir);
         else {
-            snprintf(png_dir, sizeof png_dir, "%s", o.out);
+            snprintf(png_dir, sizeof png_dir, "%s", o.pan.out);
             char *dot = strrchr(png_dir, '.');
             if (dot && !strchr(dot, '/')) *dot = 0;
             strncat(png_dir, "_png", sizeof png_dir - strlen(png_dir) - 1);
@@ -114,7 +112,7 @@ int cmd_preview(int argc, char **argv)
         fprintf(stderr, "avatarbox preview: mkdir %s: %s\n", png_dir, strerror(errno));
         return 1;
     }
-    if (o.fb && pv_fb_open(&fb, o.fb, o.fb_geom)) return 1;
+    if (o.pan.fb && pv_fb_open(&fb, o.pan.fb, o.pan.fb_geom)) return 1;
     int every = o.png_every > 0 ? o.png_every : s.fps, frames = blend_sched_frames(&s), pngs = 0;
     for (int fr = 0; fr < frames && !rc; fr++) {
         int32_t t_ms = (int32_t)((int64_t)fr * 1000 / s.fps);
@@ -122,13 +120,13 @@ int cmd_preview(int argc, char **argv)
         rc = blend_eval_faces(&e, s.n_faces);
         pv_image_fill(&im, 60, 64, 72);
         if (o.beside)   /* nearest-neighbour scale of the camera image to the panel height */
-            for (int y = 0; y < H && y < o.panel.h; y++)
+            for (int y = 0; y < H && y < o.pan.panel.h; y++)
                 for (int x = 0; x < cam_w; x++) {
-                    const uint8_t *sp = cam.rgb + (long)(y * cam.h / o.panel.h) * cam.stride + (x * cam.w / cam_w) * 3;
+                    const uint8_t *sp = cam.rgb + (long)(y * cam.h / o.pan.panel.h) * cam.stride + (x * cam.w / cam_w) * 3;
                     memcpy(im.rgb + (long)y * im.stride + x * 3, sp, 3);
                 }
         for (int f = 0; f < s.n_faces && !rc; f++) {
-            rc = pv_render_q10(&c, &im, cam_w + f * o.panel.w, 0, o.panel.w, o.panel.h, blend_eval_mesh(&e, f), &view);
+            rc = pv_render_q10(&c, &im, cam_w + f * o.pan.panel.w, 0, o.pan.panel.w, o.pan.panel.h, blend_eval_mesh(&e, f), &view);
         }
         if (!rc && vid) rc = pv_video_write(vid, &im);
         if (!rc && png_dir[0] && fr % every == 0) {
@@ -146,7 +144,7 @@ int cmd_preview(int argc, char **argv)
         return 1;
     }
     printf("avatarbox preview: %d frames of %dx%d at %d fps, %d face(s)%s%s, %d PNGs in %s%s%s\n", frames, W, H, s.fps,
-           s.n_faces, vid ? " -> " : "", vid ? o.out : "", pngs, png_dir[0] ? png_dir : "-", o.fb ? ", fb " : "",
-           o.fb ? o.fb : "");
+           s.n_faces, vid ? " -> " : "", vid ? o.pan.out : "", pngs, png_dir[0] ? png_dir : "-", o.pan.fb ? ", fb " : "",
+           o.pan.fb ? o.pan.fb : "");
     return 0;
 }

@@ -84,6 +84,17 @@ static int parse_u32(const char *opt, const char *s, uint32_t *v)
     return 0;
 }
 
+/* A number in lo..hi (unit names what it counts, for the message). */
+static int parse_u32_in(const char *opt, const char *s, uint32_t lo, uint32_t hi, const char *unit, uint32_t *v)
+{
+    int rc = parse_u32(opt, s, v);
+    if (!rc && (*v < lo || *v > hi)) {
+        fprintf(stderr, "avatarbox synth: %s %s: want %u..%u %s\n", opt, s, lo, hi, unit);
+        rc = -EINVAL;
+    }
+    return rc;
+}
+
 /* "A:B" or "A" (b keeps its default). */
 static int parse_pair(const char *opt, const char *s, char sep, uint32_t *a, uint32_t *b)
 {
@@ -190,19 +201,9 @@ int cmd_synth(int argc, char **argv)
             if (!rc && plan.n >= CAP_HOTPLUG_MAX) { fprintf(stderr, "avatarbox synth: more than %d --replug\n", CAP_HOTPLUG_MAX); rc = -EINVAL; }
             if (!rc) plan.c[plan.n++] = (struct cap_hotplug_cycle){ a, 0, b };
             break;
-        case O_HOTPLUG:
-            rc = parse_u32("--hotplug", optarg, &hotplug_n);
-            if (!rc && (hotplug_n < 1 || hotplug_n > CAP_HOTPLUG_MAX)) {
-                fprintf(stderr, "avatarbox synth: --hotplug %s: want 1..%d cycles\n", optarg, CAP_HOTPLUG_MAX);
-                rc = -EINVAL;
-            }
-            break;
+        case O_HOTPLUG: rc = parse_u32_in("--hotplug", optarg, 1, CAP_HOTPLUG_MAX, "cycles", &hotplug_n); break;
         case O_HOTPLUG_GAP:
-            rc = parse_u32("--hotplug-gap", optarg, &hotplug_gap);
-            if (!rc && (hotplug_gap < 1 || hotplug_gap > CAP_HOTPLUG_GAP_MAX_MS)) {
-                fprintf(stderr, "avatarbox synth: --hotplug-gap %s: want 1..%u ms\n", optarg, CAP_HOTPLUG_GAP_MAX_MS);
-                rc = -EINVAL;
-            }
+            rc = parse_u32_in("--hotplug-gap", optarg, 1, CAP_HOTPLUG_GAP_MAX_MS, "ms", &hotplug_gap);
             have_gap = 1;
             break;
         case O_FAULTS: faults_path = optarg; break;
