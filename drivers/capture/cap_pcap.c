@@ -131,13 +131,8 @@ int cap_pcap_open(const char *path, struct cap_reader **out)
         close(fd);
         return rc ? rc : -ENOMEM;
     }
+    *r = (struct cap_reader){ .map = map, .size = size, .fd = fd, .swap = swap, .nsec = nsec, .snaplen = snap };
     snprintf(r->path, sizeof r->path, "%s", path);
-    r->fd = fd;
-    r->map = map;
-    r->size = size;
-    r->swap = swap;
-    r->nsec = nsec;
-    r->snaplen = snap;
     cap_pcap_rewind(r);
     *out = r;
     return 0;

@@ -3,6 +3,7 @@
 #include "out/gpio.h"
 #include <errno.h>
 #include <stdatomic.h>
+#include <stdlib.h>
 #include <string.h>
 #include "core/clock.h"
 #include "core/log.h"
@@ -29,6 +30,27 @@ int gpio_set(struct gpio_out *g, int line, int value)
 void gpio_close(struct gpio_out *g)
 {
     if (g) ((struct gpio_handle_base *)g)->ops->close(g);
+}
+
+void *gpio_handle_alloc(size_t size, const struct gpio_ops *ops)
+{
+    struct gpio_handle_base *b = calloc(1, size);
+    if (b) b->ops = ops;
+    return b;
+}
+
+int gpio_no_chip(const char *chip_label, int e)
+{
+    e = e ? e : ENOENT;
+    LOG_E("gpio", "no GPIO chip labelled \"%s\" ([gpio] chip; gpiodetect lists them): %s", chip_label, strerror(e));
+    return -e;
+}
+
+int gpio_no_line(const char *chip_label, const char *name, int e)
+{
+    e = e ? e : ENOENT;
+    LOG_E("gpio", "chip \"%s\" has no line named \"%s\" ([gpio] *_line; gpioinfo lists them)", chip_label, name);
+    return -e;
 }
 
 /* ---- the fake: static storage, one chip per process ---- */

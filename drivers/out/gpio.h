@@ -18,6 +18,7 @@
  * Limits: GPIO_MAX_LINES lines per handle; the fake keeps the first GPIO_FAKE_MAX_EDGES edges. */
 #ifndef AVB_GPIO_H
 #define AVB_GPIO_H
+#include <stddef.h>
 #include <stdint.h>
 
 #define GPIO_MAX_LINES 8
@@ -41,6 +42,12 @@ const char *gpio_lib_version(void);
 const struct gpio_ops *gpio_backend_for(const char *chip_label);
 
 struct gpio_handle_base { const struct gpio_ops *ops; };
+/* For the libgpiod backends, what does not depend on the libgpiod API: a zeroed handle of size bytes
+ * (its struct gpio_handle_base first) bound to ops, NULL when out of memory; and the one message for a
+ * chip label or a line name the system lacks (e: the errno, ENOENT when 0), returning -e. */
+void *gpio_handle_alloc(size_t size, const struct gpio_ops *ops);
+int gpio_no_chip(const char *chip_label, int e);
+int gpio_no_line(const char *chip_label, const char *name, int e);
 int gpio_open(const struct gpio_ops *ops, const char *chip_label, const char *const *names, int n,
               const char *consumer, struct gpio_out **out);
 int gpio_set(struct gpio_out *g, int line, int value);

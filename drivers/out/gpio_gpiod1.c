@@ -24,31 +24,24 @@ static void v1_close(struct gpio_out *g)
 
 static int v1_open(const char *label, const char *const *names, int n, const char *consumer, struct gpio_out **out)
 {
-    struct gpio_out *g = calloc(1, sizeof *g);
+    struct gpio_out *g = gpio_handle_alloc(sizeof *g, &gpio_ops_gpiod);
     if (!g) return -ENOMEM;
-    g->base.ops = &gpio_ops_gpiod;
-    g->chip = gpiod_chip_open_by_label(label);
-    if (!g->chip) {
-        int e = errno ? errno : ENOENT;
-        LOG_E("gpio", "no GPIO chip labelled \"%s\" ([gpio] chip; gpiodetect lists them): %s", label, strerror(e));
-        free(g);
-        return -e;
-    }
-    for (int i = 0; i < n; i++, g->n++) {
-        g->line[i] = gpiod_chip_find_line(g->chip, names[i]);
-        if (!g->line[i]) {
-            int e = errno ? errno : ENOENT;
-            LOG_E("gpio", "chip \"%s\" has no line named \"%s\" ([gpio] *_line; gpioinfo lists them)", label, names[i]);
-            v1_close(g);
-            return -e;
+    int err = 0;
+    if (!(g->chip = gpiod_chip_open_by_label(label))) err = gpio_no_chip(label, errno);
+    for (int i = 0; !err && i < n; i++, g->n++) {
+        if (!(g->line[i] = gpiod_chip_find_line(g->chip, names[i]))) {
+            err = gpio_no_line(label, names[i], errno);
+            break;
         }
         if (gpiod_line_request_output(g->line[i], consumer, 0)) {
-            int e = errno;
-            LOG_E("gpio", "chip \"%s\" line \"%s\": cannot request it as an output: %s", label, names[i], strerror(e));
+            err = -errno;
+            LOG_E("gpio", "chip \"%s\" line \"%s\": cannot request it as an output: %s", label, names[i], strerror(-err));
             g->line[i] = NULL;
-            v1_close(g);
-            return -e;
         }
+    }
+    if (err) {
+        v1_close(g);
+        return err;
     }
     *out = g;
     return 0;

@@ -52,28 +52,23 @@ static void v2_close(struct gpio_out *g)
 
 static int v2_open(const char *label, const char *const *names, int n, const char *consumer, struct gpio_out **out)
 {
-    struct gpio_out *g = calloc(1, sizeof *g);
+    struct gpio_out *g = gpio_handle_alloc(sizeof *g, &gpio_ops_gpiod);
     if (!g) return -ENOMEM;
-    g->base.ops = &gpio_ops_gpiod;
-    g->chip = open_by_label(label);
-    if (!g->chip) {
-        LOG_E("gpio", "no GPIO chip labelled \"%s\" ([gpio] chip; gpiodetect lists them)", label);
-        free(g);
-        return -ENOENT;
-    }
-    for (int i = 0; i < n; i++) {
+    int err = 0;
+    if (!(g->chip = open_by_label(label))) err = gpio_no_chip(label, ENOENT);
+    for (int i = 0; !err && i < n; i++) {
         int off = gpiod_chip_get_line_offset_from_name(g->chip, names[i]);
-        if (off < 0) {
-            LOG_E("gpio", "chip \"%s\" has no line named \"%s\" ([gpio] *_line; gpioinfo lists them)", label, names[i]);
-            v2_close(g);
-            return -ENOENT;
-        }
-        g->offset[i] = (unsigned int)off;
+        if (off < 0) err = gpio_no_line(label, names[i], ENOENT);
+        else g->offset[i] = (unsigned int)off;
+    }
+    if (err) {
+        v2_close(g);
+        return err;
     }
     struct gpiod_line_settings *ls = gpiod_line_settings_new();
     struct gpiod_line_config *lc = gpiod_line_config_new();
     struct gpiod_request_config *rc = gpiod_request_config_new();
-    int err = -ENOMEM;
+    err = -ENOMEM;
     if (ls && lc && rc) {
         gpiod_line_settings_set_direction(ls, GPIOD_LINE_DIRECTION_OUTPUT);
         gpiod_line_settings_set_output_value(ls, GPIOD_LINE_VALUE_INACTIVE);

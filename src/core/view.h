@@ -17,6 +17,11 @@ struct avb_grey { const uint8_t *px; int w, h, stride; };
 struct avb_rgb { const uint8_t *px; int w, h, stride; };      /* R,G,B bytes per pixel */
 struct avb_depth { const uint16_t *mm; int w, h, stride; };   /* millimetres, 0 = no reading */
 
+/* The depth readings the stages trust by default (mm): the Kinect v1 reports nothing nearer than
+ * about 0.5 m, and beyond 4 m a face is < 40 px at 640x480 and the depth is coarse. */
+#define AVB_DEPTH_MIN_MM 400
+#define AVB_DEPTH_MAX_MM 4000
+
 static inline int avb_depth_present(const struct avb_depth *d) { return d && d->mm; }
 
 /* Depth at (x, y), 0 outside the image or when absent. */

@@ -15,9 +15,9 @@ void det_params_default(struct det_params *p, const struct det_model *m)
     p->scale_q24 = 18454938; /* 1.1 * 2^24, OpenCV's usual scaleFactor */
     p->min_neighbors = 3;  /* OpenCV's default minNeighbors */
     p->window_budget = 0;
-    p->z_min_mm = 400;     /* Kinect v1 reports nothing nearer than about 0.5 m */
-    p->z_max_mm = 4000;
-    p->fx_q4 = 8400;       /* 525 px, the Kinect v1 RGB camera at 640x480 (pose_camera_kinect) */    /* beyond 4 m a face is < 40 px at 640x480 and depth is coarse */
+    p->z_min_mm = AVB_DEPTH_MIN_MM; /* the trusted depth range (core/view.h) */
+    p->z_max_mm = AVB_DEPTH_MAX_MM;
+    p->fx_q4 = 8400;       /* 525 px, the Kinect v1 RGB camera at 640x480 (pose_camera_kinect) */
     /* Detector box width for jaw widths of ~100..220 mm: the alt2 box is 1.19 jaw widths, the
      * LBP box 0.88 (measured on the synthetic scene, docs/detect.md). */
     p->face_min_mm = m && m->lbp ? 90 : 120;

@@ -20,8 +20,7 @@ struct det_prop {
 };
 
 static const struct det_prop_params prop_defaults = {
-    .z_min_mm = 400,
-    .z_max_mm = 4000,
+    .z_min_mm = AVB_DEPTH_MIN_MM, .z_max_mm = AVB_DEPTH_MAX_MM,
     .fx_q4 = 8400,
     .face_mm = 150,
     .near_mm = 120,

@@ -8,8 +8,8 @@ void pose_params_default(struct pose_params *p)
 {
     memset(p, 0, sizeof *p);
     p->depth_radius = 2;
-    p->z_min_mm = 400;  /* Kinect v1 near limit */
-    p->z_max_mm = 4000; /* beyond this a face is too small for the landmark model anyway */
+    p->z_min_mm = AVB_DEPTH_MIN_MM; /* the trusted depth range (core/view.h) */
+    p->z_max_mm = AVB_DEPTH_MAX_MM;
     p->gate_mm = 70;    /* nose tip to eye corner ~30 mm; far-side eye at 40 deg yaw ~30 mm more */
     p->resid_mm = 15;
     p->occl_mm = 40;    /* jaw contour: the cheek seen in front of the 3D jaw vertex, up to ~20 mm */

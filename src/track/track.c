@@ -24,8 +24,7 @@ static const struct trk_params trk_defaults = {
     .iod_min_mm = 60,
     .iod_max_mm = 130,
     .max_dz_mm = 150,
-    .z_min_mm = 400,
-    .z_max_mm = 4000,
+    .z_min_mm = AVB_DEPTH_MIN_MM, .z_max_mm = AVB_DEPTH_MAX_MM,
     .fx_q8 = 525 * 256,
     .euro.min_cutoff_q16 = 32768, /* 0.5 Hz */
     .euro.beta_q16 = 3277,        /* 0.05 per px/s */

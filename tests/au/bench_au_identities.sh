@@ -14,7 +14,7 @@
 # missed threshold (the figures are the result; docs/au.md 9 lists them).
 set -u
 B=${B:-build}
-DATA=${AVATARBOX_SHARED_DATA:-../shared/data}
+. src/host/scene/identities.sh
 N=${AU_IDENTITIES:-5}
 SCRIPT=src/host/scene/default.script
 O=$B/au-identities
@@ -46,29 +46,16 @@ printf ' %6s %6s %7s %s\n' neutr leak "id/ids" "result (thresholds: $THR)"
 "$B/avatarbox" run --capture "$B/default-capture.pcap" --au-csv "$O/astronaut.csv" > "$O/astronaut.log" 2>&1 || { tail -5 "$O/astronaut.log" >&2; exit 1; }
 score astronaut "$B/default-scene/truth.csv" "$O/astronaut.csv"
 
-if [ ! -d "$DATA/faces/lfpw-train" ]; then
-    echo "skip: $DATA/faces/lfpw-train absent (the shared data): the astronaut only"
-    exit 0
-fi
-i=0
-for pts in "$DATA"/faces/lfpw-train/*.pts; do
-    [ "$i" -lt "$N" ] || break
-    photo=${pts%.pts}.png
-    [ -e "$photo" ] || continue
-    i=$((i + 1))
-    name=lfpw-$(basename "${pts%.pts}")
-    d=$O/$name
-    if [ ! -f "$O/$name.pcap" ] || [ "$SCRIPT" -nt "$O/$name.pcap" ] || [ "$photo" -nt "$O/$name.pcap" ]; then
-        mkdir -p "$d"
-        rm -f "$d"/[rd]-*.p?m
-        "$B/avb-mkscene" "$photo" "$d" --script "$SCRIPT" --pts "$pts" --face-mm 900 2> "$d/mkscene.log" || {
-            echo "$name: avb-mkscene failed:"; tail -3 "$d/mkscene.log"; continue; }
-        frames=$(($(wc -l < "$d/truth.csv") - 1))
-        "$B/avatarbox" synth --force "$O/$name.pcap" --depth "$d" --rgb "$d" --frames "$frames" --faults /dev/null > "$d/synth.log" 2>&1 || {
-            echo "$name: avatarbox synth failed:"; tail -3 "$d/synth.log"; continue; }
+identity() {   # NAME PHOTO PTS: its capture made (or reused while newer than the script and the photo), played, scored
+    d=$O/$1
+    if [ ! -f "$O/$1.pcap" ] || [ "$SCRIPT" -nt "$O/$1.pcap" ] || [ "$2" -nt "$O/$1.pcap" ]; then
+        identity_scene "$1" "$2" "$d" "$SCRIPT" --pts "$3" --face-mm 900 || return 0
+        identity_capture "$1" "$d" "$O/$1.pcap" || return 0
         rm -f "$d"/[rd]-*.p?m
     fi
-    "$B/avatarbox" run --capture "$O/$name.pcap" --au-csv "$O/$name.csv" > "$O/$name.log" 2>&1 || {
-        echo "$name: avatarbox run failed:"; tail -3 "$O/$name.log"; continue; }
-    score "$name" "$d/truth.csv" "$O/$name.csv"
-done
+    "$B/avatarbox" run --capture "$O/$1.pcap" --au-csv "$O/$1.csv" > "$O/$1.log" 2>&1 || {
+        echo "$1: avatarbox run failed:"; tail -3 "$O/$1.log"; return 0; }
+    score "$1" "$d/truth.csv" "$O/$1.csv"
+}
+rc=0; identities_lfpw "$N" identity || rc=$?
+[ "$rc" != 2 ] || echo "skip: $IDENTITIES_LFPW absent (the shared data): the astronaut only"

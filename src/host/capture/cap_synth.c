@@ -258,18 +258,11 @@ int cap_synth_run(const struct cap_synth_config *cfg, cap_frame_fn frames, void 
         free(y); free(ctl); free(mem);
         return -ENOMEM;
     }
-    y->cfg = cfg;
-    y->w = w;
-    y->frames = frames;
-    y->frames_ctx = frames_ctx;
-    y->on_fault = on_fault;
-    y->fault_ctx = fault_ctx;
-    y->rep = rep;
-    y->ctl = ctl;
-    y->rng = cfg->seed * 0x9E3779B97F4A7C15ull + 0x632BE59BD9B4E019ull; /* never zero for xorshift */
+    *y = (struct synth){ .cfg = cfg, .w = w, .rep = rep, .ctl = ctl,
+                         .frames = frames, .frames_ctx = frames_ctx, .on_fault = on_fault, .fault_ctx = fault_ctx,
+                         .rng = cfg->seed * 0x9E3779B97F4A7C15ull + 0x632BE59BD9B4E019ull, /* never zero for xorshift */
+                         .urbbuf = mem + CAP_DEPTH_FRAME_BYTES + CAP_BAYER_FRAME_BYTES, .unplug_m = -1 };
     if (!y->rng) y->rng = 1;
-    y->urbbuf = mem + CAP_DEPTH_FRAME_BYTES + CAP_BAYER_FRAME_BYTES;
-    y->unplug_m = -1;
     init_stream(y, CAP_STREAM_DEPTH, cfg->depth_frames, mem);
     init_stream(y, CAP_STREAM_VIDEO, cfg->video_frames, mem + CAP_DEPTH_FRAME_BYTES);
     resolve_specs(y);

@@ -12,32 +12,19 @@ out=${1:?usage: expr-sequences.sh OUTDIR [N] [SCRIPT]}
 n=${2:-5}
 script=${3:-src/host/scene/default.script}
 B=${B:-build}
-data=${AVATARBOX_SHARED_DATA:-../shared/data}
 for f in "$B/avb-mkscene" "$B/default-scene/astronaut.png" "$script"; do
     [ -e "$f" ] || { echo "expr-sequences: $f not found (run make first)" >&2; exit 1; }
 done
-one() {   # NAME PHOTO [avb-mkscene options]
-    name=$1; photo=$2; shift 2
-    mkdir -p "$out/$name"
-    rm -f "$out/$name"/[rd]-*.p?m
-    "$B/avb-mkscene" "$photo" "$out/$name" --script "$script" "$@" 2>"$out/$name/mkscene.log" || {
-        echo "expr-sequences: $name failed:" >&2; cat "$out/$name/mkscene.log" >&2; exit 1; }
-    frames=$(($(wc -l <"$out/$name/truth.csv") - 1))
-    if [ "${CAPTURE:-0}" = 1 ]; then
-        "$B/avatarbox" synth --force "$out/$name.pcap" --depth "$out/$name" --rgb "$out/$name" --frames "$frames" --faults /dev/null >/dev/null 2>&1
-    fi
-    echo "expr-sequences: $name: $frames frames, $(grep -c . "$out/$name/INDEX.txt") files, $(sed -n 's/^z0_mm //p' "$out/$name/fit.txt") mm -> $out/$name"
+. src/host/scene/identities.sh
+one() {   # NAME PHOTO [PTS]
+    name=$1; photo=$2
+    if [ $# -gt 2 ]; then set -- --pts "$3" --face-mm 900; else set --; fi
+    identity_scene "expr-sequences: $name" "$photo" "$out/$name" "$script" "$@" || exit 1
+    if [ "${CAPTURE:-0}" = 1 ]; then identity_capture "expr-sequences: $name" "$out/$name" "$out/$name.pcap" || exit 1; fi
+    echo "expr-sequences: $name: $(identity_frames "$out/$name") frames, $(grep -c . "$out/$name/INDEX.txt") files, $(sed -n 's/^z0_mm //p' "$out/$name/fit.txt") mm -> $out/$name"
 }
 one astronaut "$B/default-scene/astronaut.png"
-if [ ! -d "$data/faces/lfpw-train" ]; then
-    echo "expr-sequences: $data/faces/lfpw-train not found (shared test data absent): the astronaut only"
-    exit 0
+rc=0; identities_lfpw "$n" one || rc=$?
+if [ "$rc" = 2 ]; then
+    echo "expr-sequences: $IDENTITIES_LFPW not found (shared test data absent): the astronaut only"
 fi
-i=0
-for pts in "$data"/faces/lfpw-train/*.pts; do
-    [ "$i" -lt "$n" ] || break
-    photo=${pts%.pts}.png
-    [ -e "$photo" ] || continue
-    one "lfpw-$(basename "${pts%.pts}")" "$photo" --pts "$pts" --face-mm 900
-    i=$((i + 1))
-done
