@@ -7,13 +7,10 @@
 # scene") with a margin for frames the loaded build host skips; the engine of before (smoothed
 # landmarks, absolute priors, two-frame attack filter) fails every one of them.
 set -u
-B=${B:-build}
-CAP=$B/default-capture.pcap
+. tests/support/fixture.sh
 TRUTH=$B/default-scene/truth.csv
 if [ ! -f "$CAP" ] || [ ! -f "$TRUTH" ]; then echo "ok - # SKIP $CAP or $TRUTH missing (make builds them)"; exit 0; fi
-T=$(mktemp -d "${TMPDIR:-/tmp}/avb-au-scene.XXXXXX")
-trap 'rm -rf "$T"' EXIT
-check() { if eval "$2"; then echo "ok - $1"; else echo "not ok - $1"; fi; }
+tfx_begin au-scene
 
 # At the loop's pace (SPEED=0: every frame processed, none skipped on a loaded machine); the stages
 # run on the sensor's frame clock, so the rows are the same as at the recorded pace.

@@ -7,6 +7,7 @@
 #include <errno.h>
 
 #include "../support/test.h"
+#include "../support/webnect.h"
 #include "cap_test_util.h"
 #include "cap_rx.h"
 #include "capture/cap_frames.h"
@@ -405,16 +406,6 @@ TEST(camera_commands_1414) { check_commands(CAP_MODEL_1414); }
 TEST(camera_commands_1473) { check_commands(CAP_MODEL_1473); }
 
 /* ---------------------------------------------------------------- real frames */
-static uint8_t *read_file(const char *p, size_t want)
-{
-    FILE *f = fopen(p, "rb");
-    if (!f) return NULL;
-    uint8_t *b = malloc(want + 1);
-    size_t n = fread(b, 1, want + 1, f);
-    fclose(f);
-    if (n != want) { free(b); return NULL; }
-    return b;
-}
 static uint8_t *web_depth, *web_bayer;
 static int webnect_frames(void *ctx, enum cap_stream s, uint32_t index, uint8_t *dst, size_t len)
 {
@@ -435,25 +426,17 @@ TEST(webnect_frames_packetised_and_reassembled_exactly)
 {
     const char *d = test_shared_data();
     if (!d) SKIP("../shared/data absent");
-    char p[4200];
-    snprintf(p, sizeof p, "%s/kinect/webnect/depth.11bit.raw", d);
-    web_depth = read_file(p, CAP_DEPTH_FRAME_BYTES);
-    snprintf(p, sizeof p, "%s/kinect/webnect/bayer.raw", d);
-    web_bayer = read_file(p, CAP_BAYER_FRAME_BYTES);
+    web_depth = test_webnect_read(d, "depth.11bit.raw", CAP_DEPTH_FRAME_BYTES);
+    web_bayer = test_webnect_read(d, "bayer.raw", CAP_BAYER_FRAME_BYTES);
     if (!web_depth || !web_bayer) SKIP("webnect frames missing or of the wrong size");
     /* the real depth frame decodes to 812..1018 with 20258 pixels of 2047 (SOURCE.txt says 812..1046;
      * an independent big-integer decode in Python gives 1018 too) */
     static uint16_t px[640 * 480];
     cap_depth_unpack11(web_depth, px);
-    unsigned none = 0, lo = 2047, hi = 0;
-    for (size_t i = 0; i < 640 * 480; i++) {
-        if (px[i] == 2047) { none++; continue; }
-        if (px[i] < lo) lo = px[i];
-        if (px[i] > hi) hi = px[i];
-    }
-    CHECK_EQ_INT(none, 20258);
-    CHECK_EQ_INT(lo, 812);
-    CHECK_EQ_INT(hi, 1018);
+    struct test_depth_span sp = test_depth11_span(px, 640 * 480);
+    CHECK_EQ_INT(sp.none, 20258);
+    CHECK_EQ_INT(sp.lo, 812);
+    CHECK_EQ_INT(sp.hi, 1018);
     struct cap_synth_config c;
     config(&c, 3);
     CHECK_EQ_INT(synth(t_path("w.pcap"), &c, webnect_frames, NULL, NULL), 0);

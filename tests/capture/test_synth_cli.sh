@@ -3,32 +3,26 @@
 # test_synth_cli.sh — `avatarbox synth` end to end: real webnect frames to a capture that capinfos
 # and tshark read, the fault sidecar, frame directories, the unplug summary, and clear errors
 # (exit 1 naming the file for bad frames, exit 2 for bad options). Prints ok/not ok/skip lines.
-bin=${B:-build}/avatarbox
-data=${AVATARBOX_SHARED_DATA:-../shared/data}/kinect/webnect
-tmp=$(mktemp -d /tmp/avb_synth_cli.XXXXXX)
-trap 'rm -rf "$tmp"' EXIT
-pass() { echo "ok - $1"; }
-fail() { echo "not ok - $1"; shift; for l in "$@"; do echo "#   $l"; done; }
-if [ ! -x "$bin" ]; then
-    echo "skip - synth_cli: $bin is not built"
-    exit 0
-fi
+. tests/support/fixture.sh
+data=$DATA/kinect/webnect
+tfx_need synth_cli "$AB"
+tfx_begin synth_cli
 
 # 1. real frames, faults, sidecar, tool agreement
 if [ -f "$data/depth.11bit.raw" ] && [ -f "$data/bayer.raw" ]; then
-    out=$("$bin" synth "$tmp/w.pcap" --depth "$data/depth.11bit.raw" --bayer "$data/bayer.raw" \
-          --frames 2 --bad-magic 2 --seed 3 2>"$tmp/err")
+    out=$("$AB" synth "$T/w.pcap" --depth "$data/depth.11bit.raw" --bayer "$data/bayer.raw" \
+          --frames 2 --bad-magic 2 --seed 3 2>"$T/err")
     rc=$?
     recs=$(echo "$out" | sed -n 's/^.*: \([0-9]*\) records;.*$/\1/p')
-    ci=$(capinfos -c -M "$tmp/w.pcap" 2>/dev/null | sed -n 's/^Number of packets: *//p')
-    lines=$(wc -l <"$tmp/w.pcap.faults")
-    magic=$(grep -c '^bad_magic	' "$tmp/w.pcap.faults")
+    ci=$(capinfos -c -M "$T/w.pcap" 2>/dev/null | sed -n 's/^Number of packets: *//p')
+    lines=$(wc -l <"$T/w.pcap.faults")
+    magic=$(grep -c '^bad_magic	' "$T/w.pcap.faults")
     if [ $rc -eq 0 ] && [ -n "$recs" ] && [ "$recs" = "$ci" ] && [ "$lines" -eq 3 ] && [ "$magic" -eq 2 ]; then
         pass "synth_cli_webnect_capinfos_and_sidecar"
     else
-        fail "synth_cli_webnect_capinfos_and_sidecar" "rc=$rc records=$recs capinfos=$ci sidecar lines=$lines" "$(cat "$tmp/err")"
+        fail "synth_cli_webnect_capinfos_and_sidecar" "rc=$rc records=$recs capinfos=$ci sidecar lines=$lines" "$(cat "$T/err")"
     fi
-    n=$(tshark -r "$tmp/w.pcap" -Y "usb.transfer_type == 0 && usb.urb_type == 'C' && usb.iso.iso_len == 24" \
+    n=$(tshark -r "$T/w.pcap" -Y "usb.transfer_type == 0 && usb.urb_type == 'C' && usb.iso.iso_len == 24" \
         -T fields -e usb.endpoint_address 2>/dev/null | sort -u)
     if [ "$n" = "0x81" ]; then pass "synth_cli_tshark_sees_short_bayer_packets"
     else fail "synth_cli_tshark_sees_short_bayer_packets" "got '$n'"; fi
@@ -37,10 +31,10 @@ else
 fi
 
 # 2. directories of raw frames; the frame count defaults to the longest sequence
-mkdir -p "$tmp/d" "$tmp/v"
-head -c 422400 /dev/zero >"$tmp/d/a.raw"; head -c 422400 /dev/zero >"$tmp/d/b.raw"; head -c 422400 /dev/zero >"$tmp/d/c.raw"
-head -c 307200 /dev/zero >"$tmp/v/a.raw"
-out=$("$bin" synth "$tmp/dir.pcap" --depth "$tmp/d" --bayer "$tmp/v" --unplug 2 2>&1)
+mkdir -p "$T/d" "$T/v"
+head -c 422400 /dev/zero >"$T/d/a.raw"; head -c 422400 /dev/zero >"$T/d/b.raw"; head -c 422400 /dev/zero >"$T/d/c.raw"
+head -c 307200 /dev/zero >"$T/v/a.raw"
+out=$("$AB" synth "$T/dir.pcap" --depth "$T/d" --bayer "$T/v" --unplug 2 2>&1)
 rc=$?
 case "$out" in
     *"depth 2 frames"*"device unplugged"*) [ $rc -eq 0 ] && pass "synth_cli_directories_and_unplug" || fail "synth_cli_directories_and_unplug" "rc=$rc" "$out" ;;
@@ -48,65 +42,65 @@ case "$out" in
 esac
 
 # 3. errors
-head -c 1000 /dev/zero >"$tmp/bad.raw"
-err=$("$bin" synth "$tmp/e.pcap" --depth "$tmp/bad.raw" --bayer "$tmp/v/a.raw" 2>&1 >/dev/null)
+head -c 1000 /dev/zero >"$T/bad.raw"
+err=$("$AB" synth "$T/e.pcap" --depth "$T/bad.raw" --bayer "$T/v/a.raw" 2>&1 >/dev/null)
 rc=$?
 case "$err" in
-    *"$tmp/bad.raw: 1000 bytes: not a depth frame"*) [ $rc -eq 1 ] && pass "synth_cli_bad_frame_names_file" || fail "synth_cli_bad_frame_names_file" "rc=$rc" ;;
+    *"$T/bad.raw: 1000 bytes: not a depth frame"*) [ $rc -eq 1 ] && pass "synth_cli_bad_frame_names_file" || fail "synth_cli_bad_frame_names_file" "rc=$rc" ;;
     *) fail "synth_cli_bad_frame_names_file" "rc=$rc" "$err" ;;
 esac
-err=$("$bin" synth "$tmp/e.pcap" --depth "$tmp/nope.pgm" --bayer "$tmp/v/a.raw" 2>&1 >/dev/null)
+err=$("$AB" synth "$T/e.pcap" --depth "$T/nope.pgm" --bayer "$T/v/a.raw" 2>&1 >/dev/null)
 rc=$?
 case "$err" in
-    *"$tmp/nope.pgm"*) [ $rc -eq 1 ] && pass "synth_cli_missing_file_named" || fail "synth_cli_missing_file_named" "rc=$rc" ;;
+    *"$T/nope.pgm"*) [ $rc -eq 1 ] && pass "synth_cli_missing_file_named" || fail "synth_cli_missing_file_named" "rc=$rc" ;;
     *) fail "synth_cli_missing_file_named" "rc=$rc" "$err" ;;
 esac
 bad_opts_ok=1
 for args in "--model 9999" "--loss 2" "--burst x@1" "--unplug-status maybe"; do
     # shellcheck disable=SC2086
-    "$bin" synth "$tmp/e.pcap" --depth "$tmp/d" --bayer "$tmp/v" $args >/dev/null 2>"$tmp/err"
+    "$AB" synth "$T/e.pcap" --depth "$T/d" --bayer "$T/v" $args >/dev/null 2>"$T/err"
     rc=$?
-    if [ $rc -ne 2 ] || [ ! -s "$tmp/err" ]; then bad_opts_ok=0; echo "#   '$args' gave rc=$rc: $(cat "$tmp/err")"; fi
+    if [ $rc -ne 2 ] || [ ! -s "$T/err" ]; then bad_opts_ok=0; echo "#   '$args' gave rc=$rc: $(cat "$T/err")"; fi
 done
 [ $bad_opts_ok -eq 1 ] && pass "synth_cli_bad_options_exit_2" || fail "synth_cli_bad_options_exit_2"
 # 4. every fault asked for is written (random positions used to collide: 50 gave 49), a fault at
 # a frame the capture never reaches is an error, and an existing output is kept unless --force
-"$bin" synth "$tmp/f50.pcap" --depth "$tmp/d" --bayer "$tmp/v" --frames 3 --bad-magic 50 --truncate 50 >/dev/null 2>"$tmp/err"
+"$AB" synth "$T/f50.pcap" --depth "$T/d" --bayer "$T/v" --frames 3 --bad-magic 50 --truncate 50 >/dev/null 2>"$T/err"
 rc=$?
-n=$(tail -n +2 "$tmp/f50.pcap.faults" 2>/dev/null | wc -l)
+n=$(tail -n +2 "$T/f50.pcap.faults" 2>/dev/null | wc -l)
 [ $rc -eq 0 ] && [ "$n" -eq 100 ] && pass "synth_cli_every_fault_asked_for_is_written" ||
-    fail "synth_cli_every_fault_asked_for_is_written" "rc=$rc, $n sidecar lines for 100 faults" "$(cat "$tmp/err")"
-err=$("$bin" synth "$tmp/u.pcap" --depth "$tmp/d" --bayer "$tmp/v" --unplug 999 2>&1 >/dev/null)
+    fail "synth_cli_every_fault_asked_for_is_written" "rc=$rc, $n sidecar lines for 100 faults" "$(cat "$T/err")"
+err=$("$AB" synth "$T/u.pcap" --depth "$T/d" --bayer "$T/v" --unplug 999 2>&1 >/dev/null)
 rc=$?
 case "$err" in
     *"unplug fault at depth frame 999, but the capture has 3 depth frames"*)
-        [ $rc -eq 1 ] && [ ! -e "$tmp/u.pcap" ] && pass "synth_cli_fault_beyond_the_capture_is_an_error" ||
+        [ $rc -eq 1 ] && [ ! -e "$T/u.pcap" ] && pass "synth_cli_fault_beyond_the_capture_is_an_error" ||
             fail "synth_cli_fault_beyond_the_capture_is_an_error" "rc=$rc" ;;
     *) fail "synth_cli_fault_beyond_the_capture_is_an_error" "rc=$rc" "$err" ;;
 esac
-sum=$(cksum <"$tmp/f50.pcap")
-err=$("$bin" synth "$tmp/f50.pcap" --depth "$tmp/d" --bayer "$tmp/v" --frames 1 2>&1 >/dev/null)
+sum=$(cksum <"$T/f50.pcap")
+err=$("$AB" synth "$T/f50.pcap" --depth "$T/d" --bayer "$T/v" --frames 1 2>&1 >/dev/null)
 rc=$?
 case "$err" in
     *"f50.pcap exists, not overwritten (--force overwrites it)"*)
-        [ $rc -eq 1 ] && [ "$(cksum <"$tmp/f50.pcap")" = "$sum" ] && pass "synth_cli_existing_output_kept" ||
+        [ $rc -eq 1 ] && [ "$(cksum <"$T/f50.pcap")" = "$sum" ] && pass "synth_cli_existing_output_kept" ||
             fail "synth_cli_existing_output_kept" "rc=$rc" ;;
     *) fail "synth_cli_existing_output_kept" "rc=$rc" "$err" ;;
 esac
-"$bin" synth "$tmp/f50.pcap" --depth "$tmp/d" --bayer "$tmp/v" --frames 1 --force >/dev/null 2>&1
+"$AB" synth "$T/f50.pcap" --depth "$T/d" --bayer "$T/v" --frames 1 --force >/dev/null 2>&1
 rc=$?
-left=$(ls "$tmp" | grep -c '\.tmp\.' || true)
-[ $rc -eq 0 ] && [ "$(cksum <"$tmp/f50.pcap")" != "$sum" ] && [ "$left" -eq 0 ] && pass "synth_cli_force_overwrites" ||
+left=$(ls "$T" | grep -c '\.tmp\.' || true)
+[ $rc -eq 0 ] && [ "$(cksum <"$T/f50.pcap")" != "$sum" ] && [ "$left" -eq 0 ] && pass "synth_cli_force_overwrites" ||
     fail "synth_cli_force_overwrites" "rc=$rc, $left temporary files left"
 # 5. hot-plug cycles: tshark and capinfos read the hot-plug records (one "left" and one "returned"
 # per device and cycle, sidecar replug lines), and values out of range are errors naming the option
-out=$("$bin" synth "$tmp/hp.pcap" --depth "$tmp/d" --bayer "$tmp/v" --frames 9 --hotplug 3 --hotplug-gap 200 2>&1)
+out=$("$AB" synth "$T/hp.pcap" --depth "$T/d" --bayer "$T/v" --frames 9 --hotplug 3 --hotplug-gap 200 2>&1)
 rc=$?
 recs=$(echo "$out" | sed -n 's/^.*: \([0-9]*\) records;.*$/\1/p')
-ci=$(capinfos -c -M "$tmp/hp.pcap" 2>/dev/null | sed -n 's/^Number of packets: *//p')
-nl=$(tshark -r "$tmp/hp.pcap" -Y 'usb.urb_id == 0x686f74706c75674c && usb.urb_status == -19' 2>/dev/null | wc -l)
-nr=$(tshark -r "$tmp/hp.pcap" -Y 'usb.urb_id == 0x686f74706c756752 && usb.urb_status == 0' 2>/dev/null | wc -l)
-ns=$(grep -c '^replug	' "$tmp/hp.pcap.faults")
+ci=$(capinfos -c -M "$T/hp.pcap" 2>/dev/null | sed -n 's/^Number of packets: *//p')
+nl=$(tshark -r "$T/hp.pcap" -Y 'usb.urb_id == 0x686f74706c75674c && usb.urb_status == -19' 2>/dev/null | wc -l)
+nr=$(tshark -r "$T/hp.pcap" -Y 'usb.urb_id == 0x686f74706c756752 && usb.urb_status == 0' 2>/dev/null | wc -l)
+ns=$(grep -c '^replug	' "$T/hp.pcap.faults")
 if [ $rc -eq 0 ] && [ -n "$recs" ] && [ "$recs" = "$ci" ] && [ "$nl" -eq 9 ] && [ "$nr" -eq 9 ] && [ "$ns" -eq 3 ]; then
     pass "synth_cli_hotplug_records_read_by_tshark (3 cycles: $nl left, $nr returned records, $recs records = capinfos)"
 else
@@ -115,9 +109,9 @@ fi
 hp_ok=1
 hp_err() { # ARGS... -- the message expected (exit 2)
     want=$1; shift
-    "$bin" synth "$tmp/he.pcap" --force --depth "$tmp/d" --bayer "$tmp/v" --frames 9 "$@" >/dev/null 2>"$tmp/err"
+    "$AB" synth "$T/he.pcap" --force --depth "$T/d" --bayer "$T/v" --frames 9 "$@" >/dev/null 2>"$T/err"
     rc=$?
-    if [ $rc -ne 2 ] || ! grep -q -- "$want" "$tmp/err"; then hp_ok=0; echo "#   '$*' gave rc=$rc: $(cat "$tmp/err")"; fi
+    if [ $rc -ne 2 ] || ! grep -q -- "$want" "$T/err"; then hp_ok=0; echo "#   '$*' gave rc=$rc: $(cat "$T/err")"; fi
 }
 hp_err "--replug 8:100: frame 8 is beyond the capture's 9 depth frames" --replug 8:100
 hp_err "--replug 50:100: frame 50 is beyond" --replug 50:100

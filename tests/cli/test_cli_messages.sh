@@ -5,11 +5,8 @@
 # over the detector's size names the file, and ensure-deps as a non-root user says what is missing
 # and how to install it before it claims to install anything.
 set -u
-B=${B:-build}
-AB=$B/avatarbox
-T=$(mktemp -d "${TMPDIR:-/tmp}/avb-cli.XXXXXX")
-trap 'rm -rf "$T"' EXIT
-check() { if eval "$2"; then echo "ok - $1"; else echo "not ok - $1"; sed 's/^/#   /' "$3" 2>/dev/null | tail -5; fi; }
+. tests/support/fixture.sh
+tfx_begin cli
 
 $AB synth "$T/tr.pcap" --depth $B/default-scene --rgb $B/default-scene --frames 12 --truncate 6 --seed 5 >/dev/null 2>&1
 $AB run --capture "$T/tr.pcap" --set faces.enabled=false >"$T/run.log" 2>&1

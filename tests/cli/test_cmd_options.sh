@@ -4,10 +4,8 @@
 # is not what the option takes is refused with exit status 2 and a line naming the option, the
 # value and what was expected, before anything is opened or written.
 set -u
-B=${B:-build}
-AB=$B/avatarbox
-T=$(mktemp -d "${TMPDIR:-/tmp}/avb-opts.XXXXXX")
-trap 'rm -rf "$T"' EXIT
+. tests/support/fixture.sh
+tfx_begin opts
 n=0
 one() {   # one EXPECTED-TEXT ARGS...
     want=$1; shift

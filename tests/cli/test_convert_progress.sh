@@ -6,9 +6,8 @@
 # '\r' and erased, then the same line; an error on a terminal starts a line of its own. The
 # models they write are byte for byte those of the build (build/models).
 set -u
-B=${B:-build}
-T=$(mktemp -d "${TMPDIR:-/tmp}/avb-conv.XXXXXX")
-trap 'rm -rf "$T"' EXIT
+. tests/support/fixture.sh
+tfx_begin conv
 check() { if eval "$2"; then echo "ok - $1"; else echo "not ok - $1"; cut -c1-300 "$3" 2>/dev/null | tr '\r' '~' | tail -5 | sed 's/^/#   /'; fi; }
 LM_DAT=/usr/share/dlib/shape_predictor_68_face_landmarks.dat
 HAAR=/usr/share/opencv4/haarcascades/haarcascade_frontalface_alt2.xml

@@ -6,11 +6,8 @@
 # reads about 30/s, where the rate over the run is about 12/s. The bounds are wide (20..40/s): a
 # loaded machine stretches the replay a little, never by the idle wait.
 set -u
-B=${B:-build}
-AB=$B/avatarbox
-T=$(mktemp -d "${TMPDIR:-/tmp}/avb-rate.XXXXXX")
-trap 'rm -rf "$T"' EXIT
-check() { if eval "$2"; then echo "ok - $1"; else echo "not ok - $1"; sed 's/^/#   /' "$3" 2>/dev/null | tail -5; fi; }
+. tests/support/fixture.sh
+tfx_begin rate
 
 $AB synth "$T/s.pcap" --depth $B/default-scene --rgb $B/default-scene --frames 60 --seed 3 >"$T/synth.log" 2>&1
 $AB run --capture "$T/s.pcap" --set faces.enabled=false --set run.idle_timeout_ms=3000 >"$T/run.log" 2>&1

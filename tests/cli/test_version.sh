@@ -8,11 +8,9 @@
 # BOARD=host-kiosk, built here like tests/build/test_kiosk_ldd.sh does) has the kiosk commands
 # only and no OpenCV.
 set -u
-B=${B:-build}
-AB=$B/avatarbox
-T=$(mktemp -d "${TMPDIR:-/tmp}/avb-version.XXXXXX")
-trap 'rm -rf "$T"' EXIT
-check() { if eval "$2"; then echo "ok - $1"; else echo "not ok - $1"; sed 's/^/#   /' "$3" 2>/dev/null | tail -6; fi; }
+. tests/support/fixture.sh
+tfx_begin version
+TFX_TAIL=6
 field() { sed -n "s/^$1: //p" "$2"; }
 
 $AB version >"$T/v.txt" 2>"$T/v.err"

@@ -13,6 +13,7 @@
 #include "../faces/dump_seq.h"
 extern "C" {
 #include "faces/faces.h"
+#include "../support/faces_fixture.h"
 #include "preprocess/preprocess.h"
 }
 
@@ -110,25 +111,15 @@ static void bench_frame(det_env &e, det_env *lbp, const char *name, const cv::Ma
 
 /* ---- Kinect frames as the loop sees them: depth proposals against the full-frame search ---- */
 
-static struct faces *open_faces(std::vector<unsigned char> &mem, int detector)
+struct faces_mem { void *p = nullptr; ~faces_mem() { free(p); } };
+
+static struct faces *open_faces(faces_mem &mem, int detector)
 {
     struct faces_settings s;
-    memset(&s, 0, sizeof s);
-    s.enabled = true;
-    s.max_faces = TRK_MAX_FACES;
-    s.detect_budget = 20000;
-    s.depth_gating = true;
-    s.reanchor_frames = 10;
-    s.reid_ms = 2000;
-    s.detector = detector;
-    snprintf(s.models, sizeof s.models, "build/models");
-    size_t bytes = 0;
-    if (faces_arena_bytes(&s, 640, 480, &bytes)) return nullptr;
-    mem.assign(bytes, 0);
+    tfx_faces_settings(&s, detector, "build");
     static struct avb_arena a;
-    avb_arena_init(&a, "bench faces", mem.data(), mem.size());
     struct faces *f = nullptr;
-    return faces_open(&s, &a, 640, 480, &f) ? nullptr : f;
+    return tfx_faces_open(&s, 640, 480, "bench faces", &a, &mem.p, &f) ? nullptr : f;
 }
 
 static uint8_t k_rgb[640 * 480 * 3], k_luma[640 * 480], k_avg[640 * 480];
@@ -142,7 +133,7 @@ static struct faces_out k_out;
  * per-frame cost while a slot was free) and OpenCV's detectMultiScale (1 thread). */
 static void bench_kinect(det_env &e, const char *dir, const char *what, int frames)
 {
-    std::vector<unsigned char> mem;
+    faces_mem mem;
     struct faces *f = open_faces(mem, FACES_DET_HAAR);
     if (!f || ds_open(&k_seq, dir)) { printf("%s: %s absent, not measured\n", what, dir); return; }
     det_params p;
@@ -213,7 +204,7 @@ static void hide(int x0, int y0)
 /* Frames from a face entering (frame `enter`) to its first landmarks (an accepted track there). */
 static int frames_to_landmarks(const char *dir, int quadrant, int use_depth, int detector)
 {
-    std::vector<unsigned char> mem;
+    faces_mem mem;
     struct faces *f = open_faces(mem, detector);
     if (!f || ds_open(&k_seq, dir)) return -1;
     const int enter = 45;

@@ -8,15 +8,10 @@
 # differ must read "no reading" — while libfreenect's lost spans hold an earlier frame's bytes
 # (counted as theirs_stale; asserted for the loss-type faults, documented in docs/kinect-driver.md).
 set -u
-B=${B:-build}
-AB=$B/avatarbox
-SHIM=$PWD/$B/libusb-replay.so
+. tests/support/fixture.sh
 PEER=$B/tests/replay/fn_peer
 CMP=$B/tests/diff/fk_compare
-T=$(mktemp -d "${TMPDIR:-/tmp}/avb-diff.XXXXXX")
-trap 'rm -rf "$T"' EXIT
-DATA=${AVATARBOX_SHARED_DATA:-../shared/data}
-SCENE=$B/default-scene
+tfx_begin diff
 
 ok() { echo "ok - $1"; }
 bad() { echo "not ok - $1"; }

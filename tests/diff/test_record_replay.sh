@@ -4,15 +4,11 @@
 # the recorded capture replays to the same frames, through our driver and through libfreenect.
 # The "device" is a replay of a synthesised capture (no Kinect here): record --capture SRC.
 set -u
-B=${B:-build}
-AB=$B/avatarbox
-SHIM=$PWD/$B/libusb-replay.so
+. tests/support/fixture.sh
 PEER=$B/tests/replay/fn_peer
 CMP=$B/tests/diff/fk_compare
-T=$(mktemp -d "${TMPDIR:-/tmp}/avb-rec.XXXXXX")
-trap 'rm -rf "$T"' EXIT
+tfx_begin rec
 val() { sed -n "s/^$1 //p" "$2"; }
-check() { if eval "$2"; then echo "ok - $1"; else echo "not ok - $1"; fi; }
 
 $AB synth "$T/src.pcap" --depth $B/default-scene --rgb $B/default-scene --frames 24 --faults /dev/null >/dev/null 2>&1
 $AB record "$T/rec.pcap" --capture "$T/src.pcap" --frames 16 >"$T/rec.log" 2>&1

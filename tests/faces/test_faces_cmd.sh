@@ -3,12 +3,8 @@
 # test_faces_cmd.sh — `avatarbox faces` on real photographs and on the default scene with depth; an
 # image with no face gets a {"faces":0} record; --help documents every field.
 set -u
-B=${B:-build}
-AB=$B/avatarbox
-DATA=${AVATARBOX_SHARED_DATA:-../shared/data}
-T=$(mktemp -d "${TMPDIR:-/tmp}/avb-faces.XXXXXX")
-trap 'rm -rf "$T"' EXIT
-check() { if eval "$2"; then echo "ok - $1"; else echo "not ok - $1"; fi; }
+. tests/support/fixture.sh
+tfx_begin faces
 
 # 1. Real photographs (dlib examples): every line is JSON with 68 points on both paths and a pose;
 #    the fixed path's points round to within 2 px of the float path's (dlib's) integer points.

@@ -5,14 +5,11 @@
 # (tests/faces/golden-dlib-examples.jsonl: 66 faces; image paths reduced to the file name), and the
 # {"faces":0} record of dogs.jpg, the one example without a face.
 set -u
-B=${B:-build}
-AB=$B/avatarbox
-DATA=${AVATARBOX_SHARED_DATA:-../shared/data}
+. tests/support/fixture.sh
 DIR=$DATA/faces/dlib-examples
 GOLD=tests/faces/golden-dlib-examples.jsonl
 if [ ! -d "$DIR" ]; then echo "skip - $DIR not found (shared test data absent)"; exit 0; fi
-T=$(mktemp -d "${TMPDIR:-/tmp}/avb-golden.XXXXXX")
-trap 'rm -rf "$T"' EXIT
+tfx_begin golden
 (cd "$DIR" && ls ./*.jpg | sed 's|^\./||') >"$T/list"
 (cd "$DIR" && xargs "$OLDPWD/$AB" faces --detector haar --models "$OLDPWD/$B/models" <"$T/list") >"$T/out.jsonl" 2>"$T/err"
 rc=$?

@@ -18,6 +18,7 @@
 #include "dump_seq.h"
 #include "core/arena.h"
 #include "faces/faces.h"
+#include "../support/faces_fixture.h"
 #include "preprocess/preprocess.h"
 
 #ifndef FACES_BUILD_DIR
@@ -133,21 +134,8 @@ static int open_faces(struct faces **f, struct avb_arena *a, void **mem) { retur
 static int open_faces_with(struct faces **f, struct avb_arena *a, void **mem, int detector)
 {
     struct faces_settings s;
-    memset(&s, 0, sizeof s);
-    s.enabled = true;
-    s.max_faces = TRK_MAX_FACES;
-    s.detect_budget = 20000;
-    s.depth_gating = true;
-    s.reanchor_frames = 10;
-    s.reid_ms = 2000;
-    s.detector = detector;
-    snprintf(s.models, sizeof s.models, "%s/models", FACES_BUILD_DIR);
-    size_t bytes = 0;
-    if (faces_arena_bytes(&s, W, H, &bytes)) return -ENOENT;
-    *mem = malloc(bytes);
-    if (!*mem) return -ENOMEM;
-    avb_arena_init(a, "propose faces", *mem, bytes);
-    return faces_open(&s, a, W, H, f);
+    tfx_faces_settings(&s, detector, FACES_BUILD_DIR);
+    return tfx_faces_open(&s, W, H, "propose faces", a, mem, f);
 }
 
 /* The bottom-right person of the four-person scene hidden: the backdrop colour and the wall. */

@@ -14,6 +14,7 @@
 #include "dump_seq.h"
 #include "core/arena.h"
 #include "faces/faces.h"
+#include "../support/faces_fixture.h"
 #include "preprocess/preprocess.h"
 
 #ifndef FACES_BUILD_DIR
@@ -57,22 +58,12 @@ static int run_script(int reid_ms, struct run *rs)
 {
     memset(rs, 0, sizeof *rs);
     struct faces_settings s;
-    memset(&s, 0, sizeof s);
-    s.enabled = true;
-    s.max_faces = TRK_MAX_FACES;
-    s.detect_budget = 20000;
-    s.depth_gating = true;
-    s.reanchor_frames = 10;
+    tfx_faces_settings(&s, FACES_DET_HAAR, FACES_BUILD_DIR);
     s.reid_ms = reid_ms;
-    s.detector = FACES_DET_HAAR;
-    snprintf(s.models, sizeof s.models, "%s/models", FACES_BUILD_DIR);
-    size_t bytes = 0;
-    if (faces_arena_bytes(&s, W, H, &bytes)) return -1;
-    void *mem = malloc(bytes);
+    void *mem;
     struct avb_arena a;
-    avb_arena_init(&a, "reid test", mem, bytes);
     struct faces *f;
-    if (faces_open(&s, &a, W, H, &f)) { free(mem); return -1; }
+    if (tfx_faces_open(&s, W, H, "reid test", &a, &mem, &f)) { free(mem); return -1; }
     int have = 0, video = 0;
     for (int i = 0; i < seq.n; i++) {
         if (ds_entry(&seq, i, rgb, depth_mm, &have) <= 0) continue;

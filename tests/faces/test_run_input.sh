@@ -3,12 +3,8 @@
 # test_run_input.sh — `avatarbox run --input` on real video (one person making expressions) and on
 # a folder of photographs: faces found and tracked with stable ids, errors name the file.
 set -u
-B=${B:-build}
-AB=$B/avatarbox
-DATA=${AVATARBOX_SHARED_DATA:-../shared/data}
-T=$(mktemp -d "${TMPDIR:-/tmp}/avb-input.XXXXXX")
-trap 'rm -rf "$T"' EXIT
-check() { if eval "$2"; then echo "ok - $1"; else echo "not ok - $1"; fi; }
+. tests/support/fixture.sh
+tfx_begin input
 VIDEO=$DATA/faces/expression-video/default.wmv
 if [ -r "$VIDEO" ]; then
     $AB run --input "$VIDEO" --frames 200 --overlay "$T/ov.png" >"$T/v.log" 2>&1

@@ -6,11 +6,8 @@
 # bound on the paced run is asserted (a loaded machine can only make it slower); both wall times
 # and their ratio are printed. --realtime without --input is a usage error.
 set -u
-B=${B:-build}
-AB=$B/avatarbox
-T=$(mktemp -d "${TMPDIR:-/tmp}/avb-realtime.XXXXXX")
-trap 'rm -rf "$T"' EXIT
-check() { if eval "$2"; then echo "ok - $1"; else echo "not ok - $1"; sed 's/^/#   /' "$3" 2>/dev/null | tail -5; fi; }
+. tests/support/fixture.sh
+tfx_begin realtime
 now() { date +%s.%N; }
 
 printf 'fps 8\nduration 4\nkey 1 AU12=0.8\nkey 2 AU12=0\nkey 3 jawOpen=0.6\nkey 4 jawOpen=0\n' >"$T/clip.sched"

@@ -5,22 +5,10 @@
 #include <stdlib.h>
 #include "fuzz_common.h"
 #include "core/config.h"
+#include "../support/cfg_schema.h"
 
-struct net { int port; double gain; bool on; char name[8]; int mode; int led; };
 struct misc { int count; char path[64]; };
 struct all { struct misc misc; struct net net; };
-static const char *const modes[] = { "fast", "slow", NULL };
-static const char *const leds[] = { "off", "green", "blink", NULL };
-static const int led_codes[] = { 0, 1, 6 };
-static const struct avb_cfg_key net_keys[] = {
-    AVB_CFG_INT(struct net, port, 1, 65535, "9000", "UDP port"),
-    AVB_CFG_DOUBLE(struct net, gain, -1.0, 2.5, "0.5", "gain"),
-    AVB_CFG_BOOL(struct net, on, "yes", "enabled"),
-    AVB_CFG_STRING(struct net, name, "box", "name"),
-    AVB_CFG_ENUM(struct net, mode, modes, NULL, "slow", "mode"),
-    AVB_CFG_ENUM(struct net, led, leds, led_codes, "green", "led"),
-    { 0 },
-};
 static const struct avb_cfg_key misc_keys[] = {
     AVB_CFG_INT(struct misc, count, -10, 10, "-3", "a count"),
     AVB_CFG_STRING(struct misc, path, "a/b", "a path"),
@@ -29,7 +17,7 @@ static const struct avb_cfg_key misc_keys[] = {
 static int validate(const void *p, const char *file) { (void)file; return ((const struct misc *)p)->count == 7 ? -22 : 0; }
 static const struct avb_cfg_section sections[] = {
     { "misc", misc_keys, offsetof(struct all, misc), "misc", validate },
-    { "net", net_keys, offsetof(struct all, net), "net", NULL },
+    { "net", tcfg_net_keys, offsetof(struct all, net), "net", NULL },
 };
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);

@@ -26,6 +26,7 @@ $(FUZZ_B)/fuzz_$(1): tests/fuzz/fuzz_$(1).c tests/fuzz/fuzz_common.h $(fuzz_$(1)
 	$(FUZZ_CC) $(FUZZ_FLAGS) -o $$@ tests/fuzz/fuzz_$(1).c $(fuzz_$(1)_SRCS) -lm
 endef
 $(foreach f,$(FUZZERS),$(eval $(call FUZZ_RULE,$(f))))
+$(FUZZ_B)/fuzz_config: tests/support/cfg_schema.h
 
 # The image and video input is C++ over OpenCV (host only): clang++, OpenCV's flags, and the C log
 # compiled as C beside it. OpenCV itself is not instrumented; our checks and the exception wall are.

@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include "../support/test.h"
+#include "../support/webnect.h"
 #include "capture/cap_frames.h"
 #include "capture/cap_synth.h"
 #include "core/log.h"
@@ -154,25 +155,12 @@ TEST(bayer_synthetic_all_sizes)
     }
 }
 
-static uint8_t *read_file(const char *dir, const char *name, size_t want)
-{
-    char path[4096];
-    snprintf(path, sizeof path, "%s/kinect/webnect/%s", dir, name);
-    FILE *f = fopen(path, "rb");
-    if (!f) return NULL;
-    uint8_t *b = malloc(want + 1);
-    size_t n = fread(b, 1, want + 1, f);
-    fclose(f);
-    if (n != want) { free(b); return NULL; }
-    return b;
-}
-
 TEST(real_frames)
 {
     const char *dir = test_shared_data();
     if (!dir) SKIP("../shared/data absent");
-    uint8_t *d = read_file(dir, "depth.11bit.raw", CAP_DEPTH_FRAME_BYTES);
-    uint8_t *b = read_file(dir, "bayer.raw", N);
+    uint8_t *d = test_webnect_read(dir, "depth.11bit.raw", CAP_DEPTH_FRAME_BYTES);
+    uint8_t *b = test_webnect_read(dir, "bayer.raw", N);
     if (!d || !b) { free(d); free(b); SKIP("kinect/webnect/depth.11bit.raw or bayer.raw missing"); }
     setup_reg();
     reference(d, NULL);

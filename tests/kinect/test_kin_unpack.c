@@ -5,6 +5,7 @@
 #include <stdlib.h>
 
 #include "../support/test.h"
+#include "../support/webnect.h"
 #include "core/log.h"
 #include "kinect/kin_unpack.h"
 
@@ -16,19 +17,6 @@ static void pack_bits(const uint16_t *v, size_t n, unsigned bits, uint8_t *out)
     for (size_t i = 0; i < n; i++)
         for (int b = (int)bits - 1; b >= 0; b--, bit++)
             if (v[i] >> b & 1) out[bit / 8] |= (uint8_t)(0x80 >> (bit % 8));
-}
-
-static uint8_t *read_file(const char *dir, const char *name, size_t want)
-{
-    char path[4096];
-    snprintf(path, sizeof path, "%s/kinect/webnect/%s", dir, name);
-    FILE *f = fopen(path, "rb");
-    if (!f) return NULL;
-    uint8_t *b = malloc(want + 1);
-    size_t n = fread(b, 1, want + 1, f);
-    fclose(f);
-    if (n != want) { free(b); return NULL; }
-    return b;
 }
 
 TEST(unpack11_hand_decoded)
@@ -126,21 +114,16 @@ TEST(real_depth_frame)
 {
     const char *dir = test_shared_data();
     if (!dir) SKIP("../shared/data absent");
-    uint8_t *raw = read_file(dir, "depth.11bit.raw", 422400);
+    uint8_t *raw = test_webnect_read(dir, "depth.11bit.raw", 422400);
     if (!raw) SKIP("kinect/webnect/depth.11bit.raw missing or wrong size");
     static uint16_t d[640 * 480];
     CHECK_EQ_INT(kin_unpack11(raw, 422400, d, 640 * 480), 0);
-    int lo = 4096, hi = -1, none = 0;
-    for (int i = 0; i < 640 * 480; i++) {
-        if (d[i] == 2047) { none++; continue; }
-        if (d[i] < lo) lo = d[i];
-        if (d[i] > hi) hi = d[i];
-    }
-    CHECK_EQ_INT(lo, 812);
+    struct test_depth_span sp = test_depth11_span(d, 640 * 480);
+    CHECK_EQ_INT(sp.lo, 812);
     /* the data README says 812..1046; an independent bit-string decode (python int.from_bytes) and
      * the re-pack below both give 1018 as the largest value, so 1046 there is a typo */
-    CHECK_EQ_INT(hi, 1018);
-    CHECK_EQ_INT(none, 20258);
+    CHECK_EQ_INT(sp.hi, 1018);
+    CHECK_EQ_INT(sp.none, 20258);
     /* the bit-writer re-packs it to the same bytes */
     static uint8_t again[422400];
     pack_bits(d, 640 * 480, 11, again);
@@ -152,7 +135,7 @@ TEST(real_ir_frame)
 {
     const char *dir = test_shared_data();
     if (!dir) SKIP("../shared/data absent");
-    uint8_t *raw = read_file(dir, "infrared.10bit.raw", 390400);
+    uint8_t *raw = test_webnect_read(dir, "infrared.10bit.raw", 390400);
     if (!raw) SKIP("kinect/webnect/infrared.10bit.raw missing or wrong size");
     static uint16_t v[640 * 488];
     static uint8_t v8[640 * 488], again[390400];
@@ -177,7 +160,7 @@ TEST(real_bayer_frame_remosaic_is_identity)
 {
     const char *dir = test_shared_data();
     if (!dir) SKIP("../shared/data absent");
-    uint8_t *raw = read_file(dir, "bayer.raw", 307200);
+    uint8_t *raw = test_webnect_read(dir, "bayer.raw", 307200);
     if (!raw) SKIP("kinect/webnect/bayer.raw missing or wrong size");
     static uint8_t rgb[640 * 480 * 3], grey[640 * 480];
     CHECK_EQ_INT(kin_bayer_to_rgb(raw, rgb, 640, 480), 0);

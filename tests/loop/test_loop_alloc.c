@@ -10,6 +10,7 @@
  * pace (about 11 s), so the event and processing threads run as they do on a device. */
 #include "../support/test.h"
 #include "../support/alloc_count.h"
+#include "../support/replay_fixture.h"
 #include <errno.h>
 #include <limits.h>
 #include <unistd.h>
@@ -178,18 +179,10 @@ int main(int argc, char **argv)
     (void)argc;
     const char *cap = getenv("AVB_LOOP_CAPTURE");
     if (!cap) cap = CAPTURE;
-    if (!avb_replay_active()) {
-        char lib[PATH_MAX];
-        const char *shim = getenv("RP_SHIM") ? getenv("RP_SHIM") : "build/libusb-replay.so";
-        if (!realpath(shim, lib)) { printf("not ok - setup: %s missing\n", shim); return 1; }
-        setenv("AVATARBOX_REPLAY_LIB", lib, 1);
-        /* Half the recorded pace: the threads run as on a device, with twice the time per frame,
-         * so a loaded machine still processes every frame of the counted window (the proof is
-         * about allocations, not speed; make bench measures speed). */
-        avb_replay_exec(cap, "0.5", argv);
-        printf("not ok - setup: cannot run over the replay shim with %s\n", cap);
-        return 1;
-    }
+    /* Half the recorded pace: the threads run as on a device, with twice the time per frame,
+     * so a loaded machine still processes every frame of the counted window (the proof is
+     * about allocations, not speed; make bench measures speed). */
+    if (test_replay_setup(cap, "0.5", argv)) return 1;
     NOTE("%d frames of %s, %d face(s) expected", FRAMES, cap, FACES);
     RUN(loop_frames_allocate_nothing);
 #if FACES == 1

@@ -10,6 +10,7 @@
 #include "../support/test.h"
 #include <stdlib.h>
 #include "../support/alloc_count.h"
+#include "../support/replay_fixture.h"
 #include <errno.h>
 #include <limits.h>
 #include <unistd.h>
@@ -115,15 +116,7 @@ int main(int argc, char **argv)
     (void)argc;
     const char *cap = getenv("AVB_LOOP_CAPTURE");
     if (!cap) cap = CAPTURE;
-    if (!avb_replay_active()) {
-        char lib[PATH_MAX];
-        const char *shim = getenv("RP_SHIM") ? getenv("RP_SHIM") : "build/libusb-replay.so";
-        if (!realpath(shim, lib)) { printf("not ok - setup: %s missing\n", shim); return 1; }
-        setenv("AVATARBOX_REPLAY_LIB", lib, 1);
-        avb_replay_exec(cap, "1", argv);
-        printf("not ok - setup: cannot run over the replay shim with %s\n", cap);
-        return 1;
-    }
+    if (test_replay_setup(cap, "1", argv)) return 1;
     NOTE("%s: %d hot-plug cycles", cap, HOTPLUG_N);
     RUN(loop_reconnects_allocate_nothing);
     return test_summary();

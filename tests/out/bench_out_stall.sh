@@ -6,12 +6,8 @@
 # buffer within the stall, so the box really meets a full line (its log counts the frames dropped
 # while the line was busy). Figures only: timing is never asserted.
 set -u
-B=${B:-build}
-AB=$B/avatarbox
-T=$(mktemp -d "${TMPDIR:-/tmp}/avb-stall.XXXXXX")
-PIDS=""
-cleanup() { for p in $PIDS; do kill "$p" 2>/dev/null; done; rm -rf "$T"; }
-trap cleanup EXIT
+. tests/support/fixture.sh
+tfx_begin stall
 CAP=$B/test-data/loop4-150.pcap
 [ -s "$CAP" ] || { echo "bench_out_stall: $CAP missing (make test builds it)"; exit 0; }
 READ_S=6; STALL_S=10; FRAMES=${STALL_FRAMES:-780}

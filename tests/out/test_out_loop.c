@@ -8,6 +8,7 @@
  * decodes and every VMC datagram fits one Ethernet MTU. */
 #include "../support/test.h"
 #include "../support/alloc_count.h"
+#include "../support/replay_fixture.h"
 #include <errno.h>
 #include <fcntl.h>
 #include <limits.h>
@@ -227,14 +228,7 @@ TEST(outputs_run_with_the_loop_and_allocate_nothing)
 int main(int argc, char **argv)
 {
     (void)argc;
-    if (!avb_replay_active()) {
-        char lib[PATH_MAX];
-        if (!realpath("build/libusb-replay.so", lib)) { printf("not ok - setup: build/libusb-replay.so missing\n"); return 1; }
-        setenv("AVATARBOX_REPLAY_LIB", lib, 1);
-        avb_replay_exec(CAPTURE, "0.5", argv);   /* half pace, as tests/loop: the proof is about allocations */
-        printf("not ok - setup: cannot run over the replay shim with %s\n", CAPTURE);
-        return 1;
-    }
+    if (test_replay_setup(CAPTURE, "0.5", argv)) return 1;   /* half pace, as tests/loop: the proof is about allocations */
     RUN(outputs_run_with_the_loop_and_allocate_nothing);
     return test_summary();
 }

@@ -7,13 +7,8 @@
 # plugged in again mid-run (the box reopens it); a configuration too big for its baud rate is
 # refused naming the settings; the portable decoder object calls nothing outside itself.
 set -u
-B=${B:-build}
-AB=$B/avatarbox
-T=$(mktemp -d "${TMPDIR:-/tmp}/avb-serial.XXXXXX")
-PIDS=""
-cleanup() { for p in $PIDS; do kill "$p" 2>/dev/null; done; rm -rf "$T"; }
-trap cleanup EXIT
-check() { if eval "$2"; then echo "ok - $1"; else echo "not ok - $1"; fi; }
+. tests/support/fixture.sh
+tfx_begin serial
 num() { sed -n "s/.*[ ]$1=\([0-9]*\).*/\1/p" "$2" | tail -1; }
 pair() {   # pair NAME_A NAME_B: a pty pair with stable names; prints socat's pid
     socat pty,raw,echo=0,link="$T/$1" pty,raw,echo=0,link="$T/$2" >/dev/null 2>&1 &
@@ -22,7 +17,6 @@ pair() {   # pair NAME_A NAME_B: a pty pair with stable names; prints socat's pi
 }
 
 if ! command -v socat >/dev/null; then echo "skip - serial end to end: socat not installed (config/packages.debian: test socat)"; exit 0; fi
-CAP=$B/default-capture.pcap
 
 # 1. Clean line: every frame the box sends is decoded, no error, no gap; the avatar is rendered.
 P1=$(pair box disp); PIDS="$PIDS $P1"

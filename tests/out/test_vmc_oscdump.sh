@@ -6,13 +6,8 @@
 # /VMC/Ext/Bone/Pos "sfffffff" "Head", /VMC/Ext/OK "iiii" and /VMC/Ext/T "f". And: nothing of
 # ours listens on a port while it runs.
 set -u
-B=${B:-build}
-AB=$B/avatarbox
-T=$(mktemp -d "${TMPDIR:-/tmp}/avb-vmc.XXXXXX")
-PIDS=""
-cleanup() { for p in $PIDS; do kill "$p" 2>/dev/null; done; rm -rf "$T"; }
-trap cleanup EXIT
-check() { if eval "$2"; then echo "ok - $1"; else echo "not ok - $1"; fi; }
+. tests/support/fixture.sh
+tfx_begin vmc
 if ! command -v oscdump >/dev/null; then echo "skip - VMC into oscdump: liblo-tools not installed (config/packages.debian: test liblo-tools)"; exit 0; fi
 
 PORT=$((40000 + $$ % 20000))

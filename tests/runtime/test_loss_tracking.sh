@@ -11,11 +11,9 @@
 # filled from their neighbours and their landmarks marked POSE_PT_DAMAGED, which the AU stage
 # gives no weight. Prints ok/not ok/skip lines.
 set -u
-B=${B:-build}
-AB=$B/avatarbox
+. tests/support/fixture.sh
 scene=$B/default-scene
-T=$(mktemp -d "${TMPDIR:-/tmp}/avb-loss.XXXXXX")
-trap 'rm -rf "$T"' EXIT
+tfx_begin loss
 for f in "$AB" "$B/libusb-replay.so" "$scene/INDEX.txt"; do [ -e "$f" ] || { echo "skip - loss_tracking: $f is not built"; exit 0; }; done
 N=150
 one() {   # one NAME LOSS: synthesise, replay, and leave NAME.log and NAME.csv

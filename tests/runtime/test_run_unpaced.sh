@@ -4,30 +4,25 @@
 # replay at the loop's pace (kin_set_backpressure): every frame of the capture is processed (the
 # shim's stats file counts the frames it delivered; the loop's total line the frames it processed),
 # none skipped behind, with faces on (the loop is slower than the shim). Prints the throughput.
-B=${B:-build}
-bin=$B/avatarbox
-cap=$B/default-capture.pcap
-tmp=$(mktemp -d /tmp/avb_unpaced.XXXXXX)
-trap 'rm -rf "$tmp"' EXIT
-pass() { echo "ok - $1"; }
-fail() { echo "not ok - $1"; shift; for l in "$@"; do echo "#   $l"; done; }
-for f in "$bin" "$B/libusb-replay.so" "$cap"; do [ -e "$f" ] || { echo "skip - run_unpaced: $f is not built"; exit 0; }; done
+. tests/support/fixture.sh
+tfx_need run_unpaced "$AB" "$SHIM" "$CAP"
+tfx_begin unpaced
 
-AVATARBOX_REPLAY_SPEED=0 AVATARBOX_REPLAY_STATS="$tmp/stats" "$bin" run --capture "$cap" \
-    --set run.stats_interval_ms=0 --set run.idle_timeout_ms=1000 >"$tmp/out" 2>&1
+AVATARBOX_REPLAY_SPEED=0 AVATARBOX_REPLAY_STATS="$T/stats" "$AB" run --capture "$CAP" \
+    --set run.stats_interval_ms=0 --set run.idle_timeout_ms=1000 >"$T/out" 2>&1
 rc=$?
-v() { sed -n "s/^$1 //p" "$tmp/stats" | head -1; }
-total=$(grep 'total:' "$tmp/out")
+v() { sed -n "s/^$1 //p" "$T/stats" | head -1; }
+total=$(grep 'total:' "$T/out")
 depth=$(echo "$total" | sed -n 's/.*total: t=[0-9.]*s depth \([0-9]*\) .*/\1/p')
 video=$(echo "$total" | sed -n 's/.*total: t=[0-9.]*s depth [0-9]* ([0-9.]*\/s) video \([0-9]*\) .*/\1/p')
 skipped=$(echo "$total" | sed -n 's/.*skipped behind \([0-9]*\).*/\1/p')
-echo "# $(grep 'throughput:' "$tmp/out")"
+echo "# $(grep 'throughput:' "$T/out")"
 echo "# shim delivered depth $(v ep82_frames) video $(v ep81_frames); loop processed depth $depth video $video, skipped $skipped"
 if [ $rc -eq 0 ] && [ -n "$depth" ] && [ "$(v ep82_frames)" = "$depth" ] && [ "$(v ep81_frames)" = "$video" ] &&
    [ "${depth:-0}" -gt 100 ] && [ "$skipped" = 0 ] && [ "$(v end_of_capture)" = 1 ]; then
     pass "SPEED=0: every frame the shim delivered was processed, none skipped"
 else
-    fail "SPEED=0: every frame the shim delivered was processed, none skipped" "exit $rc" "$total" "$(cat "$tmp/stats")"
+    fail "SPEED=0: every frame the shim delivered was processed, none skipped" "exit $rc" "$total" "$(cat "$T/stats")"
 fi
-grep -q 'throughput: .* video frames/s' "$tmp/out" && pass "the throughput is printed" || fail "the throughput is printed" "$(tail -5 "$tmp/out")"
+grep -q 'throughput: .* video frames/s' "$T/out" && pass "the throughput is printed" || fail "the throughput is printed" "$(tail -5 "$T/out")"
 exit 0

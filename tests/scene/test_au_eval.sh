@@ -3,11 +3,9 @@
 # test_au_eval.sh — avb-au-eval on small hand-made tables: a perfect estimate, one 3 frames late,
 # one that leaks into turns, winks and brows, and a damaged file.
 set -u
-B=${B:-build}
+. tests/support/fixture.sh
 EV=$B/avb-au-eval
-T=$(mktemp -d "${TMPDIR:-/tmp}/avb-au-eval.XXXXXX")
-trap 'rm -rf "$T"' EXIT
-check() { if eval "$2"; then echo "ok - $1"; else echo "not ok - $1"; fi; }
+tfx_begin au-eval
 
 # Truth: 80 frames at 10 fps. AU12 rises over frames 6..8, holds 9..14, falls 15..16; a wink of the
 # left eye on frames 22..25; the head turned 20 degrees on frames 30..36 (neutral face); neutral after.

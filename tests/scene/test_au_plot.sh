@@ -5,11 +5,9 @@
 # then the step on the default scene's own truth when it is built: PNGs written with the expected
 # size, bad input a clear error with exit 2.
 set -u
-B=${B:-build}
+. tests/support/fixture.sh
 PLOT=$B/avb-au-plot FRAMES=$B/avb-au-frames
-T=$(mktemp -d "${TMPDIR:-/tmp}/avb-au-plot.XXXXXX")
-trap 'rm -rf "$T"' EXIT
-check() { if eval "$2"; then echo "ok - $1"; else echo "not ok - $1"; fi; }
+tfx_begin au-plot
 # "W H" of a PNG, from its IHDR chunk (bytes 16..23, big-endian)
 pngsize() { od -An -tu1 -j16 -N8 "$1" 2>/dev/null | awk '{ printf "%d %d", (($1 * 256 + $2) * 256 + $3) * 256 + $4, (($5 * 256 + $6) * 256 + $7) * 256 + $8 }'; }
 ispng() { [ "$(od -An -c -j1 -N3 "$1" 2>/dev/null | tr -d ' ')" = "PNG" ]; }

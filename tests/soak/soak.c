@@ -13,6 +13,7 @@
  * skipped for being behind: every loss would be a bug. */
 #include "../support/test.h"
 #include "../support/alloc_count.h"
+#include "../support/replay_fixture.h"
 #include <errno.h>
 #include <fcntl.h>
 #include <limits.h>
@@ -210,16 +211,8 @@ TEST(soak)
 int main(int argc, char **argv)
 {
     (void)argc;
-    if (!avb_replay_active()) {
-        char lib[PATH_MAX];
-        const char *shim = getenv("RP_SHIM") ? getenv("RP_SHIM") : "build/libusb-replay.so";
-        if (!realpath(shim, lib)) { printf("not ok - setup: %s missing\n", shim); return 1; }
-        setenv("AVATARBOX_REPLAY_LIB", lib, 1);
-        setenv("AVATARBOX_REPLAY_LOOP", "1", 1);
-        avb_replay_exec(getenv("SOAK_CAPTURE") ? getenv("SOAK_CAPTURE") : CAPTURE, "0", argv);
-        printf("not ok - setup: cannot run over the replay shim\n");
-        return 1;
-    }
+    if (!avb_replay_active()) setenv("AVATARBOX_REPLAY_LOOP", "1", 1);
+    if (test_replay_setup(getenv("SOAK_CAPTURE") ? getenv("SOAK_CAPTURE") : CAPTURE, "0", argv)) return 1;
     RUN(soak);
     return test_summary();
 }

@@ -16,6 +16,8 @@
 #include "../support/test.h"
 #include "core/arena.h"
 #include "faces/faces.h"
+#include "../support/faces_fixture.h"
+#include "trk_oracle.h"
 #include "input/input.h"
 #include "preprocess/preprocess.h"
 
@@ -34,8 +36,7 @@ static const char *k_clips[] = { "0188_03_021_al_pacino", "0294_02_004_angelina_
                                  "1461_01_021_noam_chomsky", "1815_01_008_tony_blair" };
 #define N_CLIPS (int)(sizeof k_clips / sizeof k_clips[0])
 
-struct ref_face { int box[4]; float pts[LM_POINTS][2]; };
-struct ref_frame { int n; struct ref_face f[MAX_REF]; };
+struct ref_frame { int n; struct trk_ref_face f[MAX_REF]; };
 static struct ref_frame refs[MAX_FRAMES];
 
 static uint8_t rgb[W * H * 3], luma[W * H], avg[W * H];
@@ -61,44 +62,22 @@ static void note_ids(struct run_stats *st, const struct faces_out *o)
 static int open_faces(struct faces **f, struct avb_arena *a, void **mem, int reanchor_frames, int reid_ms)
 {
     struct faces_settings s;
-    memset(&s, 0, sizeof s);
-    s.enabled = true;
-    s.max_faces = TRK_MAX_FACES;
-    s.detect_budget = 20000;
-    s.depth_gating = true;
+    tfx_faces_settings(&s, FACES_DET_HAAR, TRK_BUILD_DIR);   /* the loop's detector (budgeted, depth-gated) */
     s.reanchor_frames = reanchor_frames;
     s.reid_ms = reid_ms;
-    s.detector = FACES_DET_HAAR;   /* the loop's detector (budgeted, depth-gated) */
-    snprintf(s.models, sizeof s.models, "%s/models", TRK_BUILD_DIR);
-    size_t bytes = 0;
-    if (faces_arena_bytes(&s, W, H, &bytes)) return -ENOENT;
-    *mem = malloc(bytes);
-    if (!*mem) return -ENOMEM;
-    avb_arena_init(a, "trkclips", *mem, bytes);
-    return faces_open(&s, a, W, H, f);
+    return tfx_faces_open(&s, W, H, "trkclips", a, mem, f);
 }
 
+static void oracle_frame(void *ctx, int fr) { (void)ctx; refs[fr].n = 0; }
+static void oracle_face(void *ctx, int fr, const struct trk_ref_face *rf)
+{
+    (void)ctx;
+    if (refs[fr].n < MAX_REF) refs[fr].f[refs[fr].n++] = *rf;
+}
 static int load_oracle(const char *path, int max_frames)
 {
-    FILE *fp = fopen(path, "r");
-    if (!fp) return -ENOENT;
     memset(refs, 0, sizeof refs);
-    int fr = -1, n = 0, got = 0;
-    char tag[16];
-    while (fscanf(fp, "%15s", tag) == 1) {
-        if (!strcmp(tag, "frame")) {
-            if (fscanf(fp, "%d faces %d", &fr, &n) != 2) break;
-            if (fr >= 0 && fr < max_frames) { refs[fr].n = 0; got = fr + 1; }
-        } else if (!strcmp(tag, "box")) {
-            struct ref_face rf;
-            if (fscanf(fp, "%d %d %d %d pts", &rf.box[0], &rf.box[1], &rf.box[2], &rf.box[3]) != 4) break;
-            for (int k = 0; k < LM_POINTS; k++)
-                if (fscanf(fp, "%f %f", &rf.pts[k][0], &rf.pts[k][1]) != 2) { fclose(fp); return -EINVAL; }
-            if (fr >= 0 && fr < max_frames && refs[fr].n < MAX_REF) refs[fr].f[refs[fr].n++] = rf;
-        } else break;
-    }
-    fclose(fp);
-    return got;
+    return trk_oracle_read(path, max_frames, oracle_frame, oracle_face, NULL);
 }
 
 /* The oracle's landmarks for a clip, made once by trk_clip_oracle and cached. */
@@ -129,7 +108,7 @@ static double iou_box(const struct lm_box *a, const int b[4])
 static void score_frame(struct run_stats *st, const struct ref_frame *rf, const struct faces_out *o)
 {
     for (int r = 0; r < rf->n; r++) {
-        const struct ref_face *ref = &rf->f[r];
+        const struct trk_ref_face *ref = &rf->f[r];
         st->ref_faces++;
         int best = -1;
         double bi = 20;

@@ -21,6 +21,8 @@
 #include "../support/test.h"
 #include "core/arena.h"
 #include "faces/faces.h"
+#include "../support/faces_fixture.h"
+#include "trk_oracle.h"
 #include "input/input.h"
 #include "preprocess/preprocess.h"
 
@@ -40,28 +42,16 @@ static uint8_t rgb[W * H * 3], luma[W * H], avg[W * H];
 static struct faces_out fo;
 static double nme_s[MAX_FRAMES], nme_r[MAX_FRAMES];
 
-static int load_ref(const char *path)
+static void ref_frame(void *ctx, int fr) { (void)ctx; refs[fr].n = 0; }
+static void ref_face(void *ctx, int fr, const struct trk_ref_face *rf)
 {
-    FILE *fp = fopen(path, "r");
-    if (!fp) return -ENOENT;
-    int fr = -1, n = 0, got = 0;
-    char tag[16];
-    while (fscanf(fp, "%15s", tag) == 1) {
-        if (!strcmp(tag, "frame")) {
-            if (fscanf(fp, "%d faces %d", &fr, &n) != 2) break;
-            if (fr >= 0 && fr < MAX_FRAMES) { refs[fr].n = 0; got = fr + 1; }
-        } else if (!strcmp(tag, "box")) {
-            struct ref r;
-            if (fscanf(fp, "%d %d %d %d pts", &r.box[0], &r.box[1], &r.box[2], &r.box[3]) != 4) break;
-            for (int k = 0; k < LM_POINTS; k++)
-                if (fscanf(fp, "%f %f", &r.pts[k][0], &r.pts[k][1]) != 2) { fclose(fp); return -EINVAL; }
-            r.n = 1;
-            if (fr >= 0 && fr < MAX_FRAMES && refs[fr].n == 0) refs[fr] = r; /* the first (largest) face */
-        } else break;
-    }
-    fclose(fp);
-    return got;
+    (void)ctx;
+    if (refs[fr].n) return; /* the first (largest) face */
+    refs[fr].n = 1;
+    memcpy(refs[fr].box, rf->box, sizeof rf->box);
+    memcpy(refs[fr].pts, rf->pts, sizeof rf->pts);
 }
+static int load_ref(const char *path) { return trk_oracle_read(path, MAX_FRAMES, ref_frame, ref_face, NULL); }
 
 static double nme(const struct lm_px_q8 *p, const struct ref *r)
 {
@@ -107,16 +97,8 @@ TEST(expression_video_against_dlib)
     int n_ref = load_ref(ref);
     CHECK(n_ref > 200);
     struct faces_settings s;
-    memset(&s, 0, sizeof s);
-    s.enabled = true;
-    s.max_faces = TRK_MAX_FACES;
-    s.detect_budget = 20000;
-    s.depth_gating = true;
-    s.reanchor_frames = 10;
-    s.reid_ms = 2000;
-    s.detector = FACES_DET_AUTO;
+    tfx_faces_settings(&s, FACES_DET_AUTO, TRK_BUILD_DIR);
     faces_settings_resolve(&s, 0); /* a video file: HOG */
-    snprintf(s.models, sizeof s.models, "%s/models", TRK_BUILD_DIR);
     size_t bytes = 0;
     CHECK_EQ_INT(faces_arena_bytes(&s, W, H, &bytes), 0);
     void *mem = malloc(bytes);

@@ -4,6 +4,7 @@
 #include "../support/test.h"
 #include "../support/alloc_count.h"
 #include "core/config.h"
+#include "../support/cfg_schema.h"
 #include "core/log.h"
 #include <errno.h>
 #include <stdbool.h>
@@ -11,22 +12,9 @@
 #include <unistd.h>
 #include "core/bytes.h"
 
-struct net { int port; double gain; bool on; char name[8]; int mode; int led; };
 struct misc { int count; };
 struct all { struct misc misc; struct net net; };
 
-static const char *const modes[] = { "fast", "slow", NULL };
-static const char *const leds[] = { "off", "green", "blink", NULL };
-static const int led_codes[] = { 0, 1, 6 };
-static const struct avb_cfg_key net_keys[] = {
-    AVB_CFG_INT(struct net, port, 1, 65535, "9000", "UDP port"),
-    AVB_CFG_DOUBLE(struct net, gain, -1.0, 2.5, "0.5", "gain"),
-    AVB_CFG_BOOL(struct net, on, "yes", "enabled"),
-    AVB_CFG_STRING(struct net, name, "box", "name, 7 characters at most"),
-    AVB_CFG_ENUM(struct net, mode, modes, NULL, "slow", "mode"),
-    AVB_CFG_ENUM(struct net, led, leds, led_codes, "green", "led code"),
-    { 0 },
-};
 static const struct avb_cfg_key misc_keys[] = {
     AVB_CFG_INT(struct misc, count, -10, 10, "-3", "a count"),
     { 0 },
@@ -41,7 +29,7 @@ static int misc_validate(const void *p, const char *file)
 }
 static const struct avb_cfg_section sections[] = {
     { "misc", misc_keys, offsetof(struct all, misc), "misc section", misc_validate },
-    { "net", net_keys, offsetof(struct all, net), "network section", NULL },
+    { "net", tcfg_net_keys, offsetof(struct all, net), "network section", NULL },
 };
 #define NSEC AVB_COUNTOF(sections)
 

@@ -1,0 +1,34 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* replay_fixture.h — the capture-and-replay setup of the tests that run the whole appliance loop:
+ * the test binary runs itself again over a capture the way `avatarbox run` does
+ * (src/app/replay_exec.h: the replay shim preloaded, AVATARBOX_REPLAY = the capture), with
+ * AVATARBOX_REPLAY_LIB the absolute path of build/libusb-replay.so ($RP_SHIM overrides).
+ *
+ *   int main(int argc, char **argv) {
+ *       if (test_replay_setup(cap, "0.5", argv)) return 1;      (parent: only on failure)
+ *       ... RUN(...) ...                                        (the replayed child)
+ *   }
+ *
+ * speed: AVATARBOX_REPLAY_SPEED unless the environment sets one ("1" the recorded pace, "0.5"
+ * half of it, "0" as fast as the loop takes packets). Returns 0 at once under the shim; in the
+ * parent it execs, and returns 1 only after a "not ok - setup: ..." line naming what is missing.
+ * Header only. */
+#ifndef TESTS_REPLAY_FIXTURE_H
+#define TESTS_REPLAY_FIXTURE_H
+#include <limits.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include "app/replay_exec.h"
+
+static inline int test_replay_setup(const char *cap, const char *speed, char **argv)
+{
+    if (avb_replay_active()) return 0;
+    char lib[PATH_MAX];
+    const char *shim = getenv("RP_SHIM") ? getenv("RP_SHIM") : "build/libusb-replay.so";
+    if (!realpath(shim, lib)) { printf("not ok - setup: %s missing\n", shim); return 1; }
+    setenv("AVATARBOX_REPLAY_LIB", lib, 1);
+    avb_replay_exec(cap, speed, argv);
+    printf("not ok - setup: cannot run over the replay shim with %s\n", cap);
+    return 1;
+}
+#endif
