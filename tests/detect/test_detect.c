@@ -193,15 +193,22 @@ static int tiny_reference(const uint8_t *img, int w, int h, int *hx, int *hy, in
     return n;
 }
 
+/* The tiny cascade of make_tiny_blob (kept in b) loaded into a fresh arena over g_mem. */
+static struct det_model *tiny_model(struct avb_arena *a, uint8_t b[512])
+{
+    size_t n = make_tiny_blob(b);
+    avb_arena_init(a, "t", g_mem, sizeof g_mem);
+    struct det_model *m = NULL;
+    CHECK_EQ_INT(det_model_load(b, n, "tiny", a, &m), 0);
+    return m;
+}
+
 TEST(tiny_cascade_known_windows)
 {
     uint8_t b[512];
-    size_t n = make_tiny_blob(b);
     struct avb_arena a;
-    avb_arena_init(&a, "t", g_mem, sizeof g_mem);
-    struct det_model *m;
+    struct det_model *m = tiny_model(&a, b);
     struct det *d;
-    CHECK_EQ_INT(det_model_load(b, n, "tiny", &a, &m), 0);
     CHECK_EQ_INT(det_init(m, &a, 64, 48, &d), 0);
     avb_arena_seal(&a); /* the steady state must not allocate */
     struct det_params p;
@@ -245,12 +252,9 @@ TEST(tiny_cascade_known_windows)
 TEST(group_rectangles)
 {
     uint8_t b[512];
-    size_t n = make_tiny_blob(b);
     struct avb_arena a;
-    avb_arena_init(&a, "t", g_mem, sizeof g_mem);
-    struct det_model *m;
+    struct det_model *m = tiny_model(&a, b);
     struct det *d;
-    CHECK_EQ_INT(det_model_load(b, n, "tiny", &a, &m), 0);
     CHECK_EQ_INT(det_init(m, &a, 64, 48, &d), 0);
     /* Five similar 100x100 hits (edges within 0.1 * (100 + 100) = 20), two lone ones, and a
      * 4-hit group of small boxes inside the big group. */
@@ -303,12 +307,9 @@ TEST(dlib_box_map)
 TEST(bad_arguments)
 {
     uint8_t b[512];
-    size_t n = make_tiny_blob(b);
     struct avb_arena a;
-    avb_arena_init(&a, "t", g_mem, sizeof g_mem);
-    struct det_model *m;
+    struct det_model *m = tiny_model(&a, b);
     struct det *d;
-    CHECK_EQ_INT(det_model_load(b, n, "tiny", &a, &m), 0);
     avb_log_set_sink(capture, NULL);
     CHECK_EQ_INT(det_init(m, &a, 4, 4, &d), -EINVAL); /* smaller than the window */
     CHECK_EQ_INT(det_init(m, &a, 32, 24, &d), 0);

@@ -14,6 +14,7 @@
 
 #include "../support/test.h"
 #include "../support/shim_exec.h"
+#include "../support/replay_fixture.h"
 #include "capture/cap_pcap.h"
 #include "capture/cap_synth.h"
 #include "core/log.h"
@@ -58,13 +59,8 @@ TEST(damage_accounting_matches_ground_truth)
     };
     c.n_faults = AVB_COUNTOF(fs);
     memcpy(c.faults, fs, sizeof fs);
-    struct cap_writer *w;
     struct cap_synth_report rep;
-    CHECK_EQ_INT(cap_pcap_create(cap, 0, &w), 0);
-    CHECK_EQ_INT(cap_synth_run(&c, pattern, NULL, w, NULL, NULL, &rep), 0);
-    CHECK_EQ_INT(cap_pcap_finish(w), 0);
-    setenv("AVATARBOX_REPLAY", cap, 1);
-    setenv("AVATARBOX_REPLAY_SPEED", "0", 1);
+    test_replay_synth(cap, &c, pattern, "0", &rep);
 
     struct usb_ctx *usb;
     CHECK_EQ_INT(usb_init(&usb), 0);

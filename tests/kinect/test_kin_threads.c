@@ -14,6 +14,7 @@
 
 #include "../support/test.h"
 #include "../support/shim_exec.h"
+#include "../support/replay_fixture.h"
 #include "capture/cap_pcap.h"
 #include "capture/cap_synth.h"
 #include "core/log.h"
@@ -72,13 +73,8 @@ TEST(event_consumer_control_threads)
     cap_synth_defaults(&c);
     c.depth_frames = 40;
     c.video_frames = 40;
-    struct cap_writer *w;
     struct cap_synth_report rep;
-    CHECK_EQ_INT(cap_pcap_create(cap, 0, &w), 0);
-    CHECK_EQ_INT(cap_synth_run(&c, pattern, NULL, w, NULL, NULL, &rep), 0);
-    CHECK_EQ_INT(cap_pcap_finish(w), 0);
-    setenv("AVATARBOX_REPLAY", cap, 1);
-    setenv("AVATARBOX_REPLAY_SPEED", "1", 1); /* paced like the device: the consumer keeps up */
+    test_replay_synth(cap, &c, pattern, "1", &rep); /* paced like the device: the consumer keeps up */
     struct usb_ctx *usb;
     CHECK_EQ_INT(usb_init(&usb), 0);
     static struct avb_arena arena;

@@ -12,6 +12,7 @@
 
 #include "../support/test.h"
 #include "../support/shim_exec.h"
+#include "../support/replay_fixture.h"
 #include "capture/cap_pcap.h"
 #include "capture/cap_synth.h"
 #include "core/arena.h"
@@ -99,13 +100,8 @@ TEST(tap_sees_what_usbmon_would)
     cap_synth_defaults(&c);
     c.depth_frames = 4;
     c.video_frames = 0;
-    struct cap_writer *w;
     struct cap_synth_report rep;
-    CHECK_EQ_INT(cap_pcap_create(cap_in, 0, &w), 0);
-    CHECK_EQ_INT(cap_synth_run(&c, pattern, NULL, w, NULL, NULL, &rep), 0);
-    CHECK_EQ_INT(cap_pcap_finish(w), 0);
-    setenv("AVATARBOX_REPLAY", cap_in, 1);
-    setenv("AVATARBOX_REPLAY_SPEED", "0", 1);
+    test_replay_synth(cap_in, &c, pattern, "0", &rep);
 
     static struct tapstat t;
     memset(&t, 0, sizeof t);

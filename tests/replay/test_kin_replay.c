@@ -141,19 +141,28 @@ TEST(two_kinects)
     usb_exit(usb);
 }
 
+/* The replayed Kinect (AVATARBOX_REPLAY as set) opened with the default settings on the reset
+ * arena: 11-bit depth and the given video mode. NULL, with usb closed, when it does not open. */
+static struct kin_dev *open_replayed(struct usb_ctx **usb, enum kin_mode_id video)
+{
+    CHECK_EQ_INT(usb_init(usb), 0);
+    struct kin_settings s;
+    kin_settings_default(&s);
+    avb_arena_reset(&arena);
+    struct kin_dev *dev = NULL;
+    CHECK_EQ_INT(kin_open(*usb, NULL, 0, &s, KIN_DEPTH_11BIT, video, &arena, &dev), 0);
+    if (!dev) usb_exit(*usb);
+    return dev;
+}
+
 static void stream_case(const char *speed)
 {
     if (skip_reason) SKIP(skip_reason);
     setenv("AVATARBOX_REPLAY_SPEED", speed, 1);
     CHECK_EQ_INT(synth("kin", 6, -1), 0);
     struct usb_ctx *usb;
-    CHECK_EQ_INT(usb_init(&usb), 0);
-    struct kin_settings s;
-    kin_settings_default(&s);
-    avb_arena_reset(&arena);
-    struct kin_dev *dev = NULL;
-    CHECK_EQ_INT(kin_open(usb, NULL, 0, &s, KIN_DEPTH_11BIT, KIN_VIDEO_BAYER, &arena, &dev), 0);
-    if (!dev) { usb_exit(usb); return; }
+    struct kin_dev *dev = open_replayed(&usb, KIN_VIDEO_BAYER);
+    if (!dev) return;
     CHECK_EQ_INT(kin_start_streams(dev), 0);
     int got[2] = { 0, 0 }, last[2] = { -1, -1 }, bad = 0;
     for (int it = 0; it < 3000 && (got[0] < 4 || got[1] < 4); it++) {
@@ -185,13 +194,8 @@ TEST(device_leaves)
     setenv("AVATARBOX_REPLAY_SPEED", "0", 1);
     CHECK_EQ_INT(synth("kin-unplug", 6, 2), 0);
     struct usb_ctx *usb;
-    CHECK_EQ_INT(usb_init(&usb), 0);
-    struct kin_settings s;
-    kin_settings_default(&s);
-    avb_arena_reset(&arena);
-    struct kin_dev *dev = NULL;
-    CHECK_EQ_INT(kin_open(usb, NULL, 0, &s, KIN_DEPTH_11BIT, KIN_MODE_NONE, &arena, &dev), 0);
-    if (!dev) { usb_exit(usb); return; }
+    struct kin_dev *dev = open_replayed(&usb, KIN_MODE_NONE);
+    if (!dev) return;
     CHECK_EQ_INT(kin_start_streams(dev), 0);
     int r = 0;
     for (int it = 0; it < 2000 && r >= 0; it++) {
@@ -228,13 +232,8 @@ TEST(device_leaves_and_returns)
     CHECK_EQ_INT(rep.replugs, 1);
     setenv("AVATARBOX_REPLAY", cap, 1);
     struct usb_ctx *usb;
-    CHECK_EQ_INT(usb_init(&usb), 0);
-    struct kin_settings s;
-    kin_settings_default(&s);
-    avb_arena_reset(&arena);
-    struct kin_dev *dev = NULL;
-    CHECK_EQ_INT(kin_open(usb, NULL, 0, &s, KIN_DEPTH_11BIT, KIN_VIDEO_BAYER, &arena, &dev), 0);
-    if (!dev) { usb_exit(usb); return; }
+    struct kin_dev *dev = open_replayed(&usb, KIN_VIDEO_BAYER);
+    if (!dev) return;
     size_t used = arena.used;
     CHECK_EQ_INT(kin_start_streams(dev), 0);
     int r = 0, seen[16], n_seen = 0;

@@ -12,13 +12,22 @@
  * speed: AVATARBOX_REPLAY_SPEED unless the environment sets one ("1" the recorded pace, "0.5"
  * half of it, "0" as fast as the loop takes packets). Returns 0 at once under the shim; in the
  * parent it execs, and returns 1 only after a "not ok - setup: ..." line naming what is missing.
- * Header only. */
+ *
+ * The driver tests replay a capture they synthesise first:
+ *   struct cap_synth_report rep;
+ *   test_replay_synth(path, &cfg, pattern, "0", &rep);   (written, checked, and AVATARBOX_REPLAY
+ *                                                         = path at AVATARBOX_REPLAY_SPEED "0")
+ * Its three steps (cap_pcap_create, cap_synth_run, cap_pcap_finish) are each a CHECK of the
+ * calling case (test.h). Header only. */
 #ifndef TESTS_REPLAY_FIXTURE_H
 #define TESTS_REPLAY_FIXTURE_H
 #include <limits.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include "app/replay_exec.h"
+#include "capture/cap_pcap.h"
+#include "capture/cap_synth.h"
+#include "test.h"
 
 static inline int test_replay_setup(const char *cap, const char *speed, char **argv)
 {
@@ -30,5 +39,16 @@ static inline int test_replay_setup(const char *cap, const char *speed, char **a
     avb_replay_exec(cap, speed, argv);
     printf("not ok - setup: cannot run over the replay shim with %s\n", cap);
     return 1;
+}
+
+static inline void test_replay_synth(const char *path, const struct cap_synth_config *cfg, cap_frame_fn frames,
+                                     const char *speed, struct cap_synth_report *rep)
+{
+    struct cap_writer *w;
+    CHECK_EQ_INT(cap_pcap_create(path, 0, &w), 0);
+    CHECK_EQ_INT(cap_synth_run(cfg, frames, NULL, w, NULL, NULL, rep), 0);
+    CHECK_EQ_INT(cap_pcap_finish(w), 0);
+    setenv("AVATARBOX_REPLAY", path, 1);
+    setenv("AVATARBOX_REPLAY_SPEED", speed, 1);
 }
 #endif
