@@ -195,4 +195,24 @@ static inline int det_load_webnect(const std::string &data, cv::Mat &grey, cv::M
     }
     return 0;
 }
+/* The photographs of the shared data (under faces/) the detector tests run on: the dlib examples
+ * (one of them without a face) and the first LFPW training images. */
+#define DET_PHOTO_NO_FACE "dlib-examples/dogs.jpg"
+static const char *const det_photos[] = {
+    "dlib-examples/2007_007763.jpg", "dlib-examples/2008_001009.jpg", "dlib-examples/2008_001322.jpg",
+    "dlib-examples/2008_002079.jpg", "dlib-examples/2008_002470.jpg", "dlib-examples/2008_002506.jpg",
+    "dlib-examples/2008_004176.jpg", "dlib-examples/2008_007676.jpg", "dlib-examples/2009_004587.jpg",
+    "dlib-examples/Tom_Cruise_avp_2014_4.jpg", "dlib-examples/bald_guys.jpg", DET_PHOTO_NO_FACE,
+    "lfpw-train/image_0001.png", "lfpw-train/image_0002.png", "lfpw-train/image_0003.png",
+    "lfpw-train/image_0004.png", "lfpw-train/image_0005.png",
+};
+
+/* The alt2 Haar and the LBP detector with their OpenCV twins, each left NULL when it does not open. */
+static inline void det_env_open_pair(det_env **haar, det_env **lbp)
+{
+    static det_env env, env_lbp;
+    if (det_env_open(env, 2000, 1600) == 0) *haar = &env;
+    if (det_env_open(env_lbp, 2000, 1600, DET_LBP_MODEL_PATH, DET_LBP_XML_PATH) == 0) *lbp = &env_lbp;
+}
+
 #endif

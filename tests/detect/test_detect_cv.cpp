@@ -9,14 +9,6 @@ extern "C" {
 #include "../support/test.h"
 }
 
-static const char *k_photos[] = {
-    "dlib-examples/2007_007763.jpg", "dlib-examples/2008_001009.jpg", "dlib-examples/2008_001322.jpg",
-    "dlib-examples/2008_002079.jpg", "dlib-examples/2008_002470.jpg", "dlib-examples/2008_002506.jpg",
-    "dlib-examples/2008_004176.jpg", "dlib-examples/2008_007676.jpg", "dlib-examples/2009_004587.jpg",
-    "dlib-examples/Tom_Cruise_avp_2014_4.jpg", "dlib-examples/bald_guys.jpg", "dlib-examples/dogs.jpg",
-    "lfpw-train/image_0001.png", "lfpw-train/image_0002.png", "lfpw-train/image_0003.png",
-    "lfpw-train/image_0004.png", "lfpw-train/image_0005.png",
-};
 
 static det_env *g_env, *g_env_lbp, *g_env_stumps;
 static const char *g_data;
@@ -36,7 +28,7 @@ static void photos_match(det_env *env, int min_faces)
     det_params_default(&p, nullptr);
     int total_cv = 0, total_ours = 0, matched = 0, extra = 0, images = 0;
     double iou_sum = 0;
-    for (const char *ph : k_photos) {
+    for (const char *ph : det_photos) {
         cv::Mat g = cv::imread(std::string(g_data) + "/faces/" + ph, cv::IMREAD_GRAYSCALE);
         if (g.empty()) { NOTE("%s: missing", ph); CHECK(0); continue; }
         if (g.cols > env->max_w || g.rows > env->max_h) { CHECK(0); continue; }
@@ -273,10 +265,7 @@ TEST(depth_gating_webnect)
 int main(void)
 {
     g_data = test_shared_data();
-    static det_env env;
-    if (det_env_open(env, 2000, 1600) == 0) g_env = &env;
-    static det_env env_lbp;
-    if (det_env_open(env_lbp, 2000, 1600, DET_LBP_MODEL_PATH, DET_LBP_XML_PATH) == 0) g_env_lbp = &env_lbp;
+    det_env_open_pair(&g_env, &g_env_lbp);
     static det_env env_st;
     if (det_env_open(env_st, 2000, 1600, "build/test-data/face_cascade_default.bin",
                      "/usr/share/opencv4/haarcascades/haarcascade_frontalface_default.xml") == 0)

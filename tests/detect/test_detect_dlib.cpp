@@ -13,13 +13,6 @@ extern "C" {
 static det_env *g_env, *g_env_lbp;
 static const char *g_data;
 
-static const char *k_photos[] = {
-    "dlib-examples/2007_007763.jpg", "dlib-examples/2008_001009.jpg", "dlib-examples/2008_001322.jpg",
-    "dlib-examples/2008_002079.jpg", "dlib-examples/2008_002470.jpg", "dlib-examples/2008_002506.jpg",
-    "dlib-examples/2008_004176.jpg", "dlib-examples/2008_007676.jpg", "dlib-examples/2009_004587.jpg",
-    "dlib-examples/Tom_Cruise_avp_2014_4.jpg", "dlib-examples/bald_guys.jpg", "lfpw-train/image_0001.png",
-    "lfpw-train/image_0002.png", "lfpw-train/image_0003.png", "lfpw-train/image_0004.png", "lfpw-train/image_0005.png",
-};
 
 static void box_conversion(det_env *env, int min_pairs)
 {
@@ -31,7 +24,8 @@ static void box_conversion(det_env *env, int min_pairs)
     int pairs = 0, better = 0;
     double iou_raw = 0, iou_conv = 0, dx = 0, dy = 0, ds = 0;
     std::vector<double> vdx, vdy, vds;
-    for (const char *ph : k_photos) {
+    for (const char *ph : det_photos) {
+        if (!strcmp(ph, DET_PHOTO_NO_FACE)) continue; /* the pairs need faces */
         cv::Mat g = cv::imread(std::string(g_data) + "/faces/" + ph, cv::IMREAD_GRAYSCALE);
         if (g.empty()) { CHECK(0); continue; }
         dlib::array2d<unsigned char> img(g.rows, g.cols);
@@ -90,10 +84,7 @@ TEST(dlib_box_conversion_lbp) { box_conversion(g_env_lbp, 25); }
 int main(void)
 {
     g_data = test_shared_data();
-    static det_env env;
-    if (det_env_open(env, 2000, 1600) == 0) g_env = &env;
-    static det_env env_lbp;
-    if (det_env_open(env_lbp, 2000, 1600, DET_LBP_MODEL_PATH, DET_LBP_XML_PATH) == 0) g_env_lbp = &env_lbp;
+    det_env_open_pair(&g_env, &g_env_lbp);
     cv::setNumThreads(1);
     RUN(dlib_box_conversion);
     RUN(dlib_box_conversion_lbp);

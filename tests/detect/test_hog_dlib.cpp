@@ -28,21 +28,13 @@ static hog_model *g_model;
 static hog *g_hog;
 static dlib::frontal_face_detector *g_dlib;
 
-static const char *k_photos[] = {
-    "dlib-examples/2007_007763.jpg", "dlib-examples/2008_001009.jpg", "dlib-examples/2008_001322.jpg",
-    "dlib-examples/2008_002079.jpg", "dlib-examples/2008_002470.jpg", "dlib-examples/2008_002506.jpg",
-    "dlib-examples/2008_004176.jpg", "dlib-examples/2008_007676.jpg", "dlib-examples/2009_004587.jpg",
-    "dlib-examples/Tom_Cruise_avp_2014_4.jpg", "dlib-examples/bald_guys.jpg", "dlib-examples/dogs.jpg",
-    "lfpw-train/image_0001.png", "lfpw-train/image_0002.png", "lfpw-train/image_0003.png",
-    "lfpw-train/image_0004.png", "lfpw-train/image_0005.png",
-};
 
 struct photo { std::string name; cv::Mat grey; };
 
 static std::vector<photo> load_photos(void)
 {
     std::vector<photo> v;
-    for (const char *p : k_photos) {
+    for (const char *p : det_photos) {
         cv::Mat g = cv::imread(std::string(g_data) + "/faces/" + p, cv::IMREAD_GRAYSCALE);
         if (!g.empty()) v.push_back({ p, g });
     }

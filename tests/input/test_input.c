@@ -4,6 +4,7 @@
  * pixel limit, a format we do not read headers of) comes back as an error, a folder skips the bad
  * image and goes on, and a video with a damaged frame (real clip, one bit flipped) keeps going. */
 #include "../support/test.h"
+#include "../support/log_capture.h"
 #include "core/log.h"
 #include "input/input.h"
 #include <errno.h>
@@ -11,15 +12,6 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-static char logbuf[16384];
-static size_t loglen;
-static void capture(void *ctx, int level, const char *line, int len)
-{
-    (void)ctx; (void)level;
-    if (loglen + (size_t)len < sizeof logbuf) { memcpy(logbuf + loglen, line, (size_t)len); loglen += (size_t)len; logbuf[loglen] = 0; }
-}
-static void capture_start(void) { loglen = 0; logbuf[0] = 0; avb_log_set_sink(capture, NULL); }
-static void capture_stop(void) { avb_log_set_sink(NULL, NULL); }
 
 static char dir[64];
 static const char *path_in(const char *name)

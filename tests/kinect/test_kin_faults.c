@@ -23,7 +23,8 @@
 
 #define NF 30
 static const char *skip_reason;
-static char dir[128], cap[256];
+static struct test_scratch scr;
+static const char *cap;
 
 static uint8_t pat(uint32_t f, size_t k) { return (uint8_t)(1 + (f * 37 + k * 5 + (k >> 9)) % 255); } /* never 0 */
 static int pattern(void *ctx, enum cap_stream s, uint32_t i, uint8_t *dst, size_t len)
@@ -151,12 +152,10 @@ int main(int argc, char **argv)
     avb_log_set_level(AVB_LOG_ERROR);
     if (!getenv("TEST_VERBOSE")) avb_log_threshold = -1;
     skip_reason = test_exec_under_shim(argv, "KIN_FLT_CHILD");
-    snprintf(dir, sizeof dir, "build/tests/kin-flt.%d", (int)getpid());
-    mkdir(dir, 0755);
-    snprintf(cap, sizeof cap, "%s/in.pcap", dir);
+    test_scratch_open(&scr, "kin-flt");
+    cap = test_scratch_file(&scr, "in.pcap");
     RUN(damage_accounting_matches_ground_truth);
     int r = test_summary();
-    remove(cap);
-    rmdir(dir);
+    test_scratch_remove(&scr);
     return r;
 }

@@ -21,7 +21,8 @@
 #include "kinect/kinect.h"
 
 static const char *skip_reason;
-static char dir[128], cap[256];
+static struct test_scratch scr;
+static const char *cap;
 static struct kin_dev *dev;
 static atomic_int stop_events, stop_consumer, ev_err;
 static atomic_int got[2], bad[2];
@@ -125,12 +126,10 @@ int main(int argc, char **argv)
     (void)argc;
     avb_log_set_level(AVB_LOG_ERROR);
     skip_reason = test_exec_under_shim(argv, "KIN_THR_CHILD");
-    snprintf(dir, sizeof dir, "build/tests/kin-thr.%d", (int)getpid());
-    mkdir(dir, 0755);
-    snprintf(cap, sizeof cap, "%s/in.pcap", dir);
+    test_scratch_open(&scr, "kin-thr");
+    cap = test_scratch_file(&scr, "in.pcap");
     RUN(event_consumer_control_threads);
     int r = test_summary();
-    remove(cap);
-    rmdir(dir);
+    test_scratch_remove(&scr);
     return r;
 }

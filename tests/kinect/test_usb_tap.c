@@ -20,7 +20,8 @@
 #include "kinect/kinect.h"
 
 static const char *skip_reason;
-static char dir[128], cap_in[256], cap_out[256];
+static struct test_scratch scr;
+static const char *cap_in, *cap_out;
 
 struct tapstat {
     struct cap_writer *w;
@@ -202,14 +203,11 @@ int main(int argc, char **argv)
     (void)argc;
     avb_log_set_level(AVB_LOG_ERROR);
     skip_reason = test_exec_under_shim(argv, "KIN_TAP_CHILD");
-    snprintf(dir, sizeof dir, "build/tests/kin-tap.%d", (int)getpid());
-    mkdir(dir, 0755);
-    snprintf(cap_in, sizeof cap_in, "%s/in.pcap", dir);
-    snprintf(cap_out, sizeof cap_out, "%s/recorded.pcap", dir);
+    test_scratch_open(&scr, "kin-tap");
+    cap_in = test_scratch_file(&scr, "in.pcap");
+    cap_out = test_scratch_file(&scr, "recorded.pcap");
     RUN(tap_sees_what_usbmon_would);
     int r = test_summary();
-    remove(cap_in);
-    remove(cap_out);
-    rmdir(dir);
+    test_scratch_remove(&scr);
     return r;
 }

@@ -18,7 +18,13 @@
  *   test_replay_synth(path, &cfg, pattern, "0", &rep);   (written, checked, and AVATARBOX_REPLAY
  *                                                         = path at AVATARBOX_REPLAY_SPEED "0")
  * Its three steps (cap_pcap_create, cap_synth_run, cap_pcap_finish) are each a CHECK of the
- * calling case (test.h). Header only. */
+ * calling case (test.h).
+ *
+ * Their files go to a scratch folder of the process, build/tests/NAME.PID (parallel runs apart):
+ *   static struct test_scratch scr;  test_scratch_open(&scr, "kin-flt");
+ *   cap = test_scratch_file(&scr, "in.pcap");      (up to TEST_SCRATCH_FILES paths)
+ *   ... RUN ...; test_scratch_remove(&scr);        (the files named, then the folder)
+ * Header only. */
 #ifndef TESTS_REPLAY_FIXTURE_H
 #define TESTS_REPLAY_FIXTURE_H
 #include <limits.h>
@@ -27,6 +33,8 @@
 #include "app/replay_exec.h"
 #include "capture/cap_pcap.h"
 #include "capture/cap_synth.h"
+#include <sys/stat.h>
+#include <unistd.h>
 #include "test.h"
 
 static inline int test_replay_setup(const char *cap, const char *speed, char **argv)
@@ -39,6 +47,31 @@ static inline int test_replay_setup(const char *cap, const char *speed, char **a
     avb_replay_exec(cap, speed, argv);
     printf("not ok - setup: cannot run over the replay shim with %s\n", cap);
     return 1;
+}
+
+#define TEST_SCRATCH_FILES 4
+struct test_scratch { char dir[128]; char path[TEST_SCRATCH_FILES][256]; int n; };
+
+static inline void test_scratch_open(struct test_scratch *s, const char *name)
+{
+    s->n = 0;
+    snprintf(s->dir, sizeof s->dir, "build/tests/%s.%d", name, (int)getpid());
+    mkdir(s->dir, 0755);
+}
+
+static inline const char *test_scratch_file(struct test_scratch *s, const char *file)
+{
+    if (s->n >= TEST_SCRATCH_FILES) return NULL;
+    char dir[sizeof s->dir];
+    memcpy(dir, s->dir, sizeof dir); /* a copy: the paths live in the same struct */
+    snprintf(s->path[s->n], sizeof s->path[s->n], "%s/%s", dir, file);
+    return s->path[s->n++];
+}
+
+static inline void test_scratch_remove(const struct test_scratch *s)
+{
+    for (int i = 0; i < s->n; i++) remove(s->path[i]);
+    rmdir(s->dir);
 }
 
 static inline void test_replay_synth(const char *path, const struct cap_synth_config *cfg, cap_frame_fn frames,

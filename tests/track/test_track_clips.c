@@ -21,12 +21,6 @@
 #include "input/input.h"
 #include "preprocess/preprocess.h"
 
-#ifndef TRK_BUILD_DIR
-#define TRK_BUILD_DIR "build"
-#endif
-#ifndef TRK_LM_DAT
-#define TRK_LM_DAT "/usr/share/dlib/shape_predictor_68_face_landmarks.dat"
-#endif
 #define W 640
 #define H 480
 #define MAX_FRAMES 400

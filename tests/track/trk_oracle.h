@@ -14,6 +14,15 @@
 #include <string.h>
 #include "landmarks/landmarks.h"
 
+/* The build folder (models, cached references) and the dlib model the oracle fits with; the
+ * track tests' module.mk passes both. */
+#ifndef TRK_BUILD_DIR
+#define TRK_BUILD_DIR "build"
+#endif
+#ifndef TRK_LM_DAT
+#define TRK_LM_DAT "/usr/share/dlib/shape_predictor_68_face_landmarks.dat"
+#endif
+
 struct trk_ref_face { int box[4]; float pts[LM_POINTS][2]; };
 
 static inline int trk_oracle_read(const char *path, int max_frames, void (*on_frame)(void *ctx, int frame),

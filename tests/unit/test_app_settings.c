@@ -2,6 +2,7 @@
 /* The avatarbox settings: schema, documented defaults, the shipped config file checked against the
  * schema both ways, cross-field rules, and the `avatarbox config` subcommand. */
 #include "../support/test.h"
+#include "../support/log_capture.h"
 #include "app/commands.h"
 #include "app/settings.h"
 #include "core/log.h"
@@ -12,15 +13,6 @@
 
 #define SHIPPED "config/avatarbox.conf"
 
-static char logbuf[8192];
-static size_t loglen;
-static void capture(void *ctx, int level, const char *line, int len)
-{
-    (void)ctx; (void)level;
-    if (loglen + (size_t)len < sizeof logbuf) { memcpy(logbuf + loglen, line, (size_t)len); loglen += (size_t)len; logbuf[loglen] = 0; }
-}
-static void capture_start(void) { loglen = 0; logbuf[0] = 0; avb_log_set_sink(capture, NULL); }
-static void capture_stop(void) { avb_log_set_sink(NULL, NULL); }
 
 TEST(schema_and_documented_defaults)
 {
