@@ -38,9 +38,7 @@ static void walk(const char *path, int lenient)
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
-    static int init;
-    if (!init) { fz_quiet(); init = 1; }
-    const char *path = fz_as_file(data, size);
+    const char *path = fz_input_path(data, size);
     if (!path) return 0;
     walk(path, 0);
     walk(path, 1);

@@ -23,9 +23,7 @@ static const struct avb_cfg_section sections[] = {
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
-    static int init;
-    if (!init) { fz_quiet(); init = 1; }
-    const char *path = fz_as_file(data, size);
+    const char *path = fz_input_path(data, size);
     if (!path) return 0;
     struct all a;
     memset(&a, 0x55, sizeof a);
