@@ -14,6 +14,7 @@
 
 #include "../support/test.h"
 #include "../support/shim_exec.h"
+#include "../support/replay_fixture.h"
 #include "capture/cap_pcap.h"
 #include "capture/cap_synth.h"
 #include "core/log.h"
@@ -22,7 +23,8 @@
 
 #define NF 30
 static const char *skip_reason;
-static char dir[128], cap[256];
+static struct test_scratch scr;
+static const char *cap;
 
 static uint8_t pat(uint32_t f, size_t k) { return (uint8_t)(1 + (f * 37 + k * 5 + (k >> 9)) % 255); } /* never 0 */
 static int pattern(void *ctx, enum cap_stream s, uint32_t i, uint8_t *dst, size_t len)
@@ -58,13 +60,8 @@ TEST(damage_accounting_matches_ground_truth)
     };
     c.n_faults = AVB_COUNTOF(fs);
     memcpy(c.faults, fs, sizeof fs);
-    struct cap_writer *w;
     struct cap_synth_report rep;
-    CHECK_EQ_INT(cap_pcap_create(cap, 0, &w), 0);
-    CHECK_EQ_INT(cap_synth_run(&c, pattern, NULL, w, NULL, NULL, &rep), 0);
-    CHECK_EQ_INT(cap_pcap_finish(w), 0);
-    setenv("AVATARBOX_REPLAY", cap, 1);
-    setenv("AVATARBOX_REPLAY_SPEED", "0", 1);
+    test_replay_synth(cap, &c, pattern, "0", &rep);
 
     struct usb_ctx *usb;
     CHECK_EQ_INT(usb_init(&usb), 0);
@@ -155,12 +152,10 @@ int main(int argc, char **argv)
     avb_log_set_level(AVB_LOG_ERROR);
     if (!getenv("TEST_VERBOSE")) avb_log_threshold = -1;
     skip_reason = test_exec_under_shim(argv, "KIN_FLT_CHILD");
-    snprintf(dir, sizeof dir, "build/tests/kin-flt.%d", (int)getpid());
-    mkdir(dir, 0755);
-    snprintf(cap, sizeof cap, "%s/in.pcap", dir);
+    test_scratch_open(&scr, "kin-flt");
+    cap = test_scratch_file(&scr, "in.pcap");
     RUN(damage_accounting_matches_ground_truth);
     int r = test_summary();
-    remove(cap);
-    rmdir(dir);
+    test_scratch_remove(&scr);
     return r;
 }

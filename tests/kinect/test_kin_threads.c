@@ -14,13 +14,15 @@
 
 #include "../support/test.h"
 #include "../support/shim_exec.h"
+#include "../support/replay_fixture.h"
 #include "capture/cap_pcap.h"
 #include "capture/cap_synth.h"
 #include "core/log.h"
 #include "kinect/kinect.h"
 
 static const char *skip_reason;
-static char dir[128], cap[256];
+static struct test_scratch scr;
+static const char *cap;
 static struct kin_dev *dev;
 static atomic_int stop_events, stop_consumer, ev_err;
 static atomic_int got[2], bad[2];
@@ -72,13 +74,8 @@ TEST(event_consumer_control_threads)
     cap_synth_defaults(&c);
     c.depth_frames = 40;
     c.video_frames = 40;
-    struct cap_writer *w;
     struct cap_synth_report rep;
-    CHECK_EQ_INT(cap_pcap_create(cap, 0, &w), 0);
-    CHECK_EQ_INT(cap_synth_run(&c, pattern, NULL, w, NULL, NULL, &rep), 0);
-    CHECK_EQ_INT(cap_pcap_finish(w), 0);
-    setenv("AVATARBOX_REPLAY", cap, 1);
-    setenv("AVATARBOX_REPLAY_SPEED", "1", 1); /* paced like the device: the consumer keeps up */
+    test_replay_synth(cap, &c, pattern, "1", &rep); /* paced like the device: the consumer keeps up */
     struct usb_ctx *usb;
     CHECK_EQ_INT(usb_init(&usb), 0);
     static struct avb_arena arena;
@@ -129,12 +126,10 @@ int main(int argc, char **argv)
     (void)argc;
     avb_log_set_level(AVB_LOG_ERROR);
     skip_reason = test_exec_under_shim(argv, "KIN_THR_CHILD");
-    snprintf(dir, sizeof dir, "build/tests/kin-thr.%d", (int)getpid());
-    mkdir(dir, 0755);
-    snprintf(cap, sizeof cap, "%s/in.pcap", dir);
+    test_scratch_open(&scr, "kin-thr");
+    cap = test_scratch_file(&scr, "in.pcap");
     RUN(event_consumer_control_threads);
     int r = test_summary();
-    remove(cap);
-    rmdir(dir);
+    test_scratch_remove(&scr);
     return r;
 }

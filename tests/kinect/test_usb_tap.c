@@ -12,6 +12,7 @@
 
 #include "../support/test.h"
 #include "../support/shim_exec.h"
+#include "../support/replay_fixture.h"
 #include "capture/cap_pcap.h"
 #include "capture/cap_synth.h"
 #include "core/arena.h"
@@ -19,7 +20,8 @@
 #include "kinect/kinect.h"
 
 static const char *skip_reason;
-static char dir[128], cap_in[256], cap_out[256];
+static struct test_scratch scr;
+static const char *cap_in, *cap_out;
 
 struct tapstat {
     struct cap_writer *w;
@@ -99,13 +101,8 @@ TEST(tap_sees_what_usbmon_would)
     cap_synth_defaults(&c);
     c.depth_frames = 4;
     c.video_frames = 0;
-    struct cap_writer *w;
     struct cap_synth_report rep;
-    CHECK_EQ_INT(cap_pcap_create(cap_in, 0, &w), 0);
-    CHECK_EQ_INT(cap_synth_run(&c, pattern, NULL, w, NULL, NULL, &rep), 0);
-    CHECK_EQ_INT(cap_pcap_finish(w), 0);
-    setenv("AVATARBOX_REPLAY", cap_in, 1);
-    setenv("AVATARBOX_REPLAY_SPEED", "0", 1);
+    test_replay_synth(cap_in, &c, pattern, "0", &rep);
 
     static struct tapstat t;
     memset(&t, 0, sizeof t);
@@ -206,14 +203,11 @@ int main(int argc, char **argv)
     (void)argc;
     avb_log_set_level(AVB_LOG_ERROR);
     skip_reason = test_exec_under_shim(argv, "KIN_TAP_CHILD");
-    snprintf(dir, sizeof dir, "build/tests/kin-tap.%d", (int)getpid());
-    mkdir(dir, 0755);
-    snprintf(cap_in, sizeof cap_in, "%s/in.pcap", dir);
-    snprintf(cap_out, sizeof cap_out, "%s/recorded.pcap", dir);
+    test_scratch_open(&scr, "kin-tap");
+    cap_in = test_scratch_file(&scr, "in.pcap");
+    cap_out = test_scratch_file(&scr, "recorded.pcap");
     RUN(tap_sees_what_usbmon_would);
     int r = test_summary();
-    remove(cap_in);
-    remove(cap_out);
-    rmdir(dir);
+    test_scratch_remove(&scr);
     return r;
 }
