@@ -75,7 +75,7 @@ else fail "host_binary_has_them" "bg_ $hbg cap_synth $hsyn in $host/avatarbox"; 
 cap=$host/default-capture.pcap
 shim=$host/libusb-replay.so
 if [ -f "$cap" ] && [ -f "$shim" ] && [ -f "$host/models/lm68.bin" ]; then
-    AVATARBOX_REPLAY_LIB=$shim "$bin" run --capture "$cap" --frames 30 --overlay "$tmp/ov.png" >"$tmp/run.out" 2>&1
+    AVATARBOX_REPLAY_LIB=$shim "$bin" run --capture "$cap" --frames 30 --set run.stats_interval_ms=250 --overlay "$tmp/ov.png" >"$tmp/run.out" 2>&1
     rc=$?
     depth=$(sed -n 's/^I run: total: t=[0-9.]*s depth \([0-9]*\) .*/\1/p' "$tmp/run.out")
     face=$(grep -c '^I run: faces 1 \[id 1 ' "$tmp/run.out")

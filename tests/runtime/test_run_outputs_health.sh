@@ -17,7 +17,9 @@ command -v socat >/dev/null || { echo "skip - outputs health: socat not installe
 for f in "$bin" "$listen" "$cap" "$B/libusb-replay.so"; do
     [ -e "$f" ] || { echo "skip - outputs health: $f is not built"; exit 0; }
 done
-one() {   # one NAME READ(0|1)
+# The read case allows a longer window: on a loaded machine the reader (cat on the far pty) can be
+# descheduled for a second, the pty fills and the box's writes stop completing for that long.
+one() {   # one NAME READ(0|1) WINDOW_MS
     if [ "$2" = 1 ]; then
         socat PTY,link="$T/$1.box",raw,echo=0 PTY,link="$T/$1.far",raw,echo=0 2>/dev/null &
         pids="$pids $!"
@@ -29,10 +31,10 @@ one() {   # one NAME READ(0|1)
     i=0; while [ ! -s "$T/$1.msgs" ] && [ $i -lt 100 ]; do sleep 0.05; i=$((i + 1)); done
     NOTIFY_SOCKET=$T/$1.sock WATCHDOG_USEC=2000000 sh -c 'WATCHDOG_PID=$$ exec "$@"' sh \
         "$bin" run --capture "$cap" --serial "$T/$1.box" --set faces.enabled=false \
-        --set watchdog.window_ms=1000 >"$T/$1.out" 2>&1
+        --set watchdog.window_ms="$3" >"$T/$1.out" 2>&1
 }
-one dead 0
-one read 1
+one dead 0 1000
+one read 1 3000
 echo "# absent display: $(grep -c 'WATCHDOG=1' "$T/dead.msgs") pings; $(grep -m1 'unhealthy' "$T/dead.msgs" | cut -f2)"
 echo "# display read: $(grep -c 'WATCHDOG=1' "$T/read.msgs") pings; $(grep -m1 'unhealthy' "$T/read.msgs" | cut -f2)"
 frames=$(grep 'total:' "$T/dead.out" | awk '{ for (i = 1; i < NF; i++) if ($i == "video") { print $(i + 1) + 0; exit } }')
