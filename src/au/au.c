@@ -43,6 +43,7 @@ struct au_person {
     uint64_t gain_q32;            /* decay compensation: sample weight x gain */
     int32_t c_q24[AU_N_MEAS][3];  /* min, rest, max centroids, Q24 (range_step moves them by fractions of a q16 step) */
     q16_t filt_q16[AU_N_MEAS];    /* filtered two-sided weight */
+    q16_t trend_q16[AU_N_MEAS];   /* the filter's innovation x - y, low-passed at trend_hz (weight units) */
     q16_t sigw_q16[AU_N_MEAS];    /* the last sample's uncertainty in weight units */
     int32_t sig_q24[AU_N_MEAS];   /* the last sample's uncertainty, measurement units, Q24 */
     int filt_init;
@@ -64,6 +65,7 @@ struct au {
     q16_t span_floor_q16, dead_q16, fmin_q16, conf_min_q16;
     q16_t range_step_q16;
     q16_t hold_yaw_q16, hold_pitch_q16; /* rad */
+    q16_t trend_hz_q16, follow_hz_q16, follow_yaw_q16; /* Hz, Hz, rad */
     q16_t yaw_max_q16, pitch_max_q16, noise_px_q16, attack_q16, noise_dz_q16, expr_w_q16, turn_sig_q16;
     q16_t g_q16[AU_N_MEAS];       /* sqrt(1/|A| + 1/|B|): noise gain of a row's two group means */
     uint64_t retain_ns;
@@ -131,6 +133,9 @@ int au_open(const struct au_settings *s, const struct pose_camera *cam, struct a
     AU_CHECK(s->range_step > 0 && s->range_step <= 1, "range_step");
     AU_CHECK(s->hold_yaw_deg > 0, "hold_yaw_deg");
     AU_CHECK(s->hold_pitch_deg > 0, "hold_pitch_deg");
+    AU_CHECK(s->trend_hz > 0, "trend_hz");
+    AU_CHECK(s->follow_hz >= 0, "follow_hz");
+    AU_CHECK(s->follow_yaw_deg > 0, "follow_yaw_deg");
 #undef AU_CHECK
     for (int m = 0; m < AU_N_MEAS; m++) {
         const struct au_measure_info *mi = &au_measures[m];
@@ -166,6 +171,9 @@ int au_open(const struct au_settings *s, const struct pose_camera *cam, struct a
     au->range_step_q16 = q16_from_double(s->range_step);
     au->hold_yaw_q16 = q16_from_double(s->hold_yaw_deg * M_PI / 180.0);
     au->hold_pitch_q16 = q16_from_double(s->hold_pitch_deg * M_PI / 180.0);
+    au->trend_hz_q16 = q16_from_double(s->trend_hz);
+    au->follow_hz_q16 = q16_from_double(s->follow_hz);
+    au->follow_yaw_q16 = q16_from_double(s->follow_yaw_deg * M_PI / 180.0);
     for (int m = 0; m < AU_N_MEAS; m++) {
         int na = 0, nb = 0;
         for (int k = 0; k < 3; k++) { na += au_measures[m].a[k] >= 0; nb += au_measures[m].b[k] >= 0; }
@@ -198,9 +206,11 @@ static void point_head(const struct au *au, const struct pose_result *ps, const 
     for (int k = 0; k < 3; k++) t[k] = (int64_t)ps->t_mm_q4[k] * 256;
     int64_t dx = avb_div_round((int64_t)(pt->x - au->cam.cx_q8) * ((int64_t)1 << 30), au->cam.fx_q8);   /* ray, Q30 */
     int64_t dy = avb_div_round((int64_t)(pt->y - au->cam.cy_q8) * ((int64_t)1 << 30), au->cam.fy_q8);
-    int64_t z;
-    if (ps->method == POSE_KABSCH && (ps->flags[i] & POSE_PT_DEPTH) && !(ps->flags[i] & POSE_PT_OCCLUDED)) {
-        z = (int64_t)ps->pt_mm_q4[i][2] * 256;   /* the lifted point's depth, mm Q12 */
+    int64_t z, zl = 0;
+    int lifted = ps->method == POSE_KABSCH && (ps->flags[i] & POSE_PT_DEPTH) && !(ps->flags[i] & POSE_PT_OCCLUDED);
+    if (lifted) zl = (int64_t)ps->pt_mm_q4[i][2] * 256;   /* the lifted point's depth, mm Q12 */
+    if (lifted && au->s.point_depth) {
+        z = zl;
     } else {
         const mm_q4 *m = pose_canon68.pt_mm_q4[i];
         int64_t p0[3];
@@ -214,7 +224,13 @@ static void point_head(const struct au *au, const struct pose_result *ps, const 
     P[0] = avb_rshift_round(dx * z, 30);
     P[1] = avb_rshift_round(dy * z, 30);
     P[2] = z;
-    for (int k = 0; k < 3; k++) cam_out[k] = avb_sat_i32(avb_rshift_round(P[k], 8));
+    if (lifted) {   /* the output keeps the lifted point */
+        cam_out[0] = avb_sat_i32(avb_rshift_round(avb_rshift_round(dx * zl, 30), 8));
+        cam_out[1] = avb_sat_i32(avb_rshift_round(avb_rshift_round(dy * zl, 30), 8));
+        cam_out[2] = avb_sat_i32(avb_rshift_round(zl, 8));
+    } else {
+        for (int k = 0; k < 3; k++) cam_out[k] = avb_sat_i32(avb_rshift_round(P[k], 8));
+    }
     int64_t d[3] = { P[0] - t[0], P[1] - t[1], P[2] - t[2] };
     for (int k = 0; k < 3; k++)
         h_q12[k] = avb_sat_i32(avb_rshift_round(R[0][k] * d[0] + R[1][k] * d[1] + R[2][k] * d[2], 30));
@@ -528,6 +544,7 @@ struct face_meas {
     q16_t w[AU_N_MEAS];    /* sample weights, q16 0..1 */
     int32_t sig_q24[AU_N_MEAS]; /* uncertainty, measurement units, Q24 (a 0.005 IOD sigma is 328 in Q16: 0.15 % steps) */
     q16_t follow_q16[AU_N_MEAS]; /* share of the filter's step a learnt row takes: 1 frontal, 0 turned (held) */
+    q16_t fast_q16;              /* share of the fast follow this frame: 1 near-frontal, 0 turned (follow_yaw_deg) */
 };
 
 /* The head frame for the measurements, with depth: the rigid fit of the lifted points that no
@@ -599,6 +616,7 @@ static void measure_face(const struct au *au, const struct au_face_in *f, struct
     q16_t side_l = Q16_ONE - (sy < 0 ? -sy : 0), side_r = Q16_ONE - (sy > 0 ? sy : 0);
     o->sample_w_q15 = q15_of_q16(wb);
     q16_t hold = q16_mul(hold_ramp_q16(ps->pitch_q16, au->hold_pitch_q16), hold_ramp_q16(ps->yaw_q16, au->hold_yaw_q16));
+    fm->fast_q16 = hold_ramp_q16(ps->yaw_q16, au->follow_yaw_q16);
     fm->valid = iod2 > 2 * 4096 * 20 && z > 0; /* an IOD under 20 mm is no face */
     /* landmark noise in IOD units at this distance: sigma_px x (z / fx) / IOD */
     q16_t mmpp = avb_sat_i32(avb_div_round(z * 16 * 65536, au->cam.fx_q8));
@@ -642,23 +660,44 @@ static void measure_face(const struct au *au, const struct au_face_in *f, struct
     }
 }
 
+/* First-order low-pass share for cutoff f_q16 (Hz) over dt (q16 s): alpha = r / (1 + r), r = 2 pi f dt. */
+static q16_t lp_alpha(q16_t f_q16, q16_t dt)
+{
+    q16_t r = q16_mul(q16_mul(411775 /* 2 pi */, f_q16), dt);
+    return q16_div(r, q16_add(Q16_ONE, r));
+}
+
 /* One step of the weight filter: the part of the innovation beyond a noise band of attack_sigmas
  * x sigma_w + 0.01 passes at once (an onset is followed within the frame, noise inside the band
  * is not), then a first-order pull towards the sample at the base cutoff fmin (lowered to fmin x
- * 0.1 / sigma_w for noisy samples) settles the rest of it. Continuous in its inputs: no decision
- * a rounding difference could flip. */
-static q16_t filter_step(const struct au *au, q16_t y, q16_t x, q16_t sigw, uint64_t dt_ns)
+ * 0.1 / sigma_w for noisy samples) settles the rest of it. The trend (the innovation x - y before
+ * the band, low-passed at trend_hz) tells a persistent offset from noise, which averages out in
+ * it: while the trend of the frames before (where this innovation agrees with it) is beyond
+ * 0.5..0.9 of the band (smoothstep) and the head near-frontal (fast,
+ * q16), the cutoff rises towards follow_hz, so the band's residual after an onset closes in 2..3
+ * frames instead of ~1 s. Continuous in its inputs: no decision a rounding difference could flip. */
+static q16_t filter_step(const struct au *au, q16_t y, q16_t x, q16_t sigw, uint64_t dt_ns, q16_t fast, q16_t *trend)
 {
     if (dt_ns < 1000000) dt_ns = 1000000;
     if (dt_ns > 200000000) dt_ns = 200000000;
     q16_t dt = (q16_t)((dt_ns * 65536 + 500000000) / 1000000000);
     q16_t band = q16_add(q16_mul(au->attack_q16, sigw), 655); /* + 0.01 */
     q16_t e = x - y;
+    /* the trend of the frames before, where this innovation agrees with it: the smaller of the
+     * two (0 when they differ in sign; the pull it scales is continuous there) */
+    q16_t tr = *trend < 0 ? -*trend : *trend, ea = *trend < 0 ? -e : e;
+    if (ea < tr) tr = ea < 0 ? 0 : ea;
+    *trend += q16_mul(lp_alpha(au->trend_hz_q16, dt), e - *trend);
     if (e > band) y = x - band;
     else if (e < -band) y = x + band;
     q16_t fb = sigw > 6554 ? q16_mul(au->fmin_q16, q16_div(6554, sigw)) : au->fmin_q16;
-    q16_t r = q16_mul(q16_mul(411775 /* 2 pi */, fb), dt);
-    q16_t alpha = q16_div(r, q16_add(Q16_ONE, r));
+    q16_t alpha = lp_alpha(fb, dt);
+    if (au->follow_hz_q16 > 0 && fast > 0) {
+        q16_t u = q16_clamp(q16_div(q16_div(tr, band) - 32768 /* 0.5 */, 26214 /* 0.4 */), 0, Q16_ONE);
+        q16_t st = q16_mul(q16_mul(u, u), 3 * Q16_ONE - 2 * u);
+        q16_t af = lp_alpha(au->follow_hz_q16, dt);
+        if (af > alpha) alpha += q16_mul(q16_mul(af - alpha, st), fast);
+    }
     return y + q16_mul(alpha, x - y);
 }
 
@@ -769,7 +808,7 @@ int au_frame(struct au *au, const struct au_face_in *faces, int n, uint64_t t_ns
                 if (!p->filt_init) { p->filt_q16[m] = m < AU_N_LEARN ? 0 : x; p->sigw_q16[m] = sigw; }
                 else if (fm[k].w[m] >= au->conf_min_q16) {
                     /* a turned head: the rows the landmark model misplaces hold their weight (section 4) */
-                    q16_t yn = filter_step(au, p->filt_q16[m], x, sigw, dt);
+                    q16_t yn = filter_step(au, p->filt_q16[m], x, sigw, dt, fm[k].fast_q16, &p->trend_q16[m]);
                     p->filt_q16[m] = p->filt_q16[m] + q16_mul(fm[k].follow_q16[m], yn - p->filt_q16[m]);
                     /* the dead zone's sigma rises at once and falls by 8 % of the gap a frame: the
                      * filter state taken in while the head was turned (noisy, biased samples) does

@@ -27,8 +27,9 @@
  *     range_step of each refresh's move; at most refresh_budget measurement refreshes per frame
  *     over all faces, round robin);
  *  5. two-sided weight w2 = (m - rest)/(max - rest) above rest, (m - rest)/(rest - min) below,
- *     clamped to -1..1; a fast-attack filter (base cutoff scaled down for noisy samples, opened
- *     when two successive innovations of the same sign exceed attack_sigmas x sigma); a dead zone
+ *     clamped to -1..1; a noise-band filter (the part of a change beyond attack_sigmas x sigma
+ *     passes at once, base cutoff scaled down for noisy samples, raised to follow_hz while the
+ *     low-passed innovation stays beyond 0.5..0.9 of the band on a near-frontal head); a dead zone
  *     near rest growing with sigma; one-sided channels = the positive or negative part;
  *  6. the 52 ARKit weights from config/arkit.def.
  * Person memory: AU_MAX_PERSONS slots keyed by track id, least recently seen evicted; a person not
@@ -131,6 +132,10 @@ struct au_settings {
     double hold_yaw_deg;      /* the weights follow fully up to this yaw, are held from twice it (smoothstep between) */
     double hold_pitch_deg;    /* the same for pitch */
     double range_step;        /* share of each refresh's k-means move the centroids take (after learn_gate_s; 1 before) */
+    bool point_depth;         /* measure each landmark at its own lifted depth (false: on the face plane of the depth head frame) */
+    double trend_hz;          /* cutoff of the low-passed innovation of the weight filter (the trend detector) */
+    double follow_hz;         /* filter cutoff while that trend persists beyond the noise band (0: off) */
+    double follow_yaw_deg;    /* the fast follow applies up to this yaw, not from twice it (smoothstep between) */
 };
 extern const struct avb_cfg_key au_cfg_keys[];
 /* The documented defaults (the same text as au_cfg_keys), for callers without a config file. */

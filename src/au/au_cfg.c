@@ -29,6 +29,10 @@ const struct avb_cfg_key au_cfg_keys[] = {
     AVB_CFG_DOUBLE(AS, hold_yaw_deg, 1, 90, "90", "the nose-wing and mouth-corner-width weights (AU9, AU14, AU20) follow the face fully up to this yaw and are held from twice it (smoothstep between); 90 = never held. 5 takes the default scene's head-turn leak from 0.51 to 0.24 but the synthetic faces' AU9 r from 0.45 to 0.19 (docs/au.md 9)"),
     AVB_CFG_DOUBLE(AS, hold_pitch_deg, 1, 90, "90", "the same hold for pitch: full up to this, held from twice it; 90 = never held"),
     AVB_CFG_DOUBLE(AS, range_step, 0.01, 1, "0.25", "once a person is known (learn_gate_s), each k-means refresh moves the centroids by this share of its step (below 1 the ranges hop less between near-equal modes of an expressive person, but a rest captured by an expression recovers more slowly: docs/au.md 9)"),
+    AVB_CFG_BOOL(AS, point_depth, "false", "with depth, measure every landmark at its own lifted depth; false: the camera ray of the landmark cut with the face plane of the head frame (the rigid fit of the lifted stable points), which leaves the per-point depth noise out of the measurements (the default scene: about half the noise on a held expression, head-turn leak 0.51 -> 0.31; docs/au.md 9)"),
+    AVB_CFG_DOUBLE(AS, trend_hz, 0.1, 30, "2", "cutoff of the weight filter's trend detector (the innovation, low-passed): noise averages out in it, an onset or a held new level does not"),
+    AVB_CFG_DOUBLE(AS, follow_hz, 0, 60, "0", "weight filter cutoff while the trend of the frames before, agreeing with this frame's innovation, stays beyond 0.5..0.9 of the noise band (smoothstep): the last part of an onset is followed in 2..3 frames instead of settling at filter_min_hz; 0 = off"),
+    AVB_CFG_DOUBLE(AS, follow_yaw_deg, 1, 90, "5", "the fast follow applies up to this yaw and not from twice it (smoothstep between): on a turned head the landmark errors are a persistent bias the trend would follow (without it the default scene's head-turn leak grew 0.47 -> 0.74)"),
     { 0 },
 };
 #undef AS

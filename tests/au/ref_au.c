@@ -218,7 +218,7 @@ static double hold_ramp(double a, double a0)
 }
 
 static int measure(const struct ref_au *r, uint32_t *pseed, const struct au_face_in *f, double v[AU_N_MEAS], double w[AU_N_MEAS],
-                   double sig[AU_N_MEAS], double h[POSE_POINTS][3], double follow[AU_N_MEAS])
+                   double sig[AU_N_MEAS], double h[POSE_POINTS][3], double follow[AU_N_MEAS], double *fast)
 {
     const struct pose_result *ps = f->pose;
     const struct lm_px_q8 *pts = f->pts_raw ? f->pts_raw : f->pts;
@@ -227,7 +227,7 @@ static int measure(const struct ref_au *r, uint32_t *pseed, const struct au_face
     for (int i = 0; i < POSE_POINTS; i++) {
         double P[3];
         double d[3] = { (pts[i].x / 256.0 - r->cx) / r->fx, (pts[i].y / 256.0 - r->cy) / r->fy, 1 };
-        if (ps->method == POSE_KABSCH && (ps->flags[i] & POSE_PT_DEPTH) && !(ps->flags[i] & POSE_PT_OCCLUDED)) {
+        if (r->s.point_depth && ps->method == POSE_KABSCH && (ps->flags[i] & POSE_PT_DEPTH) && !(ps->flags[i] & POSE_PT_OCCLUDED)) {
             for (int k = 0; k < 3; k++) P[k] = d[k] * (ps->pt_mm_q4[i][2] / 16.0);
         } else {
             /* the model the loop uses (mm_q4) */
@@ -255,6 +255,7 @@ static int measure(const struct ref_au *r, uint32_t *pseed, const struct au_face
     double base = valid ? r->s.landmark_noise_px * (z / r->fx) / iod : 0;
     double turn = r->s.turn_sigma * (sin(yaw) * sin(yaw) + sin(pitch) * sin(pitch));
     double hold = hold_ramp(yaw, r->s.hold_yaw_deg * M_PI / 180) * hold_ramp(pitch, r->s.hold_pitch_deg * M_PI / 180);
+    *fast = hold_ramp(yaw, r->s.follow_yaw_deg * M_PI / 180);
     for (int m = 0; m < AU_N_MEAS; m++) {
         const struct au_measure_info *mi = &au_measures[m];
         double val = 0, ww = wd * wf, sg = 0;
@@ -299,7 +300,7 @@ void ref_au_frame(struct ref_au *r, const struct au_face_in *faces, int n, uint6
     struct ref_person *per[AU_MAX_FACES] = { 0 };
     double v[AU_MAX_FACES][AU_N_MEAS], w[AU_MAX_FACES][AU_N_MEAS], sig[AU_MAX_FACES][AU_N_MEAS];
     int valid[AU_MAX_FACES] = { 0 };
-    double follow[AU_MAX_FACES][AU_N_MEAS];
+    double follow[AU_MAX_FACES][AU_N_MEAS], fast[AU_MAX_FACES];
     memset(out, 0, sizeof *out);
     for (int i = 0; i < r->n; i++) {
         r->p[i].observed = 0;
@@ -325,7 +326,7 @@ void ref_au_frame(struct ref_au *r, const struct au_face_in *faces, int n, uint6
         if (!p) continue;
         p->last_ns = t;
         if (!meas) continue;
-        valid[k] = measure(r, &r->pseed, f, v[k], w[k], sig[k], out->head[k], follow[k]);
+        valid[k] = measure(r, &r->pseed, f, v[k], w[k], sig[k], out->head[k], follow[k], &fast[k]);
         if (!valid[k]) continue;
         p->observed = 1;
         p->frames++;
@@ -382,11 +383,19 @@ void ref_au_frame(struct ref_au *r, const struct au_face_in *faces, int n, uint6
                 if (!p->filt_init) { p->filt[m] = m < NL ? 0 : x; p->sigw[m] = sigw; }
                 else if (w[k][m] >= r->s.conf_min) {
                     double band = r->s.attack_sigmas * sigw + 0.01, y = p->filt[m];
+                    double rt = 2 * M_PI * r->s.trend_hz * dt, e = x - y;
+                    double tr = fmax(0, fmin(fabs(p->trend[m]), p->trend[m] < 0 ? -e : e));
+                    p->trend[m] += rt / (1 + rt) * (e - p->trend[m]);
                     if (x - y > band) y = x - band;
                     else if (x - y < -band) y = x + band;
                     double fb = sigw > 0.1 ? r->s.filter_min_hz * 0.1 / sigw : r->s.filter_min_hz;
-                    double rr = 2 * M_PI * fb * dt;
-                    y += rr / (1 + rr) * (x - y);
+                    double rr = 2 * M_PI * fb * dt, alpha = rr / (1 + rr);
+                    if (r->s.follow_hz > 0 && fast[k] > 0) {
+                        double u = fmin(1, fmax(0, (tr / band - 0.5) / 0.4)), st = u * u * (3 - 2 * u);
+                        double rf = 2 * M_PI * r->s.follow_hz * dt, af = rf / (1 + rf);
+                        if (af > alpha) alpha += (af - alpha) * st * fast[k];
+                    }
+                    y += alpha * (x - y);
                     p->filt[m] += follow[k][m] * (y - p->filt[m]);
                     p->sigw[m] = sigw >= p->sigw[m] ? sigw : p->sigw[m] + 0.08 * (sigw - p->sigw[m]);
                 }
