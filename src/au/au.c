@@ -44,6 +44,7 @@ struct au_person {
     int32_t c_q24[AU_N_MEAS][3];  /* min, rest, max centroids, Q24 (range_step moves them by fractions of a q16 step) */
     q16_t filt_q16[AU_N_MEAS];    /* filtered two-sided weight */
     q16_t trend_q16[AU_N_MEAS];   /* the filter's innovation x - y, low-passed at trend_hz (weight units) */
+    q16_t base_q16[AU_N_MEAS];    /* the same filter without the fast follow: what the learning gate reads */
     q16_t sigw_q16[AU_N_MEAS];    /* the last sample's uncertainty in weight units */
     int32_t sig_q24[AU_N_MEAS];   /* the last sample's uncertainty, measurement units, Q24 */
     int filt_init;
@@ -676,7 +677,7 @@ static q16_t lp_alpha(q16_t f_q16, q16_t dt)
  * 0.5..0.9 of the band (smoothstep) and the head near-frontal (fast,
  * q16), the cutoff rises towards follow_hz, so the band's residual after an onset closes in 2..3
  * frames instead of ~1 s. Continuous in its inputs: no decision a rounding difference could flip. */
-static q16_t filter_step(const struct au *au, q16_t y, q16_t x, q16_t sigw, uint64_t dt_ns, q16_t fast, q16_t *trend)
+static q16_t filter_step(const struct au *au, int m, q16_t y, q16_t x, q16_t sigw, uint64_t dt_ns, q16_t fast, q16_t *trend)
 {
     if (dt_ns < 1000000) dt_ns = 1000000;
     if (dt_ns > 200000000) dt_ns = 200000000;
@@ -685,17 +686,27 @@ static q16_t filter_step(const struct au *au, q16_t y, q16_t x, q16_t sigw, uint
     q16_t e = x - y;
     /* the trend of the frames before, where this innovation agrees with it: the smaller of the
      * two (0 when they differ in sign; the pull it scales is continuous there) */
-    q16_t tr = *trend < 0 ? -*trend : *trend, ea = *trend < 0 ? -e : e;
-    if (ea < tr) tr = ea < 0 ? 0 : ea;
-    *trend += q16_mul(lp_alpha(au->trend_hz_q16, dt), e - *trend);
+    q16_t tr = 0;
+    if (trend) {
+        q16_t ea = *trend < 0 ? -e : e;
+        tr = *trend < 0 ? -*trend : *trend;
+        if (ea < tr) tr = ea < 0 ? 0 : ea;
+        *trend += q16_mul(lp_alpha(au->trend_hz_q16, dt), e - *trend);
+    }
     if (e > band) y = x - band;
     else if (e < -band) y = x + band;
     q16_t fb = sigw > 6554 ? q16_mul(au->fmin_q16, q16_div(6554, sigw)) : au->fmin_q16;
     q16_t alpha = lp_alpha(fb, dt);
-    if (au->follow_hz_q16 > 0 && fast > 0) {
+    /* only towards a side with an AU channel (smoothstep across x = -0.05..0.05): a row's other
+     * side (the jaw below rest) is no onset to follow */
+    q16_t sx = q16_clamp(q16_div(x + 3277, 6554), 0, Q16_ONE);
+    sx = q16_mul(q16_mul(sx, sx), 3 * Q16_ONE - 2 * sx);
+    fast = q16_mul(fast, (au_measures[m].ch_pos >= 0 ? sx : 0) + (au_measures[m].ch_neg >= 0 ? Q16_ONE - sx : 0));
+    if (trend && au->follow_hz_q16 > 0 && fast > 0) {
         q16_t u = q16_clamp(q16_div(q16_div(tr, band) - 32768 /* 0.5 */, 26214 /* 0.4 */), 0, Q16_ONE);
         q16_t st = q16_mul(q16_mul(u, u), 3 * Q16_ONE - 2 * u);
-        q16_t af = lp_alpha(au->follow_hz_q16, dt);
+        q16_t ff = sigw > 6554 ? q16_mul(au->follow_hz_q16, q16_div(6554, sigw)) : au->follow_hz_q16;
+        q16_t af = lp_alpha(ff, dt);   /* scaled down for noisy samples as the base cutoff */
         if (af > alpha) alpha += q16_mul(q16_mul(af - alpha, st), fast);
     }
     return y + q16_mul(alpha, x - y);
@@ -764,7 +775,7 @@ int au_frame(struct au *au, const struct au_face_in *faces, int n, uint64_t t_ns
         for (int m = 0; m < AU_N_LEARN; m++) {
             if (fm[k].w[m] < au->conf_min_q16) continue;
             p->sig_q24[m] = fm[k].sig_q24[m];
-            q16_t y = p->filt_q16[m], w = fm[k].w[m];
+            q16_t y = p->base_q16[m], w = fm[k].w[m];
             /* a sample taken while the weight reads an expression (|w2| beyond 0.2..0.4) learns
              * at expressive_weight: it still shapes min and max, but a held expression does not
              * become the rest */
@@ -805,11 +816,16 @@ int au_frame(struct au *au, const struct au_face_in *faces, int n, uint64_t t_ns
                 q16_t bl = q16_clamp(q16_div(x + 16384, 32768), 0, Q16_ONE);
                 q16_t span = (r[1] - r[0]) + q16_mul(bl, (r[2] - r[1]) - (r[1] - r[0]));
                 q16_t sigw = span > 0 ? avb_sat_i32(avb_div_round((int64_t)fm[k].sig_q24[m] * 256, span)) : Q16_MAX;
-                if (!p->filt_init) { p->filt_q16[m] = m < AU_N_LEARN ? 0 : x; p->sigw_q16[m] = sigw; }
+                if (!p->filt_init) { p->filt_q16[m] = p->base_q16[m] = m < AU_N_LEARN ? 0 : x; p->sigw_q16[m] = sigw; }
                 else if (fm[k].w[m] >= au->conf_min_q16) {
                     /* a turned head: the rows the landmark model misplaces hold their weight (section 4) */
-                    q16_t yn = filter_step(au, p->filt_q16[m], x, sigw, dt, fm[k].fast_q16, &p->trend_q16[m]);
+                    q16_t yn = filter_step(au, m, p->filt_q16[m], x, sigw, dt, fm[k].fast_q16, &p->trend_q16[m]);
                     p->filt_q16[m] = p->filt_q16[m] + q16_mul(fm[k].follow_q16[m], yn - p->filt_q16[m]);
+                    /* the learning gate reads the filter without the fast follow: the follow
+                     * shapes the output only, not what the ranges learn (a fed-back gain there
+                     * amplified rounding differences between this path and the double one) */
+                    q16_t yb = filter_step(au, m, p->base_q16[m], x, sigw, dt, 0, NULL);
+                    p->base_q16[m] = p->base_q16[m] + q16_mul(fm[k].follow_q16[m], yb - p->base_q16[m]);
                     /* the dead zone's sigma rises at once and falls by 8 % of the gap a frame: the
                      * filter state taken in while the head was turned (noisy, biased samples) does
                      * not show as the head comes back and the zone would shrink */

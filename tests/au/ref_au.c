@@ -344,9 +344,9 @@ void ref_au_frame(struct ref_au *r, const struct au_face_in *faces, int n, uint6
             if (w[k][m] < r->s.conf_min) continue;
             p->sig[m] = sig[k][m];
             double ww = w[k][m];
-            int side_au = p->filt[m] > 0 ? au_measures[m].ch_pos >= 0 : au_measures[m].ch_neg >= 0;
+            int side_au = p->base[m] > 0 ? au_measures[m].ch_pos >= 0 : au_measures[m].ch_neg >= 0;
             if (p->frames > (uint32_t)llround(r->s.learn_gate_s * 30.0) && side_au) {
-                double tt = fmin(1, fmax(0, (fabs(p->filt[m]) - 0.2) / 0.2)), st = tt * tt * (3 - 2 * tt);
+                double tt = fmin(1, fmax(0, (fabs(p->base[m]) - 0.2) / 0.2)), st = tt * tt * (3 - 2 * tt);
                 ww *= 1 - (1 - r->s.expressive_weight) * st * p->gate[m];
             }
             double off = v[k][m] - r->lo[m], fr;
@@ -380,7 +380,7 @@ void ref_au_frame(struct ref_au *r, const struct au_face_in *faces, int n, uint6
                 x = fmin(1, fmax(-1, x));
                 double bl = fmin(1, fmax(0, (x + 0.25) / 0.5));
                 double sigw = sig[k][m] / ((rg[1] - rg[0]) + bl * ((rg[2] - rg[1]) - (rg[1] - rg[0])));
-                if (!p->filt_init) { p->filt[m] = m < NL ? 0 : x; p->sigw[m] = sigw; }
+                if (!p->filt_init) { p->filt[m] = p->base[m] = m < NL ? 0 : x; p->sigw[m] = sigw; }
                 else if (w[k][m] >= r->s.conf_min) {
                     double band = r->s.attack_sigmas * sigw + 0.01, y = p->filt[m];
                     double rt = 2 * M_PI * r->s.trend_hz * dt, e = x - y;
@@ -390,13 +390,22 @@ void ref_au_frame(struct ref_au *r, const struct au_face_in *faces, int n, uint6
                     else if (x - y < -band) y = x + band;
                     double fb = sigw > 0.1 ? r->s.filter_min_hz * 0.1 / sigw : r->s.filter_min_hz;
                     double rr = 2 * M_PI * fb * dt, alpha = rr / (1 + rr);
-                    if (r->s.follow_hz > 0 && fast[k] > 0) {
+                    double sx = fmin(1, fmax(0, (x + 0.05) / 0.1));
+                    sx = sx * sx * (3 - 2 * sx);
+                    double fk = fast[k] * ((au_measures[m].ch_pos >= 0 ? sx : 0) + (au_measures[m].ch_neg >= 0 ? 1 - sx : 0));
+                    if (r->s.follow_hz > 0 && fk > 0) {
                         double u = fmin(1, fmax(0, (tr / band - 0.5) / 0.4)), st = u * u * (3 - 2 * u);
-                        double rf = 2 * M_PI * r->s.follow_hz * dt, af = rf / (1 + rf);
-                        if (af > alpha) alpha += (af - alpha) * st * fast[k];
+                        double rf = 2 * M_PI * (sigw > 0.1 ? r->s.follow_hz * 0.1 / sigw : r->s.follow_hz) * dt, af = rf / (1 + rf);
+                        if (af > alpha) alpha += (af - alpha) * st * fk;
                     }
                     y += alpha * (x - y);
                     p->filt[m] += follow[k][m] * (y - p->filt[m]);
+                    /* the learning gate's filter: the same without the fast follow */
+                    double yb = p->base[m];
+                    if (x - yb > band) yb = x - band;
+                    else if (x - yb < -band) yb = x + band;
+                    yb += rr / (1 + rr) * (x - yb);
+                    p->base[m] += follow[k][m] * (yb - p->base[m]);
                     p->sigw[m] = sigw >= p->sigw[m] ? sigw : p->sigw[m] + 0.08 * (sigw - p->sigw[m]);
                 }
                 out->meas[k][m] = v[k][m];

@@ -14,7 +14,7 @@ struct ref_person {
     uint64_t last_ns, last_meas_ns;
     uint32_t frames;
     double gate[AU_N_MEAS];
-    double c[AU_N_MEAS][3], filt[AU_N_MEAS], trend[AU_N_MEAS], sigw[AU_N_MEAS], sig[AU_N_MEAS];
+    double c[AU_N_MEAS][3], filt[AU_N_MEAS], trend[AU_N_MEAS], base[AU_N_MEAS], sigw[AU_N_MEAS], sig[AU_N_MEAS];
     double hw[REF_N_LEARN][AU_BINS], hm[REF_N_LEARN][AU_BINS];
 };
 struct ref_au {

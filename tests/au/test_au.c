@@ -644,7 +644,7 @@ TEST(fixed_vs_double)
         CHECK(a[r] <= 0.005);              /* restored from 0.01 */
         CHECK(f[r] <= 0.01);               /* was 0.03 */
         CHECK(w[r] <= 3 * l[r] + 0.02);    /* no worse than the algorithm's own conditioning allows */
-        CHECK(w[r] <= 0.04);               /* measured 0.020..0.026 (0.74..0.97 before the continuous steps) */
+        CHECK(w[r] <= 0.045);              /* measured 0.026 / 0.041 PnP with the fast follow (0.020..0.026 without it, 0.74..0.97 before the continuous steps): the weight follows x closer, so the ranges' walk shows more (docs/au.md 9) */
     }
 }
 
