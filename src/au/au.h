@@ -7,10 +7,10 @@
  *   out.face[k].w_q15[AU_CH_AU12_L] == 16384 means the left lip-corner puller at 0.5.
  *
  * Per face and frame (docs/au.md has the equations):
- *  1. the 68 landmarks go into the head's own frame with the pose: with depth (POSE_PT_DEPTH and
- *     not POSE_PT_OCCLUDED) the lifted point pose.pt_mm_q4, otherwise the camera ray of the 2D
+ *  1. the 68 landmarks go into the head's own frame with the pose: the camera ray of the 2D
  *     point cut with the plane through the model point parallel to the face (the head-frame plane
- *     z = model z); then h = R^T (p - t), with depth R, t (and the angles of steps 3 and 5) from
+ *     z = model z; with point_depth, POSE_PT_DEPTH and not POSE_PT_OCCLUDED: the lifted point
+ *     pose.pt_mm_q4 instead); then h = R^T (p - t), with depth R, t (and the angles of steps 3 and 5) from
  *     the rigid fit (pose_kabsch) of the lifted eye corners and nose points 27-35, which no
  *     expression moves, to the canonical model (the pose's own R, t without depth);
  *  2. the measurements of au_measures.def, normalised by the inter-ocular distance (eye centres
