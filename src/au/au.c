@@ -67,6 +67,7 @@ struct au {
     q16_t range_step_q16;
     q16_t hold_yaw_q16, hold_pitch_q16; /* rad */
     q16_t trend_hz_q16, follow_hz_q16, follow_yaw_q16; /* Hz, Hz, rad */
+    q16_t sym_yaw_q16;            /* rad */
     q16_t yaw_max_q16, pitch_max_q16, noise_px_q16, attack_q16, noise_dz_q16, expr_w_q16, turn_sig_q16;
     q16_t g_q16[AU_N_MEAS];       /* sqrt(1/|A| + 1/|B|): noise gain of a row's two group means */
     uint64_t retain_ns;
@@ -137,6 +138,7 @@ int au_open(const struct au_settings *s, const struct pose_camera *cam, struct a
     AU_CHECK(s->trend_hz > 0, "trend_hz");
     AU_CHECK(s->follow_hz >= 0, "follow_hz");
     AU_CHECK(s->follow_yaw_deg > 0, "follow_yaw_deg");
+    AU_CHECK(s->sym_yaw_deg > 0, "sym_yaw_deg");
 #undef AU_CHECK
     for (int m = 0; m < AU_N_MEAS; m++) {
         const struct au_measure_info *mi = &au_measures[m];
@@ -175,6 +177,7 @@ int au_open(const struct au_settings *s, const struct pose_camera *cam, struct a
     au->trend_hz_q16 = q16_from_double(s->trend_hz);
     au->follow_hz_q16 = q16_from_double(s->follow_hz);
     au->follow_yaw_q16 = q16_from_double(s->follow_yaw_deg * M_PI / 180.0);
+    au->sym_yaw_q16 = q16_from_double(s->sym_yaw_deg * M_PI / 180.0);
     for (int m = 0; m < AU_N_MEAS; m++) {
         int na = 0, nb = 0;
         for (int k = 0; k < 3; k++) { na += au_measures[m].a[k] >= 0; nb += au_measures[m].b[k] >= 0; }
@@ -546,6 +549,7 @@ struct face_meas {
     int32_t sig_q24[AU_N_MEAS]; /* uncertainty, measurement units, Q24 (a 0.005 IOD sigma is 328 in Q16: 0.15 % steps) */
     q16_t follow_q16[AU_N_MEAS]; /* share of the filter's step a learnt row takes: 1 frontal, 0 turned (held) */
     q16_t fast_q16;              /* share of the fast follow this frame: 1 near-frontal, 0 turned (follow_yaw_deg) */
+    q16_t sym_q16;               /* own share of a paired row's weight: 1 near-frontal, 0 turned (sym_yaw_deg) */
 };
 
 /* The head frame for the measurements, with depth: the rigid fit of the lifted points that no
@@ -618,6 +622,7 @@ static void measure_face(const struct au *au, const struct au_face_in *f, struct
     o->sample_w_q15 = q15_of_q16(wb);
     q16_t hold = q16_mul(hold_ramp_q16(ps->pitch_q16, au->hold_pitch_q16), hold_ramp_q16(ps->yaw_q16, au->hold_yaw_q16));
     fm->fast_q16 = hold_ramp_q16(ps->yaw_q16, au->follow_yaw_q16);
+    fm->sym_q16 = hold_ramp_q16(ps->yaw_q16, au->sym_yaw_q16);
     fm->valid = iod2 > 2 * 4096 * 20 && z > 0; /* an IOD under 20 mm is no face */
     /* landmark noise in IOD units at this distance: sigma_px x (z / fx) / IOD */
     q16_t mmpp = avb_sat_i32(avb_div_round(z * 16 * 65536, au->cam.fx_q8));
@@ -710,6 +715,25 @@ static q16_t filter_step(const struct au *au, int m, q16_t y, q16_t x, q16_t sig
         if (af > alpha) alpha += q16_mul(q16_mul(af - alpha, st), fast);
     }
     return y + q16_mul(alpha, x - y);
+}
+
+/* The nose-wing and mouth-width rows err in opposite directions on the two sides of a turned face
+ * (the mouth and the nose wings shift against the nose midline: on the default scene at +30
+ * degrees corner_out_L -0.040, corner_out_R +0.045 IOD from rest, their mean +0.004): each side
+ * takes sym_q16 of its own two-sided weight and the rest from the pair's mean, so a turned face
+ * reads the bilateral AU9 / AU14 / AU20 only. Both sides must be measured this frame. */
+static void sym_pairs(const struct au *au, const struct face_meas *fm, q16_t xs[AU_N_MEAS])
+{
+    static const int pairs[2][2] = { { AU_M_NOSE_L, AU_M_NOSE_R }, { AU_M_WIDTH_L, AU_M_WIDTH_R } };
+    q16_t c = fm->sym_q16;
+    if (c >= Q16_ONE) return;
+    for (int i = 0; i < 2; i++) {
+        int a = pairs[i][0], b = pairs[i][1];
+        if (fm->w[a] < au->conf_min_q16 || fm->w[b] < au->conf_min_q16) continue;
+        q16_t mean = (q16_t)avb_rshift_round((int64_t)xs[a] + xs[b], 1);
+        xs[a] = mean + q16_mul(c, xs[a] - mean);
+        xs[b] = mean + q16_mul(c, xs[b] - mean);
+    }
 }
 
 static void outputs(const struct au *au, const struct au_person *p, const struct face_meas *fm, struct au_face_out *o)
@@ -808,10 +832,17 @@ int au_frame(struct au *au, const struct au_face_in *faces, int n, uint64_t t_ns
         if (!p) continue;
         if (fm[k].valid) {
             uint64_t dt = p->filt_init ? t_ns - p->last_meas_ns : 0;
+            q16_t xs[AU_N_MEAS];
             for (int m = 0; m < AU_N_MEAS; m++) {
                 q16_t r[3];
                 range_of(au, p, m, r);
-                q16_t x = two_sided(r, fm[k].v[m]);
+                xs[m] = two_sided(r, fm[k].v[m]);
+            }
+            sym_pairs(au, &fm[k], xs);
+            for (int m = 0; m < AU_N_MEAS; m++) {
+                q16_t r[3];
+                range_of(au, p, m, r);
+                q16_t x = xs[m];
                 /* the span on x's side, blended across x = -0.25..0.25 (sigma_w continuous in x, and not steep: the spans of a row differ up to 5x) */
                 q16_t bl = q16_clamp(q16_div(x + 16384, 32768), 0, Q16_ONE);
                 q16_t span = (r[1] - r[0]) + q16_mul(bl, (r[2] - r[1]) - (r[1] - r[0]));

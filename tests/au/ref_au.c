@@ -218,7 +218,7 @@ static double hold_ramp(double a, double a0)
 }
 
 static int measure(const struct ref_au *r, uint32_t *pseed, const struct au_face_in *f, double v[AU_N_MEAS], double w[AU_N_MEAS],
-                   double sig[AU_N_MEAS], double h[POSE_POINTS][3], double follow[AU_N_MEAS], double *fast)
+                   double sig[AU_N_MEAS], double h[POSE_POINTS][3], double follow[AU_N_MEAS], double *fast, double *sym)
 {
     const struct pose_result *ps = f->pose;
     const struct lm_px_q8 *pts = f->pts_raw ? f->pts_raw : f->pts;
@@ -256,6 +256,7 @@ static int measure(const struct ref_au *r, uint32_t *pseed, const struct au_face
     double turn = r->s.turn_sigma * (sin(yaw) * sin(yaw) + sin(pitch) * sin(pitch));
     double hold = hold_ramp(yaw, r->s.hold_yaw_deg * M_PI / 180) * hold_ramp(pitch, r->s.hold_pitch_deg * M_PI / 180);
     *fast = hold_ramp(yaw, r->s.follow_yaw_deg * M_PI / 180);
+    *sym = hold_ramp(yaw, r->s.sym_yaw_deg * M_PI / 180);
     for (int m = 0; m < AU_N_MEAS; m++) {
         const struct au_measure_info *mi = &au_measures[m];
         double val = 0, ww = wd * wf, sg = 0;
@@ -300,7 +301,7 @@ void ref_au_frame(struct ref_au *r, const struct au_face_in *faces, int n, uint6
     struct ref_person *per[AU_MAX_FACES] = { 0 };
     double v[AU_MAX_FACES][AU_N_MEAS], w[AU_MAX_FACES][AU_N_MEAS], sig[AU_MAX_FACES][AU_N_MEAS];
     int valid[AU_MAX_FACES] = { 0 };
-    double follow[AU_MAX_FACES][AU_N_MEAS], fast[AU_MAX_FACES];
+    double follow[AU_MAX_FACES][AU_N_MEAS], fast[AU_MAX_FACES], sym[AU_MAX_FACES];
     memset(out, 0, sizeof *out);
     for (int i = 0; i < r->n; i++) {
         r->p[i].observed = 0;
@@ -326,7 +327,7 @@ void ref_au_frame(struct ref_au *r, const struct au_face_in *faces, int n, uint6
         if (!p) continue;
         p->last_ns = t;
         if (!meas) continue;
-        valid[k] = measure(r, &r->pseed, f, v[k], w[k], sig[k], out->head[k], follow[k], &fast[k]);
+        valid[k] = measure(r, &r->pseed, f, v[k], w[k], sig[k], out->head[k], follow[k], &fast[k], &sym[k]);
         if (!valid[k]) continue;
         p->observed = 1;
         p->frames++;
@@ -372,12 +373,26 @@ void ref_au_frame(struct ref_au *r, const struct au_face_in *faces, int n, uint6
         if (valid[k]) {
             double dt = p->filt_init ? (t - p->last_meas_ns) / 1e9 : 0;
             dt = fmin(fmax(dt, 0.001), 0.2);
+            double xs[AU_N_MEAS];
             for (int m = 0; m < AU_N_MEAS; m++) {
                 double rg[3];
                 range_of(r, p, m, rg);
                 double d = v[k][m] - rg[1];
-                double x = d >= 0 ? d / (rg[2] - rg[1]) : d / (rg[1] - rg[0]);
-                x = fmin(1, fmax(-1, x));
+                xs[m] = fmin(1, fmax(-1, d >= 0 ? d / (rg[2] - rg[1]) : d / (rg[1] - rg[0])));
+            }
+            /* nose-wing and mouth-width pairs: own share sym, the rest the pair's mean */
+            static const int pairs[2][2] = { { AU_M_NOSE_L, AU_M_NOSE_R }, { AU_M_WIDTH_L, AU_M_WIDTH_R } };
+            for (int i = 0; i < 2 && sym[k] < 1; i++) {
+                int a = pairs[i][0], b = pairs[i][1];
+                if (w[k][a] < r->s.conf_min || w[k][b] < r->s.conf_min) continue;
+                double mean = (xs[a] + xs[b]) / 2;
+                xs[a] = mean + sym[k] * (xs[a] - mean);
+                xs[b] = mean + sym[k] * (xs[b] - mean);
+            }
+            for (int m = 0; m < AU_N_MEAS; m++) {
+                double rg[3];
+                range_of(r, p, m, rg);
+                double x = xs[m];
                 double bl = fmin(1, fmax(0, (x + 0.25) / 0.5));
                 double sigw = sig[k][m] / ((rg[1] - rg[0]) + bl * ((rg[2] - rg[1]) - (rg[1] - rg[0])));
                 if (!p->filt_init) { p->filt[m] = p->base[m] = m < NL ? 0 : x; p->sigw[m] = sigw; }

@@ -294,6 +294,7 @@ static double hold_run(double hold_yaw_deg, double *ref_w)
 {
     struct au_settings set = S;
     set.hold_yaw_deg = hold_yaw_deg;
+    set.sym_yaw_deg = 90;   /* one-sided at any yaw (sym_pairs below): the hold alone */
     struct au *au = open_au(&set);
     static struct ref_au ref;
     static struct ref_out rout;
@@ -326,6 +327,40 @@ TEST(pose_hold)
     double rw;
     CHECK(fabs(hold_run(5, &rw)) <= 0.15);   /* held */
     CHECK(hold_run(90, &rw) <= -0.3);        /* followed the release */
+}
+
+/* sym_yaw_deg: a turned face's nose-wing and mouth-width rows take the mean of the two sides. A
+ * one-sided AU20_L held while the head turns to 30 degrees: frontal it is one-sided, turned both
+ * sides read the same half; the double reference agrees. */
+TEST(sym_pairs)
+{
+    struct au *au = open_au(&S);
+    static struct ref_au ref;
+    static struct ref_out rout;
+    ref_au_open(&ref, &S, NULL);
+    struct as_person p;
+    as_person_make(&p, 1300u, 1.0);
+    uint32_t s = 11;
+    double a[AU_N_CH], fl = 0, fr = 0, tl = 0, tr = 0, dref = 0;
+    for (int f = 0; f < 330; f++) {
+        memset(a, 0, sizeof a);
+        double g = f < 240 ? 0 : f < 255 ? (f - 239) / 15.0 : 1;
+        a[AU_CH_AU20_L] = f >= 150 ? 0.8 : 0;
+        struct as_view v = { 30 * g * M_PI / 180, 0, 0, { 0, 0, 800 }, 0.3, 0, 0 };
+        struct au_face_in in = { 1, 1, g_pts[0], &g_pose[0], 0, NULL };
+        in.pose_ok = as_frame(&p, a, &v, &s, g_pts[0], &g_pose[0]) == 0;
+        CHECK_EQ_INT(au_frame(au, &in, 1, (uint64_t)(f + 1) * FRAME_NS, &g_out), 0);
+        ref_au_frame(&ref, &in, 1, (uint64_t)(f + 1) * FRAME_NS, &rout);
+        double l = g_out.face[0].two_q15[AU_M_WIDTH_L] / 32768.0, r = g_out.face[0].two_q15[AU_M_WIDTH_R] / 32768.0;
+        if (f >= 200 && f < 240) { fl += l / 40; fr += r / 40; }
+        if (f >= 290) { tl += l / 40; tr += r / 40; }
+        double d = fabs(l - rout.two[0][AU_M_WIDTH_L]);
+        if (d > dref) dref = d;
+    }
+    NOTE("one-sided AU20_L 0.8: frontal corner_out L / R %.3f / %.3f, at 30 deg yaw %.3f / %.3f; double max |d| %.3f", fl, fr, tl, tr, dref);
+    CHECK(fl >= 0.3 && fr <= 0.05);          /* one-sided while frontal */
+    CHECK(fabs(tl - tr) <= 0.05 && tl >= 0.1); /* the pair's mean when turned */
+    CHECK(dref <= 0.02);
 }
 
 TEST(head_turn_decoupling)
@@ -807,6 +842,7 @@ int main(void)
     RUN_AU(neutral_stability);
     RUN_AU(head_turn_decoupling);
     RUN_AU(pose_hold);
+    RUN_AU(sym_pairs);
     RUN_AU(blink_isolation);
     RUN_AU(wink_leak);
     RUN_AU(jitter_held_expression);
