@@ -29,7 +29,8 @@
  *  5. two-sided weight w2 = (m - rest)/(max - rest) above rest, (m - rest)/(rest - min) below,
  *     clamped to -1..1; a noise-band filter (the part of a change beyond attack_sigmas x sigma
  *     passes at once, base cutoff scaled down for noisy samples, raised to follow_hz while the
- *     low-passed innovation stays beyond 0.5..0.9 of the band on a near-frontal head); a dead zone
+ *     low-passed innovation stays beyond 0.5..0.9 of the band on a near-frontal head; the
+ *     nose-wing and mouth-width pairs read the mean of their two sides on a turned head); a dead zone
  *     near rest growing with sigma; one-sided channels = the positive or negative part;
  *  6. the 52 ARKit weights from config/arkit.def.
  * Person memory: AU_MAX_PERSONS slots keyed by track id, least recently seen evicted; a person not
