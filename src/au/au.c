@@ -197,7 +197,9 @@ int au_open(const struct au_settings *s, const struct pose_camera *cam, struct a
 
 /* ---- geometry ---- */
 
-/* Camera point of landmark i (mm_q4, for the CSV) and its head-frame position in mm Q12: at
+/* Camera point of landmark i (mm_q4, for the CSV: the lifted point when there is one) and its
+ * head-frame position in mm Q12, from the ray cut with the face plane (with point_depth: from the
+ * lifted point; docs/au.md section 2). At
  * mm_q4 the rounding (1/16 mm) would be 5 % of a 1.2 mm lid span. The ray (x/z, y/z) is Q30
  * (Q16 would put 0.015 mm of rounding on a point 1 m away, 2.4e-4 IOD: a tenth of a weight step
  * on the lower-lid rows). Products stay below 2^62: |R| <= 2^30, |ray| < 2^30 (+-45 degrees of
