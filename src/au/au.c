@@ -43,6 +43,8 @@ struct au_person {
     uint64_t gain_q32;            /* decay compensation: sample weight x gain */
     int32_t c_q24[AU_N_MEAS][3];  /* min, rest, max centroids, Q24 (range_step moves them by fractions of a q16 step) */
     q16_t filt_q16[AU_N_MEAS];    /* filtered two-sided weight */
+    q16_t trend_q16[AU_N_MEAS];   /* the filter's innovation x - y, low-passed at trend_hz (weight units) */
+    q16_t base_q16[AU_N_MEAS];    /* the same filter without the fast follow: what the learning gate reads */
     q16_t sigw_q16[AU_N_MEAS];    /* the last sample's uncertainty in weight units */
     int32_t sig_q24[AU_N_MEAS];   /* the last sample's uncertainty, measurement units, Q24 */
     int filt_init;
@@ -64,6 +66,8 @@ struct au {
     q16_t span_floor_q16, dead_q16, fmin_q16, conf_min_q16;
     q16_t range_step_q16;
     q16_t hold_yaw_q16, hold_pitch_q16; /* rad */
+    q16_t trend_hz_q16, follow_hz_q16, follow_yaw_q16; /* Hz, Hz, rad */
+    q16_t sym_yaw_q16;            /* rad */
     q16_t yaw_max_q16, pitch_max_q16, noise_px_q16, attack_q16, noise_dz_q16, expr_w_q16, turn_sig_q16;
     q16_t g_q16[AU_N_MEAS];       /* sqrt(1/|A| + 1/|B|): noise gain of a row's two group means */
     uint64_t retain_ns;
@@ -131,6 +135,10 @@ int au_open(const struct au_settings *s, const struct pose_camera *cam, struct a
     AU_CHECK(s->range_step > 0 && s->range_step <= 1, "range_step");
     AU_CHECK(s->hold_yaw_deg > 0, "hold_yaw_deg");
     AU_CHECK(s->hold_pitch_deg > 0, "hold_pitch_deg");
+    AU_CHECK(s->trend_hz > 0, "trend_hz");
+    AU_CHECK(s->follow_hz >= 0, "follow_hz");
+    AU_CHECK(s->follow_yaw_deg > 0, "follow_yaw_deg");
+    AU_CHECK(s->sym_yaw_deg > 0, "sym_yaw_deg");
 #undef AU_CHECK
     for (int m = 0; m < AU_N_MEAS; m++) {
         const struct au_measure_info *mi = &au_measures[m];
@@ -166,6 +174,10 @@ int au_open(const struct au_settings *s, const struct pose_camera *cam, struct a
     au->range_step_q16 = q16_from_double(s->range_step);
     au->hold_yaw_q16 = q16_from_double(s->hold_yaw_deg * M_PI / 180.0);
     au->hold_pitch_q16 = q16_from_double(s->hold_pitch_deg * M_PI / 180.0);
+    au->trend_hz_q16 = q16_from_double(s->trend_hz);
+    au->follow_hz_q16 = q16_from_double(s->follow_hz);
+    au->follow_yaw_q16 = q16_from_double(s->follow_yaw_deg * M_PI / 180.0);
+    au->sym_yaw_q16 = q16_from_double(s->sym_yaw_deg * M_PI / 180.0);
     for (int m = 0; m < AU_N_MEAS; m++) {
         int na = 0, nb = 0;
         for (int k = 0; k < 3; k++) { na += au_measures[m].a[k] >= 0; nb += au_measures[m].b[k] >= 0; }
@@ -185,7 +197,9 @@ int au_open(const struct au_settings *s, const struct pose_camera *cam, struct a
 
 /* ---- geometry ---- */
 
-/* Camera point of landmark i (mm_q4, for the CSV) and its head-frame position in mm Q12: at
+/* Camera point of landmark i (mm_q4, for the CSV: the lifted point when there is one) and its
+ * head-frame position in mm Q12, from the ray cut with the face plane (with point_depth: from the
+ * lifted point; docs/au.md section 2). At
  * mm_q4 the rounding (1/16 mm) would be 5 % of a 1.2 mm lid span. The ray (x/z, y/z) is Q30
  * (Q16 would put 0.015 mm of rounding on a point 1 m away, 2.4e-4 IOD: a tenth of a weight step
  * on the lower-lid rows). Products stay below 2^62: |R| <= 2^30, |ray| < 2^30 (+-45 degrees of
@@ -198,9 +212,11 @@ static void point_head(const struct au *au, const struct pose_result *ps, const 
     for (int k = 0; k < 3; k++) t[k] = (int64_t)ps->t_mm_q4[k] * 256;
     int64_t dx = avb_div_round((int64_t)(pt->x - au->cam.cx_q8) * ((int64_t)1 << 30), au->cam.fx_q8);   /* ray, Q30 */
     int64_t dy = avb_div_round((int64_t)(pt->y - au->cam.cy_q8) * ((int64_t)1 << 30), au->cam.fy_q8);
-    int64_t z;
-    if (ps->method == POSE_KABSCH && (ps->flags[i] & POSE_PT_DEPTH) && !(ps->flags[i] & POSE_PT_OCCLUDED)) {
-        z = (int64_t)ps->pt_mm_q4[i][2] * 256;   /* the lifted point's depth, mm Q12 */
+    int64_t z, zl = 0;
+    int lifted = ps->method == POSE_KABSCH && (ps->flags[i] & POSE_PT_DEPTH) && !(ps->flags[i] & POSE_PT_OCCLUDED);
+    if (lifted) zl = (int64_t)ps->pt_mm_q4[i][2] * 256;   /* the lifted point's depth, mm Q12 */
+    if (lifted && au->s.point_depth) {
+        z = zl;
     } else {
         const mm_q4 *m = pose_canon68.pt_mm_q4[i];
         int64_t p0[3];
@@ -214,7 +230,13 @@ static void point_head(const struct au *au, const struct pose_result *ps, const 
     P[0] = avb_rshift_round(dx * z, 30);
     P[1] = avb_rshift_round(dy * z, 30);
     P[2] = z;
-    for (int k = 0; k < 3; k++) cam_out[k] = avb_sat_i32(avb_rshift_round(P[k], 8));
+    if (lifted) {   /* the output keeps the lifted point */
+        cam_out[0] = avb_sat_i32(avb_rshift_round(avb_rshift_round(dx * zl, 30), 8));
+        cam_out[1] = avb_sat_i32(avb_rshift_round(avb_rshift_round(dy * zl, 30), 8));
+        cam_out[2] = avb_sat_i32(avb_rshift_round(zl, 8));
+    } else {
+        for (int k = 0; k < 3; k++) cam_out[k] = avb_sat_i32(avb_rshift_round(P[k], 8));
+    }
     int64_t d[3] = { P[0] - t[0], P[1] - t[1], P[2] - t[2] };
     for (int k = 0; k < 3; k++)
         h_q12[k] = avb_sat_i32(avb_rshift_round(R[0][k] * d[0] + R[1][k] * d[1] + R[2][k] * d[2], 30));
@@ -528,6 +550,8 @@ struct face_meas {
     q16_t w[AU_N_MEAS];    /* sample weights, q16 0..1 */
     int32_t sig_q24[AU_N_MEAS]; /* uncertainty, measurement units, Q24 (a 0.005 IOD sigma is 328 in Q16: 0.15 % steps) */
     q16_t follow_q16[AU_N_MEAS]; /* share of the filter's step a learnt row takes: 1 frontal, 0 turned (held) */
+    q16_t fast_q16;              /* share of the fast follow this frame: 1 near-frontal, 0 turned (follow_yaw_deg) */
+    q16_t sym_q16;               /* own share of a paired row's weight: 1 near-frontal, 0 turned (sym_yaw_deg) */
 };
 
 /* The head frame for the measurements, with depth: the rigid fit of the lifted points that no
@@ -599,6 +623,8 @@ static void measure_face(const struct au *au, const struct au_face_in *f, struct
     q16_t side_l = Q16_ONE - (sy < 0 ? -sy : 0), side_r = Q16_ONE - (sy > 0 ? sy : 0);
     o->sample_w_q15 = q15_of_q16(wb);
     q16_t hold = q16_mul(hold_ramp_q16(ps->pitch_q16, au->hold_pitch_q16), hold_ramp_q16(ps->yaw_q16, au->hold_yaw_q16));
+    fm->fast_q16 = hold_ramp_q16(ps->yaw_q16, au->follow_yaw_q16);
+    fm->sym_q16 = hold_ramp_q16(ps->yaw_q16, au->sym_yaw_q16);
     fm->valid = iod2 > 2 * 4096 * 20 && z > 0; /* an IOD under 20 mm is no face */
     /* landmark noise in IOD units at this distance: sigma_px x (z / fx) / IOD */
     q16_t mmpp = avb_sat_i32(avb_div_round(z * 16 * 65536, au->cam.fx_q8));
@@ -642,24 +668,74 @@ static void measure_face(const struct au *au, const struct au_face_in *f, struct
     }
 }
 
+/* First-order low-pass share for cutoff f_q16 (Hz) over dt (q16 s): alpha = r / (1 + r), r = 2 pi f dt. */
+static q16_t lp_alpha(q16_t f_q16, q16_t dt)
+{
+    q16_t r = q16_mul(q16_mul(411775 /* 2 pi */, f_q16), dt);
+    return q16_div(r, q16_add(Q16_ONE, r));
+}
+
 /* One step of the weight filter: the part of the innovation beyond a noise band of attack_sigmas
  * x sigma_w + 0.01 passes at once (an onset is followed within the frame, noise inside the band
  * is not), then a first-order pull towards the sample at the base cutoff fmin (lowered to fmin x
- * 0.1 / sigma_w for noisy samples) settles the rest of it. Continuous in its inputs: no decision
- * a rounding difference could flip. */
-static q16_t filter_step(const struct au *au, q16_t y, q16_t x, q16_t sigw, uint64_t dt_ns)
+ * 0.1 / sigma_w for noisy samples) settles the rest of it. The trend (the innovation x - y before
+ * the band, low-passed at trend_hz) tells a persistent offset from noise, which averages out in
+ * it: while the trend of the frames before (where this innovation agrees with it) is beyond
+ * 0.5..0.9 of the band (smoothstep) and the head near-frontal (fast,
+ * q16), the cutoff rises towards follow_hz, so the band's residual after an onset closes in 2..3
+ * frames instead of ~1 s. Continuous in its inputs: no decision a rounding difference could flip. */
+static q16_t filter_step(const struct au *au, int m, q16_t y, q16_t x, q16_t sigw, uint64_t dt_ns, q16_t fast, q16_t *trend)
 {
     if (dt_ns < 1000000) dt_ns = 1000000;
     if (dt_ns > 200000000) dt_ns = 200000000;
     q16_t dt = (q16_t)((dt_ns * 65536 + 500000000) / 1000000000);
     q16_t band = q16_add(q16_mul(au->attack_q16, sigw), 655); /* + 0.01 */
     q16_t e = x - y;
+    /* the trend of the frames before, where this innovation agrees with it: the smaller of the
+     * two (0 when they differ in sign; the pull it scales is continuous there) */
+    q16_t tr = 0;
+    if (trend) {
+        q16_t ea = *trend < 0 ? -e : e;
+        tr = *trend < 0 ? -*trend : *trend;
+        if (ea < tr) tr = ea < 0 ? 0 : ea;
+        *trend += q16_mul(lp_alpha(au->trend_hz_q16, dt), e - *trend);
+    }
     if (e > band) y = x - band;
     else if (e < -band) y = x + band;
     q16_t fb = sigw > 6554 ? q16_mul(au->fmin_q16, q16_div(6554, sigw)) : au->fmin_q16;
-    q16_t r = q16_mul(q16_mul(411775 /* 2 pi */, fb), dt);
-    q16_t alpha = q16_div(r, q16_add(Q16_ONE, r));
+    q16_t alpha = lp_alpha(fb, dt);
+    /* only towards a side with an AU channel (smoothstep across x = -0.05..0.05): a row's other
+     * side (the jaw below rest) is no onset to follow */
+    q16_t sx = q16_clamp(q16_div(x + 3277, 6554), 0, Q16_ONE);
+    sx = q16_mul(q16_mul(sx, sx), 3 * Q16_ONE - 2 * sx);
+    fast = q16_mul(fast, (au_measures[m].ch_pos >= 0 ? sx : 0) + (au_measures[m].ch_neg >= 0 ? Q16_ONE - sx : 0));
+    if (trend && au->follow_hz_q16 > 0 && fast > 0) {
+        q16_t u = q16_clamp(q16_div(q16_div(tr, band) - 32768 /* 0.5 */, 26214 /* 0.4 */), 0, Q16_ONE);
+        q16_t st = q16_mul(q16_mul(u, u), 3 * Q16_ONE - 2 * u);
+        q16_t ff = sigw > 6554 ? q16_mul(au->follow_hz_q16, q16_div(6554, sigw)) : au->follow_hz_q16;
+        q16_t af = lp_alpha(ff, dt);   /* scaled down for noisy samples as the base cutoff */
+        if (af > alpha) alpha += q16_mul(q16_mul(af - alpha, st), fast);
+    }
     return y + q16_mul(alpha, x - y);
+}
+
+/* The nose-wing and mouth-width rows err in opposite directions on the two sides of a turned face
+ * (the mouth and the nose wings shift against the nose midline: on the default scene at +30
+ * degrees corner_out_L -0.040, corner_out_R +0.045 IOD from rest, their mean +0.004): each side
+ * takes sym_q16 of its own two-sided weight and the rest from the pair's mean, so a turned face
+ * reads the bilateral AU9 / AU14 / AU20 only. Both sides must be measured this frame. */
+static void sym_pairs(const struct au *au, const struct face_meas *fm, q16_t xs[AU_N_MEAS])
+{
+    static const int pairs[2][2] = { { AU_M_NOSE_L, AU_M_NOSE_R }, { AU_M_WIDTH_L, AU_M_WIDTH_R } };
+    q16_t c = fm->sym_q16;
+    if (c >= Q16_ONE) return;
+    for (int i = 0; i < 2; i++) {
+        int a = pairs[i][0], b = pairs[i][1];
+        if (fm->w[a] < au->conf_min_q16 || fm->w[b] < au->conf_min_q16) continue;
+        q16_t mean = (q16_t)avb_rshift_round((int64_t)xs[a] + xs[b], 1);
+        xs[a] = mean + q16_mul(c, xs[a] - mean);
+        xs[b] = mean + q16_mul(c, xs[b] - mean);
+    }
 }
 
 static void outputs(const struct au *au, const struct au_person *p, const struct face_meas *fm, struct au_face_out *o)
@@ -725,7 +801,7 @@ int au_frame(struct au *au, const struct au_face_in *faces, int n, uint64_t t_ns
         for (int m = 0; m < AU_N_LEARN; m++) {
             if (fm[k].w[m] < au->conf_min_q16) continue;
             p->sig_q24[m] = fm[k].sig_q24[m];
-            q16_t y = p->filt_q16[m], w = fm[k].w[m];
+            q16_t y = p->base_q16[m], w = fm[k].w[m];
             /* a sample taken while the weight reads an expression (|w2| beyond 0.2..0.4) learns
              * at expressive_weight: it still shapes min and max, but a held expression does not
              * become the rest */
@@ -758,19 +834,31 @@ int au_frame(struct au *au, const struct au_face_in *faces, int n, uint64_t t_ns
         if (!p) continue;
         if (fm[k].valid) {
             uint64_t dt = p->filt_init ? t_ns - p->last_meas_ns : 0;
+            q16_t xs[AU_N_MEAS];
             for (int m = 0; m < AU_N_MEAS; m++) {
                 q16_t r[3];
                 range_of(au, p, m, r);
-                q16_t x = two_sided(r, fm[k].v[m]);
+                xs[m] = two_sided(r, fm[k].v[m]);
+            }
+            sym_pairs(au, &fm[k], xs);
+            for (int m = 0; m < AU_N_MEAS; m++) {
+                q16_t r[3];
+                range_of(au, p, m, r);
+                q16_t x = xs[m];
                 /* the span on x's side, blended across x = -0.25..0.25 (sigma_w continuous in x, and not steep: the spans of a row differ up to 5x) */
                 q16_t bl = q16_clamp(q16_div(x + 16384, 32768), 0, Q16_ONE);
                 q16_t span = (r[1] - r[0]) + q16_mul(bl, (r[2] - r[1]) - (r[1] - r[0]));
                 q16_t sigw = span > 0 ? avb_sat_i32(avb_div_round((int64_t)fm[k].sig_q24[m] * 256, span)) : Q16_MAX;
-                if (!p->filt_init) { p->filt_q16[m] = m < AU_N_LEARN ? 0 : x; p->sigw_q16[m] = sigw; }
+                if (!p->filt_init) { p->filt_q16[m] = p->base_q16[m] = m < AU_N_LEARN ? 0 : x; p->sigw_q16[m] = sigw; }
                 else if (fm[k].w[m] >= au->conf_min_q16) {
                     /* a turned head: the rows the landmark model misplaces hold their weight (section 4) */
-                    q16_t yn = filter_step(au, p->filt_q16[m], x, sigw, dt);
+                    q16_t yn = filter_step(au, m, p->filt_q16[m], x, sigw, dt, fm[k].fast_q16, &p->trend_q16[m]);
                     p->filt_q16[m] = p->filt_q16[m] + q16_mul(fm[k].follow_q16[m], yn - p->filt_q16[m]);
+                    /* the learning gate reads the filter without the fast follow: the follow
+                     * shapes the output only, not what the ranges learn (a fed-back gain there
+                     * amplified rounding differences between this path and the double one) */
+                    q16_t yb = filter_step(au, m, p->base_q16[m], x, sigw, dt, 0, NULL);
+                    p->base_q16[m] = p->base_q16[m] + q16_mul(fm[k].follow_q16[m], yb - p->base_q16[m]);
                     /* the dead zone's sigma rises at once and falls by 8 % of the gap a frame: the
                      * filter state taken in while the head was turned (noisy, biased samples) does
                      * not show as the head comes back and the zone would shrink */

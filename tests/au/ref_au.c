@@ -218,7 +218,7 @@ static double hold_ramp(double a, double a0)
 }
 
 static int measure(const struct ref_au *r, uint32_t *pseed, const struct au_face_in *f, double v[AU_N_MEAS], double w[AU_N_MEAS],
-                   double sig[AU_N_MEAS], double h[POSE_POINTS][3], double follow[AU_N_MEAS])
+                   double sig[AU_N_MEAS], double h[POSE_POINTS][3], double follow[AU_N_MEAS], double *fast, double *sym)
 {
     const struct pose_result *ps = f->pose;
     const struct lm_px_q8 *pts = f->pts_raw ? f->pts_raw : f->pts;
@@ -227,7 +227,7 @@ static int measure(const struct ref_au *r, uint32_t *pseed, const struct au_face
     for (int i = 0; i < POSE_POINTS; i++) {
         double P[3];
         double d[3] = { (pts[i].x / 256.0 - r->cx) / r->fx, (pts[i].y / 256.0 - r->cy) / r->fy, 1 };
-        if (ps->method == POSE_KABSCH && (ps->flags[i] & POSE_PT_DEPTH) && !(ps->flags[i] & POSE_PT_OCCLUDED)) {
+        if (r->s.point_depth && ps->method == POSE_KABSCH && (ps->flags[i] & POSE_PT_DEPTH) && !(ps->flags[i] & POSE_PT_OCCLUDED)) {
             for (int k = 0; k < 3; k++) P[k] = d[k] * (ps->pt_mm_q4[i][2] / 16.0);
         } else {
             /* the model the loop uses (mm_q4) */
@@ -255,6 +255,8 @@ static int measure(const struct ref_au *r, uint32_t *pseed, const struct au_face
     double base = valid ? r->s.landmark_noise_px * (z / r->fx) / iod : 0;
     double turn = r->s.turn_sigma * (sin(yaw) * sin(yaw) + sin(pitch) * sin(pitch));
     double hold = hold_ramp(yaw, r->s.hold_yaw_deg * M_PI / 180) * hold_ramp(pitch, r->s.hold_pitch_deg * M_PI / 180);
+    *fast = hold_ramp(yaw, r->s.follow_yaw_deg * M_PI / 180);
+    *sym = hold_ramp(yaw, r->s.sym_yaw_deg * M_PI / 180);
     for (int m = 0; m < AU_N_MEAS; m++) {
         const struct au_measure_info *mi = &au_measures[m];
         double val = 0, ww = wd * wf, sg = 0;
@@ -299,7 +301,7 @@ void ref_au_frame(struct ref_au *r, const struct au_face_in *faces, int n, uint6
     struct ref_person *per[AU_MAX_FACES] = { 0 };
     double v[AU_MAX_FACES][AU_N_MEAS], w[AU_MAX_FACES][AU_N_MEAS], sig[AU_MAX_FACES][AU_N_MEAS];
     int valid[AU_MAX_FACES] = { 0 };
-    double follow[AU_MAX_FACES][AU_N_MEAS];
+    double follow[AU_MAX_FACES][AU_N_MEAS], fast[AU_MAX_FACES], sym[AU_MAX_FACES];
     memset(out, 0, sizeof *out);
     for (int i = 0; i < r->n; i++) {
         r->p[i].observed = 0;
@@ -325,7 +327,7 @@ void ref_au_frame(struct ref_au *r, const struct au_face_in *faces, int n, uint6
         if (!p) continue;
         p->last_ns = t;
         if (!meas) continue;
-        valid[k] = measure(r, &r->pseed, f, v[k], w[k], sig[k], out->head[k], follow[k]);
+        valid[k] = measure(r, &r->pseed, f, v[k], w[k], sig[k], out->head[k], follow[k], &fast[k], &sym[k]);
         if (!valid[k]) continue;
         p->observed = 1;
         p->frames++;
@@ -343,9 +345,9 @@ void ref_au_frame(struct ref_au *r, const struct au_face_in *faces, int n, uint6
             if (w[k][m] < r->s.conf_min) continue;
             p->sig[m] = sig[k][m];
             double ww = w[k][m];
-            int side_au = p->filt[m] > 0 ? au_measures[m].ch_pos >= 0 : au_measures[m].ch_neg >= 0;
+            int side_au = p->base[m] > 0 ? au_measures[m].ch_pos >= 0 : au_measures[m].ch_neg >= 0;
             if (p->frames > (uint32_t)llround(r->s.learn_gate_s * 30.0) && side_au) {
-                double tt = fmin(1, fmax(0, (fabs(p->filt[m]) - 0.2) / 0.2)), st = tt * tt * (3 - 2 * tt);
+                double tt = fmin(1, fmax(0, (fabs(p->base[m]) - 0.2) / 0.2)), st = tt * tt * (3 - 2 * tt);
                 ww *= 1 - (1 - r->s.expressive_weight) * st * p->gate[m];
             }
             double off = v[k][m] - r->lo[m], fr;
@@ -371,23 +373,54 @@ void ref_au_frame(struct ref_au *r, const struct au_face_in *faces, int n, uint6
         if (valid[k]) {
             double dt = p->filt_init ? (t - p->last_meas_ns) / 1e9 : 0;
             dt = fmin(fmax(dt, 0.001), 0.2);
+            double xs[AU_N_MEAS];
             for (int m = 0; m < AU_N_MEAS; m++) {
                 double rg[3];
                 range_of(r, p, m, rg);
                 double d = v[k][m] - rg[1];
-                double x = d >= 0 ? d / (rg[2] - rg[1]) : d / (rg[1] - rg[0]);
-                x = fmin(1, fmax(-1, x));
+                xs[m] = fmin(1, fmax(-1, d >= 0 ? d / (rg[2] - rg[1]) : d / (rg[1] - rg[0])));
+            }
+            /* nose-wing and mouth-width pairs: own share sym, the rest the pair's mean */
+            static const int pairs[2][2] = { { AU_M_NOSE_L, AU_M_NOSE_R }, { AU_M_WIDTH_L, AU_M_WIDTH_R } };
+            for (int i = 0; i < 2 && sym[k] < 1; i++) {
+                int a = pairs[i][0], b = pairs[i][1];
+                if (w[k][a] < r->s.conf_min || w[k][b] < r->s.conf_min) continue;
+                double mean = (xs[a] + xs[b]) / 2;
+                xs[a] = mean + sym[k] * (xs[a] - mean);
+                xs[b] = mean + sym[k] * (xs[b] - mean);
+            }
+            for (int m = 0; m < AU_N_MEAS; m++) {
+                double rg[3];
+                range_of(r, p, m, rg);
+                double x = xs[m];
                 double bl = fmin(1, fmax(0, (x + 0.25) / 0.5));
                 double sigw = sig[k][m] / ((rg[1] - rg[0]) + bl * ((rg[2] - rg[1]) - (rg[1] - rg[0])));
-                if (!p->filt_init) { p->filt[m] = m < NL ? 0 : x; p->sigw[m] = sigw; }
+                if (!p->filt_init) { p->filt[m] = p->base[m] = m < NL ? 0 : x; p->sigw[m] = sigw; }
                 else if (w[k][m] >= r->s.conf_min) {
                     double band = r->s.attack_sigmas * sigw + 0.01, y = p->filt[m];
+                    double rt = 2 * M_PI * r->s.trend_hz * dt, e = x - y;
+                    double tr = fmax(0, fmin(fabs(p->trend[m]), p->trend[m] < 0 ? -e : e));
+                    p->trend[m] += rt / (1 + rt) * (e - p->trend[m]);
                     if (x - y > band) y = x - band;
                     else if (x - y < -band) y = x + band;
                     double fb = sigw > 0.1 ? r->s.filter_min_hz * 0.1 / sigw : r->s.filter_min_hz;
-                    double rr = 2 * M_PI * fb * dt;
-                    y += rr / (1 + rr) * (x - y);
+                    double rr = 2 * M_PI * fb * dt, alpha = rr / (1 + rr);
+                    double sx = fmin(1, fmax(0, (x + 0.05) / 0.1));
+                    sx = sx * sx * (3 - 2 * sx);
+                    double fk = fast[k] * ((au_measures[m].ch_pos >= 0 ? sx : 0) + (au_measures[m].ch_neg >= 0 ? 1 - sx : 0));
+                    if (r->s.follow_hz > 0 && fk > 0) {
+                        double u = fmin(1, fmax(0, (tr / band - 0.5) / 0.4)), st = u * u * (3 - 2 * u);
+                        double rf = 2 * M_PI * (sigw > 0.1 ? r->s.follow_hz * 0.1 / sigw : r->s.follow_hz) * dt, af = rf / (1 + rf);
+                        if (af > alpha) alpha += (af - alpha) * st * fk;
+                    }
+                    y += alpha * (x - y);
                     p->filt[m] += follow[k][m] * (y - p->filt[m]);
+                    /* the learning gate's filter: the same without the fast follow */
+                    double yb = p->base[m];
+                    if (x - yb > band) yb = x - band;
+                    else if (x - yb < -band) yb = x + band;
+                    yb += rr / (1 + rr) * (x - yb);
+                    p->base[m] += follow[k][m] * (yb - p->base[m]);
                     p->sigw[m] = sigw >= p->sigw[m] ? sigw : p->sigw[m] + 0.08 * (sigw - p->sigw[m]);
                 }
                 out->meas[k][m] = v[k][m];
