@@ -8,10 +8,15 @@
  *  2. Pool pixels: p = box(sR*delta + cur[anchor]) in pixel Q16, rounded like dlib (floor(v + 0.5));
  *     outside the image reads 0. The box map is folded into sR (M = diag(bw, bh) * sR) and into the
  *     68 anchor positions, so each feature costs 4 multiplies and no division.
- *  3. Trees: all leaf indices first (splits prefetched 8 trees ahead: in the loop they are cold), then the
- *     leaves (int16 at their own Q s_l) are summed into an int32 accumulator at the cascade's Q q_c
- *     (leaf * 2^(q_c - s_l)), with a software prefetch a few trees ahead: the leaves are the only
- *     large stream (2 MB per face) and each is read once.
+ *  3. Trees: all leaf indices first (splits prefetched 8 trees ahead: in the loop they are cold), each
+ *     tree's selected leaf row prefetched towards L2 the moment its index is known; then the leaves
+ *     (int16 at their own Q s_l) are summed into an int32 accumulator at the cascade's Q q_c
+ *     (leaf * 2^(q_c - s_l)), with a second prefetch (to L1) a few trees ahead: the leaves are the
+ *     only large stream (2 MB per face, 7,500 rows in as many 4 KiB pages) and each is read once.
+ *     Measured (bench_landmarks, "cold + idle": caches evicted and the thread asleep 30 ms before
+ *     each fit, as in the loop): the early row prefetch takes ~18% off; a pipelined variant (walk
+ *     tree t, add the row of tree t - 12 or t - 64) was 25% slower, prefetching the next cascade's
+ *     splits/offsets during the sums 10% slower.
  *  4. cur += acc rescaled from Q q_c to Q24 (rounded), saturated at +-32 box units (a diverged
  *     shape only; real faces stay within -0.5..1.5), which bounds every int64 product above.
  * Output: pixel Q24 = (left << 24) + bw * x_q24, then Q8 (>> 16) and the integer view (>> 24), both
@@ -30,7 +35,8 @@ static inline int64_t clamp64(int64_t v, int64_t lim) { return v > lim ? lim : v
 static void leaves_of_cascade(const struct lm_model *m, int c, const uint8_t *feat, uint8_t *leaf)
 {
     const struct lm_split *sp = m->split + (size_t)c * m->trees * m->nodes;
-    const int depth = m->depth, nodes = m->nodes;
+    const int depth = m->depth, nodes = m->nodes, P2 = 2 * LM_POINTS, L = m->leaves;
+    const char *rows = (const char *)(m->leaf_q + (size_t)c * m->trees * L * P2);
     for (int t = 0; t < m->trees; t++, sp += nodes) {
         /* the splits are read once per frame and are cold in the loop (the other stages evict them
          * between frames): fetch the tree LM_SPLIT_AHEAD ahead (90 bytes, 2 lines at most) */
@@ -46,6 +52,13 @@ static void leaves_of_cascade(const struct lm_model *m, int c, const uint8_t *fe
             i = 2 * i + 2 - go_left;
         }
         leaf[t] = (uint8_t)(i - nodes);
+        /* the leaf row this tree selects, towards L2 as soon as its index is known: the walk of the
+         * remaining trees hides its DRAM latency, and sum_leaves then finds the 500 rows in flight or
+         * arrived instead of fetching them LM_PREFETCH_AHEAD at a time */
+        const char *row = rows + ((size_t)t * L + leaf[t]) * P2 * 2;
+        for (int o = 0; o < P2 * 2; o += 64)
+            __builtin_prefetch(row + o, 0, 2);
+        __builtin_prefetch(row + P2 * 2 - 1, 0, 2);
     }
 }
 
@@ -73,11 +86,11 @@ static void sum_leaves(const struct lm_model *m, int c, const uint8_t *leaf, int
 
 int lm_fit_fixed(const struct lm_model *m, const struct avb_grey *g, const struct lm_box *box, struct lm_shape *out)
 {
-    const uint8_t *img = g ? g->px : NULL;
-    const int w = g ? g->w : 0, h = g ? g->h : 0, stride = g ? g->stride : 0;
-    int rc = lm_check_args(m, img, w, h, stride, box, out, "lm_fit_fixed");
+    int rc = lm_check_args(m, g, box, out, "lm_fit_fixed");
     if (rc)
         return rc;
+    const uint8_t *img = g->px;
+    const int w = g->w, h = g->h, stride = g->stride;
     const int P = LM_POINTS, P2 = 2 * LM_POINTS;
     int32_t cur[2 * LM_POINTS], acc[2 * LM_POINTS];
     int64_t ax[LM_POINTS], ay[LM_POINTS];

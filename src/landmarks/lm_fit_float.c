@@ -17,11 +17,11 @@
 
 int lm_fit_float(const struct lm_model *m, const struct avb_grey *g, const struct lm_box *box, struct lm_shape *out)
 {
-    const uint8_t *img = g ? g->px : NULL;
-    const int w = g ? g->w : 0, h = g ? g->h : 0, stride = g ? g->stride : 0;
-    int rc = lm_check_args(m, img, w, h, stride, box, out, "lm_fit_float");
+    int rc = lm_check_args(m, g, box, out, "lm_fit_float");
     if (rc)
         return rc;
+    const uint8_t *img = g->px;
+    const int w = g->w, h = g->h, stride = g->stride;
     if (!m->leaf_f) {
         LOG_E("landmarks", "lm_fit_float: the model has no float section (load lm68_ref.bin, not lm68.bin)");
         return -ENOTSUP;

@@ -27,7 +27,8 @@ struct lm_model {
     double from_ss;
 };
 
-/* Shared argument check of both fit functions (logs what is wrong). */
-int lm_check_args(const struct lm_model *m, const uint8_t *img, int w, int h, int stride,
-                  const struct lm_box *box, const struct lm_shape *out, const char *fn);
+/* Shared argument check of both fit functions (logs what is wrong, naming fn): NULL pointers, the
+ * image view (1..32767, stride >= w) and the box. 0 or -EINVAL. */
+int lm_check_args(const struct lm_model *m, const struct avb_grey *g, const struct lm_box *box,
+                  const struct lm_shape *out, const char *fn);
 #endif

@@ -317,14 +317,16 @@ void lm_model_info(const struct lm_model *m, struct lm_model_info *info)
     info->bytes = m->bytes;
 }
 
-int lm_check_args(const struct lm_model *m, const uint8_t *img, int w, int h, int stride,
-                  const struct lm_box *box, const struct lm_shape *out, const char *fn)
+int lm_check_args(const struct lm_model *m, const struct avb_grey *g, const struct lm_box *box,
+                  const struct lm_shape *out, const char *fn)
 {
+    const uint8_t *img = g ? g->px : NULL;
     if (!m || !img || !box || !out) {
         LOG_E(MOD, "%s: NULL argument (model %p, img %p, box %p, out %p)", fn, (const void *)m,
               (const void *)img, (const void *)box, (const void *)out);
         return -EINVAL;
     }
+    const int w = g->w, h = g->h, stride = g->stride;
     if (w < 1 || h < 1 || w > 32767 || h > 32767 || stride < w) {
         LOG_E(MOD, "%s: image %dx%d stride %d invalid (1..32767, stride >= w)", fn, w, h, stride);
         return -EINVAL;
