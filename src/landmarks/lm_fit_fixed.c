@@ -84,11 +84,8 @@ static void sum_leaves(const struct lm_model *m, int c, const uint8_t *leaf, int
     }
 }
 
-int lm_fit_fixed(const struct lm_model *m, const struct avb_grey *g, const struct lm_box *box, struct lm_shape *out)
+void lm_fixed_shape(const struct lm_model *m, const struct avb_grey *g, const struct lm_box *box, struct lm_shape *out)
 {
-    int rc = lm_check_args(m, g, box, out, "lm_fit_fixed");
-    if (rc)
-        return rc;
     const uint8_t *img = g->px;
     const int w = g->w, h = g->h, stride = g->stride;
     const int P = LM_POINTS, P2 = 2 * LM_POINTS;
@@ -152,5 +149,4 @@ int lm_fit_fixed(const struct lm_model *m, const struct avb_grey *g, const struc
         out->px[j].x = (int32_t)((x24 + 8388608) >> 24);
         out->px[j].y = (int32_t)((y24 + 8388608) >> 24);
     }
-    return 0;
 }

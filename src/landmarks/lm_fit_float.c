@@ -8,24 +8,15 @@
  *  - a node goes left iff f1 - f2 > thresh (the blob's floor(thresh) gives the same decision for
  *    integer intensities); leaves are added in tree order in float.
  * Output: the integer view is exactly dlib's rounding of the double image point; q8 = rint(v*256).
- * Needs the reference blob (float section); -ENOTSUP otherwise. No allocation. */
+ * Needs the reference blob (float section: lm_fit_float checks it). No allocation. */
 #include "landmarks/lm_internal.h"
-#include "core/log.h"
-#include <errno.h>
 #include <math.h>
 #include <string.h>
 
-int lm_fit_float(const struct lm_model *m, const struct avb_grey *g, const struct lm_box *box, struct lm_shape *out)
+void lm_float_shape(const struct lm_model *m, const struct avb_grey *g, const struct lm_box *box, struct lm_shape *out)
 {
-    int rc = lm_check_args(m, g, box, out, "lm_fit_float");
-    if (rc)
-        return rc;
     const uint8_t *img = g->px;
     const int w = g->w, h = g->h, stride = g->stride;
-    if (!m->leaf_f) {
-        LOG_E("landmarks", "lm_fit_float: the model has no float section (load lm68_ref.bin, not lm68.bin)");
-        return -ENOTSUP;
-    }
     const int P = LM_POINTS, P2 = 2 * LM_POINTS, L = m->leaves, T = m->trees;
     float cur[2 * LM_POINTS];
     uint8_t feat[LM_MAX_POOL], leaf[LM_MAX_TREES];
@@ -89,5 +80,4 @@ int lm_fit_float(const struct lm_model *m, const struct avb_grey *g, const struc
         out->q8[j].x = (int32_t)rint(x * 256.0);
         out->q8[j].y = (int32_t)rint(y * 256.0);
     }
-    return 0;
 }

@@ -27,8 +27,8 @@ struct lm_model {
     double from_ss;
 };
 
-/* Shared argument check of both fit functions (logs what is wrong, naming fn): NULL pointers, the
- * image view (1..32767, stride >= w) and the box. 0 or -EINVAL. */
-int lm_check_args(const struct lm_model *m, const struct avb_grey *g, const struct lm_box *box,
-                  const struct lm_shape *out, const char *fn);
+/* The two fit paths behind lm_fit_fixed / lm_fit_float (lm_model.c), which check the arguments
+ * once for both (NULL pointers, image view, box; the float section for the float path). */
+void lm_fixed_shape(const struct lm_model *m, const struct avb_grey *g, const struct lm_box *box, struct lm_shape *out);
+void lm_float_shape(const struct lm_model *m, const struct avb_grey *g, const struct lm_box *box, struct lm_shape *out);
 #endif

@@ -317,8 +317,9 @@ void lm_model_info(const struct lm_model *m, struct lm_model_info *info)
     info->bytes = m->bytes;
 }
 
-int lm_check_args(const struct lm_model *m, const struct avb_grey *g, const struct lm_box *box,
-                  const struct lm_shape *out, const char *fn)
+/* Logs what is wrong, naming fn: NULL pointers, the image view (1..32767, stride >= w), the box. */
+static int check_args(const struct lm_model *m, const struct avb_grey *g, const struct lm_box *box,
+                      const struct lm_shape *out, const char *fn)
 {
     const uint8_t *img = g ? g->px : NULL;
     if (!m || !img || !box || !out) {
@@ -338,4 +339,24 @@ int lm_check_args(const struct lm_model *m, const struct avb_grey *g, const stru
         return -EINVAL;
     }
     return 0;
+}
+
+int lm_fit_fixed(const struct lm_model *m, const struct avb_grey *g, const struct lm_box *box, struct lm_shape *out)
+{
+    int rc = check_args(m, g, box, out, "lm_fit_fixed");
+    if (rc == 0)
+        lm_fixed_shape(m, g, box, out);
+    return rc;
+}
+
+int lm_fit_float(const struct lm_model *m, const struct avb_grey *g, const struct lm_box *box, struct lm_shape *out)
+{
+    int rc = check_args(m, g, box, out, "lm_fit_float");
+    if (rc == 0 && !m->leaf_f) {
+        LOG_E(MOD, "lm_fit_float: the model has no float section (load lm68_ref.bin, not lm68.bin)");
+        rc = -ENOTSUP;
+    }
+    if (rc == 0)
+        lm_float_shape(m, g, box, out);
+    return rc;
 }
