@@ -81,6 +81,7 @@ ms() { calc "%.2f" "$1 / 1000"; }
 LM_OURS=$(lmrow "ours fixed"); LM_DLIB=$(lmrow "dlib 19.24")
 LM_PASS=${LM_OURS%% *}; LM_DLIB_PASS=${LM_DLIB%% *}
 LM_COLD=$(sed -n 's/.*cold caches before each fit.*median \([0-9.]*\) us.*/\1/p' "$T/lm")
+LM_IDLE=$(sed -n 's/.*30 ms asleep before each fit.*median \([0-9.]*\) us.*/\1/p' "$T/lm")
 RAW=$(dec raw); FULL=$(dec full)
 {
 cat <<EOF
@@ -148,6 +149,7 @@ replay's first complete frame arrives some 30-60 ms after the streams start).
 | decode "full" over the shim, frames/s (registered mm, RGB; ours also both greys) | $(echo "$FULL" | cut -d' ' -f1) | $(echo "$FULL" | cut -d' ' -f2) (libfreenect 0.5.3) | $(echo "$FULL" | cut -d' ' -f3) | 2x |
 | landmarks per face, us ("pass") | $LM_PASS | $LM_DLIB_PASS (dlib 19.24, -O3 -DNDEBUG, lm_oracle) | $(calc "%.1fx" "$LM_DLIB_PASS / $LM_PASS") | 6x |
 | landmarks per face, us, caches evicted before each fit (bench_landmarks "cold") | ${LM_COLD:-?} | $LM_DLIB_PASS ("pass", not evicted) | $(calc "%.1fx" "$LM_DLIB_PASS / ${LM_COLD:-1}") | |
+| landmarks per face, us, evicted and 30 ms asleep before each fit (bench_landmarks, as the loop's thread between frames) | ${LM_IDLE:-?} | $LM_DLIB_PASS ("pass", not evicted) | $(calc "%.1fx" "$LM_DLIB_PASS / ${LM_IDLE:-1}") | |
 | landmarks per face in the loop, us (1 face; cold caches, as above) | $(o lm_us_per_fit) | $LM_DLIB_PASS ("pass", not evicted) | $(calc "%.1fx" "$LM_DLIB_PASS / $(o lm_us_per_fit)") | 6x |
 
 dlib is timed by \`lm_oracle\` (a separate process, the same grey bytes and boxes); its "pass" is

@@ -8,6 +8,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #define REPS 20
 
@@ -82,13 +83,17 @@ static void time_path(const struct lm_model *m, const struct lmt_set *s, int use
 }
 
 /* cold = each fit after 48 MB were written (L1, L2 and the shared L3 evicted, as the other stages
- * and other processes do between two frames of the loop): median over every face, 3 times. */
+ * and other processes do between two frames of the loop): median over every face, 3 times.
+ * idle_ms > 0: then the thread also sleeps that long before the fit, as the processing thread waits
+ * for the next frame. Measured on the 2-core VM host: the sleep alone costs more than the eviction
+ * (the idle vCPU's caches, TLBs and page-walk caches are someone else's when it wakes; spinning
+ * 3 ms after waking does not bring the time back, so it is not a clock ramp). */
 static int cmp_dbl(const void *a, const void *b)
 {
     double x = *(const double *)a, y = *(const double *)b;
     return x < y ? -1 : x > y;
 }
-static double time_cold(const struct lm_model *m, const struct lmt_set *s)
+static double time_cold(const struct lm_model *m, const struct lmt_set *s, int idle_ms)
 {
     enum { EVICT = 48 << 20, ROUNDS = 3 };
     static double t[ROUNDS * LMT_MAX_CASES];
@@ -99,6 +104,8 @@ static double time_cold(const struct lm_model *m, const struct lmt_set *s)
     for (int r = 0; r < ROUNDS; r++)
         for (int i = 0; i < s->n; i++) {
             for (size_t k = 0; k < EVICT; k += 64) ev[k]++;
+            if (idle_ms > 0)
+                nanosleep(&(struct timespec){ 0, idle_ms * 1000000L }, NULL);
             uint64_t t0 = avb_now_ns();
             fit(m, s, i, 0, &sink);
             t[n++] = (double)(avb_now_ns() - t0) / 1e3;
@@ -140,7 +147,9 @@ int main(void)
     printf("  ours float  %8.1f  %8.1f\n", fl_pass, fl_warm);
     printf("  dlib 19.24  %8.1f  %8.1f   (dlib deserialize: %.0f ms)\n", set.dlib_us_pass, set.dlib_us_warm,
            set.dlib_load_ms);
-    printf("  ours fixed, cold caches before each fit (what the loop meets): median %.1f us\n", time_cold(fm, &set));
+    printf("  ours fixed, cold caches before each fit (what the loop meets): median %.1f us\n", time_cold(fm, &set, 0));
+    printf("  ours fixed, evicted and 30 ms asleep before each fit (the loop's one face per frame): median %.1f us\n",
+           time_cold(fm, &set, 30));
     printf("  speed-up vs dlib: fixed %.2fx pass, %.2fx warm; float %.2fx pass, %.2fx warm\n",
            set.dlib_us_pass / fx_pass, set.dlib_us_warm / fx_warm, set.dlib_us_pass / fl_pass,
            set.dlib_us_warm / fl_warm);
