@@ -6,14 +6,42 @@
 #include <string.h>
 
 #include "core/log.h"
-#include "core/simd.h"
-#include "kinect/kin_unpack.h"
+#include "kinect/kin_decode_vec.h"
 
 #define W KIN_DEPTH_W
 #define H KIN_DEPTH_H
-#define GROUPS (W / 8) /* 11-byte groups per row */
+#define GROUPS KIN_VEC_GROUPS
 
-const char *kin_decode_simd_name(void) { return AVB_SIMD_NAME; }
+/* The kernels compiled with the build's flags, and the one in use (kin_decode_select). */
+static const struct kin_vec_ops build_ops = KIN_VEC_OPS_HERE;
+static const struct kin_vec_ops *_Atomic chosen;
+
+/* The AVX2 set when the build's own has no byte shuffle and the CPU has AVX2. */
+static const struct kin_vec_ops *auto_ops(void)
+{
+#if KIN_VEC_AVX2_TU && !AVB_SIMD_TBL
+    if (__builtin_cpu_supports("avx2")) return &kin_vec_avx2;
+#endif
+    return &build_ops;
+}
+
+static const struct kin_vec_ops *ops(void)
+{
+    const struct kin_vec_ops *o = chosen;
+    return o ? o : auto_ops();
+}
+
+const char *kin_decode_simd_name(void) { return ops()->name; }
+
+int kin_decode_select(const char *name)
+{
+    if (!name || !strcmp(name, "auto")) { chosen = NULL; return 0; }
+    if (!strcmp(name, build_ops.name)) { chosen = &build_ops; return 0; }
+#if KIN_VEC_AVX2_TU && !AVB_SIMD_TBL
+    if (!strcmp(name, kin_vec_avx2.name) && __builtin_cpu_supports("avx2")) { chosen = &kin_vec_avx2; return 0; }
+#endif
+    return -ENOTSUP;
+}
 
 /* ---- depth ---- */
 
@@ -22,31 +50,6 @@ static void unpack_groups_scalar(const uint8_t *in, uint16_t *out, int groups)
 {
     kin_unpack11_groups(in, out, (size_t)groups);
 }
-
-#if AVB_SIMD_TBL
-/* Pixel k of a group starts at bit 11k: byte b = 11k / 8, bit offset o = 11k % 8. Its 32-bit lane
- * gets bytes b, b+1, b+2 big-endian (the lane bytes, little-endian, are b+2, b+1, b, zero); times
- * 2^o it has the pixel at bits 13..23, so (lane * 2^o) >> 13 & 0x7FF is the value. Reads 12 bytes
- * (one past the group: the last group of a row goes through the scalar code). */
-static void unpack_row(const uint8_t *in, uint16_t *out)
-{
-    static const uint8_t idx_lo[16] = { 2, 1, 0, 0x80, 3, 2, 1, 0x80, 4, 3, 2, 0x80, 6, 5, 4, 0x80 };
-    static const uint8_t idx_hi[16] = { 7, 6, 5, 0x80, 8, 7, 6, 0x80, 10, 9, 8, 0x80, 11, 10, 9, 0x80 };
-    static const uint32_t mul_lo[4] = { 1, 8, 64, 2 }, mul_hi[4] = { 16, 128, 4, 32 };
-    const avb_v8 il = avb_ld8(idx_lo), ih = avb_ld8(idx_hi);
-    const avb_v32 ml = avb_ld32(mul_lo), mh = avb_ld32(mul_hi);
-    int g = 0;
-    for (; g < GROUPS - 1; g++, in += 11, out += 8) {
-        avb_v8 v = avb_ld8(in);
-        avb_v32 a = avb_and32(avb_shr32(avb_mul32(avb_as32(avb_tbl8(v, il)), ml), 13), 0x7FF);
-        avb_v32 b = avb_and32(avb_shr32(avb_mul32(avb_as32(avb_tbl8(v, ih)), mh), 13), 0x7FF);
-        avb_st16_from32(out, a, b);
-    }
-    unpack_groups_scalar(in, out, GROUPS - g);
-}
-#else
-static void unpack_row(const uint8_t *in, uint16_t *out) { unpack_groups_scalar(in, out, GROUPS); }
-#endif
 
 static int depth_args(const struct kin_reg *r, size_t bytes, const uint16_t *mm, const uint16_t *reg_mm)
 {
@@ -94,6 +97,7 @@ static int depth_decode(const struct kin_reg *r, const uint8_t *packed, size_t b
     int e = depth_args(r, bytes, mm, reg_mm);
     if (e) return e;
     uint16_t row_buf[W];
+    void (*unpack_row)(const uint8_t *, uint16_t *) = vec ? ops()->unpack_row : NULL;
     const int damaged = info && info->damaged;
     if (reg_mm) memset(reg_mm, 0, sizeof(uint16_t) * W * H);
     for (int y = 0; y < H; y++) {
@@ -105,7 +109,7 @@ static int depth_decode(const struct kin_reg *r, const uint8_t *packed, size_t b
             continue; /* raw 2047 maps to 0 mm: nothing to register */
         }
         const uint8_t *in = packed + (size_t)y * KIN_DEPTH11_ROW_BYTES;
-        if (vec) unpack_row(in, row);
+        if (unpack_row) unpack_row(in, row);
         else unpack_groups_scalar(in, row, GROUPS);
         if (r) depth_row(r, y, row, mrow, reg_mm);
     }
@@ -161,43 +165,6 @@ static void bayer_span_scalar(const uint8_t *up, const uint8_t *cur, const uint8
     }
 }
 
-#if AVB_SIMD
-/* 16 pixels from even x (x >= 2, x + 17 <= w): the same averages for every lane, then the site's
- * colour picked by lane parity. Returns the first x not done. */
-static int bayer_span_vec(const uint8_t *up, const uint8_t *cur, const uint8_t *dn, int w, int odd_row,
-                          uint8_t *rgb, uint8_t *luma, uint8_t *avg)
-{
-    static const uint8_t even_lanes[16] = { 255, 0, 255, 0, 255, 0, 255, 0, 255, 0, 255, 0, 255, 0, 255, 0 };
-    const avb_v8 m = avb_ld8(even_lanes);
-    int x = 2;
-    for (; x + 17 <= w; x += 16) {
-        avb_v8 c = avb_ld8(cur + x);
-        avb_v8 hs = avb_avgt8(avb_ld8(cur + x - 1), avb_ld8(cur + x + 1));
-        avb_v8 vs = avb_avgt8(avb_ld8(up + x), avb_ld8(dn + x));
-        avb_v8 dl = avb_avgt8(avb_ld8(up + x - 1), avb_ld8(dn + x - 1));
-        avb_v8 dr = avb_avgt8(avb_ld8(up + x + 1), avb_ld8(dn + x + 1));
-        avb_v8 ds = avb_avgt8(dl, dr), cross = avb_avgt8(hs, vs);
-        avb_v8 r, g, b;
-        if (!odd_row) { r = avb_sel8(m, hs, c); g = avb_sel8(m, c, cross); b = avb_sel8(m, vs, ds); }
-        else { r = avb_sel8(m, ds, vs); g = avb_sel8(m, cross, c); b = avb_sel8(m, c, hs); }
-        if (rgb) avb_st3_8(rgb + 3 * x, r, g, b);
-        avb_v16 rl = avb_lo16(r), rh = avb_hi16(r), gl = avb_lo16(g), gh = avb_hi16(g);
-        avb_v16 bl = avb_lo16(b), bh = avb_hi16(b);
-        if (luma) {
-            const avb_v16 half = avb_dup16(128);
-            avb_v16 lo = avb_add16(avb_add16(avb_mul16(rl, 77), avb_mul16(gl, 150)), avb_add16(avb_mul16(bl, 29), half));
-            avb_v16 hi = avb_add16(avb_add16(avb_mul16(rh, 77), avb_mul16(gh, 150)), avb_add16(avb_mul16(bh, 29), half));
-            avb_st8(luma + x, avb_pack16(avb_shr16(lo, 8), avb_shr16(hi, 8)));
-        }
-        if (avg) { /* (s * 21846) >> 16 == s / 3 for every s <= 765 */
-            avb_v16 lo = avb_mulhi16(avb_add16(avb_add16(rl, gl), bl), 21846);
-            avb_v16 hi = avb_mulhi16(avb_add16(avb_add16(rh, gh), bh), 21846);
-            avb_st8(avg + x, avb_pack16(lo, hi));
-        }
-    }
-    return x;
-}
-#endif
 
 static int bayer_decode(const uint8_t *in, int w, int h, uint8_t *rgb, uint8_t *luma, uint8_t *avg, int vec)
 {
@@ -205,7 +172,8 @@ static int bayer_decode(const uint8_t *in, int w, int h, uint8_t *rgb, uint8_t *
         LOG_E("kinect", "bayer_decode: bad size %dx%d (even, >= 2 needed)", w, h);
         return -EINVAL;
     }
-    (void)vec;
+    int (*span)(const uint8_t *, const uint8_t *, const uint8_t *, int, int, uint8_t *, uint8_t *, uint8_t *) =
+        vec && w >= 19 ? ops()->bayer_span : NULL;
     for (int y = 0; y < h; y++) {
         const uint8_t *cur = in + (size_t)y * w;
         const uint8_t *up = in + (size_t)(y > 0 ? y - 1 : 1) * w;
@@ -213,12 +181,10 @@ static int bayer_decode(const uint8_t *in, int w, int h, uint8_t *rgb, uint8_t *
         uint8_t *orgb = rgb ? rgb + (size_t)y * w * 3 : NULL;
         uint8_t *ol = luma ? luma + (size_t)y * w : NULL, *oa = avg ? avg + (size_t)y * w : NULL;
         int x = 0;
-#if AVB_SIMD
-        if (vec && w >= 19) {
+        if (span) {
             bayer_span_scalar(up, cur, dn, 0, 2, w, y & 1, orgb, ol, oa);
-            x = bayer_span_vec(up, cur, dn, w, y & 1, orgb, ol, oa);
+            x = span(up, cur, dn, w, y & 1, orgb, ol, oa);
         }
-#endif
         bayer_span_scalar(up, cur, dn, x, w, w, y & 1, orgb, ol, oa);
     }
     return 0;

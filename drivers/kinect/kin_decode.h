@@ -5,7 +5,8 @@
  * which are byte-identical to libfreenect (tests/kinect/test_kin_lfdiff.sh).
  *
  * Depth (11-bit packed, 640x480, 880 bytes per row): per row, unpack (vector byte shuffle where
- * core/simd.h has one: SSSE3+SSE4.1/AVX2 or NEON; plain C otherwise), then per pixel one lookup
+ * core/simd.h has one: SSSE3+SSE4.1/AVX2 or NEON; plain C otherwise; on x86-64 the AVX2 kernels of
+ * kin_decode_avx2.c are chosen at run time when the CPU has AVX2 and the build flags do not), then per pixel one lookup
  * for mm and one for the registration shift (kin_reg.raw_shift_q8), scatter into the registered
  * image (nearest wins). Rows marked damaged in info (their packets were lost and zero-filled) become
  * "no reading": raw 2047, 0 mm, nothing registered — what preprocess always did.
@@ -35,4 +36,10 @@ int kin_bayer_decode(const uint8_t *in, int w, int h, uint8_t *rgb, uint8_t *lum
 int kin_bayer_decode_scalar(const uint8_t *in, int w, int h, uint8_t *rgb, uint8_t *luma, uint8_t *avg);
 /* "neon", "avx2", "sse4.1", "sse2" or "scalar": what kin_depth_decode / kin_bayer_decode run. */
 const char *kin_decode_simd_name(void);
+/* Which kernels kin_depth_decode / kin_bayer_decode use, for tests and benchmarks: "auto" (or NULL:
+ * the best the CPU has, the default), the build's own set (its kin_decode_simd_name at "auto" on a
+ * CPU without AVX2, e.g. "sse2") or "avx2". 0, or -ENOTSUP when this build or CPU lacks that set
+ * (nothing changed). Any thread; takes effect at the next frame. Example: kin_decode_select("sse2")
+ * on an x86-64 build compares the baseline kernels with the scalar twins on an AVX2 machine. */
+int kin_decode_select(const char *name);
 #endif

@@ -3,8 +3,10 @@
  * step-by-step reference (kin_unpack11 + damaged rows + kin_depth_to_mm + kin_depth_register;
  * kin_bayer_to_rgb + luma / (R+G+B)/3 of it), bit for bit: synthetic frames over every raw value,
  * damaged rows (first, last, runs), all the output combinations, odd sizes of Bayer frames, and
- * the real webnect frames when ../shared/data is there. Built twice: as the build targets (SSE2 on
- * x86-64, NEON on aarch64) and, in tests/simd, with -mavx2 (the byte-shuffle unpack). */
+ * the real webnect frames when ../shared/data is there. Every kernel set this build and CPU offer
+ * (kin_decode_select: the build's own, SSE2 on x86-64 or NEON on aarch64, and the run-time AVX2
+ * one) goes through the vector tests in turn. Built twice: as the build targets and, in tests/simd,
+ * with -mavx2 (the build's own set is then the AVX2 one). */
 #include <errno.h>
 #include <stdint.h>
 #include <stdlib.h>
@@ -190,12 +192,36 @@ TEST(real_frames)
     free(b);
 }
 
+TEST(kernel_selection)
+{
+    CHECK_EQ_INT(kin_decode_select("no-such-set"), -ENOTSUP);
+    CHECK_EQ_INT(kin_decode_select("auto"), 0);
+    const char *best = kin_decode_simd_name();
+    CHECK_EQ_INT(kin_decode_select(best), 0);
+    CHECK(!strcmp(kin_decode_simd_name(), best));
+    CHECK_EQ_INT(kin_decode_select(NULL), 0);
+}
+
 int main(void)
 {
     avb_log_set_level(AVB_LOG_ERROR - 1);
-    RUN(depth_every_raw_value_and_damage);
+    RUN(kernel_selection);
+    static const char *const sets[] = { "avx2", "sse4.1", "sse2", "neon", "scalar" };
+    int runs = 0;
+    for (unsigned k = 0; k < sizeof sets / sizeof sets[0]; k++) {
+        if (kin_decode_select(sets[k])) continue;
+        NOTE("kernels %s", sets[k]);
+        runs++;
+        RUN(depth_every_raw_value_and_damage);
+        RUN(bayer_synthetic_all_sizes);
+        RUN(real_frames);
+    }
+    kin_decode_select("auto");
+    if (!runs) { /* the build's own set is "scalar" (AVB_SIMD_OFF) or unnamed above */
+        RUN(depth_every_raw_value_and_damage);
+        RUN(bayer_synthetic_all_sizes);
+        RUN(real_frames);
+    }
     RUN(depth_argument_errors);
-    RUN(bayer_synthetic_all_sizes);
-    RUN(real_frames);
     return test_summary();
 }

@@ -1,0 +1,111 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* kin_decode_vec.h — the vector kernels of the one-pass decoders (kin_decode.h), written once and
+ * compiled once per instruction set: by kin_decode.c with the build's flags (SSE2 on x86-64, NEON on
+ * aarch64, whatever -m flags add) and, on x86-64 with GCC, by kin_decode_avx2.c under
+ * `#pragma GCC target("avx2")`, which kin_decode.c selects at run time when the CPU has AVX2.
+ * Internal to drivers/kinect. Include core/simd.h only through this header, after any target
+ * pragma. Pure functions, no allocation; every kernel gives exactly the bytes of its scalar twin.
+ *
+ *   unpack_row_vec(in, out)    one 880-byte row of 11-bit depth -> 640 values (AVB_SIMD_TBL only)
+ *   bayer_span_vec(...)        16 Bayer pixels per step from x = 2 while x + 17 <= w; returns the
+ *                              first x not done (AVB_SIMD only)
+ * struct kin_vec_ops names one compiled set: NULL members where the set has no vector kernel. */
+#ifndef AVB_KIN_DECODE_VEC_H
+#define AVB_KIN_DECODE_VEC_H
+#include <stdint.h>
+#include "kinect/kin_decode.h"
+#include "kinect/kin_unpack.h"
+#include "core/simd.h"
+
+struct kin_vec_ops {
+    void (*unpack_row)(const uint8_t *in, uint16_t *out);
+    int (*bayer_span)(const uint8_t *up, const uint8_t *cur, const uint8_t *dn, int w, int odd_row,
+                      uint8_t *rgb, uint8_t *luma, uint8_t *avg);
+    const char *name;
+};
+
+/* The AVX2 set (kin_decode_avx2.c): built where GCC targets x86-64 and the build flags do not
+ * already select AVX2 (then the build's own set is the AVX2 one). */
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(AVB_SIMD_OFF)
+#define KIN_VEC_AVX2_TU 1
+extern const struct kin_vec_ops kin_vec_avx2;
+#else
+#define KIN_VEC_AVX2_TU 0
+#endif
+
+#define KIN_VEC_GROUPS (KIN_DEPTH_W / 8) /* 11-byte groups per row */
+
+#if AVB_SIMD_TBL
+/* Pixel k of a group starts at bit 11k: byte b = 11k / 8, bit offset o = 11k % 8. Its 32-bit lane
+ * gets bytes b, b+1, b+2 big-endian (the lane bytes, little-endian, are b+2, b+1, b, zero); times
+ * 2^o it has the pixel at bits 13..23, so (lane * 2^o) >> 13 & 0x7FF is the value. Reads 12 bytes
+ * (one past the group: the last group of a row goes through the scalar code). */
+static void unpack_row_vec(const uint8_t *in, uint16_t *out)
+{
+    static const uint8_t idx_lo[16] = { 2, 1, 0, 0x80, 3, 2, 1, 0x80, 4, 3, 2, 0x80, 6, 5, 4, 0x80 };
+    static const uint8_t idx_hi[16] = { 7, 6, 5, 0x80, 8, 7, 6, 0x80, 10, 9, 8, 0x80, 11, 10, 9, 0x80 };
+    static const uint32_t mul_lo[4] = { 1, 8, 64, 2 }, mul_hi[4] = { 16, 128, 4, 32 };
+    const avb_v8 il = avb_ld8(idx_lo), ih = avb_ld8(idx_hi);
+    const avb_v32 ml = avb_ld32(mul_lo), mh = avb_ld32(mul_hi);
+    int g = 0;
+    for (; g < KIN_VEC_GROUPS - 1; g++, in += 11, out += 8) {
+        avb_v8 v = avb_ld8(in);
+        avb_v32 a = avb_and32(avb_shr32(avb_mul32(avb_as32(avb_tbl8(v, il)), ml), 13), 0x7FF);
+        avb_v32 b = avb_and32(avb_shr32(avb_mul32(avb_as32(avb_tbl8(v, ih)), mh), 13), 0x7FF);
+        avb_st16_from32(out, a, b);
+    }
+    kin_unpack11_groups(in, out, (size_t)(KIN_VEC_GROUPS - g));
+}
+#endif
+
+#if AVB_SIMD
+/* 16 pixels from even x (x >= 2, x + 17 <= w): the same averages for every lane, then the site's
+ * colour picked by lane parity. Returns the first x not done. */
+static int bayer_span_vec(const uint8_t *up, const uint8_t *cur, const uint8_t *dn, int w, int odd_row,
+                          uint8_t *rgb, uint8_t *luma, uint8_t *avg)
+{
+    static const uint8_t even_lanes[16] = { 255, 0, 255, 0, 255, 0, 255, 0, 255, 0, 255, 0, 255, 0, 255, 0 };
+    const avb_v8 m = avb_ld8(even_lanes);
+    int x = 2;
+    for (; x + 17 <= w; x += 16) {
+        avb_v8 c = avb_ld8(cur + x);
+        avb_v8 hs = avb_avgt8(avb_ld8(cur + x - 1), avb_ld8(cur + x + 1));
+        avb_v8 vs = avb_avgt8(avb_ld8(up + x), avb_ld8(dn + x));
+        avb_v8 dl = avb_avgt8(avb_ld8(up + x - 1), avb_ld8(dn + x - 1));
+        avb_v8 dr = avb_avgt8(avb_ld8(up + x + 1), avb_ld8(dn + x + 1));
+        avb_v8 ds = avb_avgt8(dl, dr), cross = avb_avgt8(hs, vs);
+        avb_v8 r, g, b;
+        if (!odd_row) { r = avb_sel8(m, hs, c); g = avb_sel8(m, c, cross); b = avb_sel8(m, vs, ds); }
+        else { r = avb_sel8(m, ds, vs); g = avb_sel8(m, cross, c); b = avb_sel8(m, c, hs); }
+        if (rgb) avb_st3_8(rgb + 3 * x, r, g, b);
+        avb_v16 rl = avb_lo16(r), rh = avb_hi16(r), gl = avb_lo16(g), gh = avb_hi16(g);
+        avb_v16 bl = avb_lo16(b), bh = avb_hi16(b);
+        if (luma) {
+            const avb_v16 half = avb_dup16(128);
+            avb_v16 lo = avb_add16(avb_add16(avb_mul16(rl, 77), avb_mul16(gl, 150)), avb_add16(avb_mul16(bl, 29), half));
+            avb_v16 hi = avb_add16(avb_add16(avb_mul16(rh, 77), avb_mul16(gh, 150)), avb_add16(avb_mul16(bh, 29), half));
+            avb_st8(luma + x, avb_pack16(avb_shr16(lo, 8), avb_shr16(hi, 8)));
+        }
+        if (avg) { /* (s * 21846) >> 16 == s / 3 for every s <= 765 */
+            avb_v16 lo = avb_mulhi16(avb_add16(avb_add16(rl, gl), bl), 21846);
+            avb_v16 hi = avb_mulhi16(avb_add16(avb_add16(rh, gh), bh), 21846);
+            avb_st8(avg + x, avb_pack16(lo, hi));
+        }
+    }
+    return x;
+}
+#endif
+
+/* The set compiled in this translation unit. */
+#if AVB_SIMD_TBL
+#define KIN_VEC_UNPACK_ROW unpack_row_vec
+#else
+#define KIN_VEC_UNPACK_ROW NULL
+#endif
+#if AVB_SIMD
+#define KIN_VEC_BAYER_SPAN bayer_span_vec
+#else
+#define KIN_VEC_BAYER_SPAN NULL
+#endif
+#define KIN_VEC_OPS_HERE { KIN_VEC_UNPACK_ROW, KIN_VEC_BAYER_SPAN, AVB_SIMD_NAME }
+#endif
