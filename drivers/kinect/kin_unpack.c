@@ -49,18 +49,18 @@ int kin_unpack11(const uint8_t *in, size_t in_len, uint16_t *out, size_t n)
     return 0;
 }
 
+/* One 10-bit group: 5 bytes, MSB-first -> 4 values of 10 bits. */
+static inline void unpack10_group(const uint8_t *in, uint16_t v[4])
+{
+    uint64_t w = (uint64_t)in[0] << 32 | (uint64_t)in[1] << 24 | (uint64_t)in[2] << 16 | (uint64_t)in[3] << 8 | in[4];
+    for (int k = 0; k < 4; k++) v[k] = (uint16_t)(w >> (30 - 10 * k) & 0x3FF);
+}
+
 int kin_unpack10(const uint8_t *in, size_t in_len, uint16_t *out, size_t n)
 {
     int r = check_len("unpack10", in_len, n, 10, 4);
     if (r) return r;
-    for (size_t g = 0; g < n / 4; g++, in += 5, out += 4) {
-        uint64_t v = (uint64_t)in[0] << 32 | (uint64_t)in[1] << 24 | (uint64_t)in[2] << 16 |
-                     (uint64_t)in[3] << 8 | in[4];
-        out[0] = (uint16_t)(v >> 30 & 0x3FF);
-        out[1] = (uint16_t)(v >> 20 & 0x3FF);
-        out[2] = (uint16_t)(v >> 10 & 0x3FF);
-        out[3] = (uint16_t)(v & 0x3FF);
-    }
+    for (size_t g = 0; g < n / 4; g++) unpack10_group(in + 5 * g, out + 4 * g);
     return 0;
 }
 
@@ -68,13 +68,10 @@ int kin_ir10_to_8(const uint8_t *in, size_t in_len, uint8_t *out, size_t n)
 {
     int r = check_len("ir10_to_8", in_len, n, 10, 4);
     if (r) return r;
-    for (size_t g = 0; g < n / 4; g++, in += 5, out += 4) {
-        uint64_t v = (uint64_t)in[0] << 32 | (uint64_t)in[1] << 24 | (uint64_t)in[2] << 16 |
-                     (uint64_t)in[3] << 8 | in[4];
-        out[0] = (uint8_t)(v >> 32);
-        out[1] = (uint8_t)(v >> 22);
-        out[2] = (uint8_t)(v >> 12);
-        out[3] = (uint8_t)(v >> 2);
+    for (size_t g = 0; g < n / 4; g++) {
+        uint16_t v[4];
+        unpack10_group(in + 5 * g, v);
+        for (int k = 0; k < 4; k++) out[4 * g + k] = (uint8_t)(v[k] >> 2); /* the top 8 of 10 bits */
     }
     return 0;
 }
@@ -82,56 +79,41 @@ int kin_ir10_to_8(const uint8_t *in, size_t in_len, uint8_t *out, size_t n)
 /* Average of the pixels above and below (rows mirrored at the borders). */
 static inline unsigned vavg(const uint8_t *up, const uint8_t *dn, int x) { return (unsigned)(up[x] + dn[x]) >> 1; }
 
-int kin_bayer_to_rgb(const uint8_t *in, uint8_t *rgb, int w, int h)
+/* The bilinear demosaic of kin_bayer_to_rgb, one pixel at a time, written as RGB24 (rgb) or as its
+ * BT.601 luma (grey): the rules live here once, for both. */
+static int bayer_ref(const char *what, const uint8_t *in, int w, int h, uint8_t *rgb, uint8_t *grey)
 {
     if (w < 2 || h < 2 || (w & 1) || (h & 1)) {
-        LOG_E("kinect", "bayer_to_rgb: bad size %dx%d (even, >= 2 needed)", w, h);
+        LOG_E("kinect", "%s: bad size %dx%d (even, >= 2 needed)", what, w, h);
         return -EINVAL;
     }
     for (int y = 0; y < h; y++) {
         const uint8_t *cur = in + (size_t)y * w;
         const uint8_t *up = in + (size_t)(y > 0 ? y - 1 : 1) * w;
         const uint8_t *dn = in + (size_t)(y < h - 1 ? y + 1 : h - 2) * w;
-        uint8_t *o = rgb + (size_t)y * w * 3;
-        for (int x = 0; x < w; x++, o += 3) {
+        for (int x = 0; x < w; x++) {
             int xl = x > 0 ? x - 1 : 1, xr = x < w - 1 ? x + 1 : w - 2;
             unsigned c = cur[x];
             unsigned hs = (unsigned)(cur[xl] + cur[xr]) >> 1;        /* left/right */
             unsigned vs = vavg(up, dn, x);                           /* up/down */
             unsigned ds = (vavg(up, dn, xl) + vavg(up, dn, xr)) >> 1; /* diagonals */
             unsigned cross = (hs + vs) >> 1;                         /* 4 neighbours */
+            unsigned r, g, b;
             if (!(y & 1)) {
-                if (!(x & 1)) { o[0] = (uint8_t)hs; o[1] = (uint8_t)c; o[2] = (uint8_t)vs; }      /* G on R row */
-                else { o[0] = (uint8_t)c; o[1] = (uint8_t)cross; o[2] = (uint8_t)ds; }          /* R */
+                if (!(x & 1)) { r = hs; g = c; b = vs; }     /* G on an R row */
+                else { r = c; g = cross; b = ds; }          /* R */
             } else {
-                if (!(x & 1)) { o[0] = (uint8_t)ds; o[1] = (uint8_t)cross; o[2] = (uint8_t)c; } /* B */
-                else { o[0] = (uint8_t)vs; o[1] = (uint8_t)c; o[2] = (uint8_t)hs; }             /* G on B row */
+                if (!(x & 1)) { r = ds; g = cross; b = c; } /* B */
+                else { r = vs; g = c; b = hs; }             /* G on a B row */
             }
+            size_t i = (size_t)y * w + x;
+            if (rgb) { rgb[3 * i] = (uint8_t)r; rgb[3 * i + 1] = (uint8_t)g; rgb[3 * i + 2] = (uint8_t)b; }
+            else grey[i] = (uint8_t)((77 * r + 150 * g + 29 * b + 128) >> 8);
         }
     }
     return 0;
 }
 
-int kin_bayer_to_grey(const uint8_t *in, uint8_t *grey, int w, int h)
-{
-    if (w < 2 || h < 2 || (w & 1) || (h & 1)) {
-        LOG_E("kinect", "bayer_to_grey: bad size %dx%d (even, >= 2 needed)", w, h);
-        return -EINVAL;
-    }
-    for (int y = 0; y < h; y++) {
-        /* demosaic this row only: a 3-row window of the input, same rules as kin_bayer_to_rgb */
-        const uint8_t *cur = in + (size_t)y * w;
-        const uint8_t *up = in + (size_t)(y > 0 ? y - 1 : 1) * w;
-        const uint8_t *dn = in + (size_t)(y < h - 1 ? y + 1 : h - 2) * w;
-        for (int x = 0; x < w; x++) {
-            int xl = x > 0 ? x - 1 : 1, xr = x < w - 1 ? x + 1 : w - 2;
-            unsigned c = cur[x], hs = (unsigned)(cur[xl] + cur[xr]) >> 1, vs = vavg(up, dn, x);
-            unsigned ds = (vavg(up, dn, xl) + vavg(up, dn, xr)) >> 1, cross = (hs + vs) >> 1;
-            unsigned r, g, b;
-            if (!(y & 1)) { if (!(x & 1)) { r = hs; g = c; b = vs; } else { r = c; g = cross; b = ds; } }
-            else { if (!(x & 1)) { r = ds; g = cross; b = c; } else { r = vs; g = c; b = hs; } }
-            grey[(size_t)y * w + x] = (uint8_t)((77 * r + 150 * g + 29 * b + 128) >> 8);
-        }
-    }
-    return 0;
-}
+int kin_bayer_to_rgb(const uint8_t *in, uint8_t *rgb, int w, int h) { return bayer_ref("bayer_to_rgb", in, w, h, rgb, NULL); }
+
+int kin_bayer_to_grey(const uint8_t *in, uint8_t *grey, int w, int h) { return bayer_ref("bayer_to_grey", in, w, h, NULL, grey); }
