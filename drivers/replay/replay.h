@@ -152,6 +152,7 @@ struct rp_state {
     pthread_cond_t cond;       /* CLOCK_MONOTONIC; broadcast on every state change */
     int refs, loaded, interrupt, cond_ready;
     int event_fd;              /* eventfd, readable while callbacks are pending (libusb_get_pollfds) */
+    int event_armed;           /* event_fd written since it was last drained (one write, not one per transfer) */
     char path[1024];
     char stats_path[1024];
     uint32_t speed_q16;        /* 65536 = recorded pace, 0 = as fast as taken; 131072 = twice */

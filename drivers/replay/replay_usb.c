@@ -82,6 +82,7 @@ int libusb_init(libusb_context **ctx)
         if ((r = parse_env()) == 0) r = rp_index_load();
         if (r < 0) { pthread_mutex_unlock(&rp.lock); return errno_to_libusb(r); }
         rp.event_fd = eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
+        rp.event_armed = 0;
         rp.loaded = 1;
         rp.ctx.magic = 0x52504C59; /* "RPLY" */
     }

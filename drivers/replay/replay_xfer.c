@@ -108,16 +108,22 @@ static void complete(struct rp_xfer *x, int st)
     rp_signal();
 }
 
+/* Under rp.lock. The fd is written once until the next drain: it is readable or it is not, however
+ * many transfers completed meanwhile (two system calls per event loop pass, not one per transfer). */
 void rp_signal(void)
 {
     uint64_t one = 1;
-    if (rp.event_fd >= 0 && write(rp.event_fd, &one, sizeof one) < 0) { /* full counter: already readable */ }
+    if (rp.event_fd < 0 || rp.event_armed) return;
+    if (write(rp.event_fd, &one, sizeof one) < 0) { /* full counter: already readable */ }
+    rp.event_armed = 1;
 }
 
 static void drain_signal(void)
 {
     uint64_t v;
-    if (rp.event_fd >= 0 && read(rp.event_fd, &v, sizeof v) < 0) { /* EAGAIN: nothing pending */ }
+    if (rp.event_fd < 0 || !rp.event_armed) return;
+    if (read(rp.event_fd, &v, sizeof v) < 0) { /* EAGAIN: nothing pending */ }
+    rp.event_armed = 0;
 }
 
 static void flush_queue(struct rp_queue *q, struct libusb_device *d, int st)
