@@ -48,6 +48,20 @@ static void unpack_row_vec(const uint8_t *in, uint16_t *out)
     const avb_v8 il = avb_ld8(idx_lo), ih = avb_ld8(idx_hi);
     const avb_v32 ml = avb_ld32(mul_lo), mh = avb_ld32(mul_hi);
     int g = 0;
+#if AVB_SIMD_W
+    /* two groups per step, one per lane: the second group's load ends 27 bytes after the first's
+     * start, inside the row while g + 2 < KIN_VEC_GROUPS */
+    {
+        const avb_w8 wl = avb_wdup8x16(idx_lo), wh = avb_wdup8x16(idx_hi);
+        const avb_w32 wml = avb_wdup32x4(mul_lo), wmh = avb_wdup32x4(mul_hi);
+        for (; g + 2 < KIN_VEC_GROUPS; g += 2, in += 22, out += 16) {
+            avb_w8 v = avb_wld8x2(in, in + 11);
+            avb_w32 a = avb_wand32(avb_wshr32(avb_wmul32(avb_wtbl8(v, wl), wml), 13), 0x7FF);
+            avb_w32 b = avb_wand32(avb_wshr32(avb_wmul32(avb_wtbl8(v, wh), wmh), 13), 0x7FF);
+            avb_wst16_from32(out, a, b);
+        }
+    }
+#endif
     for (; g < KIN_VEC_GROUPS - 1; g++, in += 11, out += 8) {
         avb_v8 v = avb_ld8(in);
         avb_v32 a = avb_and32(avb_shr32(avb_mul32(avb_as32(avb_tbl8(v, il)), ml), 13), 0x7FF);

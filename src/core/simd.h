@@ -6,6 +6,7 @@
  *   AVB_SIMD        1 when a vector unit is used, 0 for plain C (callers keep a scalar loop)
  *   AVB_SIMD_NAME   "sse2", "sse4.1", "avx2", "neon" or "scalar" (printed by benchmarks)
  *   AVB_SIMD_TBL    1 when avb_tbl_u8 / the u32 operations exist (SSSE3 + SSE4.1, or NEON)
+ *   AVB_SIMD_W      1 when the two-lane avb_w* forms of some of them exist (AVX2)
  *
  * Types: avb_v8 (16 x uint8), avb_v16 (8 x uint16), avb_v32 (4 x uint32); all are the same register
  * on x86 (__m128i) and distinct types on NEON, so the code must convert explicitly (avb_lo16 ...).
@@ -114,10 +115,36 @@ static inline avb_v32 avb_and32(avb_v32 a, uint32_t k) { return _mm_and_si128(a,
 static inline avb_v32 avb_ld32(const uint32_t *p) { return _mm_loadu_si128((const __m128i *)(const void *)p); }
 static inline void avb_st16_from32(uint16_t *p, avb_v32 lo, avb_v32 hi) { _mm_storeu_si128((__m128i *)(void *)p, _mm_packus_epi32(lo, hi)); }
 #endif
+#ifdef __AVX2__
+#include <immintrin.h>
+/* Two 128-bit lanes side by side (AVX2 only; AVB_SIMD_W): every operation works on each lane as the
+ * 128-bit one does (avb_wtbl8 shuffles within a lane; avb_wst16_from32 packs lane by lane). */
+#define AVB_SIMD_W 1
+typedef __m256i avb_w8;
+typedef __m256i avb_w32;
+static inline avb_w8 avb_wld8x2(const uint8_t *lo, const uint8_t *hi)
+{
+    return _mm256_inserti128_si256(_mm256_castsi128_si256(_mm_loadu_si128((const __m128i *)(const void *)lo)),
+                                   _mm_loadu_si128((const __m128i *)(const void *)hi), 1);
+}
+static inline avb_w8 avb_wdup8x16(const uint8_t *p) { return avb_wld8x2(p, p); }
+static inline avb_w32 avb_wdup32x4(const uint32_t *p) { return avb_wld8x2((const uint8_t *)p, (const uint8_t *)p); }
+static inline avb_w8 avb_wtbl8(avb_w8 v, avb_w8 idx) { return _mm256_shuffle_epi8(v, idx); }
+static inline avb_w32 avb_wmul32(avb_w32 a, avb_w32 b) { return _mm256_mullo_epi32(a, b); }
+static inline avb_w32 avb_wand32(avb_w32 a, uint32_t k) { return _mm256_and_si256(a, _mm256_set1_epi32((int)k)); }
+#define avb_wshr32(v, n) _mm256_srli_epi32((v), (n))
+/* per lane: 4 x uint32 of lo then 4 of hi (each < 65536) -> 8 x uint16; 16 stored */
+static inline void avb_wst16_from32(uint16_t *p, avb_w32 lo, avb_w32 hi) { _mm256_storeu_si256((__m256i *)(void *)p, _mm256_packus_epi32(lo, hi)); }
+#else
+#define AVB_SIMD_W 0
+#endif
 
 #else
 #define AVB_SIMD 0
 #define AVB_SIMD_TBL 0
 #define AVB_SIMD_NAME "scalar"
+#endif
+#ifndef AVB_SIMD_W
+#define AVB_SIMD_W 0
 #endif
 #endif
