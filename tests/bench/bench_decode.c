@@ -1,7 +1,9 @@
 /* SPDX-License-Identifier: Apache-2.0 */
 /* bench_decode.c — decode throughput of our driver over the replay shim, and per-frame latency.
  *
- *   bench_decode CAPTURE FRAMES raw|full
+ *   bench_decode CAPTURE FRAMES raw|full [KERNELS]
+ * KERNELS: the decoder's kernel set (kin_decode_select: auto, the default; sse2; avx2), so one run
+ * can compare the build's baseline kernels with the run-time AVX2 ones.
  * raw : depth unpacked to 16-bit values, Bayer handed over as it is (what libfreenect's
  *       FREENECT_DEPTH_11BIT + FREENECT_VIDEO_BAYER deliver)
  * full: the preprocess stage: depth -> registered mm; Bayer -> RGB and both greys
@@ -43,7 +45,11 @@ static double cpu_seconds(void)
 
 int main(int argc, char **argv)
 {
-    if (argc != 4) { fprintf(stderr, "usage: bench_decode CAPTURE FRAMES raw|full\n"); return 2; }
+    if (argc != 4 && argc != 5) { fprintf(stderr, "usage: bench_decode CAPTURE FRAMES raw|full [KERNELS]\n"); return 2; }
+    if (argc == 5 && kin_decode_select(argv[4])) {
+        fprintf(stderr, "bench_decode: kernel set %s: not in this build or on this CPU\n", argv[4]);
+        return 2;
+    }
     int full = !strcmp(argv[3], "full");
     long want = strtol(argv[2], NULL, 10);
     if (!avb_replay_active()) {
@@ -106,6 +112,7 @@ int main(int argc, char **argv)
     double mean = 0;
     for (int i = 0; i < nlat; i++) mean += lat_us[i];
     mean = nlat ? mean / nlat : 0;
+    printf("kernels %s\n", kin_decode_simd_name());
     printf("frames %ld\nseconds %.3f\nframes_per_s %.1f\ncpu_s %.3f\n", frames, secs, frames / secs, cpu);
     printf("latency_mean_us %.0f\nlatency_p99_us %u\nlatency_max_us %u\n", mean,
            nlat ? lat_us[(int)(nlat * 0.99)] : 0, nlat ? lat_us[nlat - 1] : 0);
