@@ -97,6 +97,30 @@ static inline avb_v16 avb_mul16(avb_v16 a, uint16_t k) { return _mm_mullo_epi16(
 static inline avb_v16 avb_dup16(uint16_t k) { return _mm_set1_epi16((short)k); }
 #define avb_shr16(v, n) _mm_srli_epi16((v), (n))
 static inline avb_v16 avb_mulhi16(avb_v16 v, uint16_t k) { return _mm_mulhi_epu16(v, _mm_set1_epi16((short)k)); }
+#if defined(__SSSE3__) && defined(__SSE4_1__)
+/* 3-way byte interleave by shuffles: output byte q takes byte q / 3 of a, b or c (q % 3 = 0, 1, 2);
+ * each 16-byte third of the output ORs one shuffle of each input (0x80 lanes give 0). */
+static inline void avb_st3_8(uint8_t *p, avb_v8 a, avb_v8 b, avb_v8 c)
+{
+    static const uint8_t m[3][3][16] = {
+        { { 0, 0x80, 0x80, 1, 0x80, 0x80, 2, 0x80, 0x80, 3, 0x80, 0x80, 4, 0x80, 0x80, 5 },
+          { 0x80, 0, 0x80, 0x80, 1, 0x80, 0x80, 2, 0x80, 0x80, 3, 0x80, 0x80, 4, 0x80, 0x80 },
+          { 0x80, 0x80, 0, 0x80, 0x80, 1, 0x80, 0x80, 2, 0x80, 0x80, 3, 0x80, 0x80, 4, 0x80 } },
+        { { 0x80, 0x80, 6, 0x80, 0x80, 7, 0x80, 0x80, 8, 0x80, 0x80, 9, 0x80, 0x80, 10, 0x80 },
+          { 5, 0x80, 0x80, 6, 0x80, 0x80, 7, 0x80, 0x80, 8, 0x80, 0x80, 9, 0x80, 0x80, 10 },
+          { 0x80, 5, 0x80, 0x80, 6, 0x80, 0x80, 7, 0x80, 0x80, 8, 0x80, 0x80, 9, 0x80, 0x80 } },
+        { { 0x80, 11, 0x80, 0x80, 12, 0x80, 0x80, 13, 0x80, 0x80, 14, 0x80, 0x80, 15, 0x80, 0x80 },
+          { 0x80, 0x80, 11, 0x80, 0x80, 12, 0x80, 0x80, 13, 0x80, 0x80, 14, 0x80, 0x80, 15, 0x80 },
+          { 10, 0x80, 0x80, 11, 0x80, 0x80, 12, 0x80, 0x80, 13, 0x80, 0x80, 14, 0x80, 0x80, 15 } },
+    };
+    for (int k = 0; k < 3; k++) {
+        __m128i v = _mm_or_si128(_mm_shuffle_epi8(a, _mm_loadu_si128((const __m128i *)(const void *)m[k][0])),
+                                 _mm_shuffle_epi8(b, _mm_loadu_si128((const __m128i *)(const void *)m[k][1])));
+        v = _mm_or_si128(v, _mm_shuffle_epi8(c, _mm_loadu_si128((const __m128i *)(const void *)m[k][2])));
+        _mm_storeu_si128((__m128i *)(void *)(p + 16 * k), v);
+    }
+}
+#else
 static inline void avb_st3_8(uint8_t *p, avb_v8 a, avb_v8 b, avb_v8 c)
 {
     /* SSE2 has no 3-way byte interleave: through memory (the compiler keeps it in L1) */
@@ -106,6 +130,7 @@ static inline void avb_st3_8(uint8_t *p, avb_v8 a, avb_v8 b, avb_v8 c)
     _mm_store_si128((__m128i *)(void *)t[2], c);
     for (int i = 0; i < 16; i++) { p[3 * i] = t[0][i]; p[3 * i + 1] = t[1][i]; p[3 * i + 2] = t[2][i]; }
 }
+#endif
 #if AVB_SIMD_TBL
 static inline avb_v8 avb_tbl8(avb_v8 v, avb_v8 idx) { return _mm_shuffle_epi8(v, idx); }
 static inline avb_v32 avb_as32(avb_v8 v) { return v; }
