@@ -29,5 +29,6 @@ for mode in raw full; do
     [ $mode = full ] && { what_o="$what_o (registered, RGB, 2 greys)"; what_f="$what_f (REGISTERED, RGB)"; }
     printf "%-6s %-34s %10s %10s %12s\n" $mode "$what_o" "$o" "$oc" "$(echo "$o $f" | awk '{printf "%.2fx", $1/$2}')"
     printf "%-6s %-34s %10s %10s\n" "" "$what_f" "$f" "$fc"
-    echo "       our latency frame ready -> decoded: mean $(v latency_mean_us "$T/ours") us, p99 $(v latency_p99_us "$T/ours") us, max $(v latency_max_us "$T/ours") us"
+    echo "       our latency frame ready -> decoded: mean $(v latency_mean_us "$T/ours") us, p99 $(v latency_p99_us "$T/ours") us, max $(v latency_max_us "$T/ours") us; kernels $(v kernels "$T/ours")"
+    echo "       frames per CPU second (less sensitive to a shared host): ours $(echo "$(v frames "$T/ours") $oc" | awk '{printf "%.0f", $1/$2}'), peer $(echo "$(v frames "$T/fn") $fc" | awk '{printf "%.0f", $1/$2}'), $(echo "$(v frames "$T/ours") $oc $(v frames "$T/fn") $fc" | awk '{printf "%.2fx", ($1/$2)/($3/$4)}')"
 done

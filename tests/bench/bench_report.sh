@@ -64,6 +64,9 @@ BENCH_REPS=${BENCH_REPS:-3} sh tests/bench/bench_decode.sh >"$T/decode" 2>&1 || 
 dec() { # MODE -> "ours_fps peer_fps ratio ours_cpu peer_cpu"
     awk -v m="$1" '$1 == m { o = $(NF-2); oc = $(NF-1); r = $NF; getline; print o, $(NF-1), r, oc, $NF }' "$T/decode"
 }
+deccpu() { # MODE -> "ours peer ratio" in frames per CPU second
+    awk -v m="$1" '$1 == m { f = 1 } f && /frames per CPU second/ { gsub(",", ""); print $(NF-3), $(NF-1), $NF; exit }' "$T/decode"
+}
 echo "bench_report: landmarks vs dlib (bench_landmarks)"
 "$B/bench/bench_landmarks" >"$T/lm" 2>&1 || true
 lmrow() { awk -v k="$1" 'index($0, k) == 3 { print $3, $4 }' "$T/lm" | head -1; }
@@ -146,6 +149,8 @@ replay's first complete frame arrives some 30-60 ms after the streams start).
 |---|---|---|---|---|
 | decode "raw" over the shim, frames/s (11-bit -> u16, Bayer) | $(echo "$RAW" | cut -d' ' -f1) | $(echo "$RAW" | cut -d' ' -f2) (libfreenect 0.5.3) | $(echo "$RAW" | cut -d' ' -f3) | 2x |
 | decode "full" over the shim, frames/s (registered mm, RGB; ours also both greys) | $(echo "$FULL" | cut -d' ' -f1) | $(echo "$FULL" | cut -d' ' -f2) (libfreenect 0.5.3) | $(echo "$FULL" | cut -d' ' -f3) | 2x |
+| decode "raw", frames per CPU second of the process (the same runs) | $(deccpu raw | cut -d' ' -f1) | $(deccpu raw | cut -d' ' -f2) (libfreenect 0.5.3) | $(deccpu raw | cut -d' ' -f3) | |
+| decode "full", frames per CPU second of the process (the same runs) | $(deccpu full | cut -d' ' -f1) | $(deccpu full | cut -d' ' -f2) (libfreenect 0.5.3) | $(deccpu full | cut -d' ' -f3) | |
 | landmarks per face, us ("pass") | $LM_PASS | $LM_DLIB_PASS (dlib 19.24, -O3 -DNDEBUG, lm_oracle) | $(calc "%.1fx" "$LM_DLIB_PASS / $LM_PASS") | 6x |
 | landmarks per face, us, caches evicted before each fit (bench_landmarks "cold") | ${LM_COLD:-?} | $LM_DLIB_PASS ("pass", not evicted) | $(calc "%.1fx" "$LM_DLIB_PASS / ${LM_COLD:-1}") | |
 | landmarks per face in the loop, us (1 face; cold caches, as above) | $(o lm_us_per_fit) | $LM_DLIB_PASS ("pass", not evicted) | $(calc "%.1fx" "$LM_DLIB_PASS / $(o lm_us_per_fit)") | 6x |
