@@ -1,7 +1,9 @@
 /* SPDX-License-Identifier: Apache-2.0 */
 /* simd.h — the few 128-bit vector operations the pixel decoders use, one spelling for SSE2 (x86-64
  * baseline), SSSE3/SSE4.1/AVX2 (when the compiler targets them: -mavx2, -march=...) and NEON
- * (aarch64), selected at compile time. No run-time dispatch: the build's -m flags decide.
+ * (aarch64), selected at compile time by the -m flags, or by a `#pragma GCC target` placed before
+ * the include (drivers/kinect/kin_decode_avx2.c compiles the decoder's kernels for AVX2 that way;
+ * kin_decode.c picks them at run time). This header does no run-time dispatch itself.
  *
  *   AVB_SIMD        1 when a vector unit is used, 0 for plain C (callers keep a scalar loop)
  *   AVB_SIMD_NAME   "sse2", "sse4.1", "avx2", "neon" or "scalar" (printed by benchmarks)
