@@ -75,14 +75,13 @@ static inline void depth_row(const struct kin_reg *r, int y, const uint16_t *row
             mm[x] = v < KIN_MM_MAX ? v : KIN_MM_MAX;
         }
     if (!reg_mm) return;
-    const int32_t *xq = r->x_q8 + (size_t)y * W, *rs = r->raw_shift_q8;
-    const int16_t *ty = r->y + (size_t)y * W;
-    const uint32_t n = W * H, off = r->target_offset;
+    const int32_t *xq = r->x_q8 + (size_t)y * W, *rs = r->raw_shift_q8, *rb = r->row_base + (size_t)y * W;
+    const uint32_t n = W * H;
     uint16_t sink = 0;
     for (int x = 0; x < W; x++) {
         const unsigned v = row[x];
         const uint32_t nx = (uint32_t)((xq[x] + rs[v]) / 256);
-        const uint32_t t = (uint32_t)(int32_t)ty[x] * W + nx - off;
+        const uint32_t t = (uint32_t)rb[x] + nx; /* y * 640 + nx - target_offset */
         /* branch-free: pixels that do not land write a local sink; "nearest wins" with 0 = empty
          * is min(o - 1, m - 1) + 1 in uint16 arithmetic (0 - 1 wraps to 0xFFFF; m >= 1 here) */
         uint16_t *dst = (nx < W && t < n) ? &reg_mm[t] : &sink;

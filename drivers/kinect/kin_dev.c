@@ -125,7 +125,7 @@ size_t kin_arena_bytes(const struct kin_settings *s, enum kin_mode_id depth_mode
     if (!s) { kin_settings_default(&d); s = &d; }
     size_t n = sizeof(struct kin_dev) + 64;
     if (depth_mode != KIN_MODE_NONE) {
-        n += (size_t)KIN_DEPTH_W * KIN_DEPTH_H * (sizeof(int32_t) + sizeof(int16_t)) + 2 * 64; /* registration */
+        n += (size_t)KIN_DEPTH_W * KIN_DEPTH_H * (2 * sizeof(int32_t) + sizeof(int16_t)) + 3 * 64; /* registration */
         n += stream_arena_bytes(s, depth_mode);
     }
     if (video_mode != KIN_MODE_NONE) n += stream_arena_bytes(s, video_mode);

@@ -148,9 +148,12 @@ int kin_reg_init(struct kin_reg *r, const struct kin_calib *c, struct avb_arena 
     }
     r->x_q8 = AVB_ARENA_NEW(a, int32_t, KIN_DEPTH_W * KIN_DEPTH_H, "kinect reg x");
     r->y = AVB_ARENA_NEW(a, int16_t, KIN_DEPTH_W * KIN_DEPTH_H, "kinect reg y");
-    if (!r->x_q8 || !r->y) return -ENOMEM;
+    r->row_base = AVB_ARENA_NEW(a, int32_t, KIN_DEPTH_W * KIN_DEPTH_H, "kinect reg row base");
+    if (!r->x_q8 || !r->y || !r->row_base) return -ENOMEM;
     kin_reg_pixel_table(&c->reg, r->x_q8, r->y);
     r->target_offset = (uint32_t)KIN_DEPTH_H * c->pad_start_lines;
+    for (size_t i = 0; i < (size_t)KIN_DEPTH_W * KIN_DEPTH_H; i++)
+        r->row_base[i] = (int32_t)r->y[i] * KIN_DEPTH_W - (int32_t)r->target_offset;
     return 0;
 }
 

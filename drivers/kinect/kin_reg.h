@@ -18,7 +18,8 @@
  * Registered output: for 0 < mm < 10000, nx = (x_q8 + shift_q8[mm]) / 256 (C truncation), ny = y,
  * skip nx >= 640, index = ny*640 + nx - 480*pad_start_lines (libfreenect's offset), nearest wins.
  * Known difference: an index outside the image is skipped here; libfreenect writes out of bounds.
- * Memory: kin_reg_init takes 640*480*6 bytes from the arena; the rest lives in struct kin_reg. */
+ * Memory: kin_reg_init takes 640*480*10 bytes from the arena (x_q8, y, row_base); the rest lives in
+ * struct kin_reg. */
 #ifndef AVB_KIN_REG_H
 #define AVB_KIN_REG_H
 #include <stddef.h>
@@ -42,6 +43,7 @@ struct kin_reg {
     int32_t raw_shift_q8[2048];
     int32_t *x_q8; /* 640*480 target x in 1/256 px, 1280*256 = outside */
     int16_t *y;    /* 640*480 target row (before the pad offset) */
+    int32_t *row_base; /* 640*480 y * 640 - target_offset: the fused decoder's target index less nx */
     uint32_t target_offset;
 };
 
