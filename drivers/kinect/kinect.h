@@ -170,7 +170,7 @@ int kin_open(struct usb_ctx *usb, const char *serial, int index, const struct ki
 void kin_close(struct kin_dev *dev);
 /* Arena bytes kin_open takes for these settings and modes, alignment included (an upper bound:
  * with iso_slot = 0 the endpoint's packet size is taken as the USB 2.0 maximum, 3072). E.g. the
- * defaults (16 x 16 x 1920 iso, 4 slots) with 11-bit depth and Bayer: about 6.5 MB, of which 1.8 MB
+ * defaults (16 x 16 x 1920 iso, 4 slots) with 11-bit depth and Bayer: about 7.7 MB, of which 3.1 MB
  * are the 640x480 registration tables, 2.9 MB frame slots and 1.6 MB iso buffers. */
 size_t kin_arena_bytes(const struct kin_settings *s, enum kin_mode_id depth_mode, enum kin_mode_id video_mode);
 const struct kin_desc *kin_dev_desc(const struct kin_dev *dev);
