@@ -8,8 +8,7 @@
  * Iso packets are copied in recorded order into packet slot i = buffer + sum of the lengths of
  * packets 0..i-1 (libusb's layout; i * slot for equal lengths), each truncated to its slot
  * (LIBUSB_TRANSFER_OVERFLOW) with its recorded status. A packet is due at
- * wall_base + (ts - cap_base) / speed, where the base is taken when the stream is started (cap_base:
- * the stream's first start-of-frame packet from there, the packets before it due at once); speed 0
+ * wall_base + (ts - cap_base) / speed, where the base is taken when the stream is started; speed 0
  * makes everything due at once. A recorded -EPIPE completion gives LIBUSB_TRANSFER_STALL; a recorded
  * -ESHUTDOWN/-ENODEV completes the transfer with LIBUSB_TRANSFER_NO_DEVICE and marks the device (and
  * the devices that left with it in the capture) gone: every pending transfer completes NO_DEVICE and
@@ -161,28 +160,6 @@ static struct rp_stream *stream_of(struct libusb_device *d, uint8_t ep)
     return NULL;
 }
 
-/* How far a started stream looks for its first start-of-frame packet: more than a frame of any mode. */
-#define SOF_LOOKAHEAD 2048u
-
-/* The capture time a started stream is paced from: that of the first start-of-frame packet at or
- * after its position (within SOF_LOOKAHEAD packets; its header read through the stream's window),
- * else its next packet's. A replay that starts mid-frame then hands over the rest of that frame
- * at once (those packets are due before the base) and the first whole frame arrives at the
- * recorded pace from the start, instead of after the partial one has been waited out. Every packet
- * is still delivered, in order. */
-static int64_t pace_base_us(struct rp_stream *s)
-{
-    if (s->pos >= s->n) return 0;
-    for (uint32_t i = s->pos; i < s->n && i - s->pos < SOF_LOOKAHEAD; i++) {
-        const struct rp_pkt *p = &s->pkt[i];
-        if (p->len < KIN_PKT_HDR_BYTES || p->status) continue;
-        const uint8_t *b = rp_window_at(&s->win, p->off, KIN_PKT_HDR_BYTES);
-        if (!b) break; /* the file shrank: the delivery finds out and says so */
-        if (kin_pkt_magic_ok(b) && (b[KIN_PKT_OFF_FLAG] & KIN_PKT_POS_MASK) == KIN_PKT_POS_SOF) return p->ts_us;
-    }
-    return s->pkt[s->pos].ts_us;
-}
-
 void rp_stream_set(struct libusb_device *d, uint8_t ep, int on)
 {
     struct rp_stream *s = stream_of(d, ep);
@@ -190,7 +167,7 @@ void rp_stream_set(struct libusb_device *d, uint8_t ep, int on)
     s->active = on;
     if (on) {
         s->wall_base_ns = avb_now_ns();
-        s->cap_base_us = pace_base_us(s);
+        s->cap_base_us = s->pos < s->n ? s->pkt[s->pos].ts_us : 0;
         s->last_due_ns = s->wall_base_ns;
     }
     LOG_D("replay", "%s: stream 0x%02x %s at packet %u of %u", rp.path, ep, on ? "started" : "stopped", s->pos, s->n);
