@@ -1,11 +1,14 @@
 /* SPDX-License-Identifier: Apache-2.0 */
 /* simd.h — the few 128-bit vector operations the pixel decoders use, one spelling for SSE2 (x86-64
  * baseline), SSSE3/SSE4.1/AVX2 (when the compiler targets them: -mavx2, -march=...) and NEON
- * (aarch64), selected at compile time. No run-time dispatch: the build's -m flags decide.
+ * (aarch64), selected at compile time by the -m flags, or by a `#pragma GCC target` placed before
+ * the include (drivers/kinect/kin_decode_avx2.c compiles the decoder's kernels for AVX2 that way;
+ * kin_decode.c picks them at run time). This header does no run-time dispatch itself.
  *
  *   AVB_SIMD        1 when a vector unit is used, 0 for plain C (callers keep a scalar loop)
  *   AVB_SIMD_NAME   "sse2", "sse4.1", "avx2", "neon" or "scalar" (printed by benchmarks)
  *   AVB_SIMD_TBL    1 when avb_tbl_u8 / the u32 operations exist (SSSE3 + SSE4.1, or NEON)
+ *   AVB_SIMD_W      1 when the two-lane avb_w* forms of some of them exist (AVX2)
  *
  * Types: avb_v8 (16 x uint8), avb_v16 (8 x uint16), avb_v32 (4 x uint32); all are the same register
  * on x86 (__m128i) and distinct types on NEON, so the code must convert explicitly (avb_lo16 ...).
@@ -96,6 +99,30 @@ static inline avb_v16 avb_mul16(avb_v16 a, uint16_t k) { return _mm_mullo_epi16(
 static inline avb_v16 avb_dup16(uint16_t k) { return _mm_set1_epi16((short)k); }
 #define avb_shr16(v, n) _mm_srli_epi16((v), (n))
 static inline avb_v16 avb_mulhi16(avb_v16 v, uint16_t k) { return _mm_mulhi_epu16(v, _mm_set1_epi16((short)k)); }
+#if defined(__SSSE3__) && defined(__SSE4_1__)
+/* 3-way byte interleave by shuffles: output byte q takes byte q / 3 of a, b or c (q % 3 = 0, 1, 2);
+ * each 16-byte third of the output ORs one shuffle of each input (0x80 lanes give 0). */
+static inline void avb_st3_8(uint8_t *p, avb_v8 a, avb_v8 b, avb_v8 c)
+{
+    static const uint8_t m[3][3][16] = {
+        { { 0, 0x80, 0x80, 1, 0x80, 0x80, 2, 0x80, 0x80, 3, 0x80, 0x80, 4, 0x80, 0x80, 5 },
+          { 0x80, 0, 0x80, 0x80, 1, 0x80, 0x80, 2, 0x80, 0x80, 3, 0x80, 0x80, 4, 0x80, 0x80 },
+          { 0x80, 0x80, 0, 0x80, 0x80, 1, 0x80, 0x80, 2, 0x80, 0x80, 3, 0x80, 0x80, 4, 0x80 } },
+        { { 0x80, 0x80, 6, 0x80, 0x80, 7, 0x80, 0x80, 8, 0x80, 0x80, 9, 0x80, 0x80, 10, 0x80 },
+          { 5, 0x80, 0x80, 6, 0x80, 0x80, 7, 0x80, 0x80, 8, 0x80, 0x80, 9, 0x80, 0x80, 10 },
+          { 0x80, 5, 0x80, 0x80, 6, 0x80, 0x80, 7, 0x80, 0x80, 8, 0x80, 0x80, 9, 0x80, 0x80 } },
+        { { 0x80, 11, 0x80, 0x80, 12, 0x80, 0x80, 13, 0x80, 0x80, 14, 0x80, 0x80, 15, 0x80, 0x80 },
+          { 0x80, 0x80, 11, 0x80, 0x80, 12, 0x80, 0x80, 13, 0x80, 0x80, 14, 0x80, 0x80, 15, 0x80 },
+          { 10, 0x80, 0x80, 11, 0x80, 0x80, 12, 0x80, 0x80, 13, 0x80, 0x80, 14, 0x80, 0x80, 15 } },
+    };
+    for (int k = 0; k < 3; k++) {
+        __m128i v = _mm_or_si128(_mm_shuffle_epi8(a, _mm_loadu_si128((const __m128i *)(const void *)m[k][0])),
+                                 _mm_shuffle_epi8(b, _mm_loadu_si128((const __m128i *)(const void *)m[k][1])));
+        v = _mm_or_si128(v, _mm_shuffle_epi8(c, _mm_loadu_si128((const __m128i *)(const void *)m[k][2])));
+        _mm_storeu_si128((__m128i *)(void *)(p + 16 * k), v);
+    }
+}
+#else
 static inline void avb_st3_8(uint8_t *p, avb_v8 a, avb_v8 b, avb_v8 c)
 {
     /* SSE2 has no 3-way byte interleave: through memory (the compiler keeps it in L1) */
@@ -105,6 +132,7 @@ static inline void avb_st3_8(uint8_t *p, avb_v8 a, avb_v8 b, avb_v8 c)
     _mm_store_si128((__m128i *)(void *)t[2], c);
     for (int i = 0; i < 16; i++) { p[3 * i] = t[0][i]; p[3 * i + 1] = t[1][i]; p[3 * i + 2] = t[2][i]; }
 }
+#endif
 #if AVB_SIMD_TBL
 static inline avb_v8 avb_tbl8(avb_v8 v, avb_v8 idx) { return _mm_shuffle_epi8(v, idx); }
 static inline avb_v32 avb_as32(avb_v8 v) { return v; }
@@ -114,10 +142,36 @@ static inline avb_v32 avb_and32(avb_v32 a, uint32_t k) { return _mm_and_si128(a,
 static inline avb_v32 avb_ld32(const uint32_t *p) { return _mm_loadu_si128((const __m128i *)(const void *)p); }
 static inline void avb_st16_from32(uint16_t *p, avb_v32 lo, avb_v32 hi) { _mm_storeu_si128((__m128i *)(void *)p, _mm_packus_epi32(lo, hi)); }
 #endif
+#ifdef __AVX2__
+#include <immintrin.h>
+/* Two 128-bit lanes side by side (AVX2 only; AVB_SIMD_W): every operation works on each lane as the
+ * 128-bit one does (avb_wtbl8 shuffles within a lane; avb_wst16_from32 packs lane by lane). */
+#define AVB_SIMD_W 1
+typedef __m256i avb_w8;
+typedef __m256i avb_w32;
+static inline avb_w8 avb_wld8x2(const uint8_t *lo, const uint8_t *hi)
+{
+    return _mm256_inserti128_si256(_mm256_castsi128_si256(_mm_loadu_si128((const __m128i *)(const void *)lo)),
+                                   _mm_loadu_si128((const __m128i *)(const void *)hi), 1);
+}
+static inline avb_w8 avb_wdup8x16(const uint8_t *p) { return avb_wld8x2(p, p); }
+static inline avb_w32 avb_wdup32x4(const uint32_t *p) { return avb_wld8x2((const uint8_t *)p, (const uint8_t *)p); }
+static inline avb_w8 avb_wtbl8(avb_w8 v, avb_w8 idx) { return _mm256_shuffle_epi8(v, idx); }
+static inline avb_w32 avb_wmul32(avb_w32 a, avb_w32 b) { return _mm256_mullo_epi32(a, b); }
+static inline avb_w32 avb_wand32(avb_w32 a, uint32_t k) { return _mm256_and_si256(a, _mm256_set1_epi32((int)k)); }
+#define avb_wshr32(v, n) _mm256_srli_epi32((v), (n))
+/* per lane: 4 x uint32 of lo then 4 of hi (each < 65536) -> 8 x uint16; 16 stored */
+static inline void avb_wst16_from32(uint16_t *p, avb_w32 lo, avb_w32 hi) { _mm256_storeu_si256((__m256i *)(void *)p, _mm256_packus_epi32(lo, hi)); }
+#else
+#define AVB_SIMD_W 0
+#endif
 
 #else
 #define AVB_SIMD 0
 #define AVB_SIMD_TBL 0
 #define AVB_SIMD_NAME "scalar"
+#endif
+#ifndef AVB_SIMD_W
+#define AVB_SIMD_W 0
 #endif
 #endif
