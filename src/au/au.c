@@ -31,6 +31,17 @@ const struct au_arkit_info au_arkit[AU_ARKIT_N] = {
 #define AU_N_LEARN (AU_M_YAW)
 
 #define GAIN_ONE ((uint64_t)1 << 32)
+/* The measured noise of a row (docs/au.md 4): the running mean of rho = |m - m_last| / sigma_lm
+ * (sigma_lm the model's landmark-noise sigma of the sample), each frame moved by 1/32 of (rho -
+ * est) clipped to +-est. White noise at the model's sigma settles at 1.04 (the clipped mean of a
+ * half-normal of scale sqrt 2), so est / 1.04 is the measured share of the model's noise. Q16:
+ * 1.04 -> 68140; a row constant to 1e-4 IOD against a 0.005 sigma (rho 0.02) halves est in 22
+ * frames, an onset frame (rho 10) raises it by 1/32 of itself. */
+#define AU_NOISE_EQ_Q16 68140
+/* the filter sizes its band for 1.15 x the measured noise (q16 1.04 / 1.15 -> 59252
+ * is the estimate that reads as the model's noise) */
+#define AU_NOISE_FULL_Q16 59252
+#define AU_NOISE_RATE_SHIFT 5
 #define GAIN_RENORM ((uint64_t)1 << 36)   /* at 16x the bins are shifted down by 4 bits */
 
 struct au_person {
@@ -49,6 +60,10 @@ struct au_person {
     int32_t sig_q24[AU_N_MEAS];   /* the last sample's uncertainty, measurement units, Q24 */
     int filt_init;
     q16_t gate_q16[AU_N_MEAS];    /* 1: the rest sits at the histogram's mode, the learning gate applies */
+    q16_t noise_q16[AU_N_LEARN];  /* measured noise: running robust mean of |frame-to-frame change| / the model's sigma, q16
+                                   * (white noise at the model's sigma settles at AU_NOISE_EQ = 1.04 -> 68157) */
+    q16_t last_v_q16[AU_N_LEARN]; /* the row's last measurement that moved the filter (q16 IOD) */
+    uint8_t last_ok[AU_N_LEARN];  /* last_v_q16 holds a measurement */
     uint32_t hw[AU_N_LEARN][AU_BINS];  /* bin weight (q12 x gain) */
     int64_t hm[AU_N_LEARN][AU_BINS];   /* bin weight x (m - lo), q16 */
 };
@@ -68,6 +83,7 @@ struct au {
     q16_t hold_yaw_q16, hold_pitch_q16; /* rad */
     q16_t trend_hz_q16, follow_hz_q16, follow_yaw_q16; /* Hz, Hz, rad */
     q16_t sym_yaw_q16;            /* rad */
+    q16_t noise_floor_q16;        /* the measured noise counts down to this share of the model's (1: off) */
     q16_t yaw_max_q16, pitch_max_q16, noise_px_q16, attack_q16, noise_dz_q16, expr_w_q16, turn_sig_q16;
     q16_t g_q16[AU_N_MEAS];       /* sqrt(1/|A| + 1/|B|): noise gain of a row's two group means */
     uint64_t retain_ns;
@@ -103,6 +119,7 @@ static void person_init(const struct au *au, struct au_person *p, uint32_t id, u
         p->c_q24[m][2] = au_measures[m].p_max_q16 * 256;
         p->gate_q16[m] = Q16_ONE;
     }
+    for (int m = 0; m < AU_N_LEARN; m++) p->noise_q16[m] = AU_NOISE_EQ_Q16;
     (void)au;
 }
 
@@ -139,6 +156,7 @@ int au_open(const struct au_settings *s, const struct pose_camera *cam, struct a
     AU_CHECK(s->follow_hz >= 0, "follow_hz");
     AU_CHECK(s->follow_yaw_deg > 0, "follow_yaw_deg");
     AU_CHECK(s->sym_yaw_deg > 0, "sym_yaw_deg");
+    AU_CHECK(s->noise_floor > 0 && s->noise_floor <= 1, "noise_floor");
 #undef AU_CHECK
     for (int m = 0; m < AU_N_MEAS; m++) {
         const struct au_measure_info *mi = &au_measures[m];
@@ -178,6 +196,7 @@ int au_open(const struct au_settings *s, const struct pose_camera *cam, struct a
     au->follow_hz_q16 = q16_from_double(s->follow_hz);
     au->follow_yaw_q16 = q16_from_double(s->follow_yaw_deg * M_PI / 180.0);
     au->sym_yaw_q16 = q16_from_double(s->sym_yaw_deg * M_PI / 180.0);
+    au->noise_floor_q16 = q16_from_double(s->noise_floor);
     for (int m = 0; m < AU_N_MEAS; m++) {
         int na = 0, nb = 0;
         for (int k = 0; k < 3; k++) { na += au_measures[m].a[k] >= 0; nb += au_measures[m].b[k] >= 0; }
@@ -549,6 +568,8 @@ struct face_meas {
     q16_t v[AU_N_MEAS];
     q16_t w[AU_N_MEAS];    /* sample weights, q16 0..1 */
     int32_t sig_q24[AU_N_MEAS]; /* uncertainty, measurement units, Q24 (a 0.005 IOD sigma is 328 in Q16: 0.15 % steps) */
+    int32_t lm_sig_q24[AU_N_MEAS]; /* its landmark-noise part alone (before the head-turn term), Q24 */
+    int64_t turn2_q48;           /* the head-turn term squared, Q48 */
     q16_t follow_q16[AU_N_MEAS]; /* share of the filter's step a learnt row takes: 1 frontal, 0 turned (held) */
     q16_t fast_q16;              /* share of the fast follow this frame: 1 near-frontal, 0 turned (follow_yaw_deg) */
     q16_t sym_q16;               /* own share of a paired row's weight: 1 near-frontal, 0 turned (sym_yaw_deg) */
@@ -581,6 +602,31 @@ static void head_frame(const struct pose_result *ps, struct pose_result *hf)
     if (n < 6) return;
     if (pose_kabsch((const mm_q4 (*)[3])model, (const mm_q4 (*)[3])meas, w, AU_N_RIGID, hf->r_q30, hf->t_mm_q4, NULL) != 0) *hf = *ps;
     else pose_euler(hf->r_q30, &hf->yaw_q16, &hf->pitch_q16, &hf->roll_q16); /* weights, sigma, head angles */
+}
+
+/* The share of the model's landmark sigma the weight filter uses for row m: the measured noise of
+ * the frames before (est / 1.04, AU_NOISE_EQ_Q16) clamped to noise_floor..1; then this frame's
+ * rho updates est (never below noise_floor x 1.04, so a row that turns noisy is followed within
+ * ln(1/floor) x 32 frames). Continuous in v: the clip is a clamp, not a decision. */
+static q16_t noise_share(const struct au *au, struct au_person *p, int m, q16_t v, int32_t lm_sig_q24)
+{
+    q16_t est = p->noise_q16[m];
+    q16_t sh = q16_clamp(q16_div(est, AU_NOISE_FULL_Q16), au->noise_floor_q16, Q16_ONE);
+    if (p->last_ok[m] && lm_sig_q24 > 0) {
+        int64_t dv = (int64_t)v - p->last_v_q16[m];
+        if (dv < 0) dv = -dv;
+        int64_t rho = (dv << 24) / lm_sig_q24;   /* q16: dv q16 x 2^24 / sigma Q24 */
+        if (rho > 16 * (int64_t)Q16_ONE) rho = 16 * (int64_t)Q16_ONE;
+        int64_t d = rho - est;
+        if (d > est) d = est;
+        if (d < -est) d = -est;
+        int64_t ne = est + avb_rshift_round(d, AU_NOISE_RATE_SHIFT);
+        int64_t lo = avb_rshift_round((int64_t)au->noise_floor_q16 * AU_NOISE_EQ_Q16, 16);
+        p->noise_q16[m] = (q16_t)(ne < lo ? lo : ne);
+    }
+    p->last_v_q16[m] = v;
+    p->last_ok[m] = 1;
+    return sh;
 }
 
 /* 1 up to |a| = a0, 0 from 2 a0, smoothstep between (q16) */
@@ -633,6 +679,7 @@ static void measure_face(const struct au *au, const struct au_face_in *f, struct
     q16_t sp = q16_sin(ps->pitch_q16);
     int64_t turn_q24 = avb_rshift_round((int64_t)au->turn_sig_q16 * (avb_rshift_round((int64_t)sy * sy + (int64_t)sp * sp, 8)), 16);
     int64_t turn2 = turn_q24 * turn_q24;
+    fm->turn2_q48 = turn2;
     for (int m = 0; m < AU_N_MEAS; m++) {
         const struct au_measure_info *mi = &au_measures[m];
         q16_t v = 0, w = wb;
@@ -652,6 +699,7 @@ static void measure_face(const struct au *au, const struct au_face_in *f, struct
             int64_t rf_q24 = avb_isqrt64((uint64_t)(fs > 1024 ? fs : 1024) << 32);   /* sqrt(fs), Q24 */
             int64_t s24 = avb_div_round(avb_rshift_round(base_q24 * au->g_q16[m], 16) << 24, rf_q24);
             sig = avb_sat_i32(avb_isqrt64((uint64_t)(s24 * s24 + turn2)));   /* Q24 */
+            fm->lm_sig_q24[m] = avb_sat_i32(s24);
             break;
         }
         case AU_K_YAW: v = ps->yaw_q16; w = Q16_ONE; break;
@@ -662,6 +710,7 @@ static void measure_face(const struct au *au, const struct au_face_in *f, struct
         fm->v[m] = v;
         fm->w[m] = w;
         fm->sig_q24[m] = sig;
+        if (mi->kind != AU_K_DY && mi->kind != AU_K_DX) fm->lm_sig_q24[m] = 0;
         fm->follow_q16[m] = au_measure_pose_held(m) ? hold : Q16_ONE;
         o->meas_q16[m] = v;
         o->sigma_q16[m] = w > 0 ? avb_sat_i32(avb_rshift_round(sig, 8)) : Q16_MAX;
@@ -849,10 +898,19 @@ int au_frame(struct au *au, const struct au_face_in *faces, int n, uint64_t t_ns
                 q16_t bl = q16_clamp(q16_div(x + 16384, 32768), 0, Q16_ONE);
                 q16_t span = (r[1] - r[0]) + q16_mul(bl, (r[2] - r[1]) - (r[1] - r[0]));
                 q16_t sigw = span > 0 ? avb_sat_i32(avb_div_round((int64_t)fm[k].sig_q24[m] * 256, span)) : Q16_MAX;
-                if (!p->filt_init) { p->filt_q16[m] = p->base_q16[m] = m < AU_N_LEARN ? 0 : x; p->sigw_q16[m] = sigw; }
+                /* the output filter and the dead zone take the row's measured noise where it is
+                 * below the model's (the head-turn term kept); the learning gate's filter the model's */
+                q16_t sigw_f = sigw;
+                q16_t sh = m < AU_N_LEARN && fm[k].w[m] >= au->conf_min_q16 ? noise_share(au, p, m, fm[k].v[m], fm[k].lm_sig_q24[m]) : Q16_ONE;
+                if (sh < Q16_ONE && span > 0) {
+                    int64_t s24 = avb_rshift_round((int64_t)fm[k].lm_sig_q24[m] * sh, 16);
+                    int64_t sf = avb_isqrt64((uint64_t)(s24 * s24 + fm[k].turn2_q48));   /* Q24 */
+                    sigw_f = avb_sat_i32(avb_div_round(sf * 256, span));
+                }
+                if (!p->filt_init) { p->filt_q16[m] = p->base_q16[m] = m < AU_N_LEARN ? 0 : x; p->sigw_q16[m] = sigw_f; }
                 else if (fm[k].w[m] >= au->conf_min_q16) {
                     /* a turned head: the rows the landmark model misplaces hold their weight (section 4) */
-                    q16_t yn = filter_step(au, m, p->filt_q16[m], x, sigw, dt, fm[k].fast_q16, &p->trend_q16[m]);
+                    q16_t yn = filter_step(au, m, p->filt_q16[m], x, sigw_f, dt, fm[k].fast_q16, &p->trend_q16[m]);
                     p->filt_q16[m] = p->filt_q16[m] + q16_mul(fm[k].follow_q16[m], yn - p->filt_q16[m]);
                     /* the learning gate reads the filter without the fast follow: the follow
                      * shapes the output only, not what the ranges learn (a fed-back gain there
@@ -863,7 +921,7 @@ int au_frame(struct au *au, const struct au_face_in *faces, int n, uint64_t t_ns
                      * filter state taken in while the head was turned (noisy, biased samples) does
                      * not show as the head comes back and the zone would shrink */
                     q16_t prev = p->sigw_q16[m];
-                    p->sigw_q16[m] = sigw >= prev ? sigw : prev + q16_mul(5243, sigw - prev);
+                    p->sigw_q16[m] = sigw_f >= prev ? sigw_f : prev + q16_mul(5243, sigw_f - prev);
                 }
             }
             p->filt_init = 1;

@@ -138,6 +138,7 @@ struct au_settings {
     double follow_hz;         /* filter cutoff while that trend persists beyond the noise band (0: off) */
     double follow_yaw_deg;    /* the fast follow applies up to this yaw, not from twice it (smoothstep between) */
     double sym_yaw_deg;       /* nose-wing and mouth-width rows: own side up to this yaw, the pair's mean from twice it */
+    double noise_floor;       /* the filter's sigma shrinks to the measured frame-to-frame noise of the row, not below this share of the model's (1: off) */
 };
 extern const struct avb_cfg_key au_cfg_keys[];
 /* The documented defaults (the same text as au_cfg_keys), for callers without a config file. */

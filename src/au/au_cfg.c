@@ -34,6 +34,7 @@ const struct avb_cfg_key au_cfg_keys[] = {
     AVB_CFG_DOUBLE(AS, follow_hz, 0, 60, "11", "weight filter cutoff while the trend of the frames before, agreeing with this frame's innovation, stays beyond 0.5..0.9 of the noise band (smoothstep): the last part of an onset is followed in 2..3 frames instead of settling at filter_min_hz; 0 = off"),
     AVB_CFG_DOUBLE(AS, follow_yaw_deg, 1, 90, "5", "the fast follow applies up to this yaw and not from twice it (smoothstep between): on a turned head the landmark errors are a persistent bias the trend would follow (without it the default scene's head-turn leak grew 0.47 -> 0.74)"),
     AVB_CFG_DOUBLE(AS, sym_yaw_deg, 1, 90, "4", "the nose-wing and mouth-width weights (AU9, AU14, AU20) are each side's own up to this yaw and the mean of the two sides from twice it (smoothstep between): a turned face's landmarks shift the mouth and the nose wings against the nose midline, one side up as the other goes down; 90 = always one-sided"),
+    AVB_CFG_DOUBLE(AS, noise_floor, 0.05, 1, "0.25", "each person's rows learn their own landmark noise online (a robust running mean of the frame-to-frame change over the model's sigma); the weight filter's band and dead zone use that noise where it is below the model's, down to this share of it; the head-turn term is kept; 1 = off (the model's sigma only)"),
     { 0 },
 };
 #undef AS

@@ -7,6 +7,21 @@
 #include <string.h>
 
 #define NL REF_N_LEARN
+#define NOISE_EQ (68140 / 65536.0)   /* the measured noise of white noise at the model's sigma (au.c AU_NOISE_EQ_Q16) */
+#define NOISE_FULL (59252 / 65536.0) /* the estimate that reads as the model's noise: 1.15 x margin (au.c AU_NOISE_FULL_Q16) */
+
+/* the share of the model's landmark sigma the output filter uses (au.c noise_share), then this frame's update */
+static double noise_share(const struct ref_au *r, struct ref_person *p, int m, double v, double lsig)
+{
+    double est = p->noise[m], sh = fmin(1, fmax(r->s.noise_floor, est / NOISE_FULL));
+    if (p->last_ok[m] && lsig > 0) {
+        double rho = fmin(16, fabs(v - p->last_v[m]) / lsig);
+        p->noise[m] = fmax(r->s.noise_floor * NOISE_EQ, est + fmin(est, fmax(-est, rho - est)) / 32);
+    }
+    p->last_v[m] = v;
+    p->last_ok[m] = 1;
+    return sh;
+}
 
 void ref_au_open(struct ref_au *r, const struct au_settings *s, const struct pose_camera *cam)
 {
@@ -35,6 +50,7 @@ static void person_init(struct ref_person *p, uint32_t id, uint64_t t)
         p->c[m][0] = au_measures[m].p_min; p->c[m][1] = au_measures[m].p_rest; p->c[m][2] = au_measures[m].p_max;
         p->gate[m] = 1;
     }
+    for (int m = 0; m < NL; m++) p->noise[m] = NOISE_EQ;
 }
 
 static struct ref_person *find(struct ref_au *r, uint32_t id)
@@ -218,7 +234,7 @@ static double hold_ramp(double a, double a0)
 }
 
 static int measure(const struct ref_au *r, uint32_t *pseed, const struct au_face_in *f, double v[AU_N_MEAS], double w[AU_N_MEAS],
-                   double sig[AU_N_MEAS], double h[POSE_POINTS][3], double follow[AU_N_MEAS], double *fast, double *sym)
+                   double sig[AU_N_MEAS], double lsig[AU_N_MEAS], double *turn_out, double h[POSE_POINTS][3], double follow[AU_N_MEAS], double *fast, double *sym)
 {
     const struct pose_result *ps = f->pose;
     const struct lm_px_q8 *pts = f->pts_raw ? f->pts_raw : f->pts;
@@ -254,12 +270,13 @@ static int measure(const struct ref_au *r, uint32_t *pseed, const struct au_face
     int valid = iod > 20 && z > 0;
     double base = valid ? r->s.landmark_noise_px * (z / r->fx) / iod : 0;
     double turn = r->s.turn_sigma * (sin(yaw) * sin(yaw) + sin(pitch) * sin(pitch));
+    *turn_out = turn;
     double hold = hold_ramp(yaw, r->s.hold_yaw_deg * M_PI / 180) * hold_ramp(pitch, r->s.hold_pitch_deg * M_PI / 180);
     *fast = hold_ramp(yaw, r->s.follow_yaw_deg * M_PI / 180);
     *sym = hold_ramp(yaw, r->s.sym_yaw_deg * M_PI / 180);
     for (int m = 0; m < AU_N_MEAS; m++) {
         const struct au_measure_info *mi = &au_measures[m];
-        double val = 0, ww = wd * wf, sg = 0;
+        double val = 0, ww = wd * wf, sg = 0, sl0 = 0;
         if (mi->kind == AU_K_DY || mi->kind == AU_K_DX) {
             int ax = mi->kind == AU_K_DY ? 1 : 0;
             double d = gmean(h, mi->b, ax) - gmean(h, mi->a, ax);
@@ -273,6 +290,7 @@ static int measure(const struct ref_au *r, uint32_t *pseed, const struct au_face
             int na = 0, nb = 0;
             for (int k = 0; k < 3; k++) { na += mi->a[k] >= 0; nb += mi->b[k] >= 0; }
             sg = base * sqrt(1.0 / na + 1.0 / nb) / sqrt(fmax(fs, 1.0 / 64));
+            sl0 = sg;
             sg = sqrt(sg * sg + turn * turn);
         } else {
             val = mi->kind == AU_K_YAW ? yaw : mi->kind == AU_K_PITCH ? pitch : roll;
@@ -282,6 +300,7 @@ static int measure(const struct ref_au *r, uint32_t *pseed, const struct au_face
         if (r->perturb > 0 && m < NL) { *pseed = *pseed * 1664525u + 1013904223u; v[m] += r->perturb * ((*pseed >> 8) / 16777216.0 - 0.5); }
         w[m] = valid ? ww : 0;
         sig[m] = sg * (1 + r->perturb_sig);
+        lsig[m] = sl0;
         follow[m] = au_measure_pose_held(m) ? hold : 1;
     }
     return valid;
@@ -300,6 +319,7 @@ void ref_au_frame(struct ref_au *r, const struct au_face_in *faces, int n, uint6
     uint8_t present[AU_MAX_PERSONS] = { 0 };
     struct ref_person *per[AU_MAX_FACES] = { 0 };
     double v[AU_MAX_FACES][AU_N_MEAS], w[AU_MAX_FACES][AU_N_MEAS], sig[AU_MAX_FACES][AU_N_MEAS];
+    double lsig[AU_MAX_FACES][AU_N_MEAS], turn[AU_MAX_FACES];
     int valid[AU_MAX_FACES] = { 0 };
     double follow[AU_MAX_FACES][AU_N_MEAS], fast[AU_MAX_FACES], sym[AU_MAX_FACES];
     memset(out, 0, sizeof *out);
@@ -327,7 +347,7 @@ void ref_au_frame(struct ref_au *r, const struct au_face_in *faces, int n, uint6
         if (!p) continue;
         p->last_ns = t;
         if (!meas) continue;
-        valid[k] = measure(r, &r->pseed, f, v[k], w[k], sig[k], out->head[k], follow[k], &fast[k], &sym[k]);
+        valid[k] = measure(r, &r->pseed, f, v[k], w[k], sig[k], lsig[k], &turn[k], out->head[k], follow[k], &fast[k], &sym[k]);
         if (!valid[k]) continue;
         p->observed = 1;
         p->frames++;
@@ -394,34 +414,41 @@ void ref_au_frame(struct ref_au *r, const struct au_face_in *faces, int n, uint6
                 range_of(r, p, m, rg);
                 double x = xs[m];
                 double bl = fmin(1, fmax(0, (x + 0.25) / 0.5));
-                double sigw = sig[k][m] / ((rg[1] - rg[0]) + bl * ((rg[2] - rg[1]) - (rg[1] - rg[0])));
-                if (!p->filt_init) { p->filt[m] = p->base[m] = m < NL ? 0 : x; p->sigw[m] = sigw; }
+                double span = (rg[1] - rg[0]) + bl * ((rg[2] - rg[1]) - (rg[1] - rg[0]));
+                double sigw = sig[k][m] / span;
+                /* the output filter and the dead zone: the row's measured noise where it is lower */
+                double sh = m < NL && w[k][m] >= r->s.conf_min ? noise_share(r, p, m, v[k][m], lsig[k][m]) : 1;
+                double sls = lsig[k][m] * sh;
+                double sigwf = sh < 1 ? sqrt(sls * sls + turn[k] * turn[k]) * (1 + r->perturb_sig) / span : sigw;
+                if (!p->filt_init) { p->filt[m] = p->base[m] = m < NL ? 0 : x; p->sigw[m] = sigwf; }
                 else if (w[k][m] >= r->s.conf_min) {
-                    double band = r->s.attack_sigmas * sigw + 0.01, y = p->filt[m];
+                    double band = r->s.attack_sigmas * sigwf + 0.01, band0 = r->s.attack_sigmas * sigw + 0.01, y = p->filt[m];
                     double rt = 2 * M_PI * r->s.trend_hz * dt, e = x - y;
                     double tr = fmax(0, fmin(fabs(p->trend[m]), p->trend[m] < 0 ? -e : e));
                     p->trend[m] += rt / (1 + rt) * (e - p->trend[m]);
                     if (x - y > band) y = x - band;
                     else if (x - y < -band) y = x + band;
-                    double fb = sigw > 0.1 ? r->s.filter_min_hz * 0.1 / sigw : r->s.filter_min_hz;
+                    double fb = sigwf > 0.1 ? r->s.filter_min_hz * 0.1 / sigwf : r->s.filter_min_hz;
                     double rr = 2 * M_PI * fb * dt, alpha = rr / (1 + rr);
+                    double fb0 = sigw > 0.1 ? r->s.filter_min_hz * 0.1 / sigw : r->s.filter_min_hz;
+                    double rr0 = 2 * M_PI * fb0 * dt;
                     double sx = fmin(1, fmax(0, (x + 0.05) / 0.1));
                     sx = sx * sx * (3 - 2 * sx);
                     double fk = fast[k] * ((au_measures[m].ch_pos >= 0 ? sx : 0) + (au_measures[m].ch_neg >= 0 ? 1 - sx : 0));
                     if (r->s.follow_hz > 0 && fk > 0) {
                         double u = fmin(1, fmax(0, (tr / band - 0.5) / 0.4)), st = u * u * (3 - 2 * u);
-                        double rf = 2 * M_PI * (sigw > 0.1 ? r->s.follow_hz * 0.1 / sigw : r->s.follow_hz) * dt, af = rf / (1 + rf);
+                        double rf = 2 * M_PI * (sigwf > 0.1 ? r->s.follow_hz * 0.1 / sigwf : r->s.follow_hz) * dt, af = rf / (1 + rf);
                         if (af > alpha) alpha += (af - alpha) * st * fk;
                     }
                     y += alpha * (x - y);
                     p->filt[m] += follow[k][m] * (y - p->filt[m]);
                     /* the learning gate's filter: the same without the fast follow */
                     double yb = p->base[m];
-                    if (x - yb > band) yb = x - band;
-                    else if (x - yb < -band) yb = x + band;
-                    yb += rr / (1 + rr) * (x - yb);
+                    if (x - yb > band0) yb = x - band0;
+                    else if (x - yb < -band0) yb = x + band0;
+                    yb += rr0 / (1 + rr0) * (x - yb);
                     p->base[m] += follow[k][m] * (yb - p->base[m]);
-                    p->sigw[m] = sigw >= p->sigw[m] ? sigw : p->sigw[m] + 0.08 * (sigw - p->sigw[m]);
+                    p->sigw[m] = sigwf >= p->sigw[m] ? sigwf : p->sigw[m] + 0.08 * (sigwf - p->sigw[m]);
                 }
                 out->meas[k][m] = v[k][m];
                 out->sig[k][m] = sig[k][m];
