@@ -34,6 +34,12 @@ done
 r=$(awk '$2 == "AU12_r" { print $4; exit }' "$T/ev.txt")
 # restored to 0.8 (docs/au.md "The default scene": 0.92..0.94 with the gated rest recovery)
 check "AU12_r r $r >= 0.8" "awk -v r='$r' 'BEGIN { exit !(r >= 0.8) }'"
+# blinks and the wink: the rows' measured noise (docs/au.md 4) lets the wink's small lid travel out
+# of the filter's band (AU45_r 0.90, 3 of 3 found on the left eye; 0.72 and 2 of 3 with noise_floor 1)
+r=$(awk '$2 == "AU45_r" { print $4; exit }' "$T/ev.txt")
+check "AU45_r r $r >= 0.8" "awk -v r='$r' 'BEGIN { exit !(r >= 0.8) }'"
+found=$(awk '$1 == "avb_AU45_L" { print $6; exit }' "$T/ev.txt")
+check "left eye: both blinks and the wink found ($found)" "[ '$found' = 3/3 ]"
 ev --min-neutral 0.9
 check "neutral stability >= 0.9 of settled neutral frames" "[ $? -eq 0 ]"
 ev --max-blink-brow 0.05 --max-wink 0.1
