@@ -569,6 +569,7 @@ struct face_meas {
     q16_t w[AU_N_MEAS];    /* sample weights, q16 0..1 */
     int32_t sig_q24[AU_N_MEAS]; /* uncertainty, measurement units, Q24 (a 0.005 IOD sigma is 328 in Q16: 0.15 % steps) */
     int32_t lm_sig_q24[AU_N_MEAS]; /* its landmark-noise part alone (before the head-turn term), Q24 */
+    int32_t lm0_sig_q24[AU_N_MEAS]; /* the same before the frontality factor 1 / sqrt(fs): what the noise estimate compares with, Q24 */
     int64_t turn2_q48;           /* the head-turn term squared, Q48 */
     q16_t follow_q16[AU_N_MEAS]; /* share of the filter's step a learnt row takes: 1 frontal, 0 turned (held) */
     q16_t fast_q16;              /* share of the fast follow this frame: 1 near-frontal, 0 turned (follow_yaw_deg) */
@@ -697,9 +698,11 @@ static void measure_face(const struct au *au, const struct au_face_in *f, struct
             w = q16_mul(wd, fs);
             if (iod_occ || group_occluded(ps, mi->a) || group_occluded(ps, mi->b)) w = 0;
             int64_t rf_q24 = avb_isqrt64((uint64_t)(fs > 1024 ? fs : 1024) << 32);   /* sqrt(fs), Q24 */
-            int64_t s24 = avb_div_round(avb_rshift_round(base_q24 * au->g_q16[m], 16) << 24, rf_q24);
+            int64_t s0 = avb_rshift_round(base_q24 * au->g_q16[m], 16);
+            int64_t s24 = avb_div_round(s0 << 24, rf_q24);
             sig = avb_sat_i32(avb_isqrt64((uint64_t)(s24 * s24 + turn2)));   /* Q24 */
             fm->lm_sig_q24[m] = avb_sat_i32(s24);
+            fm->lm0_sig_q24[m] = avb_sat_i32(s0);
             break;
         }
         case AU_K_YAW: v = ps->yaw_q16; w = Q16_ONE; break;
@@ -710,7 +713,7 @@ static void measure_face(const struct au *au, const struct au_face_in *f, struct
         fm->v[m] = v;
         fm->w[m] = w;
         fm->sig_q24[m] = sig;
-        if (mi->kind != AU_K_DY && mi->kind != AU_K_DX) fm->lm_sig_q24[m] = 0;
+        if (mi->kind != AU_K_DY && mi->kind != AU_K_DX) fm->lm_sig_q24[m] = fm->lm0_sig_q24[m] = 0;
         fm->follow_q16[m] = au_measure_pose_held(m) ? hold : Q16_ONE;
         o->meas_q16[m] = v;
         o->sigma_q16[m] = w > 0 ? avb_sat_i32(avb_rshift_round(sig, 8)) : Q16_MAX;
@@ -901,7 +904,7 @@ int au_frame(struct au *au, const struct au_face_in *faces, int n, uint64_t t_ns
                 /* the output filter and the dead zone take the row's measured noise where it is
                  * below the model's (the head-turn term kept); the learning gate's filter the model's */
                 q16_t sigw_f = sigw;
-                q16_t sh = m < AU_N_LEARN && fm[k].w[m] >= au->conf_min_q16 ? noise_share(au, p, m, fm[k].v[m], fm[k].lm_sig_q24[m]) : Q16_ONE;
+                q16_t sh = m < AU_N_LEARN && fm[k].w[m] >= au->conf_min_q16 ? noise_share(au, p, m, fm[k].v[m], fm[k].lm0_sig_q24[m]) : Q16_ONE;
                 if (sh < Q16_ONE && span > 0) {
                     int64_t s24 = avb_rshift_round((int64_t)fm[k].lm_sig_q24[m] * sh, 16);
                     int64_t sf = avb_isqrt64((uint64_t)(s24 * s24 + fm[k].turn2_q48));   /* Q24 */

@@ -31,14 +31,18 @@
  *     passes at once, base cutoff scaled down for noisy samples, raised to follow_hz while the
  *     low-passed innovation stays beyond 0.5..0.9 of the band on a near-frontal head; the
  *     nose-wing and mouth-width pairs read the mean of their two sides on a turned head); a dead zone
- *     near rest growing with sigma; one-sided channels = the positive or negative part;
+ *     near rest growing with sigma; the band and the dead zone take each row's own measured noise
+ *     (a clipped running mean of the frame-to-frame change over the model's sigma, per person)
+ *     where it is below the model's, down to noise_floor of it; one-sided channels = the
+ *     positive or negative part;
  *  6. the 52 ARKit weights from config/arkit.def.
  * Person memory: AU_MAX_PERSONS slots keyed by track id, least recently seen evicted; a person not
  * seen for retain_s is dropped; au_link() hands a person over to a new track id.
  *
  * Q formats: measurements and ranges q16 (IOD units; head angles q16 rad): 0.3859 -> 25291;
  * weights and confidences q15 (0.5 -> 16384, 1.0 saturates to 32767); points mm_q4 (head-frame
- * points mm Q12, camera rays Q30 and sigma Q24 internally: 0.25 -> 268435456 in Q30).
+ * points mm Q12, camera rays Q30 and sigma Q24 internally: 0.25 -> 268435456 in Q30; the measured
+ * noise q16 as a ratio to the model's sigma: 1.04 -> 68140).
  * Threads: one caller (the processing thread); au_out is a plain struct, copy it into a triple
  * buffer. Memory: everything from the arena at au_open, nothing after; work per frame bounded by
  * n <= AU_MAX_FACES faces x (68 points + AU_N_MEAS measurements) + refresh_budget x

@@ -234,7 +234,7 @@ static double hold_ramp(double a, double a0)
 }
 
 static int measure(const struct ref_au *r, uint32_t *pseed, const struct au_face_in *f, double v[AU_N_MEAS], double w[AU_N_MEAS],
-                   double sig[AU_N_MEAS], double lsig[AU_N_MEAS], double *turn_out, double h[POSE_POINTS][3], double follow[AU_N_MEAS], double *fast, double *sym)
+                   double sig[AU_N_MEAS], double lsig[AU_N_MEAS], double lsig0[AU_N_MEAS], double *turn_out, double h[POSE_POINTS][3], double follow[AU_N_MEAS], double *fast, double *sym)
 {
     const struct pose_result *ps = f->pose;
     const struct lm_px_q8 *pts = f->pts_raw ? f->pts_raw : f->pts;
@@ -276,7 +276,7 @@ static int measure(const struct ref_au *r, uint32_t *pseed, const struct au_face
     *sym = hold_ramp(yaw, r->s.sym_yaw_deg * M_PI / 180);
     for (int m = 0; m < AU_N_MEAS; m++) {
         const struct au_measure_info *mi = &au_measures[m];
-        double val = 0, ww = wd * wf, sg = 0, sl0 = 0;
+        double val = 0, ww = wd * wf, sg = 0, sl0 = 0, sl00 = 0;
         if (mi->kind == AU_K_DY || mi->kind == AU_K_DX) {
             int ax = mi->kind == AU_K_DY ? 1 : 0;
             double d = gmean(h, mi->b, ax) - gmean(h, mi->a, ax);
@@ -289,7 +289,8 @@ static int measure(const struct ref_au *r, uint32_t *pseed, const struct au_face
             if (iod_occ || gocc(ps, mi->a) || gocc(ps, mi->b)) ww = 0;
             int na = 0, nb = 0;
             for (int k = 0; k < 3; k++) { na += mi->a[k] >= 0; nb += mi->b[k] >= 0; }
-            sg = base * sqrt(1.0 / na + 1.0 / nb) / sqrt(fmax(fs, 1.0 / 64));
+            sl00 = base * sqrt(1.0 / na + 1.0 / nb);
+            sg = sl00 / sqrt(fmax(fs, 1.0 / 64));
             sl0 = sg;
             sg = sqrt(sg * sg + turn * turn);
         } else {
@@ -301,6 +302,7 @@ static int measure(const struct ref_au *r, uint32_t *pseed, const struct au_face
         w[m] = valid ? ww : 0;
         sig[m] = sg * (1 + r->perturb_sig);
         lsig[m] = sl0;
+        lsig0[m] = sl00;
         follow[m] = au_measure_pose_held(m) ? hold : 1;
     }
     return valid;
@@ -319,7 +321,7 @@ void ref_au_frame(struct ref_au *r, const struct au_face_in *faces, int n, uint6
     uint8_t present[AU_MAX_PERSONS] = { 0 };
     struct ref_person *per[AU_MAX_FACES] = { 0 };
     double v[AU_MAX_FACES][AU_N_MEAS], w[AU_MAX_FACES][AU_N_MEAS], sig[AU_MAX_FACES][AU_N_MEAS];
-    double lsig[AU_MAX_FACES][AU_N_MEAS], turn[AU_MAX_FACES];
+    double lsig[AU_MAX_FACES][AU_N_MEAS], lsig0[AU_MAX_FACES][AU_N_MEAS], turn[AU_MAX_FACES];
     int valid[AU_MAX_FACES] = { 0 };
     double follow[AU_MAX_FACES][AU_N_MEAS], fast[AU_MAX_FACES], sym[AU_MAX_FACES];
     memset(out, 0, sizeof *out);
@@ -347,7 +349,7 @@ void ref_au_frame(struct ref_au *r, const struct au_face_in *faces, int n, uint6
         if (!p) continue;
         p->last_ns = t;
         if (!meas) continue;
-        valid[k] = measure(r, &r->pseed, f, v[k], w[k], sig[k], lsig[k], &turn[k], out->head[k], follow[k], &fast[k], &sym[k]);
+        valid[k] = measure(r, &r->pseed, f, v[k], w[k], sig[k], lsig[k], lsig0[k], &turn[k], out->head[k], follow[k], &fast[k], &sym[k]);
         if (!valid[k]) continue;
         p->observed = 1;
         p->frames++;
@@ -417,7 +419,7 @@ void ref_au_frame(struct ref_au *r, const struct au_face_in *faces, int n, uint6
                 double span = (rg[1] - rg[0]) + bl * ((rg[2] - rg[1]) - (rg[1] - rg[0]));
                 double sigw = sig[k][m] / span;
                 /* the output filter and the dead zone: the row's measured noise where it is lower */
-                double sh = m < NL && w[k][m] >= r->s.conf_min ? noise_share(r, p, m, v[k][m], lsig[k][m]) : 1;
+                double sh = m < NL && w[k][m] >= r->s.conf_min ? noise_share(r, p, m, v[k][m], lsig0[k][m]) : 1;
                 double sls = lsig[k][m] * sh;
                 double sigwf = sh < 1 ? sqrt(sls * sls + turn[k] * turn[k]) * (1 + r->perturb_sig) / span : sigw;
                 if (!p->filt_init) { p->filt[m] = p->base[m] = m < NL ? 0 : x; p->sigw[m] = sigwf; }
