@@ -18,6 +18,7 @@
 #define FPS 30.0
 #define FRAME_NS 33333333ull
 #define MAXF 3600
+#define AMP_SMALL_WINK 0.3   /* measured_noise: a wink of 0.3 of the full lid travel */
 
 static uint8_t arena_mem[4 << 20];
 static struct avb_arena arena;
@@ -452,6 +453,62 @@ TEST(wink_leak)
     CHECK(leak <= 0.1);
 }
 
+/* Small winks (AU45_L at amp) on a still frontal face whose landmark noise is noise_px; returns the
+ * wink's peak, the largest other channel weight (*leak) and the largest difference from the double
+ * reference (*dref). */
+static double small_wink_run(const struct au_settings *set, double amp, double noise_px, double *leak, double *dref)
+{
+    struct au *au = open_au(set);
+    static struct ref_au ref;
+    static struct ref_out rout;
+    ref_au_open(&ref, set, NULL);
+    struct as_person p;
+    as_person_make(&p, 1451, 1.0);
+    uint32_t s = 1452;
+    double a[AU_N_CH], peak = 0;
+    *leak = *dref = 0;
+    for (int f = 0; f < 900; f++) {
+        memset(a, 0, sizeof a);
+        int ph = f % 90;
+        a[AU_CH_AU45_L] = f >= 300 && ph < 8 ? amp * sin(M_PI * (ph + 1) / 9.0) : 0;
+        struct as_view v = { 0.02, 0.03, 0, { 0, 0, 800 }, noise_px, 0, 0 };
+        one_face(au, &p, a, &v, 1, f, &s);
+        struct au_face_in in = { 1, 1, g_pts[0], &g_pose[0], g_out.face[0].valid, NULL };
+        ref_au_frame(&ref, &in, 1, (uint64_t)(f + 1) * FRAME_NS, &rout);
+        for (int c = 0; c < AU_N_CH; c++) {
+            double w = g_out.face[0].w_q15[c] / 32768.0, d = fabs(w - rout.w[0][c]);
+            if (d > *dref) *dref = d;
+            if (f < 300) continue;
+            if (c == AU_CH_AU45_L) { if (w > peak) peak = w; }
+            else if (w > *leak) *leak = w;
+        }
+    }
+    return peak;
+}
+
+TEST(measured_noise)
+{
+    /* landmarks 10x quieter than the model's 0.3 px: the rows' measured noise shrinks the band and
+     * the dead zone, and a wink too small for the model's band reads; with noise_floor 1 (off) it
+     * does not. At the model's noise the two agree closely (the estimate stays near the model). */
+    struct au_settings on = S, off = S;
+    off.noise_floor = 1;
+    double lk_on, lk_off, d_on, d_off;
+    double p_on = small_wink_run(&on, AMP_SMALL_WINK, 0.03, &lk_on, &d_on);
+    double p_off = small_wink_run(&off, AMP_SMALL_WINK, 0.03, &lk_off, &d_off);
+    NOTE("small wink (AU45_L %.2f), 0.03 px landmarks: peak %.3f with the measured noise, %.3f without (noise_floor 1); other channels max %.3f / %.3f; fixed vs double max %.4f / %.4f",
+         AMP_SMALL_WINK, p_on, p_off, lk_on, lk_off, d_on, d_off);
+    double lm_on, lm_off, dm_on, dm_off;
+    double q_on = small_wink_run(&on, AMP_SMALL_WINK, 0.3, &lm_on, &dm_on);
+    double q_off = small_wink_run(&off, AMP_SMALL_WINK, 0.3, &lm_off, &dm_off);
+    NOTE("the same at the model's 0.3 px: peak %.3f / %.3f, other channels max %.3f / %.3f; fixed vs double max %.4f / %.4f",
+         q_on, q_off, lm_on, lm_off, dm_on, dm_off);
+    CHECK(p_on >= p_off + 0.1);   /* measured 0.259 / 0.127 */
+    CHECK(lk_on <= 0.05);
+    CHECK(d_on <= 0.01);
+    CHECK(fabs(q_on - q_off) <= 0.02);   /* measured 0.170 / 0.170 */
+}
+
 TEST(jitter_held_expression)
 {
     static double d[AU_N_CH * 300], dn[AU_N_CH * 300];
@@ -845,6 +902,7 @@ int main(void)
     RUN_AU(sym_pairs);
     RUN_AU(blink_isolation);
     RUN_AU(wink_leak);
+    RUN_AU(measured_noise);
     RUN_AU(jitter_held_expression);
     RUN_AU(occlusion_and_extreme_pose);
     RUN_AU(person_memory);
