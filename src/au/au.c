@@ -78,13 +78,9 @@ struct au {
     uint64_t prior_q12;           /* prior mass of the min and max clusters, q12 frames */
     uint64_t prior_rest_q12;      /* prior mass of the rest cluster */
     uint32_t learn_gate_frames;   /* expressive samples are down-weighted after this many frames */
-    q16_t span_floor_q16, dead_q16, fmin_q16, conf_min_q16;
-    q16_t range_step_q16;
-    q16_t hold_yaw_q16, hold_pitch_q16; /* rad */
-    q16_t trend_hz_q16, follow_hz_q16, follow_yaw_q16; /* Hz, Hz, rad */
-    q16_t sym_yaw_q16;            /* rad */
-    q16_t noise_floor_q16;        /* the measured noise counts down to this share of the model's (1: off) */
-    q16_t yaw_max_q16, pitch_max_q16, noise_px_q16, attack_q16, noise_dz_q16, expr_w_q16, turn_sig_q16;
+#define AU_Q16(setting, field, scale, unit) q16_t field;
+#include "au/au_q16.def"   /* the settings in Q16, set at open */
+#undef AU_Q16
     q16_t g_q16[AU_N_MEAS];       /* sqrt(1/|A| + 1/|B|): noise gain of a row's two group means */
     uint64_t retain_ns;
     q16_t lo_q16[AU_N_LEARN], width_q16[AU_N_LEARN];
@@ -177,26 +173,10 @@ int au_open(const struct au_settings *s, const struct pose_camera *cam, struct a
     au->prior_q12 = (uint64_t)llround(s->prior_frames * 4096.0);
     au->prior_rest_q12 = (uint64_t)llround(s->prior_rest_frames * 4096.0);
     au->learn_gate_frames = (uint32_t)llround(s->learn_gate_s * 30.0);
-    au->span_floor_q16 = q16_from_double(s->span_floor);
-    au->dead_q16 = q16_from_double(s->dead_zone);
-    au->fmin_q16 = q16_from_double(s->filter_min_hz);
-    au->conf_min_q16 = q16_from_double(s->conf_min);
-    au->yaw_max_q16 = q16_from_double(s->yaw_max_deg * M_PI / 180.0);
-    au->pitch_max_q16 = q16_from_double(s->pitch_max_deg * M_PI / 180.0);
+#define AU_Q16(setting, field, scale, unit) au->field = q16_from_double(s->setting * (scale));
+#include "au/au_q16.def"
+#undef AU_Q16
     au->retain_ns = (uint64_t)(s->retain_s * 1e9);
-    au->noise_px_q16 = q16_from_double(s->landmark_noise_px);
-    au->attack_q16 = q16_from_double(s->attack_sigmas);
-    au->noise_dz_q16 = q16_from_double(s->noise_dead_zone);
-    au->expr_w_q16 = q16_from_double(s->expressive_weight);
-    au->turn_sig_q16 = q16_from_double(s->turn_sigma);
-    au->range_step_q16 = q16_from_double(s->range_step);
-    au->hold_yaw_q16 = q16_from_double(s->hold_yaw_deg * M_PI / 180.0);
-    au->hold_pitch_q16 = q16_from_double(s->hold_pitch_deg * M_PI / 180.0);
-    au->trend_hz_q16 = q16_from_double(s->trend_hz);
-    au->follow_hz_q16 = q16_from_double(s->follow_hz);
-    au->follow_yaw_q16 = q16_from_double(s->follow_yaw_deg * M_PI / 180.0);
-    au->sym_yaw_q16 = q16_from_double(s->sym_yaw_deg * M_PI / 180.0);
-    au->noise_floor_q16 = q16_from_double(s->noise_floor);
     for (int m = 0; m < AU_N_MEAS; m++) {
         int na = 0, nb = 0;
         for (int k = 0; k < 3; k++) { na += au_measures[m].a[k] >= 0; nb += au_measures[m].b[k] >= 0; }
