@@ -137,7 +137,8 @@ uint32_t faces_reid_count(const struct faces *f);
 
 /* Re-anchoring, one track per frame (faces_anchor.c): the Haar detector on a small region around
  * the track that is due (trk_reanchor_due), the landmark fit from the best detection, trk_reanchor.
- * Work: one detector sweep over about (2 box sides)^2 at 0.7..1.4x the track's scale, one fit. */
+ * Work: one detector sweep over about (2 box sides)^2 at 0.8..1.25x the track's scale (a coasting
+ * track's recovery: 0.6..1.7x), one fit. */
 struct faces_anchor {
     struct trk *trk;
     struct det *det;                /* a detector of its own (the main one keeps its sweep) */

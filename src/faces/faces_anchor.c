@@ -16,8 +16,10 @@ int faces_anchor_frame(const struct faces_anchor *a, const struct avb_grey *luma
     struct det_params p = *a->dp;
     p.window_budget = 0; /* the region is small: one whole sweep */
     int recover = a->trk->face[slot].state == TRK_COASTING;
-    p.min_size = haar * (recover ? 6 : 7) / 10; /* a slid box may have shrunk or grown */
-    p.max_size = haar * (recover ? 17 : 14) / 10;
+    /* a slid box may have shrunk or grown; an accepted track's box is its fit's, within a few
+     * percent of the face: 0.8..1.25 (the small scales are most of a region's windows) */
+    p.min_size = haar * (recover ? 60 : 80) / 100;
+    p.max_size = haar * (recover ? 170 : 125) / 100;
     int rw = roi.right - roi.left + 1, rh = roi.bottom - roi.top + 1;
     p.fx_q4 = fx_q4;
     const int with_depth = avb_depth_present(depth);
