@@ -38,6 +38,8 @@ struct faces {
     struct det_prop_params ppar;
     struct faces_prop_mem mem[FACES_PROP_MEM];
     uint32_t frame_no, prop_rr, fallback_hold;
+    uint32_t prop_clear_frame;    /* the last search whose every proposal lay on a track (0: none) */
+    int prop_clear_tracks, prop_clear_n; /* ... the tracks then and its proposals */
     /* detection schedule without depth */
     uint64_t last_t_ns, last_det_ns;
     int det_ran;
@@ -143,6 +145,7 @@ void faces_reset(struct faces *f)
     f->det_ran = 0; /* the next frame is searched */
     f->sweep_acc = 0;
     f->fallback_hold = 0;
+    f->prop_clear_frame = 0;
 }
 
 void faces_set_detect_budget(struct faces *f, uint32_t windows) { f->dp.window_budget = windows; }
@@ -350,6 +353,9 @@ static void detect_proposals(struct faces *f, const struct avb_grey *luma, const
     for (int k = 0; k < np; k++)
         if (!prop_tracked(f, &props[k])) idx[nu++] = k;
     out->proposals_new = nu;
+    f->prop_clear_frame = nu == 0 ? f->frame_no : 0;
+    f->prop_clear_tracks = trk_count(&f->trk);
+    f->prop_clear_n = out->proposals;
     int fitted = 0, fallback = 0;
     struct det_box boxes[16];
     for (int j = 0; j < nu; j++) {
@@ -371,6 +377,7 @@ static void detect_proposals(struct faces *f, const struct avb_grey *luma, const
     }
     f->prop_rr++;
     if (!fallback || f->frame_no < f->fallback_hold) return;
+    f->prop_clear_frame = 0;
     struct det_stats st;
     int n = det_detect(f->det, luma, depth, &f->dp, boxes, 16, &st);
     out->full_slice = 1;
@@ -379,6 +386,13 @@ static void detect_proposals(struct faces *f, const struct avb_grey *luma, const
     out->det.sweep_done = st.sweep_done;
     if (n >= 0 && add_new(f, avg, tdp, boxes, n, &fitted, found, NULL) == 0 && st.sweep_done)
         f->fallback_hold = f->frame_no + FALLBACK_HOLD_FRAMES;
+}
+
+/* The frame after a search whose every proposal lay on a track, with the same tracks: the search
+ * is skipped once (at most every other frame; a person entering is searched for a frame later). */
+static int prop_skip(const struct faces *f)
+{
+    return f->prop_clear_frame && f->prop_clear_frame + 1 == f->frame_no && trk_count(&f->trk) == f->prop_clear_tracks;
 }
 
 /* Without depth proposals: the detector on a schedule. HOG (a whole pyramid per call) runs when
@@ -436,8 +450,10 @@ int faces_frame(struct faces *f, const struct avb_grey *luma, const struct avb_g
     out->proposals = -1;
     out->proposals_new = out->proposals_scanned = out->full_slice = 0;
     if (trk_detect_wanted(&f->trk)) {
-        if (tdp && !f->hog && f->s.depth_gating && f->dp.window_budget) detect_proposals(f, luma, avg, depth, tdp, found, out);
-        else detect_scheduled(f, luma, avg, depth, tdp, t_ns, found, out);
+        if (tdp && !f->hog && f->s.depth_gating && f->dp.window_budget) {
+            if (prop_skip(f)) out->proposals = f->prop_clear_n;
+            else detect_proposals(f, luma, avg, depth, tdp, found, out);
+        } else detect_scheduled(f, luma, avg, depth, tdp, t_ns, found, out);
     }
     f->last_t_ns = t_ns;
     trk_end(&f->trk);

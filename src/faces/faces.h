@@ -3,7 +3,9 @@
  * (landmarks on each track's predicted box), look for new ones, smooth, lift to 3D and estimate
  * each head's pose. New faces: with depth (the Haar path) only in the regions of the depth
  * proposals not on a tracked face (detect/det_propose.h; at most two regions per frame at one or
- * two scales; the budgeted full-frame sweep only for a proposal three searches did not explain);
+ * two scales; the budgeted full-frame sweep only for a proposal three searches did not explain;
+ * after a search whose every proposal lay on a track the next frame, with the same tracks, skips
+ * it: a person entering is found a frame later at most);
  * without depth on a schedule that finds a new face within a third of a second.
  *
  *   size_t need; faces_arena_bytes(&settings.faces, 640, 480, &need);            (sizing)
