@@ -3,7 +3,9 @@
  * (landmarks on each track's predicted box), look for new ones, smooth, lift to 3D and estimate
  * each head's pose. New faces: with depth (the Haar path) only in the regions of the depth
  * proposals not on a tracked face (detect/det_propose.h; at most two regions per frame at one or
- * two scales; the budgeted full-frame sweep only for a proposal three searches did not explain);
+ * two scales; the budgeted full-frame sweep only for a proposal three searches did not explain;
+ * after a search whose every proposal lay on a track the next frame, with the same tracks, skips
+ * it: a person entering is found a frame later at most);
  * without depth on a schedule that finds a new face within a third of a second.
  *
  *   size_t need; faces_arena_bytes(&settings.faces, 640, 480, &need);            (sizing)
@@ -137,7 +139,8 @@ uint32_t faces_reid_count(const struct faces *f);
 
 /* Re-anchoring, one track per frame (faces_anchor.c): the Haar detector on a small region around
  * the track that is due (trk_reanchor_due), the landmark fit from the best detection, trk_reanchor.
- * Work: one detector sweep over about (2 box sides)^2 at 0.7..1.4x the track's scale, one fit. */
+ * Work: one detector sweep over about (2 box sides)^2 at 0.8..1.25x the track's scale (a coasting
+ * track's recovery: 0.6..1.7x), one fit. */
 struct faces_anchor {
     struct trk *trk;
     struct det *det;                /* a detector of its own (the main one keeps its sweep) */
