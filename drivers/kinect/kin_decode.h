@@ -32,6 +32,11 @@ int kin_depth_decode(const struct kin_reg *r, const uint8_t *packed, size_t byte
                      uint16_t *raw, uint16_t *mm, uint16_t *reg_mm);
 int kin_depth_decode_scalar(const struct kin_reg *r, const uint8_t *packed, size_t bytes,
                             const struct kin_frame_info *info, uint16_t *raw, uint16_t *mm, uint16_t *reg_mm);
+/* The unpack of kin_depth_decode without rows or damage: groups x 11 bytes of 11-bit packed depth
+ * -> groups x 8 values (the kernels in use; exactly kin_unpack11_groups), reading only those bytes.
+ * groups <= 0: nothing. The state machine's unpacked delivery (kin_settings.depth_u16) uses it on
+ * each packet's whole groups. */
+void kin_depth_unpack_groups(const uint8_t *in, uint16_t *out, int groups);
 int kin_bayer_decode(const uint8_t *in, int w, int h, uint8_t *rgb, uint8_t *luma, uint8_t *avg);
 int kin_bayer_decode_scalar(const uint8_t *in, int w, int h, uint8_t *rgb, uint8_t *luma, uint8_t *avg);
 /* "neon", "avx2", "sse4.1", "sse2" or "scalar": what kin_depth_decode / kin_bayer_decode run. */

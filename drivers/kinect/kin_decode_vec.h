@@ -6,7 +6,8 @@
  * Internal to drivers/kinect. Include core/simd.h only through this header, after any target
  * pragma. Pure functions, no allocation; every kernel gives exactly the bytes of its scalar twin.
  *
- *   unpack_row_vec(in, out)    one 880-byte row of 11-bit depth -> 640 values (AVB_SIMD_TBL only)
+ *   unpack_groups_vec(in, out, n)  n >= 1 11-byte groups of 11-bit depth -> 8 n values, reading
+ *                              exactly the 11 n input bytes (AVB_SIMD_TBL only); a row is 80 groups
  *   bayer_span_vec(...)        16 Bayer pixels per step from x = 2 while x + 17 <= w; returns the
  *                              first x not done (AVB_SIMD only)
  * struct kin_vec_ops names one compiled set: NULL members where the set has no vector kernel. */
@@ -18,7 +19,7 @@
 #include "core/simd.h"
 
 struct kin_vec_ops {
-    void (*unpack_row)(const uint8_t *in, uint16_t *out);
+    void (*unpack_groups)(const uint8_t *in, uint16_t *out, int n);
     int (*bayer_span)(const uint8_t *up, const uint8_t *cur, const uint8_t *dn, int w, int odd_row,
                       uint8_t *rgb, uint8_t *luma, uint8_t *avg);
     const char *name;
@@ -39,8 +40,8 @@ extern const struct kin_vec_ops kin_vec_avx2;
 /* Pixel k of a group starts at bit 11k: byte b = 11k / 8, bit offset o = 11k % 8. Its 32-bit lane
  * gets bytes b, b+1, b+2 big-endian (the lane bytes, little-endian, are b+2, b+1, b, zero); times
  * 2^o it has the pixel at bits 13..23, so (lane * 2^o) >> 13 & 0x7FF is the value. Reads 12 bytes
- * (one past the group: the last group of a row goes through the scalar code). */
-static void unpack_row_vec(const uint8_t *in, uint16_t *out)
+ * (one past the group: the last group goes through the scalar code). */
+static void unpack_groups_vec(const uint8_t *in, uint16_t *out, int n)
 {
     static const uint8_t idx_lo[16] = { 2, 1, 0, 0x80, 3, 2, 1, 0x80, 4, 3, 2, 0x80, 6, 5, 4, 0x80 };
     static const uint8_t idx_hi[16] = { 7, 6, 5, 0x80, 8, 7, 6, 0x80, 10, 9, 8, 0x80, 11, 10, 9, 0x80 };
@@ -50,11 +51,11 @@ static void unpack_row_vec(const uint8_t *in, uint16_t *out)
     int g = 0;
 #if AVB_SIMD_W
     /* two groups per step, one per lane: the second group's load ends 27 bytes after the first's
-     * start, inside the row while g + 2 < KIN_VEC_GROUPS */
+     * start, inside the input while g + 2 < n */
     {
         const avb_w8 wl = avb_wdup8x16(idx_lo), wh = avb_wdup8x16(idx_hi);
         const avb_w32 wml = avb_wdup32x4(mul_lo), wmh = avb_wdup32x4(mul_hi);
-        for (; g + 2 < KIN_VEC_GROUPS; g += 2, in += 22, out += 16) {
+        for (; g + 2 < n; g += 2, in += 22, out += 16) {
             avb_w8 v = avb_wld8x2(in, in + 11);
             avb_w32 a = avb_wand32(avb_wshr32(avb_wmul32(avb_wtbl8(v, wl), wml), 13), 0x7FF);
             avb_w32 b = avb_wand32(avb_wshr32(avb_wmul32(avb_wtbl8(v, wh), wmh), 13), 0x7FF);
@@ -62,13 +63,13 @@ static void unpack_row_vec(const uint8_t *in, uint16_t *out)
         }
     }
 #endif
-    for (; g < KIN_VEC_GROUPS - 1; g++, in += 11, out += 8) {
+    for (; g < n - 1; g++, in += 11, out += 8) {
         avb_v8 v = avb_ld8(in);
         avb_v32 a = avb_and32(avb_shr32(avb_mul32(avb_as32(avb_tbl8(v, il)), ml), 13), 0x7FF);
         avb_v32 b = avb_and32(avb_shr32(avb_mul32(avb_as32(avb_tbl8(v, ih)), mh), 13), 0x7FF);
         avb_st16_from32(out, a, b);
     }
-    kin_unpack11_groups(in, out, (size_t)(KIN_VEC_GROUPS - g));
+    kin_unpack11_groups(in, out, (size_t)(n - g));
 }
 #endif
 
@@ -112,14 +113,14 @@ static int bayer_span_vec(const uint8_t *up, const uint8_t *cur, const uint8_t *
 
 /* The set compiled in this translation unit. */
 #if AVB_SIMD_TBL
-#define KIN_VEC_UNPACK_ROW unpack_row_vec
+#define KIN_VEC_UNPACK_GROUPS unpack_groups_vec
 #else
-#define KIN_VEC_UNPACK_ROW NULL
+#define KIN_VEC_UNPACK_GROUPS NULL
 #endif
 #if AVB_SIMD
 #define KIN_VEC_BAYER_SPAN bayer_span_vec
 #else
 #define KIN_VEC_BAYER_SPAN NULL
 #endif
-#define KIN_VEC_OPS_HERE { KIN_VEC_UNPACK_ROW, KIN_VEC_BAYER_SPAN, AVB_SIMD_NAME }
+#define KIN_VEC_OPS_HERE { KIN_VEC_UNPACK_GROUPS, KIN_VEC_BAYER_SPAN, AVB_SIMD_NAME }
 #endif

@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include "core/log.h"
+#include "kinect/kin_decode.h"
 #include "kinect/kin_priv.h"
 
 #define KIN_CLAIM_RETRY_MS 250
@@ -72,6 +73,12 @@ static void on_xfer(void *ctx, int status, int resubmit_err)
     kin_publish_stats(s);
 }
 
+/* Whether the stream of mode m is delivered unpacked (kin_settings.depth_u16: 11-bit depth only). */
+static int unpacked(const struct kin_settings *set, const struct kin_mode *m)
+{
+    return set->depth_u16 && m->stream == KIN_STREAM_DEPTH && m->row_bytes == KIN_DEPTH11_ROW_BYTES;
+}
+
 /* Sets up the stream of mode id, which must be a mode of stream `want`. */
 static int setup_stream(struct kin_dev *dev, enum kin_mode_id id, enum kin_stream_id want, struct avb_arena *a)
 {
@@ -83,11 +90,13 @@ static int setup_stream(struct kin_dev *dev, enum kin_mode_id id, enum kin_strea
     struct kin_strm *s = &dev->s[m->stream];
     s->mode = m;
     s->dev = dev;
-    int r = kin_pool_init(&s->pool, dev->set.frame_slots, m->frame_bytes, a);
+    const int u16 = unpacked(&dev->set, m);
+    int r = kin_pool_init(&s->pool, dev->set.frame_slots, u16 ? KIN_SM_U16_BYTES : m->frame_bytes, a);
     if (r) return r;
     s->pool.wake_fd = dev->wake_fd;
     struct kin_sm_sink sink = { sink_acquire, sink_deliver, s };
     r = kin_sm_init(&s->sm, m, dev->set.damage_policy, &sink);
+    if (!r && u16) r = kin_sm_set_unpack11(&s->sm, kin_depth_unpack_groups);
     if (r) return r;
     if (avb_tbuf_init(&s->stats_tb, &s->stats_buf[0], &s->stats_buf[1], &s->stats_buf[2])) return -EINVAL;
     uint32_t slot = dev->set.iso_slot;
@@ -111,7 +120,7 @@ static size_t stream_arena_bytes(const struct kin_settings *set, enum kin_mode_i
     if (!m) return 0;
     uint32_t cap = 2;
     while (cap < set->frame_slots) cap <<= 1;
-    size_t n = (size_t)set->frame_slots * m->frame_bytes + 64;          /* frame slots */
+    size_t n = (size_t)set->frame_slots * (unpacked(set, m) ? KIN_SM_U16_BYTES : m->frame_bytes) + 64; /* frame slots */
     n += (size_t)set->frame_slots * sizeof(struct kin_frame_info) + 64; /* their info */
     n += 2 * ((size_t)cap * sizeof(int32_t) + 64);                     /* full and free rings */
     struct usb_iso_cfg cfg = { m->ep, set->iso_xfers, set->iso_pkts,
@@ -312,7 +321,7 @@ int kin_frame_get(struct kin_dev *dev, int stream, struct kin_frame *f)
     if (slot < 0) return slot;
     f->slot = slot;
     f->data = kin_pool_slot(&s->pool, slot);
-    f->bytes = s->mode->frame_bytes;
+    f->bytes = s->pool.slot_bytes;
     f->info = &s->pool.info[slot];
     f->mode = s->mode;
     return 0;

@@ -39,9 +39,20 @@ int kin_sm_init(struct kin_sm *sm, const struct kin_mode *m, uint8_t policy, con
     return 0;
 }
 
+int kin_sm_set_unpack11(struct kin_sm *sm, kin_sm_unpack_fn *unpack)
+{
+    if (sm->stream != KIN_STREAM_DEPTH || sm->row_bytes != KIN_DEPTH_W * 11 / 8 || sm->rows != KIN_DEPTH_H || !unpack) {
+        LOG_E("kinect", "unpacked delivery: only for 11-bit 640x480 depth (row %u bytes, %u rows)", sm->row_bytes, sm->rows);
+        return -EINVAL;
+    }
+    sm->unpack11 = unpack;
+    return 0;
+}
+
 void kin_sm_start(struct kin_sm *sm)
 {
     sm->buf = NULL;
+    sm->carry_idx = 0;
     sm->idx = 0;
     sm->state = KIN_SM_HUNT;
 }
@@ -56,7 +67,7 @@ static void damage(struct kin_sm *sm, unsigned i, uint32_t from)
         sm->info.pkt_bitmap[i >> 6] |= bit;
         sm->info.damaged_pkts++;
     }
-    if (sm->buf && sm->policy == KIN_DAMAGE_MARK)
+    if (sm->buf && sm->policy == KIN_DAMAGE_MARK && !sm->unpack11) /* unpacked: rows set at the end */
         memset(sm->buf + (size_t)i * sm->pkt_data + from, 0, span_len(sm, i) - from);
 }
 
@@ -68,9 +79,49 @@ static void begin_frame(struct kin_sm *sm, unsigned start_idx)
     sm->info.frame_seq = ++sm->frames_started;
     sm->info.n_pkts = sm->n_pkts;
     sm->info.stream = sm->stream;
+    sm->carry_idx = 0;
     for (unsigned i = 0; i < start_idx; i++) damage(sm, i, 0);
     sm->idx = (uint16_t)start_idx;
     sm->state = KIN_SM_FRAME;
+}
+
+/* Packet i's bytes [0, plen) of the packed frame, unpacked into the uint16 slot: the group split
+ * with the previous packet (when that one was taken whole just before), the whole groups, and the
+ * head of a group split with the next one kept in carry. Groups of damaged rows may come out wrong
+ * here; none_rows overwrites those rows. */
+static void unpack_into(struct kin_sm *sm, unsigned i, const uint8_t *pl, uint32_t plen, uint32_t want)
+{
+    enum { G = 11 };
+    uint16_t *out = (uint16_t *)(void *)sm->buf;
+    uint32_t off = i * sm->pkt_data, head = (G - off % G) % G, used = 0;
+    if (head && plen >= head) {
+        if (sm->carry_idx == i && sm->carry_n + head == G) {
+            memcpy(sm->carry + sm->carry_n, pl, head);
+            sm->unpack11(sm->carry, out + (size_t)(off / G) * 8, 1);
+        }
+        used = head;
+    }
+    sm->carry_idx = 0;
+    if (plen < head) return;
+    int groups = (int)((plen - used) / G);
+    sm->unpack11(pl + used, out + (size_t)((off + used) / G) * 8, groups);
+    used += (uint32_t)groups * G;
+    if (plen == want && used < plen) { /* a group continues in packet i + 1 */
+        sm->carry_n = (uint8_t)(plen - used);
+        memcpy(sm->carry, pl + used, sm->carry_n);
+        sm->carry_idx = (uint16_t)(i + 1);
+    }
+}
+
+/* Unpacked delivery, damaged frame: every row in the row bitmap becomes "no reading". */
+static void none_rows(struct kin_sm *sm)
+{
+    uint16_t *out = (uint16_t *)(void *)sm->buf;
+    for (unsigned r = 0; r < sm->rows; r++) {
+        if (!kin_row_damaged(&sm->info, r)) continue;
+        uint16_t *row = out + (size_t)r * KIN_DEPTH_W;
+        for (int x = 0; x < KIN_DEPTH_W; x++) row[x] = KIN_RAW_NONE;
+    }
 }
 
 static void finish_frame(struct kin_sm *sm, uint32_t ts)
@@ -93,6 +144,7 @@ static void finish_frame(struct kin_sm *sm, uint32_t ts)
     sm->idx = 0;
     if (!sm->buf) { sm->st.frames_no_slot++; return; } /* counted there only, never also as dropped */
     if (f->damaged && sm->policy == KIN_DAMAGE_DROP) { sm->st.frames_dropped++; return; } /* slot reused */
+    if (f->damaged && sm->unpack11) none_rows(sm);
     if (f->damaged) sm->st.frames_damaged++; else sm->st.frames_complete++;
     sm->sink.deliver(sm->sink.ctx, sm->buf, f);
     sm->buf = NULL;
@@ -115,7 +167,8 @@ static void take(struct kin_sm *sm, int pos, const uint8_t *pl, uint32_t plen, u
         sm->st.pkts_long++;
         damage(sm, i, 0);
     } else {
-        if (sm->buf) memcpy(sm->buf + (size_t)i * sm->pkt_data, pl, plen);
+        if (sm->buf && sm->unpack11) unpack_into(sm, i, pl, plen, want);
+        else if (sm->buf) memcpy(sm->buf + (size_t)i * sm->pkt_data, pl, plen);
         if (plen < want) { sm->st.pkts_short++; damage(sm, i, plen); }
         else sm->st.pkts_ok++;
     }

@@ -145,6 +145,9 @@ struct kin_settings {
     uint8_t frame_slots;          /* frame buffers per stream (>= 3) */
     uint8_t damage_policy;        /* enum kin_damage_policy */
     uint8_t open_motor;           /* also open motor (1414) / audio (1473, K4W) */
+    uint8_t depth_u16;            /* 1: 11-bit depth is delivered unpacked, 640x480 uint16 raw values
+                                     (kin_depth_decode's raw output), each packet unpacked as it
+                                     arrives (kin_stream.h); 0 (default): the wire bytes */
     unsigned cmd_timeout_ms;      /* per control transfer, 500 like the kernel driver */
     unsigned cmd_read_tries;      /* reads of a reply that come back 0 or 512 bytes */
     unsigned cmd_retry_us;        /* sleep between those reads */
@@ -155,12 +158,19 @@ void kin_settings_default(struct kin_settings *s);
 
 struct kin_dev;
 struct kin_frame {
-    const uint8_t *data;           /* packed frame as on the wire */
+    const uint8_t *data;           /* packed frame as on the wire, or uint16 raw values (kin_frame_raw_u16) */
     uint32_t bytes;
     const struct kin_frame_info *info;
     const struct kin_mode *mode;
     int slot;
 };
+/* 1 when f holds 640x480 uint16 raw depth values (kin_settings.depth_u16), not the wire bytes
+ * (no depth mode's wire frame has that size: 11-bit is 422400 bytes, 10-bit 384000). */
+#define KIN_FRAME_U16_BYTES (640u * 480u * 2u)
+static inline int kin_frame_raw_u16(const struct kin_frame *f)
+{
+    return f->mode->stream == KIN_STREAM_DEPTH && f->bytes == KIN_FRAME_U16_BYTES;
+}
 
 /* Opens the camera selected by serial (non-NULL, non-empty) or else by index in kin_list order,
  * claims it, runs the open-time command sequence and carves every buffer for the given modes. */

@@ -2,6 +2,7 @@
 #include "preprocess/preprocess.h"
 #include <errno.h>
 #include <string.h>
+#include "core/log.h"
 #include "kinect/kin_decode.h"
 
 #define NPIX (PRE_W * PRE_H)
@@ -41,6 +42,10 @@ int pre_init(struct pre_ctx *p, const struct kin_reg *reg, unsigned outputs, str
 int pre_depth_frame(struct pre_ctx *p, const struct kin_frame *f)
 {
     if (f->mode->id != KIN_DEPTH_11BIT) return -ENOTSUP;
+    if (kin_frame_raw_u16(f)) {
+        LOG_E("pre", "depth frame delivered unpacked (kin_settings.depth_u16): the stage takes the wire bytes");
+        return -ENOTSUP;
+    }
     int r = kin_depth_decode(p->reg, f->data, f->bytes, f->info, p->depth.raw, p->depth.mm, p->depth.reg_mm);
     if (r) return r;
     p->depth.damaged_rows = f->info->damaged ? f->info->damaged_rows : 0;

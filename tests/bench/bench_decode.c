@@ -5,7 +5,9 @@
  * KERNELS: the decoder's kernel set (kin_decode_select: auto, the default; sse2; avx2), so one run
  * can compare the build's baseline kernels with the run-time AVX2 ones.
  * raw : depth unpacked to 16-bit values, Bayer handed over as it is (what libfreenect's
- *       FREENECT_DEPTH_11BIT + FREENECT_VIDEO_BAYER deliver)
+ *       FREENECT_DEPTH_11BIT + FREENECT_VIDEO_BAYER deliver); the depth stream is delivered unpacked
+ *       (kin_settings.depth_u16: each packet unpacked as it arrives, as a raw-depth consumer runs
+ *       it); BENCH_DEPTH_PACKED=1 takes the wire bytes and unpacks each frame with kin_depth_decode
  * full: the preprocess stage: depth -> registered mm; Bayer -> RGB and both greys
  *       (compare with libfreenect's FREENECT_DEPTH_REGISTERED + FREENECT_VIDEO_RGB)
  * Runs the USB events and the consumer on one thread (like libfreenect's process_events loop) with
@@ -71,6 +73,9 @@ int main(int argc, char **argv)
     struct kin_settings ks;
     kin_settings_default(&ks);
     ks.damage_policy = KIN_DAMAGE_MARK;
+    const char *packed_env = getenv("BENCH_DEPTH_PACKED");
+    int packed = packed_env && *packed_env == '1';
+    ks.depth_u16 = (uint8_t)(!full && !packed);
     if (usb_init(&usb) || kin_open(usb, NULL, 0, &ks, KIN_DEPTH_11BIT, KIN_VIDEO_BAYER, &a, &dev)) return 1;
     struct pre_ctx pre;
     uint16_t *raw = AVB_ARENA_NEW(&a, uint16_t, 640 * 480, "raw");
@@ -91,7 +96,7 @@ int main(int argc, char **argv)
             if (full) {
                 if (s == 0) pre_depth_frame(&pre, &f);
                 else pre_video_frame(&pre, &f);
-            } else if (s == 0) {
+            } else if (s == 0 && !kin_frame_raw_u16(&f)) {
                 kin_depth_decode(NULL, f.data, f.bytes, f.info, raw, NULL, NULL); /* the one-pass unpack */
             }
             uint64_t lat = avb_now_ns() - f.info->t_ready_ns;

@@ -4,6 +4,9 @@
 TESTS += test_kin_stream test_kin_unpack test_kin_reg test_kin_cmd test_kin_dev test_usb_libusb
 test_kin_stream_SRCS := tests/kinect/test_kin_stream.c
 test_kin_stream_DEPS := kinect core
+TESTS += test_kin_stream_u16
+test_kin_stream_u16_SRCS := tests/kinect/test_kin_stream_u16.c
+test_kin_stream_u16_DEPS := kinect core
 test_kin_unpack_SRCS := tests/kinect/test_kin_unpack.c
 test_kin_unpack_DEPS := kinect core
 test_kin_reg_SRCS := tests/kinect/test_kin_reg.c
