@@ -14,6 +14,7 @@
 #ifndef AVB_KIN_DECODE_VEC_H
 #define AVB_KIN_DECODE_VEC_H
 #include <stdint.h>
+#include <string.h>
 #include "kinect/kin_decode.h"
 #include "kinect/kin_unpack.h"
 #include "core/simd.h"
@@ -40,7 +41,7 @@ extern const struct kin_vec_ops kin_vec_avx2;
 /* Pixel k of a group starts at bit 11k: byte b = 11k / 8, bit offset o = 11k % 8. Its 32-bit lane
  * gets bytes b, b+1, b+2 big-endian (the lane bytes, little-endian, are b+2, b+1, b, zero); times
  * 2^o it has the pixel at bits 13..23, so (lane * 2^o) >> 13 & 0x7FF is the value. Reads 12 bytes
- * (one past the group: the last group goes through the scalar code). */
+ * (one past the group: the last group is read from a 16-byte copy). */
 static void unpack_groups_vec(const uint8_t *in, uint16_t *out, int n)
 {
     static const uint8_t idx_lo[16] = { 2, 1, 0, 0x80, 3, 2, 1, 0x80, 4, 3, 2, 0x80, 6, 5, 4, 0x80 };
@@ -69,7 +70,13 @@ static void unpack_groups_vec(const uint8_t *in, uint16_t *out, int n)
         avb_v32 b = avb_and32(avb_shr32(avb_mul32(avb_as32(avb_tbl8(v, ih)), mh), 13), 0x7FF);
         avb_st16_from32(out, a, b);
     }
-    kin_unpack11_groups(in, out, (size_t)(n - g));
+    /* the last group from a 16-byte copy: the same vector step, no read past the input */
+    uint8_t tail[16] = { 0 };
+    memcpy(tail, in, 11);
+    avb_v8 v = avb_ld8(tail);
+    avb_v32 a = avb_and32(avb_shr32(avb_mul32(avb_as32(avb_tbl8(v, il)), ml), 13), 0x7FF);
+    avb_v32 b = avb_and32(avb_shr32(avb_mul32(avb_as32(avb_tbl8(v, ih)), mh), 13), 0x7FF);
+    avb_st16_from32(out, a, b);
 }
 #endif
 
