@@ -104,7 +104,7 @@ static int depth_decode(const struct kin_reg *r, const uint8_t *packed, size_t b
     int e = depth_args(r, bytes, mm, reg_mm);
     if (e) return e;
     uint16_t row_buf[W];
-    void (*unpack)(const uint8_t *, uint16_t *, int) = vec ? ops()->unpack_groups : NULL;
+    void (*unpack_row)(const uint8_t *, uint16_t *) = vec ? ops()->unpack_row : NULL;
     const int damaged = info && info->damaged;
     if (reg_mm) memset(reg_mm, 0, sizeof(uint16_t) * W * H);
     for (int y = 0; y < H; y++) {
@@ -116,7 +116,7 @@ static int depth_decode(const struct kin_reg *r, const uint8_t *packed, size_t b
             continue; /* raw 2047 maps to 0 mm: nothing to register */
         }
         const uint8_t *in = packed + (size_t)y * KIN_DEPTH11_ROW_BYTES;
-        if (unpack) unpack(in, row, GROUPS);
+        if (unpack_row) unpack_row(in, row);
         else unpack_groups_scalar(in, row, GROUPS);
         if (r) depth_row(r, y, row, mrow, reg_mm);
     }

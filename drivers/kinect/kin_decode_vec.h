@@ -6,6 +6,7 @@
  * Internal to drivers/kinect. Include core/simd.h only through this header, after any target
  * pragma. Pure functions, no allocation; every kernel gives exactly the bytes of its scalar twin.
  *
+ *   unpack_row_vec(in, out)    one 880-byte row (80 groups), the count fixed at compile time
  *   unpack_groups_vec(in, out, n)  n >= 1 11-byte groups of 11-bit depth -> 8 n values, reading
  *                              exactly the 11 n input bytes (AVB_SIMD_TBL only); a row is 80 groups
  *   bayer_span_vec(...)        16 Bayer pixels per step from x = 2 while x + 17 <= w; returns the
@@ -20,6 +21,7 @@
 #include "core/simd.h"
 
 struct kin_vec_ops {
+    void (*unpack_row)(const uint8_t *in, uint16_t *out);
     void (*unpack_groups)(const uint8_t *in, uint16_t *out, int n);
     int (*bayer_span)(const uint8_t *up, const uint8_t *cur, const uint8_t *dn, int w, int odd_row,
                       uint8_t *rgb, uint8_t *luma, uint8_t *avg);
@@ -42,7 +44,7 @@ extern const struct kin_vec_ops kin_vec_avx2;
  * gets bytes b, b+1, b+2 big-endian (the lane bytes, little-endian, are b+2, b+1, b, zero); times
  * 2^o it has the pixel at bits 13..23, so (lane * 2^o) >> 13 & 0x7FF is the value. Reads 12 bytes
  * (one past the group: the last group is read from a 16-byte copy). */
-static void unpack_groups_vec(const uint8_t *in, uint16_t *out, int n)
+static inline __attribute__((always_inline)) void unpack_groups_body(const uint8_t *in, uint16_t *out, int n)
 {
     static const uint8_t idx_lo[16] = { 2, 1, 0, 0x80, 3, 2, 1, 0x80, 4, 3, 2, 0x80, 6, 5, 4, 0x80 };
     static const uint8_t idx_hi[16] = { 7, 6, 5, 0x80, 8, 7, 6, 0x80, 10, 9, 8, 0x80, 11, 10, 9, 0x80 };
@@ -78,6 +80,9 @@ static void unpack_groups_vec(const uint8_t *in, uint16_t *out, int n)
     avb_v32 b = avb_and32(avb_shr32(avb_mul32(avb_as32(avb_tbl8(v, ih)), mh), 13), 0x7FF);
     avb_st16_from32(out, a, b);
 }
+static void unpack_groups_vec(const uint8_t *in, uint16_t *out, int n) { unpack_groups_body(in, out, n); }
+/* a row: the same body with the group count known at compile time */
+static void unpack_row_vec(const uint8_t *in, uint16_t *out) { unpack_groups_body(in, out, KIN_VEC_GROUPS); }
 #endif
 
 #if AVB_SIMD
@@ -120,8 +125,10 @@ static int bayer_span_vec(const uint8_t *up, const uint8_t *cur, const uint8_t *
 
 /* The set compiled in this translation unit. */
 #if AVB_SIMD_TBL
+#define KIN_VEC_UNPACK_ROW unpack_row_vec
 #define KIN_VEC_UNPACK_GROUPS unpack_groups_vec
 #else
+#define KIN_VEC_UNPACK_ROW NULL
 #define KIN_VEC_UNPACK_GROUPS NULL
 #endif
 #if AVB_SIMD
@@ -129,5 +136,5 @@ static int bayer_span_vec(const uint8_t *up, const uint8_t *cur, const uint8_t *
 #else
 #define KIN_VEC_BAYER_SPAN NULL
 #endif
-#define KIN_VEC_OPS_HERE { KIN_VEC_UNPACK_GROUPS, KIN_VEC_BAYER_SPAN, AVB_SIMD_NAME }
+#define KIN_VEC_OPS_HERE { KIN_VEC_UNPACK_ROW, KIN_VEC_UNPACK_GROUPS, KIN_VEC_BAYER_SPAN, AVB_SIMD_NAME }
 #endif
