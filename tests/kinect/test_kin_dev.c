@@ -11,6 +11,7 @@
 #include "kin_fixture.h"
 #include "kin_synth.h"
 #include "kinect/kin_priv.h"
+#include "kinect/kin_decode.h"
 #include "kinect/kin_unpack.h"
 
 /* -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc (tests/kinect/module.mk) */
@@ -135,6 +136,50 @@ TEST(frames_flow_to_the_consumer_without_allocation)
     kin_close(dev);
 }
 
+/* kin_settings.depth_u16: the depth slot holds the raw values kin_depth_decode gives for the wire
+ * frame (the real webnect frame when present), the packet path still allocates nothing, and the
+ * arena figure covers the larger slots. */
+TEST(unpacked_depth_delivery)
+{
+    fx_1414();
+    struct kin_settings s = fx_settings();
+    s.depth_u16 = 1;
+    size_t used0 = fx_arena.used;
+    dev = NULL;
+    CHECK_EQ_INT(kin_open(NULL, NULL, 0, &s, KIN_DEPTH_11BIT, KIN_VIDEO_BAYER, &fx_arena, &dev), 0);
+    if (!dev) SKIP("open failed");
+    size_t used = fx_arena.used - used0, bound = kin_arena_bytes(&s, KIN_DEPTH_11BIT, KIN_VIDEO_BAYER);
+    CHECK(used <= bound && used >= bound / 2);
+    CHECK_EQ_INT(kin_start_streams(dev), 0);
+    const struct kin_mode *dm = kin_mode_get(KIN_DEPTH_11BIT);
+    const uint8_t *real = load_depth();
+    static uint8_t synth[422400];
+    for (uint32_t i = 0; i < synth_n_pkts(dm); i++)
+        for (uint32_t j = 0; j < dm->pkt_data && i * dm->pkt_data + j < sizeof synth; j++)
+            synth[i * dm->pkt_data + j] = synth_byte(3, i, j);
+    const uint8_t *wire = real ? real : synth;
+    uint8_t dseq = 9;
+    queue_frame(dm, wire, 3, &dseq, 1000);
+    n_allocs = 0;
+    for (int i = 0; i < 100 && fake_iso_queued(0x82); i++) CHECK_EQ_INT(kin_poll(dev, 10), 0);
+    struct kin_frame fd;
+    CHECK_EQ_INT(kin_frame_get(dev, KIN_STREAM_DEPTH, &fd), 0);
+    CHECK_EQ_INT(n_allocs, 0);
+    CHECK_EQ_INT(fd.bytes, 640 * 480 * 2);
+    CHECK(kin_frame_raw_u16(&fd));
+    CHECK_EQ_INT(fd.info->damaged, 0);
+    static uint16_t want[640 * 480];
+    CHECK_EQ_INT(kin_depth_decode_scalar(NULL, wire, sizeof synth, fd.info, want, NULL, NULL), 0);
+    CHECK(memcmp(fd.data, want, sizeof want) == 0);
+    if (real) {
+        int none = 0;
+        for (int i = 0; i < 640 * 480; i++) none += ((const uint16_t *)(const void *)fd.data)[i] == 2047;
+        CHECK_EQ_INT(none, 20258);
+    } else NOTE("real depth frame absent: synthetic payload only");
+    kin_frame_release(dev, KIN_STREAM_DEPTH, &fd);
+    kin_close(dev);
+}
+
 /* The consumer blocks on the driver's eventfd: nothing before a delivery, ready after one, drained
  * by the wait itself; another fd wakes it too. kin_open takes no more than kin_arena_bytes says. */
 TEST(frame_wait_and_arena_figure)
@@ -255,6 +300,7 @@ int main(void)
     RUN(start_submits_iso_then_writes_registers);
     RUN(frames_flow_to_the_consumer_without_allocation);
     RUN(frame_wait_and_arena_figure);
+    RUN(unpacked_depth_delivery);
     RUN(device_gone_while_streaming);
     RUN(unasked_cancellation_means_disconnect);
     RUN(high_res_ir_quirk_and_refusal);
