@@ -51,6 +51,14 @@ static void unpack_groups_scalar(const uint8_t *in, uint16_t *out, int groups)
     kin_unpack11_groups(in, out, (size_t)groups);
 }
 
+void kin_depth_unpack_groups(const uint8_t *in, uint16_t *out, int groups)
+{
+    void (*unpack)(const uint8_t *, uint16_t *, int) = ops()->unpack_groups;
+    if (groups <= 0) return;
+    if (unpack) unpack(in, out, groups);
+    else unpack_groups_scalar(in, out, groups);
+}
+
 static int depth_args(const struct kin_reg *r, size_t bytes, const uint16_t *mm, const uint16_t *reg_mm)
 {
     if (bytes < (size_t)KIN_DEPTH11_ROW_BYTES * H) {
