@@ -34,34 +34,31 @@ loop_runs four "$B/test-data/loop4-150.pcap" 140
 
 # ---- avatarbox run itself: peak RSS and start-up to the first frame (run --frames 1) ----
 /usr/bin/time -f "%M %e" -o "$T/rss_full" "$B/avatarbox" run --set run.stats_interval_ms=0 >/dev/null 2>&1 || true
-# start-up: 5 runs of --frames 1, the median whole command and the median "start-up:" line (the
-# command's start to the first processed frame, with where the time went)
-for i in 1 2 3 4 5; do
-    /usr/bin/time -f "%M %e" -o "$T/rss_one.$i" "$B/avatarbox" run --frames 1 --set run.stats_interval_ms=0 >/dev/null 2>"$T/one_log.$i" || true
-    cat "$T/rss_one.$i"
-done | sort -n -k2 | sed -n 3p >"$T/rss_one"
-for i in 1 2 3 4 5; do
-    sed -n 's/.*start-up: first frame processed \([0-9.]*\) ms after the command started (\(.*\))$/\1 \2/p' "$T/one_log.$i"
-done | sort -n | sed -n 3p >"$T/startup"
+# start-up: 5 runs of --frames 1 of BIN, the median whole command ($T/TAG_one: "rss_kB s") and the
+# median "start-up:" line ($T/TAG_startup: the command's start to the first processed frame, then
+# where the time went); one run alone moves by 2x on a shared machine
+start5() { # BIN TAG
+    for i in 1 2 3 4 5; do
+        /usr/bin/time -f "%M %e" -o "$T/$2_one.$i" "$1" run --frames 1 --set run.stats_interval_ms=0 >/dev/null 2>"$T/$2_log.$i" || true
+        cat "$T/$2_one.$i"
+    done | sort -n -k2 | sed -n 3p >"$T/$2_one"
+    for i in 1 2 3 4 5; do
+        sed -n 's/.*start-up: first frame processed \([0-9.]*\) ms after the command started (\(.*\))$/\1 \2/p' "$T/$2_log.$i"
+    done | sort -n | sed -n 3p >"$T/$2_startup"
+}
+start5 "$B/avatarbox" host
 RUN_RSS_MB=$(awk '{ printf "%.0f", $1 / 1024 }' "$T/rss_full")
-RUN1_S=$(awk '{ print $2 }' "$T/rss_one")
-STARTUP_MS=$(cut -d' ' -f1 "$T/startup"); STARTUP_PARTS=$(cut -d' ' -f2- "$T/startup")
+RUN1_S=$(awk '{ print $2 }' "$T/host_one")
+STARTUP_MS=$(cut -d' ' -f1 "$T/host_startup"); STARTUP_PARTS=$(cut -d' ' -f2- "$T/host_startup")
 # the kiosk binary (make BOARD=host-kiosk: libc and libusb only), when it was built
 KIOSK=$B/host-kiosk/avatarbox
 if [ -x "$KIOSK" ]; then
     export AVATARBOX_REPLAY_LIB="$PWD/$B/libusb-replay.so"
     /usr/bin/time -f "%M %e" -o "$T/krss_full" "$KIOSK" run --set run.stats_interval_ms=0 >/dev/null 2>&1 || true
-    # median of 5, as for the host binary (one run alone moves by 2x on a shared machine)
-    for i in 1 2 3 4 5; do
-        /usr/bin/time -f "%M %e" -o "$T/krss_one.$i" "$KIOSK" run --frames 1 --set run.stats_interval_ms=0 >/dev/null 2>"$T/kone_log.$i" || true
-        cat "$T/krss_one.$i"
-    done | sort -n -k2 | sed -n 3p >"$T/krss_one"
-    for i in 1 2 3 4 5; do
-        sed -n 's/.*start-up: first frame processed \([0-9.]*\) ms after the command started.*/\1/p' "$T/kone_log.$i"
-    done | sort -n | sed -n 3p >"$T/kstartup"
+    start5 "$KIOSK" kiosk
     K_RSS="$(awk '{ printf "%.0f", $1 / 1024 }' "$T/krss_full") MB"
-    K_RUN1="$(awk '{ printf "%.0f", $2 * 1000 }' "$T/krss_one") ms, median of 5"
-    K_STARTUP="$(cat "$T/kstartup") ms"
+    K_RUN1="$(awk '{ printf "%.0f", $2 * 1000 }' "$T/kiosk_one") ms, median of 5"
+    K_STARTUP="$(cut -d' ' -f1 "$T/kiosk_startup") ms"
 else
     K_RSS="not built (make BOARD=host-kiosk)"; K_RUN1=$K_RSS; K_STARTUP=$K_RSS
 fi
