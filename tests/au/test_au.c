@@ -286,6 +286,22 @@ TEST(neutral_stability)
     CHECK(worst_canon <= 0.35);     /* docs/au.md 9: raised from 0.3 */
 }
 
+/* One frame of the turn used by pose_hold and sym_pairs: frontal until frame 240, then a turn to
+ * 30 degrees of yaw over 15 frames that is held; AU20_L at a20; the engine and the double
+ * reference see the same face. */
+static void turn_frame(struct au *au, struct ref_au *ref, struct ref_out *rout, struct as_person *p,
+                       uint32_t *s, int f, double a20)
+{
+    double a[AU_N_CH] = { 0 };
+    double g = f < 240 ? 0 : f < 255 ? (f - 239) / 15.0 : 1;
+    a[AU_CH_AU20_L] = a20;
+    struct as_view v = { 30 * g * M_PI / 180, 0, 0, { 0, 0, 800 }, 0.3, 0, 0 };
+    struct au_face_in in = { 1, 1, g_pts[0], &g_pose[0], 0, NULL };
+    in.pose_ok = as_frame(p, a, &v, s, g_pts[0], &g_pose[0]) == 0;
+    CHECK_EQ_INT(au_frame(au, &in, 1, (uint64_t)(f + 1) * FRAME_NS, &g_out), 0);
+    ref_au_frame(ref, &in, 1, (uint64_t)(f + 1) * FRAME_NS, rout);
+}
+
 /* hold_yaw_deg: the rows the landmark model misplaces on a turned face (nose wing, mouth-corner
  * width) keep their weight while the head is turned. An AU20_L set frontally is released once the
  * head is at 30 degrees of yaw: with the hold its filtered weight stays (the output moves only by
@@ -303,16 +319,9 @@ static double hold_run(double hold_yaw_deg, double *ref_w)
     struct as_person p;
     as_person_make(&p, 1200u, 1.0);
     uint32_t s = 7;
-    double a[AU_N_CH], before = 0;
+    double before = 0;
     for (int f = 0; f < 300; f++) {
-        memset(a, 0, sizeof a);
-        double g = f < 240 ? 0 : f < 255 ? (f - 239) / 15.0 : 1;   /* turn over 15 frames, then hold */
-        a[AU_CH_AU20_L] = f >= 150 && f < 270 ? 0.8 : 0;   /* released once turned */
-        struct as_view v = { 30 * g * M_PI / 180, 0, 0, { 0, 0, 800 }, 0.3, 0, 0 };
-        struct au_face_in in = { 1, 1, g_pts[0], &g_pose[0], 0, NULL };
-        in.pose_ok = as_frame(&p, a, &v, &s, g_pts[0], &g_pose[0]) == 0;
-        CHECK_EQ_INT(au_frame(au, &in, 1, (uint64_t)(f + 1) * FRAME_NS, &g_out), 0);
-        ref_au_frame(&ref, &in, 1, (uint64_t)(f + 1) * FRAME_NS, &rout);
+        turn_frame(au, &ref, &rout, &p, &s, f, f >= 150 && f < 270 ? 0.8 : 0);   /* released once turned */
         if (f == 269) before = g_out.face[0].w_q15[AU_CH_AU20_L] / 32768.0;   /* turned, before the release */
     }
     *ref_w = fmax(0, rout.two[0][AU_M_WIDTH_L]);
@@ -342,16 +351,9 @@ TEST(sym_pairs)
     struct as_person p;
     as_person_make(&p, 1300u, 1.0);
     uint32_t s = 11;
-    double a[AU_N_CH], fl = 0, fr = 0, tl = 0, tr = 0, dref = 0;
+    double fl = 0, fr = 0, tl = 0, tr = 0, dref = 0;
     for (int f = 0; f < 330; f++) {
-        memset(a, 0, sizeof a);
-        double g = f < 240 ? 0 : f < 255 ? (f - 239) / 15.0 : 1;
-        a[AU_CH_AU20_L] = f >= 150 ? 0.8 : 0;
-        struct as_view v = { 30 * g * M_PI / 180, 0, 0, { 0, 0, 800 }, 0.3, 0, 0 };
-        struct au_face_in in = { 1, 1, g_pts[0], &g_pose[0], 0, NULL };
-        in.pose_ok = as_frame(&p, a, &v, &s, g_pts[0], &g_pose[0]) == 0;
-        CHECK_EQ_INT(au_frame(au, &in, 1, (uint64_t)(f + 1) * FRAME_NS, &g_out), 0);
-        ref_au_frame(&ref, &in, 1, (uint64_t)(f + 1) * FRAME_NS, &rout);
+        turn_frame(au, &ref, &rout, &p, &s, f, f >= 150 ? 0.8 : 0);
         double l = g_out.face[0].two_q15[AU_M_WIDTH_L] / 32768.0, r = g_out.face[0].two_q15[AU_M_WIDTH_R] / 32768.0;
         if (f >= 200 && f < 240) { fl += l / 40; fr += r / 40; }
         if (f >= 290) { tl += l / 40; tr += r / 40; }
