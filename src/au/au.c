@@ -61,7 +61,7 @@ struct au_person {
     int filt_init;
     q16_t gate_q16[AU_N_MEAS];    /* 1: the rest sits at the histogram's mode, the learning gate applies */
     q16_t noise_q16[AU_N_LEARN];  /* measured noise: running robust mean of |frame-to-frame change| / the model's sigma, q16
-                                   * (white noise at the model's sigma settles at AU_NOISE_EQ = 1.04 -> 68157) */
+                                   * (white noise at the model's sigma settles at AU_NOISE_EQ = 1.04 -> 68140) */
     q16_t last_v_q16[AU_N_LEARN]; /* the row's last measurement that moved the filter (q16 IOD) */
     uint8_t last_ok[AU_N_LEARN];  /* last_v_q16 holds a measurement */
     uint32_t hw[AU_N_LEARN][AU_BINS];  /* bin weight (q12 x gain) */
