@@ -286,20 +286,35 @@ TEST(neutral_stability)
     CHECK(worst_canon <= 0.35);     /* docs/au.md 9: raised from 0.3 */
 }
 
-/* One frame of the turn used by pose_hold and sym_pairs: frontal until frame 240, then a turn to
- * 30 degrees of yaw over 15 frames that is held; AU20_L at a20; the engine and the double
- * reference see the same face. */
-static void turn_frame(struct au *au, struct ref_au *ref, struct ref_out *rout, struct as_person *p,
-                       uint32_t *s, int f, double a20)
+/* The turn used by pose_hold and sym_pairs: the engine and the double reference opened with the
+ * same settings on one synthetic person; each frame is frontal until frame 240, then turns to 30
+ * degrees of yaw over 15 frames and holds it, with AU20_L at a20. */
+struct turn_run {
+    struct au *au;
+    struct ref_au ref;
+    struct ref_out rout;
+    struct as_person p;
+    uint32_t s;
+};
+
+static void turn_open(struct turn_run *t, const struct au_settings *set, uint32_t person_seed, uint32_t noise_seed)
+{
+    t->au = open_au(set);
+    ref_au_open(&t->ref, set, NULL);
+    as_person_make(&t->p, person_seed, 1.0);
+    t->s = noise_seed;
+}
+
+static void turn_frame(struct turn_run *t, int f, double a20)
 {
     double a[AU_N_CH] = { 0 };
     double g = f < 240 ? 0 : f < 255 ? (f - 239) / 15.0 : 1;
     a[AU_CH_AU20_L] = a20;
     struct as_view v = { 30 * g * M_PI / 180, 0, 0, { 0, 0, 800 }, 0.3, 0, 0 };
     struct au_face_in in = { 1, 1, g_pts[0], &g_pose[0], 0, NULL };
-    in.pose_ok = as_frame(p, a, &v, s, g_pts[0], &g_pose[0]) == 0;
-    CHECK_EQ_INT(au_frame(au, &in, 1, (uint64_t)(f + 1) * FRAME_NS, &g_out), 0);
-    ref_au_frame(ref, &in, 1, (uint64_t)(f + 1) * FRAME_NS, rout);
+    in.pose_ok = as_frame(&t->p, a, &v, &t->s, g_pts[0], &g_pose[0]) == 0;
+    CHECK_EQ_INT(au_frame(t->au, &in, 1, (uint64_t)(f + 1) * FRAME_NS, &g_out), 0);
+    ref_au_frame(&t->ref, &in, 1, (uint64_t)(f + 1) * FRAME_NS, &t->rout);
 }
 
 /* hold_yaw_deg: the rows the landmark model misplaces on a turned face (nose wing, mouth-corner
@@ -312,19 +327,14 @@ static double hold_run(double hold_yaw_deg, double *ref_w)
     struct au_settings set = S;
     set.hold_yaw_deg = hold_yaw_deg;
     set.sym_yaw_deg = 90;   /* one-sided at any yaw (sym_pairs below): the hold alone */
-    struct au *au = open_au(&set);
-    static struct ref_au ref;
-    static struct ref_out rout;
-    ref_au_open(&ref, &set, NULL);
-    struct as_person p;
-    as_person_make(&p, 1200u, 1.0);
-    uint32_t s = 7;
+    static struct turn_run t;
+    turn_open(&t, &set, 1200u, 7);
     double before = 0;
     for (int f = 0; f < 300; f++) {
-        turn_frame(au, &ref, &rout, &p, &s, f, f >= 150 && f < 270 ? 0.8 : 0);   /* released once turned */
+        turn_frame(&t, f, f >= 150 && f < 270 ? 0.8 : 0);   /* released once turned */
         if (f == 269) before = g_out.face[0].w_q15[AU_CH_AU20_L] / 32768.0;   /* turned, before the release */
     }
-    *ref_w = fmax(0, rout.two[0][AU_M_WIDTH_L]);
+    *ref_w = fmax(0, t.rout.two[0][AU_M_WIDTH_L]);
     double after = g_out.face[0].w_q15[AU_CH_AU20_L] / 32768.0;
     NOTE("hold_yaw_deg %.0f: AU20_L at 30 deg yaw %.3f, %.3f after its release (double %.3f)", hold_yaw_deg, before, after, *ref_w);
     CHECK(before >= 0.3);
@@ -344,20 +354,15 @@ TEST(pose_hold)
  * sides read the same half; the double reference agrees. */
 TEST(sym_pairs)
 {
-    struct au *au = open_au(&S);
-    static struct ref_au ref;
-    static struct ref_out rout;
-    ref_au_open(&ref, &S, NULL);
-    struct as_person p;
-    as_person_make(&p, 1300u, 1.0);
-    uint32_t s = 11;
+    static struct turn_run t;
+    turn_open(&t, &S, 1300u, 11);
     double fl = 0, fr = 0, tl = 0, tr = 0, dref = 0;
     for (int f = 0; f < 330; f++) {
-        turn_frame(au, &ref, &rout, &p, &s, f, f >= 150 ? 0.8 : 0);
+        turn_frame(&t, f, f >= 150 ? 0.8 : 0);
         double l = g_out.face[0].two_q15[AU_M_WIDTH_L] / 32768.0, r = g_out.face[0].two_q15[AU_M_WIDTH_R] / 32768.0;
         if (f >= 200 && f < 240) { fl += l / 40; fr += r / 40; }
         if (f >= 290) { tl += l / 40; tr += r / 40; }
-        double d = fabs(l - rout.two[0][AU_M_WIDTH_L]);
+        double d = fabs(l - t.rout.two[0][AU_M_WIDTH_L]);
         if (d > dref) dref = d;
     }
     NOTE("one-sided AU20_L 0.8: frontal corner_out L / R %.3f / %.3f, at 30 deg yaw %.3f / %.3f; double max |d| %.3f", fl, fr, tl, tr, dref);
