@@ -151,6 +151,23 @@ static void kmeans(const struct ref_au *r, struct ref_person *p, int m)
     for (int j = 0; j < 3; j++) p->c[m][j] += (c[j] - p->c[m][j]) * k;
 }
 
+/* The budgeted refreshes of one frame: the cursor walks (person, measurement) round robin and
+ * wraps to 0 after the last one; a slot nobody observed is passed over without spending budget. */
+static void refresh_round(struct ref_au *r)
+{
+    uint32_t total = (uint32_t)r->n * NL, left = total;
+    int budget = r->s.refresh_budget;
+    while (left-- > 0 && budget > 0) {
+        uint32_t at = r->cursor % total;
+        r->cursor = r->cursor + 1 >= total ? 0 : r->cursor + 1;
+        struct ref_person *who = &r->p[at / NL];
+        if (who->used && who->observed) {
+            kmeans(r, who, (int)(at % NL));
+            budget--;
+        }
+    }
+}
+
 static double gmean(double (*h)[3], const int8_t *g, int ax)
 {
     double s = 0; int n = 0;
@@ -379,16 +396,7 @@ void ref_au_frame(struct ref_au *r, const struct au_face_in *faces, int n, uint6
             if (fr > 0) { p->hw[m][b + 1] += ww * fr; p->hm[m][b + 1] += ww * fr * off; }
         }
     }
-    uint32_t total = (uint32_t)r->n * NL;
-    int done = 0;
-    for (uint32_t tries = 0; tries < total && done < r->s.refresh_budget; tries++) {
-        uint32_t idx = r->cursor++ % total;
-        if (r->cursor >= total) r->cursor = 0;
-        struct ref_person *p = &r->p[idx / NL];
-        if (!p->used || !p->observed) continue;
-        kmeans(r, p, (int)(idx % NL));
-        done++;
-    }
+    refresh_round(r);
     for (int k = 0; k < n; k++) {
         struct ref_person *p = per[k];
         if (!p) continue;
