@@ -1,5 +1,16 @@
 /* SPDX-License-Identifier: Apache-2.0 */
-/* kin_dev.c — open/close, streams, the event loop hook and the consumer API (kinect.h). */
+/* kin_dev.c — the device (kinect.h): settings and arena sizing, each stream's frame pool, the
+ * callbacks that bind a stream's packet state machine to the USB backend and to its pool, open and
+ * close, start/stop and the event loop hook, and the consumer API.
+ *
+ * A frame's way through this file: the USB backend's completion callback (event thread) calls
+ * on_packet for every iso packet, which runs kin_sm_packet (kin_stream.c, pure); the machine takes
+ * a slot with sink_acquire and hands the finished frame to sink_deliver, which puts it on the
+ * pool's full ring and writes the device's eventfd. The consumer (processing thread) sleeps in
+ * kin_frame_wait on that eventfd, takes the newest frame with kin_frame_get and gives the slot back
+ * with kin_frame_release. Memory: everything is carved from the caller's arena at kin_open
+ * (kin_arena_bytes says how much); nothing is allocated after it. The pool's contract is in
+ * kin_priv.h. */
 #include <errno.h>
 #include <poll.h>
 #include <stdint.h>
@@ -8,6 +19,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "core/clock.h"
 #include "core/log.h"
 #include "kinect/kin_decode.h"
 #include "kinect/kin_priv.h"
@@ -28,6 +40,123 @@ void kin_settings_default(struct kin_settings *s)
     s->cmd_retry_us = 100;    /* 1000 x 100 us = 0.1 s for a reply to show up */
     s->stop_timeout_ms = 2000;
     s->claim_busy_ms = 3000;  /* a killed predecessor releases the interface within a second or two */
+}
+
+/* ---- the frame pool of a stream (contract in kin_priv.h) ---- */
+static uint32_t pow2_at_least(uint32_t n) { uint32_t c = 2; while (c < n) c <<= 1; return c; }
+
+size_t kin_pool_arena_bytes(uint32_t n, uint32_t slot_bytes)
+{
+    size_t b = (size_t)n * slot_bytes + 64;                          /* frame slots */
+    b += (size_t)n * sizeof(struct kin_frame_info) + 64;             /* their info */
+    return b + 2 * ((size_t)pow2_at_least(n) * sizeof(int32_t) + 64); /* full and free rings */
+}
+
+int kin_pool_init(struct kin_pool *p, uint32_t n, uint32_t slot_bytes, struct avb_arena *a)
+{
+    memset(p, 0, sizeof *p);
+    p->wake_fd = -1;
+    p->free_fd = -1;
+    if (n < 2 || n > 64 || !slot_bytes) {
+        LOG_E("kinect", "frame pool: %u slots of %u bytes (2..64 slots needed)", n, slot_bytes);
+        return -EINVAL;
+    }
+    uint32_t cap = pow2_at_least(n);
+    p->mem = avb_arena_alloc(a, (size_t)n * slot_bytes, 64, "kinect frame slots");
+    p->info = AVB_ARENA_NEW(a, struct kin_frame_info, n, "kinect frame info");
+    p->full_store = AVB_ARENA_NEW(a, int32_t, cap, "kinect full ring");
+    p->free_store = AVB_ARENA_NEW(a, int32_t, cap, "kinect free ring");
+    if (!p->mem || !p->info || !p->full_store || !p->free_store) return -ENOMEM;
+    p->n = n;
+    p->slot_bytes = slot_bytes;
+    kin_pool_reset(p);
+    return 0;
+}
+
+void kin_pool_reset(struct kin_pool *p)
+{
+    uint32_t cap = pow2_at_least(p->n);
+    avb_ring_init(&p->full, p->full_store, sizeof(int32_t), cap);
+    avb_ring_init(&p->free, p->free_store, sizeof(int32_t), cap);
+    for (int32_t i = 0; i < (int32_t)p->n; i++) avb_ring_push(&p->free, &i);
+    atomic_store(&p->stale, 0);
+}
+
+/* Backpressure: no free slot, wait for a release (the eventfd is written after the push, so a
+ * release between the failed pop and the poll leaves it readable: no wake-up is lost). */
+static int wait_free(struct kin_pool *p, int32_t *s)
+{
+    uint64_t t_end = avb_now_ns() + (uint64_t)KIN_POOL_WAIT_MS * 1000000ull;
+    while (atomic_load_explicit(&p->backpressure, memory_order_acquire)) {
+        uint64_t now = avb_now_ns();
+        if (now >= t_end) return -ETIMEDOUT;
+        struct pollfd pf = { p->free_fd, POLLIN, 0 };
+        if (poll(&pf, 1, (int)((t_end - now) / 1000000ull) + 1) > 0) {
+            uint64_t n;
+            ssize_t rd = read(p->free_fd, &n, sizeof n);
+            (void)rd;
+        }
+        if (avb_ring_pop(&p->free, s) == 0) return 0;
+    }
+    return -EAGAIN;
+}
+
+uint8_t *kin_pool_acquire(struct kin_pool *p)
+{
+    int32_t s;
+    if (avb_ring_pop(&p->free, &s) && (p->free_fd < 0 || wait_free(p, &s))) return NULL;
+    return kin_pool_slot(p, s);
+}
+
+int kin_pool_set_backpressure(struct kin_pool *p, int on)
+{
+    if (on && p->free_fd < 0) {
+        p->free_fd = eventfd(0, EFD_CLOEXEC | EFD_NONBLOCK);
+        if (p->free_fd < 0) { int e = errno; LOG_E("kinect", "frame pool: eventfd: %s", strerror(e)); return -e; }
+    }
+    atomic_store_explicit(&p->backpressure, on ? 1 : 0, memory_order_release);
+    if (!on && p->free_fd >= 0) kin_pool_wake(p->free_fd);
+    return 0;
+}
+
+void kin_pool_deliver(struct kin_pool *p, uint8_t *buf, const struct kin_frame_info *info)
+{
+    int32_t s = (int32_t)((size_t)(buf - p->mem) / p->slot_bytes);
+    p->info[s] = *info;
+    p->info[s].t_ready_ns = avb_now_ns(); /* latency figures: frame ready -> consumer done */
+    if (avb_ring_push(&p->full, &s)) /* cannot happen: the ring holds every slot */
+        LOG_E("kinect", "frame pool: full ring overflow (slot %d)", (int)s);
+    if (p->wake_fd >= 0) kin_pool_wake(p->wake_fd);
+}
+
+void kin_pool_wake(int fd)
+{
+    const uint64_t one = 1;
+    ssize_t w = write(fd, &one, sizeof one); /* EAGAIN only if the counter is near 2^64: still readable */
+    (void)w;
+}
+
+int kin_pool_get(struct kin_pool *p)
+{
+    int32_t s, newest = -1;
+    if (atomic_load_explicit(&p->backpressure, memory_order_relaxed)) /* every frame, in order */
+        return avb_ring_pop(&p->full, &s) == 0 ? s : -EAGAIN;
+    while (avb_ring_pop(&p->full, &s) == 0) {
+        if (newest >= 0) {
+            avb_ring_push(&p->free, &newest);
+            atomic_fetch_add_explicit(&p->stale, 1, memory_order_relaxed);
+        }
+        newest = s;
+    }
+    return newest >= 0 ? newest : -EAGAIN;
+}
+
+void kin_pool_release(struct kin_pool *p, int slot)
+{
+    int32_t s = slot;
+    if (slot < 0 || (uint32_t)slot >= p->n) { LOG_E("kinect", "frame pool: release of bad slot %d", slot); return; }
+    avb_ring_push(&p->free, &s);
+    if (p->free_fd >= 0 && atomic_load_explicit(&p->backpressure, memory_order_relaxed)) kin_pool_wake(p->free_fd);
 }
 
 /* ---- callbacks from the USB backend (event thread) ---- */
@@ -79,6 +208,12 @@ static int unpacked(const struct kin_settings *set, const struct kin_mode *m)
     return set->depth_u16 && m->stream == KIN_STREAM_DEPTH && m->row_bytes == KIN_DEPTH11_ROW_BYTES;
 }
 
+/* Bytes of one frame slot of the stream of mode m: the wire frame, or 640 x 480 uint16 unpacked. */
+static uint32_t frame_slot_bytes(const struct kin_settings *set, const struct kin_mode *m)
+{
+    return unpacked(set, m) ? KIN_SM_U16_BYTES : m->frame_bytes;
+}
+
 /* Sets up the stream of mode id, which must be a mode of stream `want`. */
 static int setup_stream(struct kin_dev *dev, enum kin_mode_id id, enum kin_stream_id want, struct avb_arena *a)
 {
@@ -91,7 +226,7 @@ static int setup_stream(struct kin_dev *dev, enum kin_mode_id id, enum kin_strea
     s->mode = m;
     s->dev = dev;
     const int u16 = unpacked(&dev->set, m);
-    int r = kin_pool_init(&s->pool, dev->set.frame_slots, u16 ? KIN_SM_U16_BYTES : m->frame_bytes, a);
+    int r = kin_pool_init(&s->pool, dev->set.frame_slots, frame_slot_bytes(&dev->set, m), a);
     if (r) return r;
     s->pool.wake_fd = dev->wake_fd;
     struct kin_sm_sink sink = { sink_acquire, sink_deliver, s };
@@ -118,11 +253,7 @@ static size_t stream_arena_bytes(const struct kin_settings *set, enum kin_mode_i
 {
     const struct kin_mode *m = kin_mode_get(id);
     if (!m) return 0;
-    uint32_t cap = 2;
-    while (cap < set->frame_slots) cap <<= 1;
-    size_t n = (size_t)set->frame_slots * (unpacked(set, m) ? KIN_SM_U16_BYTES : m->frame_bytes) + 64; /* frame slots */
-    n += (size_t)set->frame_slots * sizeof(struct kin_frame_info) + 64; /* their info */
-    n += 2 * ((size_t)cap * sizeof(int32_t) + 64);                     /* full and free rings */
+    size_t n = kin_pool_arena_bytes(set->frame_slots, frame_slot_bytes(set, m));
     struct usb_iso_cfg cfg = { m->ep, set->iso_xfers, set->iso_pkts,
                                set->iso_slot ? set->iso_slot : USB2_MAX_ISO_PACKET, NULL, NULL, NULL };
     return n + usb_iso_arena_bytes(&cfg);

@@ -202,8 +202,9 @@ void kin_frame_release(struct kin_dev *dev, int stream, const struct kin_frame *
 /* Consumer thread: blocks until a frame was delivered on either stream since the last call (then
  * kin_frame_get has it), other_fd (-1: none; e.g. avb_sig_fd()) is readable, the device leaves or
  * timeout_ms passes (-1: forever). Returns 0 (frames), 1 (other_fd), -ETIMEDOUT, -ENODEV, -EINTR.
- * No polling: the event thread's delivery writes an eventfd (kin_pool.h). A frame delivered while
- * the consumer runs makes the next call return at once, so no frame waits for a timeout. */
+ * No polling: the event thread's delivery writes an eventfd (kin_pool_deliver, kin_dev.c). A frame
+ * delivered while the consumer runs makes the next call return at once, so no frame waits for a
+ * timeout. */
 int kin_frame_wait(struct kin_dev *dev, int other_fd, int timeout_ms);
 /* Backpressure for a replay "as fast as taken" (AVATARBOX_REPLAY_SPEED=0; never a live Kinect,
  * which would lose what it sends while the event thread waits): on, a stream with no free frame

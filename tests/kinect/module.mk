@@ -35,7 +35,7 @@ $(B)/tests/kinect/kin_dump: $(B)/obj/tests/kinect/kin_dump.o $(B)/lib/libkinect.
 EXTRA_TEST += $(B)/tests/kinect/kin_dump
 SCRIPT_TESTS += tests/kinect/test_kin_lfdiff.sh
 TESTS += test_kin_pool
-test_kin_pool_SRCS := tests/kinect/test_kin_pool.c
+test_kin_pool_SRCS := tests/kinect/test_kin_pool.c tests/kinect/fake_usb.c
 test_kin_pool_DEPS := kinect core
 TESTS += test_kin_threads
 test_kin_threads_SRCS := tests/kinect/test_kin_threads.c

@@ -1,8 +1,10 @@
 /* SPDX-License-Identifier: Apache-2.0 */
-/* test_kin_pool.c — the frame pool's backpressure (kin_pool_set_backpressure): a producer with no
- * free slot waits for the consumer's release instead of dropping, the consumer gets every frame
- * oldest first (none stale), and turning it off frees a waiting producer at once. Without it the
- * pool keeps the newest frame and counts the older ones stale. */
+/* test_kin_pool.c — the frame pool of a device's stream (kin_priv.h, kin_dev.c). Without
+ * backpressure a slow consumer gets the newest frame, the older ones are counted stale and go back
+ * to the free ring, and a released slot can be taken again. With backpressure
+ * (kin_pool_set_backpressure) a producer with no free slot waits for the consumer's release instead
+ * of dropping, the consumer gets every frame oldest first (none stale), and turning it off frees a
+ * waiting producer at once. Links the fake USB backend: the pool lives in the device's file. */
 #include <errno.h>
 #include <pthread.h>
 #include <stdatomic.h>
@@ -13,7 +15,7 @@
 #include "../support/test.h"
 #include "core/arena.h"
 #include "core/clock.h"
-#include "kinect/kin_pool.h"
+#include "kinect/kin_priv.h"
 
 #define SLOTS 3
 #define FRAMES 200
@@ -29,6 +31,7 @@ static void deliver(struct kin_pool *p, uint8_t *buf, uint32_t seq)
 {
     struct kin_frame_info info;
     memset(&info, 0, sizeof info);
+    info.frame_seq = seq;
     memcpy(buf, &seq, sizeof seq);
     kin_pool_deliver(p, buf, &info);
 }
@@ -41,10 +44,18 @@ TEST(without_backpressure_the_newest_frame_wins)
     for (uint32_t i = 0; i < SLOTS; i++) deliver(&p, kin_pool_acquire(&p), i);
     CHECK(kin_pool_acquire(&p) == NULL); /* no free slot: the producer would count no_slot */
     int s = kin_pool_get(&p);
+    CHECK(s >= 0);
     uint32_t seq;
     memcpy(&seq, kin_pool_slot(&p, s), sizeof seq);
-    CHECK_EQ_INT(seq, SLOTS - 1);
-    CHECK_EQ_INT(atomic_load(&p.stale), SLOTS - 1);
+    CHECK_EQ_INT(seq, SLOTS - 1);                   /* the newest */
+    CHECK_EQ_INT(p.info[s].frame_seq, SLOTS - 1);   /* its info travelled with it */
+    CHECK_EQ_INT(atomic_load(&p.stale), SLOTS - 1); /* the older ones dropped */
+    CHECK_EQ_INT(kin_pool_get(&p), -EAGAIN);
+    uint8_t *b = kin_pool_acquire(&p);              /* a stale slot, not the one held */
+    CHECK(b != NULL && b != kin_pool_slot(&p, s));
+    kin_pool_release(&p, s);
+    for (uint32_t i = 1; i < SLOTS; i++) CHECK(kin_pool_acquire(&p) != NULL);
+    CHECK(kin_pool_acquire(&p) == NULL);
 }
 
 struct prod { struct kin_pool *p; atomic_int done, nulls; };

@@ -1,12 +1,12 @@
 /* SPDX-License-Identifier: Apache-2.0 */
-/* test_kin_stream.c — the packet state machine under every fault, damage accounting, frame pool. */
+/* test_kin_stream.c — the packet state machine under every fault, damage accounting. */
+#include <errno.h>
 #include <stdlib.h>
 
 #include "core/log.h"
 
 #include "../support/test.h"
 #include "kin_synth.h"
-#include "kinect/kin_pool.h"
 #include "kinect/kin_stream.h"
 
 /* ---- a test sink: up to 4 slots, records deliveries ---- */
@@ -348,36 +348,6 @@ TEST(video_stream_flags)
     CHECK(frame_is(got_buf[0], 0));
 }
 
-TEST(pool_drops_oldest_for_a_slow_consumer)
-{
-    static uint8_t mem[1 << 16];
-    struct avb_arena a;
-    avb_arena_init(&a, "t", mem, sizeof mem);
-    struct kin_pool p;
-    CHECK_EQ_INT(kin_pool_init(&p, 3, 1000, &a), 0);
-    struct kin_frame_info fi;
-    memset(&fi, 0, sizeof fi);
-    uint8_t *b[4];
-    for (int i = 0; i < 3; i++) {
-        b[i] = kin_pool_acquire(&p);
-        CHECK(b[i] != NULL);
-        fi.frame_seq = (uint32_t)i + 1;
-        kin_pool_deliver(&p, b[i], &fi);
-    }
-    CHECK(kin_pool_acquire(&p) == NULL); /* all three queued */
-    int s = kin_pool_get(&p);
-    CHECK(s >= 0);
-    CHECK_EQ_INT(p.info[s].frame_seq, 3);    /* the newest */
-    CHECK_EQ_INT(atomic_load(&p.stale), 2);  /* two oldest dropped */
-    CHECK_EQ_INT(kin_pool_get(&p), -EAGAIN);
-    b[3] = kin_pool_acquire(&p);
-    CHECK(b[3] != NULL && b[3] != kin_pool_slot(&p, s));
-    kin_pool_release(&p, s);
-    CHECK(kin_pool_acquire(&p) != NULL);
-    CHECK(kin_pool_acquire(&p) != NULL);
-    CHECK(kin_pool_acquire(&p) == NULL);
-}
-
 int main(void)
 {
     avb_log_set_level(AVB_LOG_ERROR);
@@ -397,6 +367,5 @@ int main(void)
     RUN(device_gone_mid_frame);
     RUN(no_free_slot_counts_and_keeps_sync);
     RUN(video_stream_flags);
-    RUN(pool_drops_oldest_for_a_slow_consumer);
     return test_summary();
 }
