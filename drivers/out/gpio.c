@@ -1,12 +1,47 @@
 /* SPDX-License-Identifier: Apache-2.0 */
-/* gpio.c — HAL dispatch and the in-memory fake chip (gpio.h). */
+/* gpio.c — the GPIO HAL (gpio.h): the one open / set / close sequence on the build's libgpiod
+ * backend, and the in-memory fake chip.
+ *
+ * Backends are chosen at compile time, one per build: drivers/out/module.mk passes the major
+ * version of pkg-config's libgpiod as AVB_GPIOD_MAJOR and this file includes gpio_gpiod1.c (1.x),
+ * gpio_gpiod2.c (2.x) or gpio_none.c (no libgpiod). A backend provides only its API's primitives,
+ * all static, on `struct gpio_be` (its handles of one chip and its lines, zeroed before use):
+ *   GPIO_BE_NAME                        its name (gpio_ops_gpiod.name)
+ *   gpio_be_chip_open(b, label)         the chip labelled label: 0, -ENOENT (none), -ENOSYS (no libgpiod), -errno
+ *   gpio_be_line_find(b, i, name)       line i is the chip's line named name: 0, -ENOENT, -errno
+ *   gpio_be_request(b, n, consumer, &bad)  lines 0..n-1 as outputs, low: 0, or -errno with bad the
+ *                                       line that failed (-1: the lines are requested together)
+ *   gpio_be_set(b, i, value)            line i to 0 / 1 after the request: 0 or -errno, no allocation
+ *   gpio_be_release(b)                  frees what was requested (nothing: no-op)
+ *   gpio_be_chip_close(b)               closes the chip gpio_be_chip_open opened
+ *   gpio_be_version()                   the run-time library version, NULL without libgpiod
+ * The sequence (allocate the handle, open the chip by its label, find each named line, request
+ * the outputs, close on any error; set; close driving the lines low) and every message, naming the
+ * chip label and the line, are written here once. */
 #include "out/gpio.h"
 #include <errno.h>
 #include <stdatomic.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include "core/clock.h"
 #include "core/log.h"
+
+#if !defined(AVB_GPIOD_MAJOR)
+#include "gpio_none.c"
+#elif AVB_GPIOD_MAJOR == 1
+#include "gpio_gpiod1.c"
+#else
+#include "gpio_gpiod2.c"
+#endif
+
+/* A handle of either kind: the libgpiod one (heap, at open) or the fake (static). */
+struct gpio_out {
+    const struct gpio_ops *ops;
+    struct gpio_be be;
+    int chip_open;
+    int n; /* lines, once every one is requested */
+};
 
 const struct gpio_ops *gpio_backend_for(const char *chip_label)
 {
@@ -24,40 +59,92 @@ int gpio_open(const struct gpio_ops *ops, const char *chip_label, const char *co
 int gpio_set(struct gpio_out *g, int line, int value)
 {
     if (!g) return -EBADF;
-    return ((struct gpio_handle_base *)g)->ops->set(g, line, value);
+    return g->ops->set(g, line, value);
 }
 
 void gpio_close(struct gpio_out *g)
 {
-    if (g) ((struct gpio_handle_base *)g)->ops->close(g);
+    if (g) g->ops->close(g);
 }
 
-void *gpio_handle_alloc(size_t size, const struct gpio_ops *ops)
+/* ---- the sequence on the build's libgpiod backend ---- */
+static void lib_close(struct gpio_out *g)
 {
-    struct gpio_handle_base *b = calloc(1, size);
-    if (b) b->ops = ops;
-    return b;
+    for (int i = 0; i < g->n; i++) gpio_be_set(&g->be, i, 0); /* the lines are left low */
+    gpio_be_release(&g->be);
+    if (g->chip_open) gpio_be_chip_close(&g->be);
+    free(g);
 }
 
-int gpio_no_chip(const char *chip_label, int e)
+static int lib_chip_open(struct gpio_out *g, const char *label)
 {
-    e = e ? e : ENOENT;
-    LOG_E("gpio", "no GPIO chip labelled \"%s\" ([gpio] chip; gpiodetect lists them): %s", chip_label, strerror(e));
-    return -e;
+    int e = gpio_be_chip_open(&g->be, label);
+    if (e == -ENOSYS)
+        LOG_E("gpio", "chip \"%s\": this build has no libgpiod (install libgpiod-dev and rebuild)", label);
+    else if (e)
+        LOG_E("gpio", "no GPIO chip labelled \"%s\" ([gpio] chip; gpiodetect lists them): %s", label, strerror(-e));
+    g->chip_open = !e;
+    return e;
 }
 
-int gpio_no_line(const char *chip_label, const char *name, int e)
+static int lib_lines_find(struct gpio_out *g, const char *label, const char *const *names, int n)
 {
-    e = e ? e : ENOENT;
-    LOG_E("gpio", "chip \"%s\" has no line named \"%s\" ([gpio] *_line; gpioinfo lists them)", chip_label, name);
-    return -e;
+    for (int i = 0; i < n; i++) {
+        int e = gpio_be_line_find(&g->be, i, names[i]);
+        if (e) {
+            LOG_E("gpio", "chip \"%s\" has no line named \"%s\" ([gpio] *_line; gpioinfo lists them): %s", label,
+                  names[i], strerror(-e));
+            return e;
+        }
+    }
+    return 0;
 }
+
+static int lib_lines_request(struct gpio_out *g, const char *label, const char *const *names, int n, const char *consumer)
+{
+    int bad = -1;
+    int e = gpio_be_request(&g->be, n, consumer, &bad);
+    if (!e) return 0;
+    if (bad >= 0) {
+        LOG_E("gpio", "chip \"%s\" line \"%s\": cannot request it as an output: %s", label, names[bad], strerror(-e));
+        return e;
+    }
+    char list[GPIO_MAX_LINES * 52] = "";
+    for (int i = 0, k = 0; i < n && k < (int)sizeof list; i++)
+        k += snprintf(list + k, sizeof list - (size_t)k, "%s\"%s\"", i ? ", " : "", names[i]);
+    LOG_E("gpio", "chip \"%s\": cannot request lines %s as outputs: %s", label, list, strerror(-e));
+    return e;
+}
+
+static int lib_open(const char *label, const char *const *names, int n, const char *consumer, struct gpio_out **out)
+{
+    struct gpio_out *g = calloc(1, sizeof *g);
+    if (!g) return -ENOMEM;
+    g->ops = &gpio_ops_gpiod;
+    int e = lib_chip_open(g, label);
+    if (!e) e = lib_lines_find(g, label, names, n);
+    if (!e) e = lib_lines_request(g, label, names, n, consumer);
+    if (e) {
+        lib_close(g);
+        return e;
+    }
+    g->n = n;
+    *out = g;
+    return 0;
+}
+
+static int lib_set(struct gpio_out *g, int line, int value)
+{
+    if (line < 0 || line >= g->n) return -EINVAL;
+    return gpio_be_set(&g->be, line, !!value);
+}
+
+const struct gpio_ops gpio_ops_gpiod = { GPIO_BE_NAME, lib_open, lib_set, lib_close };
+
+const char *gpio_lib_version(void) { return gpio_be_version(); }
 
 /* ---- the fake: static storage, one chip per process ---- */
-struct gpio_out {
-    struct gpio_handle_base base;
-};
-static struct gpio_out fake_handle = { { &gpio_ops_fake } };
+static struct gpio_out fake_handle = { &gpio_ops_fake, { 0 }, 0, 0 };
 static struct {
     int n_lines, open;
     char names[GPIO_MAX_LINES][48];

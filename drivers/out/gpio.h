@@ -7,12 +7,13 @@
  *   gpio_set(g, 1, 1);                                                     (any time; no allocation)
  *   gpio_close(g);
  *
- * Backends: the libgpiod one chosen at build time from `pkg-config --modversion libgpiod`
- * (gpio_gpiod1.c for 1.6: gpiod_chip_open_by_label, gpiod_chip_find_line,
- * gpiod_line_request_output; gpio_gpiod2.c for 2.x: the chip whose gpiod_chip_info label
- * matches among /dev/gpiochip*, gpiod_chip_get_line_offset_from_name, one gpiod_line_request for
- * all lines), none when libgpiod is absent (-ENOSYS), and an in-memory fake (chip "fake") that
- * records every level change with its CLOCK_MONOTONIC time for tests (gpio_fake_edges).
+ * Backends: the libgpiod one chosen at build time from `pkg-config --modversion libgpiod`, which
+ * gpio.c includes and runs its one open / set / close sequence on (gpio_gpiod1.c for 1.6:
+ * gpiod_chip_open_by_label, gpiod_chip_find_line, gpiod_line_request_output; gpio_gpiod2.c for
+ * 2.x: the chip whose gpiod_chip_info label matches among /dev/gpiochip*,
+ * gpiod_chip_get_line_offset_from_name, one gpiod_line_request for all lines; gpio_none.c when
+ * libgpiod is absent: -ENOSYS), and an in-memory fake (chip "fake") that records every level change
+ * with its CLOCK_MONOTONIC time for tests (gpio_fake_edges).
  * Lines are requested as outputs, initially low; chip and lines are named, never numbered.
  * Errors: -errno, logged once with the chip label and line name. Threads: one caller per handle.
  * Limits: GPIO_MAX_LINES lines per handle; the fake keeps the first GPIO_FAKE_MAX_EDGES edges. */
@@ -41,13 +42,6 @@ const char *gpio_lib_version(void);
 /* The fake for chip "fake", the libgpiod backend otherwise. */
 const struct gpio_ops *gpio_backend_for(const char *chip_label);
 
-struct gpio_handle_base { const struct gpio_ops *ops; };
-/* For the libgpiod backends, what does not depend on the libgpiod API: a zeroed handle of size bytes
- * (its struct gpio_handle_base first) bound to ops, NULL when out of memory; and the one message for a
- * chip label or a line name the system lacks (e: the errno, ENOENT when 0), returning -e. */
-void *gpio_handle_alloc(size_t size, const struct gpio_ops *ops);
-int gpio_no_chip(const char *chip_label, int e);
-int gpio_no_line(const char *chip_label, const char *name, int e);
 int gpio_open(const struct gpio_ops *ops, const char *chip_label, const char *const *names, int n,
               const char *consumer, struct gpio_out **out);
 int gpio_set(struct gpio_out *g, int line, int value);

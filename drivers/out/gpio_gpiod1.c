@@ -1,58 +1,51 @@
 /* SPDX-License-Identifier: Apache-2.0 */
-/* gpio_gpiod1.c — the GPIO HAL on libgpiod 1.6 (Debian 12: uAPI v1 character device). */
-#include "out/gpio.h"
+/* gpio_gpiod1.c — the primitives of the GPIO HAL on libgpiod 1.6 (Debian 12: uAPI v1 character
+ * device). Not compiled on its own: gpio.c includes the one backend of the build and runs the
+ * open/set/close sequence on these primitives (their contract is in gpio.c). */
 #include <errno.h>
 #include <gpiod.h>
-#include <stdlib.h>
-#include <string.h>
-#include "core/log.h"
 
-struct gpio_out {
-    struct gpio_handle_base base;
+#define GPIO_BE_NAME "libgpiod 1.6"
+
+struct gpio_be {
     struct gpiod_chip *chip;
     struct gpiod_line *line[GPIO_MAX_LINES];
-    int n;
+    int n_req; /* lines 0..n_req-1 are requested */
 };
 
-static void v1_close(struct gpio_out *g)
+static int gpio_be_chip_open(struct gpio_be *b, const char *label)
 {
-    for (int i = 0; i < g->n; i++)
-        if (g->line[i]) { gpiod_line_set_value(g->line[i], 0); gpiod_line_release(g->line[i]); }
-    if (g->chip) gpiod_chip_close(g->chip);
-    free(g);
+    b->chip = gpiod_chip_open_by_label(label);
+    return b->chip ? 0 : -(errno ? errno : ENOENT);
 }
 
-static int v1_open(const char *label, const char *const *names, int n, const char *consumer, struct gpio_out **out)
+static int gpio_be_line_find(struct gpio_be *b, int i, const char *name)
 {
-    struct gpio_out *g = gpio_handle_alloc(sizeof *g, &gpio_ops_gpiod);
-    if (!g) return -ENOMEM;
-    int err = 0;
-    if (!(g->chip = gpiod_chip_open_by_label(label))) err = gpio_no_chip(label, errno);
-    for (int i = 0; !err && i < n; i++, g->n++) {
-        if (!(g->line[i] = gpiod_chip_find_line(g->chip, names[i]))) {
-            err = gpio_no_line(label, names[i], errno);
-            break;
+    b->line[i] = gpiod_chip_find_line(b->chip, name);
+    return b->line[i] ? 0 : -(errno ? errno : ENOENT);
+}
+
+/* One request per line, in order: the line that fails is *bad, the ones before it stay requested. */
+static int gpio_be_request(struct gpio_be *b, int n, const char *consumer, int *bad)
+{
+    for (; b->n_req < n; b->n_req++)
+        if (gpiod_line_request_output(b->line[b->n_req], consumer, 0)) {
+            *bad = b->n_req;
+            return -errno;
         }
-        if (gpiod_line_request_output(g->line[i], consumer, 0)) {
-            err = -errno;
-            LOG_E("gpio", "chip \"%s\" line \"%s\": cannot request it as an output: %s", label, names[i], strerror(-err));
-            g->line[i] = NULL;
-        }
-    }
-    if (err) {
-        v1_close(g);
-        return err;
-    }
-    *out = g;
     return 0;
 }
 
-static int v1_set(struct gpio_out *g, int line, int value)
+static int gpio_be_set(struct gpio_be *b, int i, int value)
 {
-    if (line < 0 || line >= g->n) return -EINVAL;
-    return gpiod_line_set_value(g->line[line], !!value) ? -errno : 0;
+    return gpiod_line_set_value(b->line[i], value) ? -errno : 0;
 }
 
-const struct gpio_ops gpio_ops_gpiod = { "libgpiod 1.6", v1_open, v1_set, v1_close };
+static void gpio_be_release(struct gpio_be *b)
+{
+    for (int i = 0; i < b->n_req; i++) gpiod_line_release(b->line[i]);
+}
 
-const char *gpio_lib_version(void) { return gpiod_version_string(); }
+static void gpio_be_chip_close(struct gpio_be *b) { gpiod_chip_close(b->chip); }
+
+static const char *gpio_be_version(void) { return gpiod_version_string(); }

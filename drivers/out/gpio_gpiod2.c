@@ -1,104 +1,87 @@
 /* SPDX-License-Identifier: Apache-2.0 */
-/* gpio_gpiod2.c — the GPIO HAL on libgpiod 2.x (uAPI v2): the chip is the /dev/gpiochip* whose
- * label matches, the lines are found by name and requested together as outputs. */
-#include "out/gpio.h"
+/* gpio_gpiod2.c — the primitives of the GPIO HAL on libgpiod 2.x (uAPI v2): the chip is the
+ * /dev/gpiochip* whose label matches, the lines are found by name and requested together as
+ * outputs in one gpiod_line_request. Not compiled on its own: gpio.c includes the one backend of
+ * the build and runs the open/set/close sequence on these primitives (their contract is in gpio.c). */
 #include <dirent.h>
 #include <errno.h>
 #include <gpiod.h>
 #include <stdio.h>
-#include <stdlib.h>
 #include <string.h>
-#include "core/log.h"
 
-struct gpio_out {
-    struct gpio_handle_base base;
+#define GPIO_BE_NAME "libgpiod 2"
+
+struct gpio_be {
     struct gpiod_chip *chip;
     struct gpiod_line_request *req;
     unsigned int offset[GPIO_MAX_LINES];
-    int n;
 };
 
-static struct gpiod_chip *open_by_label(const char *label)
+/* Whether the chip at /dev/<name> is labelled label: the open chip, or NULL (closed). */
+static struct gpiod_chip *chip_if_labelled(const char *name, const char *label)
+{
+    char path[300];
+    snprintf(path, sizeof path, "/dev/%s", name);
+    struct gpiod_chip *c = gpiod_chip_open(path);
+    if (!c) return NULL;
+    struct gpiod_chip_info *info = gpiod_chip_get_info(c);
+    int match = info && !strcmp(gpiod_chip_info_get_label(info), label);
+    if (info) gpiod_chip_info_free(info);
+    if (!match) gpiod_chip_close(c);
+    return match ? c : NULL;
+}
+
+static int gpio_be_chip_open(struct gpio_be *b, const char *label)
 {
     DIR *d = opendir("/dev");
-    if (!d) return NULL;
+    if (!d) return -errno;
     struct dirent *e;
-    struct gpiod_chip *found = NULL;
-    while (!found && (e = readdir(d)) != NULL) {
-        if (strncmp(e->d_name, "gpiochip", 8)) continue;
-        char path[300];
-        snprintf(path, sizeof path, "/dev/%s", e->d_name);
-        struct gpiod_chip *c = gpiod_chip_open(path);
-        if (!c) continue;
-        struct gpiod_chip_info *info = gpiod_chip_get_info(c);
-        if (info && !strcmp(gpiod_chip_info_get_label(info), label)) found = c;
-        if (info) gpiod_chip_info_free(info);
-        if (!found) gpiod_chip_close(c);
-    }
+    while (!b->chip && (e = readdir(d)) != NULL)
+        if (!strncmp(e->d_name, "gpiochip", 8)) b->chip = chip_if_labelled(e->d_name, label);
     closedir(d);
-    if (!found) errno = ENOENT;
-    return found;
+    return b->chip ? 0 : -ENOENT;
 }
 
-static void v2_close(struct gpio_out *g)
+static int gpio_be_line_find(struct gpio_be *b, int i, const char *name)
 {
-    if (g->req) {
-        for (int i = 0; i < g->n; i++) gpiod_line_request_set_value(g->req, g->offset[i], GPIOD_LINE_VALUE_INACTIVE);
-        gpiod_line_request_release(g->req);
-    }
-    if (g->chip) gpiod_chip_close(g->chip);
-    free(g);
+    int off = gpiod_chip_get_line_offset_from_name(b->chip, name);
+    if (off < 0) return -ENOENT;
+    b->offset[i] = (unsigned int)off;
+    return 0;
 }
 
-static int v2_open(const char *label, const char *const *names, int n, const char *consumer, struct gpio_out **out)
+/* All n lines in one request, low (*bad = -1 when it fails: no line is requested then). */
+static int gpio_be_request(struct gpio_be *b, int n, const char *consumer, int *bad)
 {
-    struct gpio_out *g = gpio_handle_alloc(sizeof *g, &gpio_ops_gpiod);
-    if (!g) return -ENOMEM;
-    int err = 0;
-    if (!(g->chip = open_by_label(label))) err = gpio_no_chip(label, ENOENT);
-    for (int i = 0; !err && i < n; i++) {
-        int off = gpiod_chip_get_line_offset_from_name(g->chip, names[i]);
-        if (off < 0) err = gpio_no_line(label, names[i], ENOENT);
-        else g->offset[i] = (unsigned int)off;
-    }
-    if (err) {
-        v2_close(g);
-        return err;
-    }
     struct gpiod_line_settings *ls = gpiod_line_settings_new();
     struct gpiod_line_config *lc = gpiod_line_config_new();
     struct gpiod_request_config *rc = gpiod_request_config_new();
-    err = -ENOMEM;
+    int err = -ENOMEM;
     if (ls && lc && rc) {
         gpiod_line_settings_set_direction(ls, GPIOD_LINE_DIRECTION_OUTPUT);
         gpiod_line_settings_set_output_value(ls, GPIOD_LINE_VALUE_INACTIVE);
         gpiod_request_config_set_consumer(rc, consumer);
-        err = gpiod_line_config_add_line_settings(lc, g->offset, (size_t)n, ls) ? -errno : 0;
-        if (!err) {
-            g->req = gpiod_chip_request_lines(g->chip, rc, lc);
-            if (!g->req) err = -errno;
-        }
+        err = gpiod_line_config_add_line_settings(lc, b->offset, (size_t)n, ls) ? -errno : 0;
+        if (!err && !(b->req = gpiod_chip_request_lines(b->chip, rc, lc))) err = -errno;
     }
     if (rc) gpiod_request_config_free(rc);
     if (lc) gpiod_line_config_free(lc);
     if (ls) gpiod_line_settings_free(ls);
-    if (err) {
-        LOG_E("gpio", "chip \"%s\": cannot request %d lines as outputs: %s", label, n, strerror(-err));
-        v2_close(g);
-        return err;
-    }
-    g->n = n;
-    *out = g;
-    return 0;
+    *bad = -1;
+    return err;
 }
 
-static int v2_set(struct gpio_out *g, int line, int value)
+static int gpio_be_set(struct gpio_be *b, int i, int value)
 {
-    if (line < 0 || line >= g->n) return -EINVAL;
-    return gpiod_line_request_set_value(g->req, g->offset[line],
-                                        value ? GPIOD_LINE_VALUE_ACTIVE : GPIOD_LINE_VALUE_INACTIVE) ? -errno : 0;
+    return gpiod_line_request_set_value(b->req, b->offset[i], value ? GPIOD_LINE_VALUE_ACTIVE : GPIOD_LINE_VALUE_INACTIVE)
+               ? -errno : 0;
 }
 
-const struct gpio_ops gpio_ops_gpiod = { "libgpiod 2", v2_open, v2_set, v2_close };
+static void gpio_be_release(struct gpio_be *b)
+{
+    if (b->req) gpiod_line_request_release(b->req);
+}
 
-const char *gpio_lib_version(void) { return gpiod_api_version(); } /* libgpiod 2.x: gpiod_version_string is gone */
+static void gpio_be_chip_close(struct gpio_be *b) { gpiod_chip_close(b->chip); }
+
+static const char *gpio_be_version(void) { return gpiod_api_version(); } /* 2.x: gpiod_version_string is gone */

@@ -1,16 +1,22 @@
 /* SPDX-License-Identifier: Apache-2.0 */
-/* gpio_none.c — the GPIO HAL when the build found no libgpiod: every open fails with -ENOSYS. */
-#include "out/gpio.h"
+/* gpio_none.c — the primitives of the GPIO HAL when the build found no libgpiod: opening a chip
+ * fails with -ENOSYS (gpio.c says so, naming the chip). Not compiled on its own: gpio.c includes
+ * the one backend of the build (the primitives' contract is in gpio.c). */
 #include <errno.h>
-#include "core/log.h"
 
-static int none_open(const char *label, const char *const *names, int n, const char *consumer, struct gpio_out **out)
+#define GPIO_BE_NAME "none"
+
+struct gpio_be { int unused; };
+
+static int gpio_be_chip_open(struct gpio_be *b, const char *label) { (void)b; (void)label; return -ENOSYS; }
+static int gpio_be_line_find(struct gpio_be *b, int i, const char *name) { (void)b; (void)i; (void)name; return -ENOSYS; }
+static int gpio_be_request(struct gpio_be *b, int n, const char *consumer, int *bad)
 {
-    (void)names; (void)n; (void)consumer; (void)out;
-    LOG_E("gpio", "chip \"%s\": this build has no libgpiod (install libgpiod-dev and rebuild)", label);
+    (void)b; (void)n; (void)consumer;
+    *bad = -1;
     return -ENOSYS;
 }
-static int none_set(struct gpio_out *g, int line, int value) { (void)g; (void)line; (void)value; return -ENOSYS; }
-static void none_close(struct gpio_out *g) { (void)g; }
-const struct gpio_ops gpio_ops_gpiod = { "none", none_open, none_set, none_close };
-const char *gpio_lib_version(void) { return NULL; }
+static int gpio_be_set(struct gpio_be *b, int i, int value) { (void)b; (void)i; (void)value; return -ENOSYS; }
+static void gpio_be_release(struct gpio_be *b) { (void)b; }
+static void gpio_be_chip_close(struct gpio_be *b) { (void)b; }
+static const char *gpio_be_version(void) { return NULL; }

@@ -2,8 +2,9 @@
 # Output tests (tests/out/): the protocol (vectors of docs/protocol.md, faults), the portable
 # decoder built freestanding, the outputs in the running appliance (GPIO fake, UDP, a pty line,
 # zero allocations), the serial line end to end over socat ptys with a fault-injecting relay, VMC
-# into liblo's oscdump, the real GPIO backend on gpio-sim where the kernel has it, and the bench of
-# a display that stops reading.
+# into liblo's oscdump, the real GPIO backend on gpio-sim where the kernel has it, the GPIO HAL
+# compiled with each of its backends (test_gpio_backends.sh; libgpiod 2.x against the declarations
+# in tests/out/gpiod2/gpiod.h), and the bench of a display that stops reading.
 tests_out_CFLAGS += -Itests
 TESTS += test_proto test_proto_portable test_out_loop test_gpio_sim
 test_proto_SRCS := tests/out/test_proto.c
@@ -22,6 +23,6 @@ fault_relay_SRCS := tests/out/fault_relay.c
 fault_relay_DEPS := out
 stall_reader_SRCS := tests/out/stall_reader.c
 stall_reader_DEPS := out
-SCRIPT_TESTS += tests/out/test_out_serial.sh tests/out/test_vmc_oscdump.sh
+SCRIPT_TESTS += tests/out/test_out_serial.sh tests/out/test_vmc_oscdump.sh tests/out/test_gpio_backends.sh
 BENCH_SCRIPTS += tests/out/bench_out_stall.sh
 EXTRA_TEST += $(B)/bench/fault_relay $(B)/bench/stall_reader

@@ -2,13 +2,15 @@
 /* test_gpio_sim.c — the real libgpiod backend of the GPIO HAL against the kernel's gpio-sim: a
  * simulated chip with lines named avb-face, avb-strobe, avb-heartbeat is made through configfs,
  * found by its label, requested, driven, and every level read back from the simulator's sysfs.
- * Needs root, configfs and the gpio-sim module; without them it skips and says which is missing. */
+ * Needs root, configfs and the gpio-sim module; without them it skips and says which is missing.
+ * Without them too: a chip label the system lacks fails the open with a message naming the label. */
 #include "../support/test.h"
 #include <dirent.h>
 #include <errno.h>
 #include <sys/stat.h>
 #include <unistd.h>
 #include "out/gpio.h"
+#include "../support/log_capture.h"
 
 #define SIM "/sys/kernel/config/gpio-sim"
 #define DEV SIM "/avbtest"
@@ -78,12 +80,35 @@ TEST(libgpiod_backend_on_gpio_sim)
     }
     CHECK_EQ_INT(bad, 0);
     gpio_close(g);
-    CHECK(gpio_open(&gpio_ops_gpiod, "no-such-chip-label", names, 3, "avatarbox-test", &g) < 0);
+    for (int i = 0; i < 3; i++) {                /* closing leaves every line low */
+        snprintf(path, sizeof path, "/sys/devices/platform/%s/%s/sim_gpio%d/value", name, chipname, i);
+        CHECK(get(path, v, sizeof v) == 0 && atoi(v) == 0);
+    }
+    const char *wrong[] = { "avb-face", "avb-no-such-line" };
+    capture_start();
+    r = gpio_open(&gpio_ops_gpiod, label, wrong, 2, "avatarbox-test", &g);
+    capture_stop();
+    CHECK(r < 0 && g == NULL);
+    CHECK(strstr(logbuf, label) != NULL && strstr(logbuf, "\"avb-no-such-line\"") != NULL);
     teardown();
+}
+
+TEST(a_missing_chip_is_named)
+{
+    const char *names[] = { "avb-face", "avb-strobe" };
+    struct gpio_out *g = (struct gpio_out *)&g;  /* set to NULL by a failed open */
+    capture_start();
+    int r = gpio_open(&gpio_ops_gpiod, "avb-no-such-chip", names, 2, "avatarbox-test", &g);
+    capture_stop();
+    CHECK(r < 0);
+    CHECK(g == NULL);
+    CHECK(strstr(logbuf, "\"avb-no-such-chip\"") != NULL);
+    CHECK_EQ_INT(gpio_set(g, 0, 1), -EBADF);
 }
 
 int main(void)
 {
     RUN(libgpiod_backend_on_gpio_sim);
+    RUN(a_missing_chip_is_named);
     return test_summary();
 }
