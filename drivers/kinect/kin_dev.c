@@ -159,7 +159,7 @@ void kin_pool_release(struct kin_pool *p, int slot)
     if (p->free_fd >= 0 && atomic_load_explicit(&p->backpressure, memory_order_relaxed)) kin_pool_wake(p->free_fd);
 }
 
-/* ---- callbacks from the USB backend (event thread) ---- */
+/* ---- callbacks from the USB backend and the stream's state machine (event thread) ---- */
 static uint8_t *sink_acquire(void *ctx) { return kin_pool_acquire(&((struct kin_strm *)ctx)->pool); }
 static void sink_deliver(void *ctx, uint8_t *buf, const struct kin_frame_info *info)
 {
@@ -202,6 +202,7 @@ static void on_xfer(void *ctx, int status, int resubmit_err)
     kin_publish_stats(s);
 }
 
+/* ---- streams and the arena they need (control thread, at open) ---- */
 /* Whether the stream of mode m is delivered unpacked (kin_settings.depth_u16: 11-bit depth only). */
 static int unpacked(const struct kin_settings *set, const struct kin_mode *m)
 {
@@ -272,6 +273,7 @@ size_t kin_arena_bytes(const struct kin_settings *s, enum kin_mode_id depth_mode
     return n;
 }
 
+/* ---- open / close (control thread) ---- */
 void kin_open_siblings(struct kin_dev *dev)
 {
     struct kin_desc *d = &dev->desc;
@@ -407,6 +409,7 @@ const struct kin_reg *kin_registration(const struct kin_dev *dev) { return dev->
 int kin_dev_gone(const struct kin_dev *dev) { return atomic_load(&((struct kin_dev *)dev)->gone); }
 int kin_dev_failed(const struct kin_dev *dev) { return atomic_load(&((struct kin_dev *)dev)->failed); }
 
+/* ---- start / stop (control thread) and the event loop hook (event thread) ---- */
 int kin_start_streams(struct kin_dev *dev)
 {
     if (atomic_load(&dev->gone)) return -ENODEV;
@@ -444,6 +447,7 @@ int kin_poll(struct kin_dev *dev, int timeout_ms)
     return r;
 }
 
+/* ---- the consumer API (processing thread) ---- */
 int kin_frame_get(struct kin_dev *dev, int stream, struct kin_frame *f)
 {
     if (stream < 0 || stream > 1 || !dev->s[stream].mode) return -EINVAL;

@@ -1,5 +1,6 @@
 # SPDX-License-Identifier: Apache-2.0
-# Build configurations: the kiosk build (board/host-kiosk) links only what runs on the box.
+# Build configurations and the tree's shape: the kiosk build (board/host-kiosk) links only what runs
+# on the box.
 # test_kiosk_ldd.sh builds it (make BOARD=host-kiosk: the kiosk objects only, reused when up to date)
 # and replays the default capture with it under the host build's shim.
 EXTRA_TEST += $(B)/libusb-replay.so $(DEFAULT_CAPTURE)
@@ -11,3 +12,5 @@ SCRIPT_TESTS += tests/build/test_aarch64.sh
 test-aarch64: deps-test
 	@$(MAKE) --no-print-directory all
 	@AVB_AARCH64=all tests/run.sh tests/build/test_aarch64.sh
+# docs/architecture.md's route of a frame against the tree: step files, their functions, the counts.
+SCRIPT_TESTS += tests/build/test_architecture_route.sh
