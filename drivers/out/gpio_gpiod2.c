@@ -10,6 +10,9 @@
 #include <string.h>
 
 #define GPIO_BE_NAME "libgpiod 2"
+#ifndef GPIO_BE_DEV_DIR
+#define GPIO_BE_DEV_DIR "/dev" /* where the gpiochip* character devices are (a test points it elsewhere) */
+#endif
 
 struct gpio_be {
     struct gpiod_chip *chip;
@@ -17,11 +20,11 @@ struct gpio_be {
     unsigned int offset[GPIO_MAX_LINES];
 };
 
-/* Whether the chip at /dev/<name> is labelled label: the open chip, or NULL (closed). */
+/* Whether the chip at GPIO_BE_DEV_DIR/<name> is labelled label: the open chip, or NULL (closed). */
 static struct gpiod_chip *chip_if_labelled(const char *name, const char *label)
 {
     char path[300];
-    snprintf(path, sizeof path, "/dev/%s", name);
+    snprintf(path, sizeof path, GPIO_BE_DEV_DIR "/%s", name);
     struct gpiod_chip *c = gpiod_chip_open(path);
     if (!c) return NULL;
     struct gpiod_chip_info *info = gpiod_chip_get_info(c);
@@ -33,7 +36,7 @@ static struct gpiod_chip *chip_if_labelled(const char *name, const char *label)
 
 static int gpio_be_chip_open(struct gpio_be *b, const char *label)
 {
-    DIR *d = opendir("/dev");
+    DIR *d = opendir(GPIO_BE_DEV_DIR);
     if (!d) return -errno;
     struct dirent *e;
     while (!b->chip && (e = readdir(d)) != NULL)

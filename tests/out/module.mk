@@ -3,8 +3,9 @@
 # decoder built freestanding, the outputs in the running appliance (GPIO fake, UDP, a pty line,
 # zero allocations), the serial line end to end over socat ptys with a fault-injecting relay, VMC
 # into liblo's oscdump, the real GPIO backend on gpio-sim where the kernel has it, the GPIO HAL
-# compiled with each of its backends (test_gpio_backends.sh; libgpiod 2.x against the declarations
-# in tests/out/gpiod2/gpiod.h), and the bench of a display that stops reading.
+# compiled with each of its backends and its open / set / close sequence run on both libgpiod ones
+# over simulated chips (test_gpio_backends.sh: test_gpio_seq.c, gpiod_fake/; libgpiod 2.x against
+# the declarations in gpiod2/gpiod.h), and the bench of a display that stops reading.
 tests_out_CFLAGS += -Itests
 TESTS += test_proto test_proto_portable test_out_loop test_gpio_sim
 test_proto_SRCS := tests/out/test_proto.c
