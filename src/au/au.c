@@ -84,6 +84,11 @@ struct au {
     q16_t g_q16[AU_N_MEAS];       /* sqrt(1/|A| + 1/|B|): noise gain of a row's two group means */
     uint64_t retain_ns;
     q16_t lo_q16[AU_N_LEARN], width_q16[AU_N_LEARN];
+    /* the table's population values in Q24, from its doubles (their q16 forms are up to 7.6e-6 IOD
+     * off, a constant bias between this path and the double one where they anchor a centroid):
+     * min / rest / max, the excursions from rest (p_min - p_rest, p_max - p_rest) and the span
+     * floors (span_floor x the excursions). 0.0419 -> 702950 (lid_outer rest, Q24). */
+    int32_t pop_q24[AU_N_LEARN][3], exc_q24[AU_N_LEARN][2], floor_q24[AU_N_LEARN][2];
     int ch_meas[AU_N_CH], ch_sign[AU_N_CH];
 };
 
@@ -110,13 +115,11 @@ static void person_init(const struct au *au, struct au_person *p, uint32_t id, u
     p->last_ns = t_ns;
     p->gain_q32 = GAIN_ONE;
     for (int m = 0; m < AU_N_MEAS; m++) {
-        p->c_q24[m][0] = au_measures[m].p_min_q16 * 256;
-        p->c_q24[m][1] = au_measures[m].p_rest_q16 * 256;
-        p->c_q24[m][2] = au_measures[m].p_max_q16 * 256;
+        for (int j = 0; j < 3; j++)
+            p->c_q24[m][j] = m < AU_N_LEARN ? au->pop_q24[m][j] : (j == 0 ? au_measures[m].p_min_q16 : j == 1 ? au_measures[m].p_rest_q16 : au_measures[m].p_max_q16) * 256;
         p->gate_q16[m] = Q16_ONE;
     }
     for (int m = 0; m < AU_N_LEARN; m++) p->noise_q16[m] = AU_NOISE_EQ_Q16;
-    (void)au;
 }
 
 int au_open(const struct au_settings *s, const struct pose_camera *cam, struct avb_arena *a, struct au **out)
@@ -188,6 +191,12 @@ int au_open(const struct au_settings *s, const struct pose_camera *cam, struct a
         q16_t hi = mi->p_max_q16 + (mi->p_max_q16 - mi->p_min_q16);
         au->lo_q16[m] = lo;
         au->width_q16[m] = (hi - lo + AU_BINS - 1) / AU_BINS;
+        double pv[3] = { mi->p_min, mi->p_rest, mi->p_max };
+        for (int j = 0; j < 3; j++) au->pop_q24[m][j] = (int32_t)llround(ldexp(pv[j], 24));
+        au->exc_q24[m][0] = (int32_t)llround(ldexp(mi->p_min - mi->p_rest, 24));
+        au->exc_q24[m][1] = (int32_t)llround(ldexp(mi->p_max - mi->p_rest, 24));
+        au->floor_q24[m][0] = (int32_t)llround(ldexp(s->span_floor * (mi->p_rest - mi->p_min), 24));
+        au->floor_q24[m][1] = (int32_t)llround(ldexp(s->span_floor * (mi->p_max - mi->p_rest), 24));
     }
     for (int c = 0; c < AU_N_CH; c++) au->ch_meas[c] = au_channel_source(c, &au->ch_sign[c]);
     *out = au;
@@ -281,6 +290,24 @@ static int bin_split(const struct au *au, int m, int64_t off, int64_t *frac)
     return (int)b;
 }
 
+/* bin_split for an offset in Q24 (the fraction stays q16) */
+static int bin_split24(const struct au *au, int m, int64_t off_q24, int64_t *frac)
+{
+    int64_t u = avb_div_round(off_q24 * 65536, (int64_t)au->width_q16[m] * 256) - 32768;
+    int64_t b = u >> 16;   /* floor */
+    *frac = u & 0xffff;
+    if (b < 0) { *frac = 0; return 0; }
+    if (b >= AU_BINS - 1) { *frac = 0; return AU_BINS - 1; }
+    return (int)b;
+}
+
+#define Q24_ONE ((int64_t)1 << 24)
+/* smoothstep t^2 (3 - 2t) of t in 0..1, Q24 */
+static int64_t smooth_q24(int64_t t)
+{
+    return avb_rshift_round(avb_rshift_round(t * t, 24) * (3 * Q24_ONE - 2 * t), 24);
+}
+
 /* The sample goes to the two bins around it, shared linearly by its distance to their centres,
  * with its exact value in their first moments: the histogram is continuous in v (a sample on a
  * bin edge does not land in a different bin for a rounding difference). */
@@ -325,18 +352,17 @@ static void person_decay(const struct au *au, struct au_person *p)
 static void kmeans_refresh(const struct au *au, struct au_person *p, int m)
 {
     const struct au_measure_info *mi = &au_measures[m];
-    q16_t lo = au->lo_q16[m];
+    /* Q24 throughout (offsets from lo): a q16 centroid, bin mean or boundary is 7.6e-6 IOD off,
+     * and an expressive person's rest walk (a mean shift between two modes) carries such a
+     * difference on and grows it */
+    int64_t lo = (int64_t)au->lo_q16[m] * 256, tw = (int64_t)au->width_q16[m] * 256;
     int64_t pm = (int64_t)((au->prior_q12 * p->gain_q32 + (1u << 31)) >> 32);
     int64_t pr = (int64_t)((au->prior_rest_q12 * p->gain_q32 + (1u << 31)) >> 32);
     int32_t *cp = p->c_q24[m];
-    q16_t c[3];
-    for (int j = 0; j < 3; j++) c[j] = (q16_t)avb_rshift_round(cp[j], 8);
+    int64_t c[3];
+    for (int j = 0; j < 3; j++) c[j] = cp[j];
     const uint32_t *hw = p->hw[m];
     const int64_t *hm = p->hm[m];
-    /* seed: the rest moves towards the histogram's mode by a share that grows smoothly with how
-     * much heavier that window is than the one around the current rest: 0 up to 1.25x, all of
-     * the way from 2x (1.5x and 3x once the person is known, learn_gate_s): a rest captured by an
-     * early expression is recovered, near-equal modes do not make it hop */
     int64_t S[AU_BINS], best = 0;           /* 5-bin window masses */
     for (int b = 0; b < AU_BINS; b++) {
         int64_t sum = 0;
@@ -348,7 +374,7 @@ static void kmeans_refresh(const struct au *au, struct au_person *p, int m)
     if (best > 0) {
         /* the window around the current rest, interpolated between the two bins around it */
         int64_t fr;
-        int cb = bin_split(au, m, (int64_t)c[1] - lo, &fr);
+        int cb = bin_split24(au, m, c[1] - lo, &fr);
         int64_t cur = S[cb] + (cb + 1 < AU_BINS ? avb_rshift_round((S[cb + 1] - S[cb]) * fr, 16) : 0);
         /* the mode, continuous in the data: a soft argmax, each window's centroid weighted by
          * (mass / heaviest)^16; a row whose expressions go one way only rests at the other end
@@ -376,47 +402,46 @@ static void kmeans_refresh(const struct au *au, struct au_person *p, int m)
             for (int j = b - 2; j <= b + 2; j++)
                 if (j >= 0 && j < AU_BINS) { W += hw[j]; M += hm[j]; }
             A += a;
-            AC += a * avb_div_round(M, W);
+            AC += a * avb_div_round(M * 256, W);   /* the window's mean, Q24 */
             AS += avb_rshift_round(a * S[b], 16);
         }
         int64_t target = one_way && A > 0 ? avb_div_round(AS * 65536, A) : best;
         /* the rest moves towards the mode by a share that grows smoothly with how much heavier
          * that window is than the one around the current rest: 0 up to 1.25x, all of the way
          * from 2x (1.5x and 3x once the person is known, learn_gate_s): a rest captured by an
-         * early expression is recovered, near-equal modes do not make it hop */
+         * early expression is recovered, near-equal modes do not make it hop. Ratio and shares
+         * in Q24 (a q16 ratio of 1.5 is 1e-5 off, times the 2 / ratio slope of the share and a
+         * 0.05 IOD hop: 1.5e-6 IOD) */
         int young = p->frames <= au->learn_gate_frames;
-        int64_t r0 = young ? 81920 : 98304, r1 = young ? 131072 : 196608; /* ratio Q16: 1.25/2, 1.5/3 */
-        int64_t ratio = cur > 0 ? avb_div_round(target * 65536, cur) : r1;
+        int64_t r0 = young ? 20971520 : 25165824, r1 = young ? 33554432 : 50331648; /* ratio Q24: 1.25/2, 1.5/3 */
+        int64_t ratio = cur > 0 ? avb_div_round(target * 16777216, cur) : r1;
         /* the learning gate protects a rest at the mode only: one captured by an expression
          * (a heavier window elsewhere) takes the returning neutral samples at full weight */
-        int64_t tg = ratio <= 65536 ? 0 : ratio >= r0 ? 65536 : avb_div_round((ratio - 65536) * 65536, r0 - 65536);
-        p->gate_q16[m] = (q16_t)(65536 - ((tg * tg >> 16) * (3 * 65536 - 2 * tg) >> 16));
+        int64_t tg = ratio <= Q24_ONE ? 0 : ratio >= r0 ? Q24_ONE : avb_div_round((ratio - Q24_ONE) * Q24_ONE, r0 - Q24_ONE);
+        p->gate_q16[m] = (q16_t)(65536 - avb_rshift_round(smooth_q24(tg), 8));
         if (ratio > r0 && A > 0) {
-            int64_t t = ratio >= r1 ? 65536 : avb_div_round((ratio - r0) * 65536, r1 - r0);
-            int64_t sh = (t * t >> 16) * (3 * 65536 - 2 * t) >> 16; /* smoothstep, Q16 */
+            int64_t t = ratio >= r1 ? Q24_ONE : avb_div_round((ratio - r0) * Q24_ONE, r1 - r0);
             int64_t mode = lo + avb_div_round(AC, A);
-            c[1] = avb_sat_i32(c[1] + avb_rshift_round((mode - c[1]) * sh, 16));
+            c[1] += avb_rshift_round((mode - c[1]) * smooth_q24(t), 24);
         }
     }
-    q16_t prior[3] = { c[1] + (mi->p_min_q16 - mi->p_rest_q16), c[1], c[1] + (mi->p_max_q16 - mi->p_rest_q16) };
+    int64_t prior[3] = { c[1] + au->exc_q24[m][0], c[1], c[1] + au->exc_q24[m][1] };
     /* the rest cluster spans rest -/+ min(half the floor span, 3 sigma of the last sample), at
      * least one bin: wide spans (the lip gap's 15 mm) would otherwise take in the onsets */
-    int64_t hdn = q16_mul(au->span_floor_q16, mi->p_rest_q16 - mi->p_min_q16) / 2;
-    int64_t hup = q16_mul(au->span_floor_q16, mi->p_max_q16 - mi->p_rest_q16) / 2;
-    int64_t h3 = avb_rshift_round(3 * (int64_t)p->sig_q24[m], 8);   /* q16 */
-    if (h3 < au->width_q16[m]) h3 = au->width_q16[m];
+    int64_t hdn = au->floor_q24[m][0] / 2, hup = au->floor_q24[m][1] / 2;
+    int64_t h3 = 3 * (int64_t)p->sig_q24[m];
+    if (h3 < tw) h3 = tw;
     if (hdn > h3) hdn = h3;
     if (hup > h3) hup = h3;
     for (int it = 0; it < au->s.kmeans_iters; it++) {
-        int64_t bl = (int64_t)c[1] - hdn - lo, bu = (int64_t)c[1] + hup - lo;
+        int64_t bl = c[1] - hdn - lo, bu = c[1] + hup - lo;
         int64_t Wk[3] = { 0, 0, 0 }, Mk[3] = { 0, 0, 0 };
         /* a bin whose mean lies within half a bin width of a boundary is shared linearly
          * between the two clusters: the centroids are continuous in the data */
-        int64_t tw = au->width_q16[m];
         for (int b = 0; b < AU_BINS; b++) {
             int64_t w = hw[b];
             if (!w) continue;
-            int64_t v = avb_div_round(hm[b], w);
+            int64_t v = avb_div_round(hm[b] * 256, w);   /* the bin's mean, Q24 */
             int64_t f0 = avb_div_round((bl - v) * 65536, tw) + 32768;
             int64_t f2 = avb_div_round((v - bu) * 65536, tw) + 32768;
             f0 = f0 < 0 ? 0 : f0 > 65536 ? 65536 : f0;
@@ -425,22 +450,22 @@ static void kmeans_refresh(const struct au *au, struct au_person *p, int m)
             for (int k = 0; k < 3; k++) {
                 if (!f[k]) continue;
                 Wk[k] += avb_rshift_round(w * f[k], 16);
-                Mk[k] += avb_rshift_round(hm[b] * f[k], 16);
+                Mk[k] += avb_rshift_round(hm[b] * f[k], 8);   /* q16 x 2^16 >> 8: Q24 */
             }
         }
         for (int j = 0; j < 3; j++) {
             int64_t mass = j == 1 ? pr : pm;
             Wk[j] += mass;
-            Mk[j] += mass * ((int64_t)prior[j] - lo);
+            Mk[j] += mass * (prior[j] - lo);
         }
         for (int k = 0; k < 3; k++)
-            if (Wk[k] > 0) c[k] = avb_sat_i32(lo + avb_div_round(Mk[k], Wk[k]));
+            if (Wk[k] > 0) c[k] = lo + avb_div_round(Mk[k], Wk[k]);
     }
     if (c[0] > c[1]) c[0] = c[1];
     if (c[2] < c[1]) c[2] = c[1];
     /* a known person's centroids take range_step of the move (a new face's all of it) */
     q16_t k = p->frames <= au->learn_gate_frames ? Q16_ONE : au->range_step_q16;
-    for (int j = 0; j < 3; j++) cp[j] = avb_sat_i32(cp[j] + avb_rshift_round(((int64_t)c[j] * 256 - cp[j]) * k, 16));
+    for (int j = 0; j < 3; j++) cp[j] = avb_sat_i32(cp[j] + avb_rshift_round((c[j] - cp[j]) * k, 16));
 }
 
 /* The range in use: rest, and min/max no closer to rest than span_floor x the prior's spans. */
@@ -826,9 +851,9 @@ int au_frame(struct au *au, const struct au_face_in *faces, int n, uint64_t t_ns
             for (int m = 0; m < AU_N_LEARN; m++) {
                 if (fm[k].w[m] < au->conf_min_q16) continue;
                 q16_t v = fm[k].v[m];
-                p->c_q24[m][0] = (v + (au_measures[m].p_min_q16 - au_measures[m].p_rest_q16)) * 256;
+                p->c_q24[m][0] = v * 256 + au->exc_q24[m][0];
                 p->c_q24[m][1] = v * 256;
-                p->c_q24[m][2] = (v + (au_measures[m].p_max_q16 - au_measures[m].p_rest_q16)) * 256;
+                p->c_q24[m][2] = v * 256 + au->exc_q24[m][1];
             }
         for (int m = 0; m < AU_N_LEARN; m++) {
             if (fm[k].w[m] < au->conf_min_q16) continue;
