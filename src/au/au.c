@@ -62,10 +62,10 @@ struct au_person {
     q16_t gate_q16[AU_N_MEAS];    /* 1: the rest sits at the histogram's mode, the learning gate applies */
     q16_t noise_q16[AU_N_LEARN];  /* measured noise: running robust mean of |frame-to-frame change| / the model's sigma, q16
                                    * (white noise at the model's sigma settles at AU_NOISE_EQ = 1.04 -> 68140) */
-    q16_t last_v_q16[AU_N_LEARN]; /* the row's last measurement that moved the filter (q16 IOD) */
-    uint8_t last_ok[AU_N_LEARN];  /* last_v_q16 holds a measurement */
+    int32_t last_v_q24[AU_N_LEARN]; /* the row's last measurement that moved the filter (IOD, Q24) */
+    uint8_t last_ok[AU_N_LEARN];  /* last_v_q24 holds a measurement */
     uint32_t hw[AU_N_LEARN][AU_BINS];  /* bin weight (q12 x gain) */
-    int64_t hm[AU_N_LEARN][AU_BINS];   /* bin weight x (m - lo), q16 */
+    int64_t hm[AU_N_LEARN][AU_BINS];   /* bin weight x (m - lo), Q24 (below 2^55: 2^29 of weight x 2^26) */
 };
 
 struct au {
@@ -278,20 +278,9 @@ static q15_t q15_of_q16(q16_t x) { return avb_sat_i16(avb_rshift_round(x, 1)); }
 
 /* ---- histogram and k-means ---- */
 
-/* Bin position of v: the bin below it and the share (q16) of the one above, bin centres at
- * lo + (b + 1/2) width, clamped to the first and last bin. */
-static int bin_split(const struct au *au, int m, int64_t off, int64_t *frac)
-{
-    int64_t u = avb_div_round(off * 65536, au->width_q16[m]) - 32768;
-    int64_t b = u >> 16;   /* floor */
-    *frac = u & 0xffff;
-    if (b < 0) { *frac = 0; return 0; }
-    if (b >= AU_BINS - 1) { *frac = 0; return AU_BINS - 1; }
-    return (int)b;
-}
-
-/* bin_split for an offset in Q24 (the fraction stays q16) */
-static int bin_split24(const struct au *au, int m, int64_t off_q24, int64_t *frac)
+/* Bin position of an offset from lo (Q24): the bin below it and the share (q16) of the one above,
+ * bin centres at lo + (b + 1/2) width, clamped to the first and last bin. */
+static int bin_split(const struct au *au, int m, int64_t off_q24, int64_t *frac)
 {
     int64_t u = avb_div_round(off_q24 * 65536, (int64_t)au->width_q16[m] * 256) - 32768;
     int64_t b = u >> 16;   /* floor */
@@ -302,6 +291,12 @@ static int bin_split24(const struct au *au, int m, int64_t off_q24, int64_t *fra
 }
 
 #define Q24_ONE ((int64_t)1 << 24)
+/* x f / 2^16 rounded, for |x| up to 2^62 and f in 0..2^16 (the product would overflow) */
+static int64_t mul_q16_frac(int64_t x, int64_t f)
+{
+    return (x >> 16) * f + (((x & 0xffff) * f + 32768) >> 16);
+}
+
 /* smoothstep t^2 (3 - 2t) of t in 0..1, Q24 */
 static int64_t smooth_q24(int64_t t)
 {
@@ -311,12 +306,12 @@ static int64_t smooth_q24(int64_t t)
 /* The sample goes to the two bins around it, shared linearly by its distance to their centres,
  * with its exact value in their first moments: the histogram is continuous in v (a sample on a
  * bin edge does not land in a different bin for a rounding difference). */
-static void hist_add(const struct au *au, struct au_person *p, int m, q16_t v, q16_t w_q16)
+static void hist_add(const struct au *au, struct au_person *p, int m, int32_t v_q24, q16_t w_q16)
 {
     uint64_t w = (uint64_t)(w_q16 < 0 ? 0 : w_q16);                           /* q16 */
     uint32_t c = (uint32_t)((w * p->gain_q32 + ((uint64_t)1 << 35)) >> 36);   /* q12 x gain: q16 x q32 >> 36 */
     if (!c) return;
-    int64_t off = (int64_t)v - au->lo_q16[m], frac;
+    int64_t off = (int64_t)v_q24 - (int64_t)au->lo_q16[m] * 256, frac;        /* Q24 */
     int b = bin_split(au, m, off, &frac);
     uint32_t c1 = (uint32_t)(((uint64_t)c * (uint64_t)frac + 32768) >> 16), c0 = c - c1;
     p->hw[m][b] += c0;
@@ -374,7 +369,7 @@ static void kmeans_refresh(const struct au *au, struct au_person *p, int m)
     if (best > 0) {
         /* the window around the current rest, interpolated between the two bins around it */
         int64_t fr;
-        int cb = bin_split24(au, m, c[1] - lo, &fr);
+        int cb = bin_split(au, m, c[1] - lo, &fr);
         int64_t cur = S[cb] + (cb + 1 < AU_BINS ? avb_rshift_round((S[cb + 1] - S[cb]) * fr, 16) : 0);
         /* the mode, continuous in the data: a soft argmax, each window's centroid weighted by
          * (mass / heaviest)^16; a row whose expressions go one way only rests at the other end
@@ -402,7 +397,7 @@ static void kmeans_refresh(const struct au *au, struct au_person *p, int m)
             for (int j = b - 2; j <= b + 2; j++)
                 if (j >= 0 && j < AU_BINS) { W += hw[j]; M += hm[j]; }
             A += a;
-            AC += a * avb_div_round(M * 256, W);   /* the window's mean, Q24 */
+            AC += a * avb_div_round(M, W);   /* the window's mean, Q24 */
             AS += avb_rshift_round(a * S[b], 16);
         }
         int64_t target = one_way && A > 0 ? avb_div_round(AS * 65536, A) : best;
@@ -441,7 +436,7 @@ static void kmeans_refresh(const struct au *au, struct au_person *p, int m)
         for (int b = 0; b < AU_BINS; b++) {
             int64_t w = hw[b];
             if (!w) continue;
-            int64_t v = avb_div_round(hm[b] * 256, w);   /* the bin's mean, Q24 */
+            int64_t v = avb_div_round(hm[b], w);   /* the bin's mean, Q24 */
             int64_t f0 = avb_div_round((bl - v) * 65536, tw) + 32768;
             int64_t f2 = avb_div_round((v - bu) * 65536, tw) + 32768;
             f0 = f0 < 0 ? 0 : f0 > 65536 ? 65536 : f0;
@@ -450,7 +445,7 @@ static void kmeans_refresh(const struct au *au, struct au_person *p, int m)
             for (int k = 0; k < 3; k++) {
                 if (!f[k]) continue;
                 Wk[k] += avb_rshift_round(w * f[k], 16);
-                Mk[k] += avb_rshift_round(hm[b] * f[k], 8);   /* q16 x 2^16 >> 8: Q24 */
+                Mk[k] += mul_q16_frac(hm[b], f[k]);
             }
         }
         for (int j = 0; j < 3; j++) {
@@ -468,25 +463,34 @@ static void kmeans_refresh(const struct au *au, struct au_person *p, int m)
     for (int j = 0; j < 3; j++) cp[j] = avb_sat_i32(cp[j] + avb_rshift_round((c[j] - cp[j]) * k, 16));
 }
 
-/* The range in use: rest, and min/max no closer to rest than span_floor x the prior's spans. */
-static void range_of(const struct au *au, const struct au_person *p, int m, q16_t r[3])
+/* The range in use: rest, and min/max no closer to rest than span_floor x the prior's spans;
+ * Q24 (the centroids' own format: the weights read it unrounded). */
+static void range_of24(const struct au *au, const struct au_person *p, int m, int64_t r[3])
 {
     const struct au_measure_info *mi = &au_measures[m];
-    if (m >= AU_N_LEARN) { r[0] = mi->p_min_q16; r[1] = mi->p_rest_q16; r[2] = mi->p_max_q16; return; }
-    q16_t c[3];
-    for (int j = 0; j < 3; j++) c[j] = (q16_t)avb_rshift_round(p->c_q24[m][j], 8);
-    q16_t up = q16_mul(au->span_floor_q16, mi->p_max_q16 - mi->p_rest_q16);
-    q16_t dn = q16_mul(au->span_floor_q16, mi->p_rest_q16 - mi->p_min_q16);
+    if (m >= AU_N_LEARN) { r[0] = (int64_t)mi->p_min_q16 * 256; r[1] = (int64_t)mi->p_rest_q16 * 256; r[2] = (int64_t)mi->p_max_q16 * 256; return; }
+    const int32_t *c = p->c_q24[m];
+    int64_t up = (int64_t)c[1] + au->floor_q24[m][1], dn = (int64_t)c[1] - au->floor_q24[m][0];
     r[1] = c[1];
-    r[2] = c[2] > c[1] + up ? c[2] : c[1] + up;
-    r[0] = c[0] < c[1] - dn ? c[0] : c[1] - dn;
+    r[2] = c[2] > up ? c[2] : up;
+    r[0] = c[0] < dn ? c[0] : dn;
 }
 
-static q16_t two_sided(const q16_t r[3], q16_t v)
+/* the same in q16, for the output */
+static void range_of(const struct au *au, const struct au_person *p, int m, q16_t r[3])
 {
-    q16_t d = v - r[1];
-    q16_t w = d >= 0 ? q16_div(d, r[2] - r[1]) : q16_div(d, r[1] - r[0]);
-    return q16_clamp(w, -Q16_ONE, Q16_ONE);
+    int64_t r24[3];
+    range_of24(au, p, m, r24);
+    for (int j = 0; j < 3; j++) r[j] = avb_sat_i32(avb_rshift_round(r24[j], 8));
+}
+
+/* two-sided weight of v (Q24) in the range r (Q24), q16 */
+static q16_t two_sided(const int64_t r[3], int64_t v)
+{
+    int64_t d = v - r[1], s = d >= 0 ? r[2] - r[1] : r[1] - r[0];
+    if (s <= 0) return d > 0 ? Q16_ONE : d < 0 ? -Q16_ONE : 0;
+    int64_t w = avb_div_round(d * 65536, s);
+    return (q16_t)(w < -Q16_ONE ? -Q16_ONE : w > Q16_ONE ? Q16_ONE : w);
 }
 
 /* Dead zone near rest: dead_zone + noise_dead_zone x sigma_w (the noise of the filtered weight
@@ -571,6 +575,7 @@ void au_arkit_weights(const q15_t w_q15[AU_N_CH], q15_t arkit_q15[AU_ARKIT_N])
 struct face_meas {
     int valid;
     q16_t v[AU_N_MEAS];
+    int32_t v_q24[AU_N_MEAS];  /* the same in Q24 (what the histogram and the weights read; q16 for the output) */
     q16_t w[AU_N_MEAS];    /* sample weights, q16 0..1 */
     int32_t sig_q24[AU_N_MEAS]; /* uncertainty, measurement units, Q24 (a 0.005 IOD sigma is 328 in Q16: 0.15 % steps) */
     int32_t lm_sig_q24[AU_N_MEAS]; /* its landmark-noise part alone (before the head-turn term), Q24 */
@@ -614,14 +619,14 @@ static void head_frame(const struct pose_result *ps, struct pose_result *hf)
  * the frames before (est / 1.04, AU_NOISE_EQ_Q16) clamped to noise_floor..1; then this frame's
  * rho updates est (never below noise_floor x 1.04, so a row that turns noisy is followed within
  * ln(1/floor) x 32 frames). Continuous in v: the clip is a clamp, not a decision. */
-static q16_t noise_share(const struct au *au, struct au_person *p, int m, q16_t v, int32_t lm_sig_q24)
+static q16_t noise_share(const struct au *au, struct au_person *p, int m, int32_t v_q24, int32_t lm_sig_q24)
 {
     q16_t est = p->noise_q16[m];
     q16_t sh = q16_clamp(q16_div(est, AU_NOISE_FULL_Q16), au->noise_floor_q16, Q16_ONE);
     if (p->last_ok[m] && lm_sig_q24 > 0) {
-        int64_t dv = (int64_t)v - p->last_v_q16[m];
+        int64_t dv = (int64_t)v_q24 - p->last_v_q24[m];
         if (dv < 0) dv = -dv;
-        int64_t rho = (dv << 24) / lm_sig_q24;   /* q16: dv q16 x 2^24 / sigma Q24 */
+        int64_t rho = (dv << 16) / lm_sig_q24;   /* q16: dv Q24 x 2^16 / sigma Q24 */
         if (rho > 16 * (int64_t)Q16_ONE) rho = 16 * (int64_t)Q16_ONE;
         int64_t d = rho - est;
         if (d > est) d = est;
@@ -630,7 +635,7 @@ static q16_t noise_share(const struct au *au, struct au_person *p, int m, q16_t 
         int64_t lo = avb_rshift_round((int64_t)au->noise_floor_q16 * AU_NOISE_EQ_Q16, 16);
         p->noise_q16[m] = (q16_t)(ne < lo ? lo : ne);
     }
-    p->last_v_q16[m] = v;
+    p->last_v_q24[m] = v_q24;
     p->last_ok[m] = 1;
     return sh;
 }
@@ -689,14 +694,15 @@ static void measure_face(const struct au *au, const struct au_face_in *f, struct
     for (int m = 0; m < AU_N_MEAS; m++) {
         const struct au_measure_info *mi = &au_measures[m];
         q16_t v = 0, w = wb;
-        int32_t sig = 0;   /* Q24 */
+        int32_t sig = 0, v24 = 0;   /* Q24 */
         switch (mi->kind) {
         case AU_K_DY:
         case AU_K_DX: {
             int axis = mi->kind == AU_K_DY ? 1 : 0;
             int64_t d = group_mean(h, mi->b, axis) - group_mean(h, mi->a, axis);
             if (mi->kind == AU_K_DX && d < 0) d = -d;
-            v = iod2 > 0 ? avb_sat_i32(avb_div_round(d * 2 * 65536, iod2)) : 0;
+            v24 = iod2 > 0 ? avb_sat_i32(avb_div_round(d * 2 * 16777216, iod2)) : 0;
+            v = (q16_t)avb_rshift_round(v24, 8);
             q16_t fs = wf;
             if (mi->side == 'L') fs = q16_mul(fs, side_l);
             if (mi->side == 'R') fs = q16_mul(fs, side_r);
@@ -715,7 +721,9 @@ static void measure_face(const struct au *au, const struct au_face_in *f, struct
         case AU_K_ROLL: v = ps->roll_q16; w = Q16_ONE; break;
         }
         if (!fm->valid) w = 0;
+        if (mi->kind != AU_K_DY && mi->kind != AU_K_DX) v24 = avb_sat_i32((int64_t)v * 256);
         fm->v[m] = v;
+        fm->v_q24[m] = v24;
         fm->w[m] = w;
         fm->sig_q24[m] = sig;
         if (mi->kind != AU_K_DY && mi->kind != AU_K_DX) fm->lm_sig_q24[m] = fm->lm0_sig_q24[m] = 0;
@@ -850,10 +858,10 @@ int au_frame(struct au *au, const struct au_face_in *faces, int n, uint64_t t_ns
         if (p->frames == 1)   /* a new face: its first sample is its rest until its data say otherwise */
             for (int m = 0; m < AU_N_LEARN; m++) {
                 if (fm[k].w[m] < au->conf_min_q16) continue;
-                q16_t v = fm[k].v[m];
-                p->c_q24[m][0] = v * 256 + au->exc_q24[m][0];
-                p->c_q24[m][1] = v * 256;
-                p->c_q24[m][2] = v * 256 + au->exc_q24[m][1];
+                int32_t v = fm[k].v_q24[m];
+                p->c_q24[m][0] = v + au->exc_q24[m][0];
+                p->c_q24[m][1] = v;
+                p->c_q24[m][2] = v + au->exc_q24[m][1];
             }
         for (int m = 0; m < AU_N_LEARN; m++) {
             if (fm[k].w[m] < au->conf_min_q16) continue;
@@ -871,7 +879,7 @@ int au_frame(struct au *au, const struct au_face_in *faces, int n, uint64_t t_ns
                 q16_t st = q16_mul(q16_mul(t, t), 3 * Q16_ONE - 2 * t);
                 w = q16_mul(w, Q16_ONE - q16_mul(q16_mul(Q16_ONE - au->expr_w_q16, st), p->gate_q16[m]));
             }
-            hist_add(au, p, m, fm[k].v[m], w);
+            hist_add(au, p, m, fm[k].v_q24[m], w);
         }
     }
     /* budgeted k-means refreshes, round robin over (person slot, measurement) */
@@ -893,27 +901,27 @@ int au_frame(struct au *au, const struct au_face_in *faces, int n, uint64_t t_ns
             uint64_t dt = p->filt_init ? t_ns - p->last_meas_ns : 0;
             q16_t xs[AU_N_MEAS];
             for (int m = 0; m < AU_N_MEAS; m++) {
-                q16_t r[3];
-                range_of(au, p, m, r);
-                xs[m] = two_sided(r, fm[k].v[m]);
+                int64_t r[3];
+                range_of24(au, p, m, r);
+                xs[m] = two_sided(r, fm[k].v_q24[m]);
             }
             sym_pairs(au, &fm[k], xs);
             for (int m = 0; m < AU_N_MEAS; m++) {
-                q16_t r[3];
-                range_of(au, p, m, r);
+                int64_t r[3];
+                range_of24(au, p, m, r);
                 q16_t x = xs[m];
                 /* the span on x's side, blended across x = -0.25..0.25 (sigma_w continuous in x, and not steep: the spans of a row differ up to 5x) */
                 q16_t bl = q16_clamp(q16_div(x + 16384, 32768), 0, Q16_ONE);
-                q16_t span = (r[1] - r[0]) + q16_mul(bl, (r[2] - r[1]) - (r[1] - r[0]));
-                q16_t sigw = span > 0 ? avb_sat_i32(avb_div_round((int64_t)fm[k].sig_q24[m] * 256, span)) : Q16_MAX;
+                int64_t span = (r[1] - r[0]) + avb_rshift_round(bl * ((r[2] - r[1]) - (r[1] - r[0])), 16);   /* Q24 */
+                q16_t sigw = span > 0 ? avb_sat_i32(avb_div_round((int64_t)fm[k].sig_q24[m] * 65536, span)) : Q16_MAX;
                 /* the output filter and the dead zone take the row's measured noise where it is
                  * below the model's (the head-turn term kept); the learning gate's filter the model's */
                 q16_t sigw_f = sigw;
-                q16_t sh = m < AU_N_LEARN && fm[k].w[m] >= au->conf_min_q16 ? noise_share(au, p, m, fm[k].v[m], fm[k].lm0_sig_q24[m]) : Q16_ONE;
+                q16_t sh = m < AU_N_LEARN && fm[k].w[m] >= au->conf_min_q16 ? noise_share(au, p, m, fm[k].v_q24[m], fm[k].lm0_sig_q24[m]) : Q16_ONE;
                 if (sh < Q16_ONE && span > 0) {
                     int64_t s24 = avb_rshift_round((int64_t)fm[k].lm_sig_q24[m] * sh, 16);
                     int64_t sf = avb_isqrt64((uint64_t)(s24 * s24 + fm[k].turn2_q48));   /* Q24 */
-                    sigw_f = avb_sat_i32(avb_div_round(sf * 256, span));
+                    sigw_f = avb_sat_i32(avb_div_round(sf * 65536, span));
                 }
                 if (!p->filt_init) { p->filt_q16[m] = p->base_q16[m] = m < AU_N_LEARN ? 0 : x; p->sigw_q16[m] = sigw_f; }
                 else if (fm[k].w[m] >= au->conf_min_q16) {
