@@ -728,8 +728,9 @@ TEST(fixed_vs_double)
      * blended spans), but the rest of an expressive person can walk into a frequent expression
      * (a mean shift that is not contractive), so small differences grow there: the double
      * reference against itself with measurements moved by +-PERTURB_IOD/2 and sigmas by
-     * PERTURB_SIG (about the fixed path's errors) separates as well, and is the floor of this
-     * comparison. Three
+     * PERTURB_SIG separates by up to 0.03 (printed, the algorithm's own conditioning): the
+     * engine keeps the learnt rows' measurements, histogram moments, centroids and ranges in Q24
+     * inside, so its own differences stay far below that perturbation. Three
      * sequences: PnP twice (the pose fit starts warm the second time), depth once. */
     double w[3], l[3], f[3], a[3], dm[3], ds[3];
     for (int r = 0; r < 3; r++) {
@@ -742,8 +743,7 @@ TEST(fixed_vs_double)
         CHECK(ds[r] <= 0.0005);
         CHECK(a[r] <= 0.005);              /* restored from 0.01 */
         CHECK(f[r] <= 0.01);               /* was 0.03 */
-        CHECK(w[r] <= 3 * l[r] + 0.02);    /* no worse than the algorithm's own conditioning allows */
-        CHECK(w[r] <= 0.045);              /* measured 0.026 / 0.041 PnP with the fast follow (0.020..0.026 without it, 0.74..0.97 before the continuous steps): the weight follows x closer, so the ranges' walk shows more (docs/au.md 9) */
+        CHECK(w[r] <= 0.01);               /* any weight; measured 0.004 / 0.003 (0.041 / 0.026 with the k-means, the measurements and the ranges in q16 inside: docs/au.md 9) */
     }
 }
 
