@@ -65,7 +65,7 @@ struct au_person {
     int32_t last_v_q24[AU_N_LEARN]; /* the row's last measurement that moved the filter (IOD, Q24) */
     uint8_t last_ok[AU_N_LEARN];  /* last_v_q24 holds a measurement */
     uint32_t hw[AU_N_LEARN][AU_BINS];  /* bin weight (q12 x gain) */
-    int64_t hm[AU_N_LEARN][AU_BINS];   /* bin weight x (m - lo), Q24 (below 2^55: 2^29 of weight x 2^26) */
+    int64_t hm[AU_N_LEARN][AU_BINS];   /* bin weight x (m - lo), Q24 (below 2^61: at most 2^28.3 of weight in a row x a saturated Q24 offset, 2^32) */
 };
 
 struct au {
