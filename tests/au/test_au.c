@@ -895,9 +895,25 @@ TEST(openface_csv)
 /* AU_ONLY=name1,name2 runs only those cases (for figures while tuning). */
 #define RUN_AU(name) do { const char *o_ = getenv("AU_ONLY"); if (!o_ || strstr(o_, #name)) RUN(name); } while (0)
 
+/* AU_SET="au.key=value au.key2=value" overrides settings of every case (for figures while tuning;
+ * the checks are those of the defaults). */
+static void apply_au_set(void)
+{
+    const char *e = getenv("AU_SET");
+    if (!e) return;
+    char buf[512], *save = NULL;
+    snprintf(buf, sizeof buf, "%s", e);
+    struct avb_cfg_section sec = { "au", au_cfg_keys, 0, "", NULL };
+    for (char *a = strtok_r(buf, " ,", &save); a; a = strtok_r(NULL, " ,", &save)) {
+        if (avb_config_set(a, "AU_SET", &sec, 1, &S) != 0) { fprintf(stderr, "AU_SET: %s rejected\n", a); exit(2); }
+        NOTE("AU_SET: %s", a);
+    }
+}
+
 int main(void)
 {
     au_settings_default(&S);
+    apply_au_set();
     RUN_AU(tables);
     RUN_AU(tracks_commanded_activation);
     RUN_AU(tracks_with_depth);
