@@ -87,7 +87,7 @@ struct au {
     /* the table's population values in Q24, from its doubles (their q16 forms are up to 7.6e-6 IOD
      * off, a constant bias between this path and the double one where they anchor a centroid):
      * min / rest / max, the excursions from rest (p_min - p_rest, p_max - p_rest) and the span
-     * floors (span_floor x the excursions). 0.0419 -> 702950 (lid_outer rest, Q24). */
+     * floors (span_floor x the excursions). 0.0419 -> 702965 (lid_outer rest, Q24). */
     int32_t pop_q24[AU_N_LEARN][3], exc_q24[AU_N_LEARN][2], floor_q24[AU_N_LEARN][2];
     int ch_meas[AU_N_CH], ch_sign[AU_N_CH];
 };

@@ -41,8 +41,9 @@
  *
  * Q formats: measurements and ranges q16 (IOD units; head angles q16 rad): 0.3859 -> 25291;
  * weights and confidences q15 (0.5 -> 16384, 1.0 saturates to 32767); points mm_q4 (head-frame
- * points mm Q12, camera rays Q30 and sigma Q24 internally: 0.25 -> 268435456 in Q30; the measured
- * noise q16 as a ratio to the model's sigma: 1.04 -> 68140).
+ * points mm Q12, camera rays Q30 and sigma Q24 internally: 0.25 -> 268435456 in Q30; the learnt
+ * rows' measurements, histogram moments, centroids and ranges Q24 internally: 0.0419 -> 702965;
+ * the measured noise q16 as a ratio to the model's sigma: 1.04 -> 68140).
  * Threads: one caller (the processing thread); au_out is a plain struct, copy it into a triple
  * buffer. Memory: everything from the arena at au_open, nothing after; work per frame bounded by
  * n <= AU_MAX_FACES faces x (68 points + AU_N_MEAS measurements) + refresh_budget x
