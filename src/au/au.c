@@ -62,10 +62,10 @@ struct au_person {
     q16_t gate_q16[AU_N_MEAS];    /* 1: the rest sits at the histogram's mode, the learning gate applies */
     q16_t noise_q16[AU_N_LEARN];  /* measured noise: running robust mean of |frame-to-frame change| / the model's sigma, q16
                                    * (white noise at the model's sigma settles at AU_NOISE_EQ = 1.04 -> 68140) */
-    q16_t last_v_q16[AU_N_LEARN]; /* the row's last measurement that moved the filter (q16 IOD) */
-    uint8_t last_ok[AU_N_LEARN];  /* last_v_q16 holds a measurement */
+    int32_t last_v_q24[AU_N_LEARN]; /* the row's last measurement that moved the filter (IOD, Q24) */
+    uint8_t last_ok[AU_N_LEARN];  /* last_v_q24 holds a measurement */
     uint32_t hw[AU_N_LEARN][AU_BINS];  /* bin weight (q12 x gain) */
-    int64_t hm[AU_N_LEARN][AU_BINS];   /* bin weight x (m - lo), q16 */
+    int64_t hm[AU_N_LEARN][AU_BINS];   /* bin weight x (m - lo), Q24 (below 2^61: at most 2^28.3 of weight in a row x a saturated Q24 offset, 2^32) */
 };
 
 struct au {
@@ -84,6 +84,11 @@ struct au {
     q16_t g_q16[AU_N_MEAS];       /* sqrt(1/|A| + 1/|B|): noise gain of a row's two group means */
     uint64_t retain_ns;
     q16_t lo_q16[AU_N_LEARN], width_q16[AU_N_LEARN];
+    /* the table's population values in Q24, from its doubles (their q16 forms are up to 7.6e-6 IOD
+     * off, a constant bias between this path and the double one where they anchor a centroid):
+     * min / rest / max, the excursions from rest (p_min - p_rest, p_max - p_rest) and the span
+     * floors (span_floor x the excursions). 0.0419 -> 702965 (lid_outer rest, Q24). */
+    int32_t pop_q24[AU_N_LEARN][3], exc_q24[AU_N_LEARN][2], floor_q24[AU_N_LEARN][2];
     int ch_meas[AU_N_CH], ch_sign[AU_N_CH];
 };
 
@@ -110,13 +115,11 @@ static void person_init(const struct au *au, struct au_person *p, uint32_t id, u
     p->last_ns = t_ns;
     p->gain_q32 = GAIN_ONE;
     for (int m = 0; m < AU_N_MEAS; m++) {
-        p->c_q24[m][0] = au_measures[m].p_min_q16 * 256;
-        p->c_q24[m][1] = au_measures[m].p_rest_q16 * 256;
-        p->c_q24[m][2] = au_measures[m].p_max_q16 * 256;
+        for (int j = 0; j < 3; j++)
+            p->c_q24[m][j] = m < AU_N_LEARN ? au->pop_q24[m][j] : (j == 0 ? au_measures[m].p_min_q16 : j == 1 ? au_measures[m].p_rest_q16 : au_measures[m].p_max_q16) * 256;
         p->gate_q16[m] = Q16_ONE;
     }
     for (int m = 0; m < AU_N_LEARN; m++) p->noise_q16[m] = AU_NOISE_EQ_Q16;
-    (void)au;
 }
 
 int au_open(const struct au_settings *s, const struct pose_camera *cam, struct avb_arena *a, struct au **out)
@@ -188,6 +191,12 @@ int au_open(const struct au_settings *s, const struct pose_camera *cam, struct a
         q16_t hi = mi->p_max_q16 + (mi->p_max_q16 - mi->p_min_q16);
         au->lo_q16[m] = lo;
         au->width_q16[m] = (hi - lo + AU_BINS - 1) / AU_BINS;
+        double pv[3] = { mi->p_min, mi->p_rest, mi->p_max };
+        for (int j = 0; j < 3; j++) au->pop_q24[m][j] = (int32_t)llround(ldexp(pv[j], 24));
+        au->exc_q24[m][0] = (int32_t)llround(ldexp(mi->p_min - mi->p_rest, 24));
+        au->exc_q24[m][1] = (int32_t)llround(ldexp(mi->p_max - mi->p_rest, 24));
+        au->floor_q24[m][0] = (int32_t)llround(ldexp(s->span_floor * (mi->p_rest - mi->p_min), 24));
+        au->floor_q24[m][1] = (int32_t)llround(ldexp(s->span_floor * (mi->p_max - mi->p_rest), 24));
     }
     for (int c = 0; c < AU_N_CH; c++) au->ch_meas[c] = au_channel_source(c, &au->ch_sign[c]);
     *out = au;
@@ -269,11 +278,11 @@ static q15_t q15_of_q16(q16_t x) { return avb_sat_i16(avb_rshift_round(x, 1)); }
 
 /* ---- histogram and k-means ---- */
 
-/* Bin position of v: the bin below it and the share (q16) of the one above, bin centres at
- * lo + (b + 1/2) width, clamped to the first and last bin. */
-static int bin_split(const struct au *au, int m, int64_t off, int64_t *frac)
+/* Bin position of an offset from lo (Q24): the bin below it and the share (q16) of the one above,
+ * bin centres at lo + (b + 1/2) width, clamped to the first and last bin. */
+static int bin_split(const struct au *au, int m, int64_t off_q24, int64_t *frac)
 {
-    int64_t u = avb_div_round(off * 65536, au->width_q16[m]) - 32768;
+    int64_t u = avb_div_round(off_q24 * 65536, (int64_t)au->width_q16[m] * 256) - 32768;
     int64_t b = u >> 16;   /* floor */
     *frac = u & 0xffff;
     if (b < 0) { *frac = 0; return 0; }
@@ -281,15 +290,28 @@ static int bin_split(const struct au *au, int m, int64_t off, int64_t *frac)
     return (int)b;
 }
 
+#define Q24_ONE ((int64_t)1 << 24)
+/* x f / 2^16 rounded, for |x| up to 2^62 and f in 0..2^16 (the product would overflow) */
+static int64_t mul_q16_frac(int64_t x, int64_t f)
+{
+    return (x >> 16) * f + (((x & 0xffff) * f + 32768) >> 16);
+}
+
+/* smoothstep t^2 (3 - 2t) of t in 0..1, Q24 */
+static int64_t smooth_q24(int64_t t)
+{
+    return avb_rshift_round(avb_rshift_round(t * t, 24) * (3 * Q24_ONE - 2 * t), 24);
+}
+
 /* The sample goes to the two bins around it, shared linearly by its distance to their centres,
  * with its exact value in their first moments: the histogram is continuous in v (a sample on a
  * bin edge does not land in a different bin for a rounding difference). */
-static void hist_add(const struct au *au, struct au_person *p, int m, q16_t v, q16_t w_q16)
+static void hist_add(const struct au *au, struct au_person *p, int m, int32_t v_q24, q16_t w_q16)
 {
     uint64_t w = (uint64_t)(w_q16 < 0 ? 0 : w_q16);                           /* q16 */
     uint32_t c = (uint32_t)((w * p->gain_q32 + ((uint64_t)1 << 35)) >> 36);   /* q12 x gain: q16 x q32 >> 36 */
     if (!c) return;
-    int64_t off = (int64_t)v - au->lo_q16[m], frac;
+    int64_t off = (int64_t)v_q24 - (int64_t)au->lo_q16[m] * 256, frac;        /* Q24 */
     int b = bin_split(au, m, off, &frac);
     uint32_t c1 = (uint32_t)(((uint64_t)c * (uint64_t)frac + 32768) >> 16), c0 = c - c1;
     p->hw[m][b] += c0;
@@ -325,18 +347,17 @@ static void person_decay(const struct au *au, struct au_person *p)
 static void kmeans_refresh(const struct au *au, struct au_person *p, int m)
 {
     const struct au_measure_info *mi = &au_measures[m];
-    q16_t lo = au->lo_q16[m];
+    /* Q24 throughout (offsets from lo): a q16 centroid, bin mean or boundary is 7.6e-6 IOD off,
+     * and an expressive person's rest walk (a mean shift between two modes) carries such a
+     * difference on and grows it */
+    int64_t lo = (int64_t)au->lo_q16[m] * 256, tw = (int64_t)au->width_q16[m] * 256;
     int64_t pm = (int64_t)((au->prior_q12 * p->gain_q32 + (1u << 31)) >> 32);
     int64_t pr = (int64_t)((au->prior_rest_q12 * p->gain_q32 + (1u << 31)) >> 32);
     int32_t *cp = p->c_q24[m];
-    q16_t c[3];
-    for (int j = 0; j < 3; j++) c[j] = (q16_t)avb_rshift_round(cp[j], 8);
+    int64_t c[3];
+    for (int j = 0; j < 3; j++) c[j] = cp[j];
     const uint32_t *hw = p->hw[m];
     const int64_t *hm = p->hm[m];
-    /* seed: the rest moves towards the histogram's mode by a share that grows smoothly with how
-     * much heavier that window is than the one around the current rest: 0 up to 1.25x, all of
-     * the way from 2x (1.5x and 3x once the person is known, learn_gate_s): a rest captured by an
-     * early expression is recovered, near-equal modes do not make it hop */
     int64_t S[AU_BINS], best = 0;           /* 5-bin window masses */
     for (int b = 0; b < AU_BINS; b++) {
         int64_t sum = 0;
@@ -348,7 +369,7 @@ static void kmeans_refresh(const struct au *au, struct au_person *p, int m)
     if (best > 0) {
         /* the window around the current rest, interpolated between the two bins around it */
         int64_t fr;
-        int cb = bin_split(au, m, (int64_t)c[1] - lo, &fr);
+        int cb = bin_split(au, m, c[1] - lo, &fr);
         int64_t cur = S[cb] + (cb + 1 < AU_BINS ? avb_rshift_round((S[cb + 1] - S[cb]) * fr, 16) : 0);
         /* the mode, continuous in the data: a soft argmax, each window's centroid weighted by
          * (mass / heaviest)^16; a row whose expressions go one way only rests at the other end
@@ -376,47 +397,46 @@ static void kmeans_refresh(const struct au *au, struct au_person *p, int m)
             for (int j = b - 2; j <= b + 2; j++)
                 if (j >= 0 && j < AU_BINS) { W += hw[j]; M += hm[j]; }
             A += a;
-            AC += a * avb_div_round(M, W);
+            AC += a * avb_div_round(M, W);   /* the window's mean, Q24 */
             AS += avb_rshift_round(a * S[b], 16);
         }
         int64_t target = one_way && A > 0 ? avb_div_round(AS * 65536, A) : best;
         /* the rest moves towards the mode by a share that grows smoothly with how much heavier
          * that window is than the one around the current rest: 0 up to 1.25x, all of the way
          * from 2x (1.5x and 3x once the person is known, learn_gate_s): a rest captured by an
-         * early expression is recovered, near-equal modes do not make it hop */
+         * early expression is recovered, near-equal modes do not make it hop. Ratio and shares
+         * in Q24 (a q16 ratio of 1.5 is 1e-5 off, times the 2 / ratio slope of the share and a
+         * 0.05 IOD hop: 1.5e-6 IOD) */
         int young = p->frames <= au->learn_gate_frames;
-        int64_t r0 = young ? 81920 : 98304, r1 = young ? 131072 : 196608; /* ratio Q16: 1.25/2, 1.5/3 */
-        int64_t ratio = cur > 0 ? avb_div_round(target * 65536, cur) : r1;
+        int64_t r0 = young ? 20971520 : 25165824, r1 = young ? 33554432 : 50331648; /* ratio Q24: 1.25/2, 1.5/3 */
+        int64_t ratio = cur > 0 ? avb_div_round(target * 16777216, cur) : r1;
         /* the learning gate protects a rest at the mode only: one captured by an expression
          * (a heavier window elsewhere) takes the returning neutral samples at full weight */
-        int64_t tg = ratio <= 65536 ? 0 : ratio >= r0 ? 65536 : avb_div_round((ratio - 65536) * 65536, r0 - 65536);
-        p->gate_q16[m] = (q16_t)(65536 - ((tg * tg >> 16) * (3 * 65536 - 2 * tg) >> 16));
+        int64_t tg = ratio <= Q24_ONE ? 0 : ratio >= r0 ? Q24_ONE : avb_div_round((ratio - Q24_ONE) * Q24_ONE, r0 - Q24_ONE);
+        p->gate_q16[m] = (q16_t)(65536 - avb_rshift_round(smooth_q24(tg), 8));
         if (ratio > r0 && A > 0) {
-            int64_t t = ratio >= r1 ? 65536 : avb_div_round((ratio - r0) * 65536, r1 - r0);
-            int64_t sh = (t * t >> 16) * (3 * 65536 - 2 * t) >> 16; /* smoothstep, Q16 */
+            int64_t t = ratio >= r1 ? Q24_ONE : avb_div_round((ratio - r0) * Q24_ONE, r1 - r0);
             int64_t mode = lo + avb_div_round(AC, A);
-            c[1] = avb_sat_i32(c[1] + avb_rshift_round((mode - c[1]) * sh, 16));
+            c[1] += avb_rshift_round((mode - c[1]) * smooth_q24(t), 24);
         }
     }
-    q16_t prior[3] = { c[1] + (mi->p_min_q16 - mi->p_rest_q16), c[1], c[1] + (mi->p_max_q16 - mi->p_rest_q16) };
+    int64_t prior[3] = { c[1] + au->exc_q24[m][0], c[1], c[1] + au->exc_q24[m][1] };
     /* the rest cluster spans rest -/+ min(half the floor span, 3 sigma of the last sample), at
      * least one bin: wide spans (the lip gap's 15 mm) would otherwise take in the onsets */
-    int64_t hdn = q16_mul(au->span_floor_q16, mi->p_rest_q16 - mi->p_min_q16) / 2;
-    int64_t hup = q16_mul(au->span_floor_q16, mi->p_max_q16 - mi->p_rest_q16) / 2;
-    int64_t h3 = avb_rshift_round(3 * (int64_t)p->sig_q24[m], 8);   /* q16 */
-    if (h3 < au->width_q16[m]) h3 = au->width_q16[m];
+    int64_t hdn = au->floor_q24[m][0] / 2, hup = au->floor_q24[m][1] / 2;
+    int64_t h3 = 3 * (int64_t)p->sig_q24[m];
+    if (h3 < tw) h3 = tw;
     if (hdn > h3) hdn = h3;
     if (hup > h3) hup = h3;
     for (int it = 0; it < au->s.kmeans_iters; it++) {
-        int64_t bl = (int64_t)c[1] - hdn - lo, bu = (int64_t)c[1] + hup - lo;
+        int64_t bl = c[1] - hdn - lo, bu = c[1] + hup - lo;
         int64_t Wk[3] = { 0, 0, 0 }, Mk[3] = { 0, 0, 0 };
         /* a bin whose mean lies within half a bin width of a boundary is shared linearly
          * between the two clusters: the centroids are continuous in the data */
-        int64_t tw = au->width_q16[m];
         for (int b = 0; b < AU_BINS; b++) {
             int64_t w = hw[b];
             if (!w) continue;
-            int64_t v = avb_div_round(hm[b], w);
+            int64_t v = avb_div_round(hm[b], w);   /* the bin's mean, Q24 */
             int64_t f0 = avb_div_round((bl - v) * 65536, tw) + 32768;
             int64_t f2 = avb_div_round((v - bu) * 65536, tw) + 32768;
             f0 = f0 < 0 ? 0 : f0 > 65536 ? 65536 : f0;
@@ -425,43 +445,52 @@ static void kmeans_refresh(const struct au *au, struct au_person *p, int m)
             for (int k = 0; k < 3; k++) {
                 if (!f[k]) continue;
                 Wk[k] += avb_rshift_round(w * f[k], 16);
-                Mk[k] += avb_rshift_round(hm[b] * f[k], 16);
+                Mk[k] += mul_q16_frac(hm[b], f[k]);
             }
         }
         for (int j = 0; j < 3; j++) {
             int64_t mass = j == 1 ? pr : pm;
             Wk[j] += mass;
-            Mk[j] += mass * ((int64_t)prior[j] - lo);
+            Mk[j] += mass * (prior[j] - lo);
         }
         for (int k = 0; k < 3; k++)
-            if (Wk[k] > 0) c[k] = avb_sat_i32(lo + avb_div_round(Mk[k], Wk[k]));
+            if (Wk[k] > 0) c[k] = lo + avb_div_round(Mk[k], Wk[k]);
     }
     if (c[0] > c[1]) c[0] = c[1];
     if (c[2] < c[1]) c[2] = c[1];
     /* a known person's centroids take range_step of the move (a new face's all of it) */
     q16_t k = p->frames <= au->learn_gate_frames ? Q16_ONE : au->range_step_q16;
-    for (int j = 0; j < 3; j++) cp[j] = avb_sat_i32(cp[j] + avb_rshift_round(((int64_t)c[j] * 256 - cp[j]) * k, 16));
+    for (int j = 0; j < 3; j++) cp[j] = avb_sat_i32(cp[j] + avb_rshift_round((c[j] - cp[j]) * k, 16));
 }
 
-/* The range in use: rest, and min/max no closer to rest than span_floor x the prior's spans. */
-static void range_of(const struct au *au, const struct au_person *p, int m, q16_t r[3])
+/* The range in use: rest, and min/max no closer to rest than span_floor x the prior's spans;
+ * Q24 (the centroids' own format: the weights read it unrounded). */
+static void range_of24(const struct au *au, const struct au_person *p, int m, int64_t r[3])
 {
     const struct au_measure_info *mi = &au_measures[m];
-    if (m >= AU_N_LEARN) { r[0] = mi->p_min_q16; r[1] = mi->p_rest_q16; r[2] = mi->p_max_q16; return; }
-    q16_t c[3];
-    for (int j = 0; j < 3; j++) c[j] = (q16_t)avb_rshift_round(p->c_q24[m][j], 8);
-    q16_t up = q16_mul(au->span_floor_q16, mi->p_max_q16 - mi->p_rest_q16);
-    q16_t dn = q16_mul(au->span_floor_q16, mi->p_rest_q16 - mi->p_min_q16);
+    if (m >= AU_N_LEARN) { r[0] = (int64_t)mi->p_min_q16 * 256; r[1] = (int64_t)mi->p_rest_q16 * 256; r[2] = (int64_t)mi->p_max_q16 * 256; return; }
+    const int32_t *c = p->c_q24[m];
+    int64_t up = (int64_t)c[1] + au->floor_q24[m][1], dn = (int64_t)c[1] - au->floor_q24[m][0];
     r[1] = c[1];
-    r[2] = c[2] > c[1] + up ? c[2] : c[1] + up;
-    r[0] = c[0] < c[1] - dn ? c[0] : c[1] - dn;
+    r[2] = c[2] > up ? c[2] : up;
+    r[0] = c[0] < dn ? c[0] : dn;
 }
 
-static q16_t two_sided(const q16_t r[3], q16_t v)
+/* the same in q16, for the output */
+static void range_of(const struct au *au, const struct au_person *p, int m, q16_t r[3])
 {
-    q16_t d = v - r[1];
-    q16_t w = d >= 0 ? q16_div(d, r[2] - r[1]) : q16_div(d, r[1] - r[0]);
-    return q16_clamp(w, -Q16_ONE, Q16_ONE);
+    int64_t r24[3];
+    range_of24(au, p, m, r24);
+    for (int j = 0; j < 3; j++) r[j] = avb_sat_i32(avb_rshift_round(r24[j], 8));
+}
+
+/* two-sided weight of v (Q24) in the range r (Q24), q16 */
+static q16_t two_sided(const int64_t r[3], int64_t v)
+{
+    int64_t d = v - r[1], s = d >= 0 ? r[2] - r[1] : r[1] - r[0];
+    if (s <= 0) return d > 0 ? Q16_ONE : d < 0 ? -Q16_ONE : 0;
+    int64_t w = avb_div_round(d * 65536, s);
+    return (q16_t)(w < -Q16_ONE ? -Q16_ONE : w > Q16_ONE ? Q16_ONE : w);
 }
 
 /* Dead zone near rest: dead_zone + noise_dead_zone x sigma_w (the noise of the filtered weight
@@ -546,6 +575,7 @@ void au_arkit_weights(const q15_t w_q15[AU_N_CH], q15_t arkit_q15[AU_ARKIT_N])
 struct face_meas {
     int valid;
     q16_t v[AU_N_MEAS];
+    int32_t v_q24[AU_N_MEAS];  /* the same in Q24 (what the histogram and the weights read; q16 for the output) */
     q16_t w[AU_N_MEAS];    /* sample weights, q16 0..1 */
     int32_t sig_q24[AU_N_MEAS]; /* uncertainty, measurement units, Q24 (a 0.005 IOD sigma is 328 in Q16: 0.15 % steps) */
     int32_t lm_sig_q24[AU_N_MEAS]; /* its landmark-noise part alone (before the head-turn term), Q24 */
@@ -589,14 +619,14 @@ static void head_frame(const struct pose_result *ps, struct pose_result *hf)
  * the frames before (est / 1.04, AU_NOISE_EQ_Q16) clamped to noise_floor..1; then this frame's
  * rho updates est (never below noise_floor x 1.04, so a row that turns noisy is followed within
  * ln(1/floor) x 32 frames). Continuous in v: the clip is a clamp, not a decision. */
-static q16_t noise_share(const struct au *au, struct au_person *p, int m, q16_t v, int32_t lm_sig_q24)
+static q16_t noise_share(const struct au *au, struct au_person *p, int m, int32_t v_q24, int32_t lm_sig_q24)
 {
     q16_t est = p->noise_q16[m];
     q16_t sh = q16_clamp(q16_div(est, AU_NOISE_FULL_Q16), au->noise_floor_q16, Q16_ONE);
     if (p->last_ok[m] && lm_sig_q24 > 0) {
-        int64_t dv = (int64_t)v - p->last_v_q16[m];
+        int64_t dv = (int64_t)v_q24 - p->last_v_q24[m];
         if (dv < 0) dv = -dv;
-        int64_t rho = (dv << 24) / lm_sig_q24;   /* q16: dv q16 x 2^24 / sigma Q24 */
+        int64_t rho = (dv << 16) / lm_sig_q24;   /* q16: dv Q24 x 2^16 / sigma Q24 */
         if (rho > 16 * (int64_t)Q16_ONE) rho = 16 * (int64_t)Q16_ONE;
         int64_t d = rho - est;
         if (d > est) d = est;
@@ -605,7 +635,7 @@ static q16_t noise_share(const struct au *au, struct au_person *p, int m, q16_t 
         int64_t lo = avb_rshift_round((int64_t)au->noise_floor_q16 * AU_NOISE_EQ_Q16, 16);
         p->noise_q16[m] = (q16_t)(ne < lo ? lo : ne);
     }
-    p->last_v_q16[m] = v;
+    p->last_v_q24[m] = v_q24;
     p->last_ok[m] = 1;
     return sh;
 }
@@ -664,14 +694,15 @@ static void measure_face(const struct au *au, const struct au_face_in *f, struct
     for (int m = 0; m < AU_N_MEAS; m++) {
         const struct au_measure_info *mi = &au_measures[m];
         q16_t v = 0, w = wb;
-        int32_t sig = 0;   /* Q24 */
+        int32_t sig = 0, v24 = 0;   /* Q24 */
         switch (mi->kind) {
         case AU_K_DY:
         case AU_K_DX: {
             int axis = mi->kind == AU_K_DY ? 1 : 0;
             int64_t d = group_mean(h, mi->b, axis) - group_mean(h, mi->a, axis);
             if (mi->kind == AU_K_DX && d < 0) d = -d;
-            v = iod2 > 0 ? avb_sat_i32(avb_div_round(d * 2 * 65536, iod2)) : 0;
+            v24 = iod2 > 0 ? avb_sat_i32(avb_div_round(d * 2 * 16777216, iod2)) : 0;
+            v = (q16_t)avb_rshift_round(v24, 8);
             q16_t fs = wf;
             if (mi->side == 'L') fs = q16_mul(fs, side_l);
             if (mi->side == 'R') fs = q16_mul(fs, side_r);
@@ -690,7 +721,9 @@ static void measure_face(const struct au *au, const struct au_face_in *f, struct
         case AU_K_ROLL: v = ps->roll_q16; w = Q16_ONE; break;
         }
         if (!fm->valid) w = 0;
+        if (mi->kind != AU_K_DY && mi->kind != AU_K_DX) v24 = avb_sat_i32((int64_t)v * 256);
         fm->v[m] = v;
+        fm->v_q24[m] = v24;
         fm->w[m] = w;
         fm->sig_q24[m] = sig;
         if (mi->kind != AU_K_DY && mi->kind != AU_K_DX) fm->lm_sig_q24[m] = fm->lm0_sig_q24[m] = 0;
@@ -825,10 +858,10 @@ int au_frame(struct au *au, const struct au_face_in *faces, int n, uint64_t t_ns
         if (p->frames == 1)   /* a new face: its first sample is its rest until its data say otherwise */
             for (int m = 0; m < AU_N_LEARN; m++) {
                 if (fm[k].w[m] < au->conf_min_q16) continue;
-                q16_t v = fm[k].v[m];
-                p->c_q24[m][0] = (v + (au_measures[m].p_min_q16 - au_measures[m].p_rest_q16)) * 256;
-                p->c_q24[m][1] = v * 256;
-                p->c_q24[m][2] = (v + (au_measures[m].p_max_q16 - au_measures[m].p_rest_q16)) * 256;
+                int32_t v = fm[k].v_q24[m];
+                p->c_q24[m][0] = v + au->exc_q24[m][0];
+                p->c_q24[m][1] = v;
+                p->c_q24[m][2] = v + au->exc_q24[m][1];
             }
         for (int m = 0; m < AU_N_LEARN; m++) {
             if (fm[k].w[m] < au->conf_min_q16) continue;
@@ -846,7 +879,7 @@ int au_frame(struct au *au, const struct au_face_in *faces, int n, uint64_t t_ns
                 q16_t st = q16_mul(q16_mul(t, t), 3 * Q16_ONE - 2 * t);
                 w = q16_mul(w, Q16_ONE - q16_mul(q16_mul(Q16_ONE - au->expr_w_q16, st), p->gate_q16[m]));
             }
-            hist_add(au, p, m, fm[k].v[m], w);
+            hist_add(au, p, m, fm[k].v_q24[m], w);
         }
     }
     /* budgeted k-means refreshes, round robin over (person slot, measurement) */
@@ -868,27 +901,27 @@ int au_frame(struct au *au, const struct au_face_in *faces, int n, uint64_t t_ns
             uint64_t dt = p->filt_init ? t_ns - p->last_meas_ns : 0;
             q16_t xs[AU_N_MEAS];
             for (int m = 0; m < AU_N_MEAS; m++) {
-                q16_t r[3];
-                range_of(au, p, m, r);
-                xs[m] = two_sided(r, fm[k].v[m]);
+                int64_t r[3];
+                range_of24(au, p, m, r);
+                xs[m] = two_sided(r, fm[k].v_q24[m]);
             }
             sym_pairs(au, &fm[k], xs);
             for (int m = 0; m < AU_N_MEAS; m++) {
-                q16_t r[3];
-                range_of(au, p, m, r);
+                int64_t r[3];
+                range_of24(au, p, m, r);
                 q16_t x = xs[m];
                 /* the span on x's side, blended across x = -0.25..0.25 (sigma_w continuous in x, and not steep: the spans of a row differ up to 5x) */
                 q16_t bl = q16_clamp(q16_div(x + 16384, 32768), 0, Q16_ONE);
-                q16_t span = (r[1] - r[0]) + q16_mul(bl, (r[2] - r[1]) - (r[1] - r[0]));
-                q16_t sigw = span > 0 ? avb_sat_i32(avb_div_round((int64_t)fm[k].sig_q24[m] * 256, span)) : Q16_MAX;
+                int64_t span = (r[1] - r[0]) + avb_rshift_round(bl * ((r[2] - r[1]) - (r[1] - r[0])), 16);   /* Q24 */
+                q16_t sigw = span > 0 ? avb_sat_i32(avb_div_round((int64_t)fm[k].sig_q24[m] * 65536, span)) : Q16_MAX;
                 /* the output filter and the dead zone take the row's measured noise where it is
                  * below the model's (the head-turn term kept); the learning gate's filter the model's */
                 q16_t sigw_f = sigw;
-                q16_t sh = m < AU_N_LEARN && fm[k].w[m] >= au->conf_min_q16 ? noise_share(au, p, m, fm[k].v[m], fm[k].lm0_sig_q24[m]) : Q16_ONE;
+                q16_t sh = m < AU_N_LEARN && fm[k].w[m] >= au->conf_min_q16 ? noise_share(au, p, m, fm[k].v_q24[m], fm[k].lm0_sig_q24[m]) : Q16_ONE;
                 if (sh < Q16_ONE && span > 0) {
                     int64_t s24 = avb_rshift_round((int64_t)fm[k].lm_sig_q24[m] * sh, 16);
                     int64_t sf = avb_isqrt64((uint64_t)(s24 * s24 + fm[k].turn2_q48));   /* Q24 */
-                    sigw_f = avb_sat_i32(avb_div_round(sf * 256, span));
+                    sigw_f = avb_sat_i32(avb_div_round(sf * 65536, span));
                 }
                 if (!p->filt_init) { p->filt_q16[m] = p->base_q16[m] = m < AU_N_LEARN ? 0 : x; p->sigw_q16[m] = sigw_f; }
                 else if (fm[k].w[m] >= au->conf_min_q16) {
