@@ -119,11 +119,12 @@ int kin_pool_set_backpressure(struct kin_pool *p, int on)
     return 0;
 }
 
-void kin_pool_deliver(struct kin_pool *p, uint8_t *buf, const struct kin_frame_info *info)
+void kin_pool_deliver(struct kin_pool *p, uint8_t *buf, const struct kin_frame_info *info, uint32_t order)
 {
     int32_t s = (int32_t)((size_t)(buf - p->mem) / p->slot_bytes);
     p->info[s] = *info;
     p->info[s].t_ready_ns = avb_now_ns(); /* latency figures: frame ready -> consumer done */
+    p->info[s].order = order;
     if (avb_ring_push(&p->full, &s)) /* cannot happen: the ring holds every slot */
         LOG_E("kinect", "frame pool: full ring overflow (slot %d)", (int)s);
     if (p->wake_fd >= 0) kin_pool_wake(p->wake_fd);
@@ -163,7 +164,8 @@ void kin_pool_release(struct kin_pool *p, int slot)
 static uint8_t *sink_acquire(void *ctx) { return kin_pool_acquire(&((struct kin_strm *)ctx)->pool); }
 static void sink_deliver(void *ctx, uint8_t *buf, const struct kin_frame_info *info)
 {
-    kin_pool_deliver(&((struct kin_strm *)ctx)->pool, buf, info);
+    struct kin_strm *s = ctx;
+    kin_pool_deliver(&s->pool, buf, info, ++s->dev->deliver_order);
 }
 static void on_packet(void *ctx, const uint8_t *data, uint32_t len, int status)
 {

@@ -56,7 +56,7 @@ int kin_pool_init(struct kin_pool *p, uint32_t n, uint32_t slot_bytes, struct av
 void kin_pool_reset(struct kin_pool *p);
 /* Producer side. */
 uint8_t *kin_pool_acquire(struct kin_pool *p);
-void kin_pool_deliver(struct kin_pool *p, uint8_t *buf, const struct kin_frame_info *info);
+void kin_pool_deliver(struct kin_pool *p, uint8_t *buf, const struct kin_frame_info *info, uint32_t order);
 /* Consumer side: slot index of the newest full frame, or -EAGAIN. */
 int kin_pool_get(struct kin_pool *p);
 void kin_pool_release(struct kin_pool *p, int slot);
@@ -94,6 +94,7 @@ struct kin_dev {
     _Atomic int failed;  /* -errno once a stream lost every transfer (kin_poll returns it) */
     int wake_fd;         /* eventfd: frames delivered or device gone (kin_frame_wait) */
     uint32_t iso_slot;
+    uint32_t deliver_order; /* event thread: frames completed on either stream (kin_frame_info.order) */
     struct kin_strm s[2];
     /* DMA-safe command buffers inside the device (like the kernel driver's struct sd) */
     alignas(64) uint8_t obuf[KIN_CMD_OBUF];

@@ -89,6 +89,8 @@ struct kin_frame_info {
     uint8_t stream;
     uint8_t damaged;         /* 0 = every byte is from this frame's packets */
     uint64_t t_ready_ns;     /* monotonic time the end-of-frame packet was handled (frame ready) */
+    uint32_t order;          /* completion count over both streams of the device (1, 2, ...; wraps):
+                                which of two frames was ready first, whatever the consumer took when */
     uint64_t pkt_bitmap[KIN_MAX_PKTS / 64]; /* bit i = packet i damaged */
     uint64_t row_bitmap[KIN_MAX_ROWS / 64]; /* bit r = row r touches a damaged span */
 };

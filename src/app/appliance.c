@@ -78,6 +78,7 @@ int avb_app_open(struct avb_app *app, const struct avb_settings *s, const struct
     }
     if (avb_replay_unpaced()) { /* a replay as fast as taken: at the loop's pace, every frame */
         if ((r = kin_set_backpressure(app->dev, 1)) != 0) return r;
+        app->every_frame = 1;
         LOG_I(M, "replay as fast as the loop takes frames: every frame is processed");
     }
     rc.reg = kin_registration(app->dev);
@@ -344,6 +345,63 @@ int avb_app_format_faces(const struct rn_result *res, char *buf, int len)
     return n;
 }
 
+/* One frame through the runner (depth: kept for the next video frame; video: a result), its
+ * statistics and hooks, then back to the device. */
+static void process_frame(struct avb_app *app, struct kin_frame *f, const struct avb_app_hooks *hooks, int print_stats)
+{
+    struct avb_app_stats *st = &app->stats;
+    enum kin_stream_id s = (enum kin_stream_id)f->mode->stream;
+    if (s == KIN_STREAM_DEPTH) {
+        if (rn_depth_frame(app->rn, f, avb_now_ns()) == 0) {
+            st->depth_frames++;
+            note_latency(st, 0, f->info->t_ready_ns);
+            if (hooks && hooks->on_depth) hooks->on_depth(hooks->ctx, f, &rn_images(app->rn)->depth);
+        }
+    } else {
+        const struct rn_result *res = NULL;
+        if (rn_video_frame(app->rn, f, avb_now_ns(), &res) == 0) {
+            if (!st->video_frames++ && print_stats) log_startup(app);
+            note_latency(st, 1, f->info->t_ready_ns);
+            if (hooks && hooks->on_video) hooks->on_video(hooks->ctx, f, &rn_images(app->rn)->video);
+            if (res) note_result(app, res, hooks);
+        }
+    }
+    kin_frame_release(app->dev, s, f);
+}
+
+/* A frame taken from each stream's pool and not yet processed (in-order mode only). */
+struct held_frames {
+    int have[2];
+    struct kin_frame f[2];
+};
+
+/* Every frame in the order the device completed it (kin_frame_info.order), for a loop that sees
+ * every frame (a replay paced by the loop, fifo tools): which depth frame a video frame meets
+ * then depends on the capture alone, not on how far the event thread ran ahead, so a replay gives
+ * the same rows on any machine at any load. One frame of each stream is held at most; a frame of
+ * the other stream that became ready earlier is already on its ring when this one is taken (one
+ * event thread pushes both rings in completion order, and the pop acquires), so the second look
+ * finds it. Returns 1 when a frame was processed. */
+static int take_in_order(struct avb_app *app, struct held_frames *h, const struct avb_app_hooks *hooks, int print_stats)
+{
+    for (int look = 0; look < 2; look++)
+        for (int s = 0; s < 2; s++)
+            if (!h->have[s] && kin_frame_get(app->dev, (enum kin_stream_id)s, &h->f[s]) == 0) h->have[s] = 1;
+    int s;
+    if (h->have[0] && h->have[1]) s = (int32_t)(h->f[1].info->order - h->f[0].info->order) < 0; /* wraps */
+    else if (h->have[0] || h->have[1]) s = h->have[1];
+    else return 0;
+    h->have[s] = 0;
+    process_frame(app, &h->f[s], hooks, print_stats);
+    return 1;
+}
+
+static void release_held(struct avb_app *app, struct held_frames *h)
+{
+    for (int s = 0; s < 2; s++)
+        if (h->have[s]) { kin_frame_release(app->dev, (enum kin_stream_id)s, &h->f[s]); h->have[s] = 0; }
+}
+
 int avb_app_run(struct avb_app *app, const struct avb_app_hooks *hooks, int print_stats)
 {
     struct avb_app_stats *st = &app->stats;
@@ -371,6 +429,9 @@ int avb_app_run(struct avb_app *app, const struct avb_app_hooks *hooks, int prin
     int result = 0;
     uint32_t wd_frames = 0;
     app->end = AVB_END_SIGNAL;
+    const int in_order = app->every_frame || app->fifo;
+    struct held_frames held;
+    memset(&held, 0, sizeof held);
     while (!avb_sig_stop_requested()) {
         int got = 0;
         struct kin_frame f;
@@ -378,26 +439,10 @@ int avb_app_run(struct avb_app *app, const struct avb_app_hooks *hooks, int prin
             int pr = kin_poll(app->dev, 10);
             if (pr == -ENODEV || (pr && kin_dev_failed(app->dev))) atomic_store(&et.result, pr);
         }
-        if (kin_frame_get(app->dev, KIN_STREAM_DEPTH, &f) == 0) {
-            if (rn_depth_frame(app->rn, &f, avb_now_ns()) == 0) {
-                st->depth_frames++;
-                note_latency(st, 0, f.info->t_ready_ns);
-                if (hooks && hooks->on_depth) hooks->on_depth(hooks->ctx, &f, &rn_images(app->rn)->depth);
-            }
-            kin_frame_release(app->dev, KIN_STREAM_DEPTH, &f);
-            got = 1;
-        }
-        if (kin_frame_get(app->dev, KIN_STREAM_VIDEO, &f) == 0) {
-            const struct rn_result *res = NULL;
-            uint64_t t0 = avb_now_ns();
-            if (rn_video_frame(app->rn, &f, t0, &res) == 0) {
-                if (!st->video_frames++ && print_stats) log_startup(app);
-                note_latency(st, 1, f.info->t_ready_ns);
-                if (hooks && hooks->on_video) hooks->on_video(hooks->ctx, &f, &rn_images(app->rn)->video);
-                if (res) note_result(app, res, hooks);
-            }
-            kin_frame_release(app->dev, KIN_STREAM_VIDEO, &f);
-            got = 1;
+        if (in_order) got = take_in_order(app, &held, hooks, print_stats);
+        else {
+            if (kin_frame_get(app->dev, KIN_STREAM_DEPTH, &f) == 0) { process_frame(app, &f, hooks, print_stats); got = 1; }
+            if (kin_frame_get(app->dev, KIN_STREAM_VIDEO, &f) == 0) { process_frame(app, &f, hooks, print_stats); got = 1; }
         }
         uint64_t now = avb_now_ns();
         if (got) { t_last_frame = now; if (!t_first_frame) t_first_frame = now; }
@@ -446,7 +491,10 @@ int avb_app_run(struct avb_app *app, const struct avb_app_hooks *hooks, int prin
         }
         if (app->max_frames && st->depth_frames >= app->max_frames) { app->end = AVB_END_FRAMES; break; }
         int why = atomic_load(&et.result);
-        if (why && !lost.on && app->cfg->kinect.reconnect_timeout_s > 0 && !app->fifo) lost_enter(app, &lost, why, now);
+        if (why && !lost.on && app->cfg->kinect.reconnect_timeout_s > 0 && !app->fifo) {
+            release_held(app, &held); /* the reconnect starts the pools afresh */
+            lost_enter(app, &lost, why, now);
+        }
         if (lost.on) {
             if (lost_try(app, &lost, now)) { event_wake(&et, 0); t_last_frame = avb_now_ns(); continue; }
             uint64_t limit = (uint64_t)app->cfg->kinect.reconnect_timeout_s * 1000000000ull;
@@ -490,6 +538,7 @@ int avb_app_run(struct avb_app *app, const struct avb_app_hooks *hooks, int prin
         }
         if (!got && !app->fifo) wait_for_frame(app, now, t_last_frame, interval ? t_next_stats : 0);
     }
+    release_held(app, &held);
     kin_set_backpressure(app->dev, 0); /* an event thread waiting for a slot goes on at once */
     event_wake(&et, 1);
     if (!app->fifo) pthread_join(th, NULL);

@@ -90,6 +90,7 @@ struct avb_app {
      * handled on the processing thread between frames, so the driver never gets ahead of the
      * consumer and no frame is dropped for lack of a slot. Not for the appliance (no overlap). */
     int fifo;
+    int every_frame;                         /* the replay is paced by the loop (backpressure) */
     /* Set after avb_app_open: the health gate fed and ticked by the loop (NULL = none). */
     struct avb_wd *wd;
     enum avb_app_end end;                    /* set by avb_app_run */

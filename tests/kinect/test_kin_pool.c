@@ -33,7 +33,7 @@ static void deliver(struct kin_pool *p, uint8_t *buf, uint32_t seq)
     memset(&info, 0, sizeof info);
     info.frame_seq = seq;
     memcpy(buf, &seq, sizeof seq);
-    kin_pool_deliver(p, buf, &info);
+    kin_pool_deliver(p, buf, &info, info.frame_seq);
 }
 
 TEST(without_backpressure_the_newest_frame_wins)
