@@ -57,6 +57,8 @@ struct au_person {
     q16_t trend_q16[AU_N_MEAS];   /* the filter's innovation x - y, low-passed at trend_hz (weight units) */
     q16_t base_q16[AU_N_MEAS];    /* the same filter without the fast follow: what the learning gate reads */
     q16_t sigw_q16[AU_N_MEAS];    /* the last sample's uncertainty in weight units */
+    q16_t open_q16[AU_N_MEAS];    /* 0..1: the share of the dead zone an onset has opened (kept while the weight reads beyond
+                                   * half the zone); q16: 1 -> 65536, half open 32768 */
     int32_t sig_q24[AU_N_MEAS];   /* the last sample's uncertainty, measurement units, Q24 */
     int filt_init;
     q16_t gate_q16[AU_N_MEAS];    /* 1: the rest sits at the histogram's mode, the learning gate applies */
@@ -464,13 +466,21 @@ static q16_t two_sided(const q16_t r[3], q16_t v)
     return q16_clamp(w, -Q16_ONE, Q16_ONE);
 }
 
-/* Dead zone near rest: dead_zone + noise_dead_zone x sigma_w (the noise of the filtered weight
- * grows with the sample's), at most 0.9; the rest is rescaled so 1 stays 1. */
-static q16_t dead_zone(const struct au *au, int m, q16_t y, q16_t sigw)
+/* The dead zone's width: dead_zone + noise_dead_zone x sigma_w (the noise of the filtered weight
+ * grows with the sample's), at most 0.9 (q16). */
+static q16_t dead_width(const struct au *au, q16_t sigw)
+{
+    q16_t dz = q16_add(au->dead_q16, q16_mul(au->noise_dz_q16, sigw));
+    return dz > 58982 ? 58982 : dz;
+}
+
+/* Dead zone near rest: dead_width less the share onset_open x open (q16) an onset has opened;
+ * the rest is rescaled so 1 stays 1. */
+static q16_t dead_zone(const struct au *au, int m, q16_t y, q16_t sigw, q16_t open)
 {
     if (m >= AU_N_LEARN) return y;
-    q16_t dz = q16_add(au->dead_q16, q16_mul(au->noise_dz_q16, sigw));
-    if (dz > 58982) dz = 58982;
+    q16_t dz = dead_width(au, sigw);
+    dz = q16_mul(dz, Q16_ONE - q16_mul(au->onset_open_q16, open));
     q16_t a = y < 0 ? -y : y;
     if (a <= dz) return 0;
     q16_t o = q16_div(a - dz, Q16_ONE - dz);
@@ -707,48 +717,107 @@ static q16_t lp_alpha(q16_t f_q16, q16_t dt)
     return q16_div(r, q16_add(Q16_ONE, r));
 }
 
-/* One step of the weight filter: the part of the innovation beyond a noise band of attack_sigmas
- * x sigma_w + 0.01 passes at once (an onset is followed within the frame, noise inside the band
- * is not), then a first-order pull towards the sample at the base cutoff fmin (lowered to fmin x
- * 0.1 / sigma_w for noisy samples) settles the rest of it. The trend (the innovation x - y before
- * the band, low-passed at trend_hz) tells a persistent offset from noise, which averages out in
- * it: while the trend of the frames before (where this innovation agrees with it) is beyond
- * 0.5..0.9 of the band (smoothstep) and the head near-frontal (fast,
- * q16), the cutoff rises towards follow_hz, so the band's residual after an onset closes in 2..3
- * frames instead of ~1 s. Continuous in its inputs: no decision a rounding difference could flip. */
-static q16_t filter_step(const struct au *au, int m, q16_t y, q16_t x, q16_t sigw, uint64_t dt_ns, q16_t fast, q16_t *trend)
+/* The weight filter's noise band: attack_sigmas x sigma_w + 0.01 (q16). */
+static q16_t filter_band(const struct au *au, q16_t sigw)
+{
+    return q16_add(q16_mul(au->attack_q16, sigw), 655); /* + 0.01 */
+}
+
+/* The trend of the frames before where this frame's innovation x - y agrees with it, over the
+ * band: the smaller of |trend| and the innovation on the trend's side (0 when they differ in
+ * sign), signed as the trend (q16; 1 = one band). */
+static q16_t onset_ratio(q16_t y, q16_t x, q16_t band, q16_t trend)
+{
+    q16_t e = x - y;
+    q16_t ea = trend < 0 ? -e : e;
+    q16_t tr = trend < 0 ? -trend : trend;
+    if (ea < tr) tr = ea < 0 ? 0 : ea;
+    q16_t u = q16_div(tr, band);
+    return trend < 0 ? -u : u;
+}
+
+/* The onset ratio a left / right row's follow reads: its own, or both sides' together where they
+ * agree in sign: (|u_a| + |u_b|) / sqrt 2 (the mean of two sides' independent trends has 1 / sqrt 2
+ * of one side's noise, so a bilateral onset is told from noise as early as twice as strong a
+ * one-sided one), at most twice the weaker side's (a one-sided onset, a wink, does not carry the
+ * other side's small coupled move); the larger of that and the row's own. q16, >= 0. */
+static q16_t pair_ratio(q16_t ua, q16_t ub)
+{
+    q16_t a = ua < 0 ? -ua : ua;
+    if (!((ua > 0 && ub > 0) || (ua < 0 && ub < 0))) return a;
+    q16_t b = ub < 0 ? -ub : ub;
+    q16_t pr = q16_mul(a + b, 46341 /* 1 / sqrt 2 */);
+    q16_t cap = 2 * (a < b ? a : b);
+    if (pr > cap) pr = cap;
+    return pr > a ? pr : a;
+}
+
+/* smoothstep of t over 0..1 (q16, clamped) */
+static q16_t smooth01(q16_t t)
+{
+    t = q16_clamp(t, 0, Q16_ONE);
+    return q16_mul(q16_mul(t, t), 3 * Q16_ONE - 2 * t);
+}
+
+/* The share of a row's fast follow its head and its side allow (q16 0..1): the head's yaw gate
+ * fast (q16), only towards a side with an AU channel (smoothstep across x = -0.05..0.05: a row's
+ * other side, the jaw below rest, is no onset to follow); 0 with follow_hz 0. */
+static q16_t follow_gate(const struct au *au, int m, q16_t x, q16_t fast)
+{
+    if (au->follow_hz_q16 <= 0 || fast <= 0) return 0;
+    q16_t sx = q16_clamp(q16_div(x + 3277, 6554), 0, Q16_ONE);
+    sx = q16_mul(q16_mul(sx, sx), 3 * Q16_ONE - 2 * sx);
+    return q16_mul(fast, (au_measures[m].ch_pos >= 0 ? sx : 0) + (au_measures[m].ch_neg >= 0 ? Q16_ONE - sx : 0));
+}
+
+/* The follow share of an onset ratio u (q16 >= 0): smoothstep over u = 0.5..0.9, times gate. */
+static q16_t follow_share(q16_t u, q16_t gate)
+{
+    return q16_mul(smooth01(q16_div(u - 32768 /* 0.5 */, 26214 /* 0.4 */)), gate);
+}
+
+/* One step of the weight filter: the part of the innovation beyond the noise band of
+ * attack_sigmas x sigma_w + 0.01 passes at once (an onset is followed within the frame, noise
+ * inside the band is not), then a first-order pull towards the sample at the base cutoff fmin
+ * (lowered to fmin x 0.1 / sigma_w for noisy samples) settles the rest of it. The trend (the
+ * innovation x - y before the band, low-passed at trend_hz; NULL: none) tells a persistent offset
+ * from noise, which averages out in it: by the follow share st (q16 0..1, follow_share of the
+ * onset ratio of the frames before: beyond 0.5..0.9 of the band, on a near-frontal head) the
+ * cutoff rises towards follow_hz, so the band's residual after an onset closes in 2..3 frames
+ * instead of ~1 s. Continuous in its inputs: no decision a rounding difference could flip. */
+static q16_t filter_step(const struct au *au, q16_t y, q16_t x, q16_t sigw, uint64_t dt_ns, q16_t st, q16_t *trend)
 {
     if (dt_ns < 1000000) dt_ns = 1000000;
     if (dt_ns > 200000000) dt_ns = 200000000;
     q16_t dt = (q16_t)((dt_ns * 65536 + 500000000) / 1000000000);
-    q16_t band = q16_add(q16_mul(au->attack_q16, sigw), 655); /* + 0.01 */
+    q16_t band = filter_band(au, sigw);
     q16_t e = x - y;
-    /* the trend of the frames before, where this innovation agrees with it: the smaller of the
-     * two (0 when they differ in sign; the pull it scales is continuous there) */
-    q16_t tr = 0;
-    if (trend) {
-        q16_t ea = *trend < 0 ? -e : e;
-        tr = *trend < 0 ? -*trend : *trend;
-        if (ea < tr) tr = ea < 0 ? 0 : ea;
-        *trend += q16_mul(lp_alpha(au->trend_hz_q16, dt), e - *trend);
-    }
+    if (trend) *trend += q16_mul(lp_alpha(au->trend_hz_q16, dt), e - *trend);
     if (e > band) y = x - band;
     else if (e < -band) y = x + band;
     q16_t fb = sigw > 6554 ? q16_mul(au->fmin_q16, q16_div(6554, sigw)) : au->fmin_q16;
     q16_t alpha = lp_alpha(fb, dt);
-    /* only towards a side with an AU channel (smoothstep across x = -0.05..0.05): a row's other
-     * side (the jaw below rest) is no onset to follow */
-    q16_t sx = q16_clamp(q16_div(x + 3277, 6554), 0, Q16_ONE);
-    sx = q16_mul(q16_mul(sx, sx), 3 * Q16_ONE - 2 * sx);
-    fast = q16_mul(fast, (au_measures[m].ch_pos >= 0 ? sx : 0) + (au_measures[m].ch_neg >= 0 ? Q16_ONE - sx : 0));
-    if (trend && au->follow_hz_q16 > 0 && fast > 0) {
-        q16_t u = q16_clamp(q16_div(q16_div(tr, band) - 32768 /* 0.5 */, 26214 /* 0.4 */), 0, Q16_ONE);
-        q16_t st = q16_mul(q16_mul(u, u), 3 * Q16_ONE - 2 * u);
+    if (st > 0) {
         q16_t ff = sigw > 6554 ? q16_mul(au->follow_hz_q16, q16_div(6554, sigw)) : au->follow_hz_q16;
         q16_t af = lp_alpha(ff, dt);   /* scaled down for noisy samples as the base cutoff */
-        if (af > alpha) alpha += q16_mul(q16_mul(af - alpha, st), fast);
+        if (af > alpha) alpha += q16_mul(af - alpha, st);
     }
     return y + q16_mul(alpha, x - y);
+}
+
+/* The dead zone's opening after this frame's step (q16 0..1): the follow share st of a consistent
+ * onset opens it at once, as far as the filtered weight y reads beyond half the zone's width dz
+ * (smoothstep over |y| = dz / 2..dz: a small coupled move, the brows in a blink, stays hidden);
+ * it stays open while |y| stays beyond dz and closes the same way as the weight comes back to
+ * rest; a turned head (fast, the follow's yaw gate) closes it. A still face's noise neither
+ * trends nor leaves the zone: it keeps the zone closed. */
+static q16_t onset_open(q16_t open, q16_t st, q16_t y, q16_t dz, q16_t fast)
+{
+    q16_t a = y < 0 ? -y : y;
+    q16_t h = dz >> 1;
+    q16_t keep = h > 0 ? smooth01(q16_div(a - h, h)) : Q16_ONE;
+    q16_t o = st > open ? st : open;
+    return q16_mul(q16_mul(o, keep), fast);
 }
 
 /* The nose-wing and mouth-width rows err in opposite directions on the two sides of a turned face
@@ -770,11 +839,81 @@ static void sym_pairs(const struct au *au, const struct face_meas *fm, q16_t xs[
     }
 }
 
+/* The left / right partner of row m (the rows of a pair are adjacent, L first), or -1. */
+static int pair_of(int m)
+{
+    if (au_measures[m].side == 'L' && m + 1 < AU_N_LEARN && au_measures[m + 1].side == 'R') return m + 1;
+    if (au_measures[m].side == 'R' && m > 0 && au_measures[m - 1].side == 'L') return m - 1;
+    return -1;
+}
+
+/* The weight filter of every row of one measured face (x: this frame's two-sided weights): the
+ * sample's sigma in weight units (the row's measured noise where it is below the model's), the
+ * onset ratio of each row (both sides together for a left / right pair, pair_onset), the filter
+ * step, the learning gate's filter, the dead zone's sigma and its opening. */
+static void filter_rows(const struct au *au, struct au_person *p, const struct face_meas *fm, const q16_t xs[AU_N_MEAS], uint64_t dt)
+{
+    q16_t sw[AU_N_MEAS], swf[AU_N_MEAS], u[AU_N_MEAS];
+    uint8_t step[AU_N_MEAS];
+    for (int m = 0; m < AU_N_MEAS; m++) {
+        q16_t r[3];
+        range_of(au, p, m, r);
+        q16_t x = xs[m];
+        /* the span on x's side, blended across x = -0.25..0.25 (sigma_w continuous in x, and not steep: the spans of a row differ up to 5x) */
+        q16_t bl = q16_clamp(q16_div(x + 16384, 32768), 0, Q16_ONE);
+        q16_t span = (r[1] - r[0]) + q16_mul(bl, (r[2] - r[1]) - (r[1] - r[0]));
+        q16_t sigw = span > 0 ? avb_sat_i32(avb_div_round((int64_t)fm->sig_q24[m] * 256, span)) : Q16_MAX;
+        /* the output filter and the dead zone take the row's measured noise where it is
+         * below the model's (the head-turn term kept); the learning gate's filter the model's */
+        q16_t sigw_f = sigw;
+        q16_t sh = m < AU_N_LEARN && fm->w[m] >= au->conf_min_q16 ? noise_share(au, p, m, fm->v[m], fm->lm0_sig_q24[m]) : Q16_ONE;
+        if (sh < Q16_ONE && span > 0) {
+            int64_t s24 = avb_rshift_round((int64_t)fm->lm_sig_q24[m] * sh, 16);
+            int64_t sf = avb_isqrt64((uint64_t)(s24 * s24 + fm->turn2_q48));   /* Q24 */
+            sigw_f = avb_sat_i32(avb_div_round(sf * 256, span));
+        }
+        sw[m] = sigw;
+        swf[m] = sigw_f;
+        step[m] = p->filt_init && fm->w[m] >= au->conf_min_q16;
+        u[m] = step[m] ? onset_ratio(p->filt_q16[m], x, filter_band(au, sigw_f), p->trend_q16[m]) : 0;
+        if (!p->filt_init) { p->filt_q16[m] = p->base_q16[m] = m < AU_N_LEARN ? 0 : x; p->sigw_q16[m] = sigw_f; }
+    }
+    for (int m = 0; m < AU_N_MEAS; m++) {
+        if (!step[m]) continue;
+        q16_t x = xs[m];
+        int o = au->s.pair_onset ? pair_of(m) : -1;
+        q16_t own = u[m] < 0 ? -u[m] : u[m];
+        q16_t gate = follow_gate(au, m, x, fm->fast_q16);
+        /* the follow reads the pair's onset; the dead zone opens on the row's own, and for a
+         * left / right row only as far as the other side moves the same way (smoothstep over
+         * its onset ratio 0..0.25 in this row's direction): a wink's coupled move on the other
+         * eye follows the pair but stays inside the zone, and a turning head's mouth-width rows
+         * (one side out, the other in) keep it */
+        q16_t st = follow_share(o >= 0 && step[o] ? pair_ratio(u[m], u[o]) : own, gate);
+        q16_t so = follow_share(own, gate);
+        if (o >= 0 && au->s.pair_onset) so = q16_mul(so, step[o] ? smooth01(4 * (u[m] < 0 ? -u[o] : u[o])) : 0);
+        /* a turned head: the rows the landmark model misplaces hold their weight (section 4) */
+        q16_t yn = filter_step(au, p->filt_q16[m], x, swf[m], dt, st, &p->trend_q16[m]);
+        p->filt_q16[m] = p->filt_q16[m] + q16_mul(fm->follow_q16[m], yn - p->filt_q16[m]);
+        /* the learning gate reads the filter without the fast follow: the follow
+         * shapes the output only, not what the ranges learn (a fed-back gain there
+         * amplified rounding differences between this path and the double one) */
+        q16_t yb = filter_step(au, p->base_q16[m], x, sw[m], dt, 0, NULL);
+        p->base_q16[m] = p->base_q16[m] + q16_mul(fm->follow_q16[m], yb - p->base_q16[m]);
+        /* the dead zone's sigma rises at once and falls by 8 % of the gap a frame: the
+         * filter state taken in while the head was turned (noisy, biased samples) does
+         * not show as the head comes back and the zone would shrink */
+        q16_t prev = p->sigw_q16[m];
+        p->sigw_q16[m] = swf[m] >= prev ? swf[m] : prev + q16_mul(5243, swf[m] - prev);
+        if (m < AU_N_LEARN) p->open_q16[m] = onset_open(p->open_q16[m], so, p->filt_q16[m], dead_width(au, p->sigw_q16[m]), fm->fast_q16);
+    }
+}
+
 static void outputs(const struct au *au, const struct au_person *p, const struct face_meas *fm, struct au_face_out *o)
 {
     for (int m = 0; m < AU_N_MEAS; m++) {
         range_of(au, p, m, o->range_q16[m]);
-        o->two_q15[m] = q15_of_q16(dead_zone(au, m, p->filt_q16[m], p->sigw_q16[m]));
+        o->two_q15[m] = q15_of_q16(dead_zone(au, m, p->filt_q16[m], p->sigw_q16[m], p->open_q16[m]));
     }
     for (int c = 0; c < AU_N_CH; c++) {
         int m = au->ch_meas[c];
@@ -873,40 +1012,7 @@ int au_frame(struct au *au, const struct au_face_in *faces, int n, uint64_t t_ns
                 xs[m] = two_sided(r, fm[k].v[m]);
             }
             sym_pairs(au, &fm[k], xs);
-            for (int m = 0; m < AU_N_MEAS; m++) {
-                q16_t r[3];
-                range_of(au, p, m, r);
-                q16_t x = xs[m];
-                /* the span on x's side, blended across x = -0.25..0.25 (sigma_w continuous in x, and not steep: the spans of a row differ up to 5x) */
-                q16_t bl = q16_clamp(q16_div(x + 16384, 32768), 0, Q16_ONE);
-                q16_t span = (r[1] - r[0]) + q16_mul(bl, (r[2] - r[1]) - (r[1] - r[0]));
-                q16_t sigw = span > 0 ? avb_sat_i32(avb_div_round((int64_t)fm[k].sig_q24[m] * 256, span)) : Q16_MAX;
-                /* the output filter and the dead zone take the row's measured noise where it is
-                 * below the model's (the head-turn term kept); the learning gate's filter the model's */
-                q16_t sigw_f = sigw;
-                q16_t sh = m < AU_N_LEARN && fm[k].w[m] >= au->conf_min_q16 ? noise_share(au, p, m, fm[k].v[m], fm[k].lm0_sig_q24[m]) : Q16_ONE;
-                if (sh < Q16_ONE && span > 0) {
-                    int64_t s24 = avb_rshift_round((int64_t)fm[k].lm_sig_q24[m] * sh, 16);
-                    int64_t sf = avb_isqrt64((uint64_t)(s24 * s24 + fm[k].turn2_q48));   /* Q24 */
-                    sigw_f = avb_sat_i32(avb_div_round(sf * 256, span));
-                }
-                if (!p->filt_init) { p->filt_q16[m] = p->base_q16[m] = m < AU_N_LEARN ? 0 : x; p->sigw_q16[m] = sigw_f; }
-                else if (fm[k].w[m] >= au->conf_min_q16) {
-                    /* a turned head: the rows the landmark model misplaces hold their weight (section 4) */
-                    q16_t yn = filter_step(au, m, p->filt_q16[m], x, sigw_f, dt, fm[k].fast_q16, &p->trend_q16[m]);
-                    p->filt_q16[m] = p->filt_q16[m] + q16_mul(fm[k].follow_q16[m], yn - p->filt_q16[m]);
-                    /* the learning gate reads the filter without the fast follow: the follow
-                     * shapes the output only, not what the ranges learn (a fed-back gain there
-                     * amplified rounding differences between this path and the double one) */
-                    q16_t yb = filter_step(au, m, p->base_q16[m], x, sigw, dt, 0, NULL);
-                    p->base_q16[m] = p->base_q16[m] + q16_mul(fm[k].follow_q16[m], yb - p->base_q16[m]);
-                    /* the dead zone's sigma rises at once and falls by 8 % of the gap a frame: the
-                     * filter state taken in while the head was turned (noisy, biased samples) does
-                     * not show as the head comes back and the zone would shrink */
-                    q16_t prev = p->sigw_q16[m];
-                    p->sigw_q16[m] = sigw_f >= prev ? sigw_f : prev + q16_mul(5243, sigw_f - prev);
-                }
-            }
+            filter_rows(au, p, &fm[k], xs, dt);
             p->filt_init = 1;
             p->last_meas_ns = t_ns;
             o->valid = 1;

@@ -29,9 +29,11 @@
  *  5. two-sided weight w2 = (m - rest)/(max - rest) above rest, (m - rest)/(rest - min) below,
  *     clamped to -1..1; a noise-band filter (the part of a change beyond attack_sigmas x sigma
  *     passes at once, base cutoff scaled down for noisy samples, raised to follow_hz while the
- *     low-passed innovation stays beyond 0.5..0.9 of the band on a near-frontal head; the
- *     nose-wing and mouth-width pairs read the mean of their two sides on a turned head); a dead zone
- *     near rest growing with sigma; the band and the dead zone take each row's own measured noise
+ *     low-passed innovation stays beyond 0.5..0.9 of the band on a near-frontal head, a left /
+ *     right row reading both sides' innovations together where they agree; the nose-wing and
+ *     mouth-width pairs read the mean of their two sides on a turned head); a dead zone near rest
+ *     growing with sigma, opened by such an onset (for a left / right row as far as the other side
+ *     agrees) while the weight reads beyond it; the band and the dead zone take each row's own measured noise
  *     (a clipped running mean of the frame-to-frame change over the model's sigma, per person)
  *     where it is below the model's, down to noise_floor of it; one-sided channels = the
  *     positive or negative part;
@@ -143,6 +145,8 @@ struct au_settings {
     double follow_yaw_deg;    /* the fast follow applies up to this yaw, not from twice it (smoothstep between) */
     double sym_yaw_deg;       /* nose-wing and mouth-width rows: own side up to this yaw, the pair's mean from twice it */
     double noise_floor;       /* the filter's sigma shrinks to the measured frame-to-frame noise of the row, not below this share of the model's (1: off) */
+    bool pair_onset;          /* a left / right row's fast follow reads both sides' trends together where they agree */
+    double onset_open;        /* share of the dead zone a consistent onset opens (kept while the weight reads beyond half the zone; 0: off) */
 };
 extern const struct avb_cfg_key au_cfg_keys[];
 /* The documented defaults (the same text as au_cfg_keys), for callers without a config file. */

@@ -325,12 +325,46 @@ static int measure(const struct ref_au *r, uint32_t *pseed, const struct au_face
     return valid;
 }
 
-static double dead(const struct ref_au *r, int m, double y, double sigw)
+static double dead_width(const struct ref_au *r, double sigw)
+{
+    return fmin(0.9, r->s.dead_zone + r->s.noise_dead_zone * sigw);
+}
+
+static double dead(const struct ref_au *r, int m, double y, double sigw, double open)
 {
     if (m >= NL) return y;
-    double a = fabs(y), dz = fmin(0.9, r->s.dead_zone + r->s.noise_dead_zone * sigw);
+    double a = fabs(y), dz = dead_width(r, sigw) * (1 - r->s.onset_open * open);
     if (a <= dz) return 0;
     return (y < 0 ? -1 : 1) * (a - dz) / (1 - dz);
+}
+
+static double smooth01(double t)
+{
+    t = fmin(1, fmax(0, t));
+    return t * t * (3 - 2 * t);
+}
+
+/* the left / right partner of a row (adjacent, L first), or -1 */
+static int partner(int m)
+{
+    if (au_measures[m].side == 'L' && m + 1 < NL && au_measures[m + 1].side == 'R') return m + 1;
+    if (au_measures[m].side == 'R' && m > 0 && au_measures[m - 1].side == 'L') return m - 1;
+    return -1;
+}
+
+/* the trend of the frames before where this innovation agrees with it, over the band, signed as the trend */
+static double onset_u(double y, double x, double band, double trend)
+{
+    double e = x - y, tr = fmax(0, fmin(fabs(trend), trend < 0 ? -e : e));
+    return (trend < 0 ? -tr : tr) / band;
+}
+
+/* both sides together where they agree: (|a| + |b|) / sqrt 2, at most 2 x the weaker, at least the own */
+static double pair_u(double ua, double ub)
+{
+    if (!(ua * ub > 0)) return fabs(ua);
+    double a = fabs(ua), b = fabs(ub);
+    return fmax(a, fmin((a + b) / sqrt(2), 2 * fmin(a, b)));
 }
 
 void ref_au_frame(struct ref_au *r, const struct au_face_in *faces, int n, uint64_t t, struct ref_out *out)
@@ -419,6 +453,8 @@ void ref_au_frame(struct ref_au *r, const struct au_face_in *faces, int n, uint6
                 xs[a] = mean + sym[k] * (xs[a] - mean);
                 xs[b] = mean + sym[k] * (xs[b] - mean);
             }
+            double sw[AU_N_MEAS], swf[AU_N_MEAS], u[AU_N_MEAS];
+            int step[AU_N_MEAS];
             for (int m = 0; m < AU_N_MEAS; m++) {
                 double rg[3];
                 range_of(r, p, m, rg);
@@ -429,44 +465,57 @@ void ref_au_frame(struct ref_au *r, const struct au_face_in *faces, int n, uint6
                 /* the output filter and the dead zone: the row's measured noise where it is lower */
                 double sh = m < NL && w[k][m] >= r->s.conf_min ? noise_share(r, p, m, v[k][m], lsig0[k][m]) : 1;
                 double sls = lsig[k][m] * sh;
-                double sigwf = sh < 1 ? sqrt(sls * sls + turn[k] * turn[k]) * (1 + r->perturb_sig) / span : sigw;
-                if (!p->filt_init) { p->filt[m] = p->base[m] = m < NL ? 0 : x; p->sigw[m] = sigwf; }
-                else if (w[k][m] >= r->s.conf_min) {
-                    double band = r->s.attack_sigmas * sigwf + 0.01, band0 = r->s.attack_sigmas * sigw + 0.01, y = p->filt[m];
-                    double rt = 2 * M_PI * r->s.trend_hz * dt, e = x - y;
-                    double tr = fmax(0, fmin(fabs(p->trend[m]), p->trend[m] < 0 ? -e : e));
-                    p->trend[m] += rt / (1 + rt) * (e - p->trend[m]);
-                    if (x - y > band) y = x - band;
-                    else if (x - y < -band) y = x + band;
-                    double fb = sigwf > 0.1 ? r->s.filter_min_hz * 0.1 / sigwf : r->s.filter_min_hz;
-                    double rr = 2 * M_PI * fb * dt, alpha = rr / (1 + rr);
-                    double fb0 = sigw > 0.1 ? r->s.filter_min_hz * 0.1 / sigw : r->s.filter_min_hz;
-                    double rr0 = 2 * M_PI * fb0 * dt;
-                    double sx = fmin(1, fmax(0, (x + 0.05) / 0.1));
-                    sx = sx * sx * (3 - 2 * sx);
-                    double fk = fast[k] * ((au_measures[m].ch_pos >= 0 ? sx : 0) + (au_measures[m].ch_neg >= 0 ? 1 - sx : 0));
-                    if (r->s.follow_hz > 0 && fk > 0) {
-                        double u = fmin(1, fmax(0, (tr / band - 0.5) / 0.4)), st = u * u * (3 - 2 * u);
-                        double rf = 2 * M_PI * (sigwf > 0.1 ? r->s.follow_hz * 0.1 / sigwf : r->s.follow_hz) * dt, af = rf / (1 + rf);
-                        if (af > alpha) alpha += (af - alpha) * st * fk;
-                    }
-                    y += alpha * (x - y);
-                    p->filt[m] += follow[k][m] * (y - p->filt[m]);
-                    /* the learning gate's filter: the same without the fast follow */
-                    double yb = p->base[m];
-                    if (x - yb > band0) yb = x - band0;
-                    else if (x - yb < -band0) yb = x + band0;
-                    yb += rr0 / (1 + rr0) * (x - yb);
-                    p->base[m] += follow[k][m] * (yb - p->base[m]);
-                    p->sigw[m] = sigwf >= p->sigw[m] ? sigwf : p->sigw[m] + 0.08 * (sigwf - p->sigw[m]);
-                }
+                sw[m] = sigw;
+                swf[m] = sh < 1 ? sqrt(sls * sls + turn[k] * turn[k]) * (1 + r->perturb_sig) / span : sigw;
+                step[m] = p->filt_init && w[k][m] >= r->s.conf_min;
+                u[m] = step[m] ? onset_u(p->filt[m], x, r->s.attack_sigmas * swf[m] + 0.01, p->trend[m]) : 0;
+                if (!p->filt_init) { p->filt[m] = p->base[m] = m < NL ? 0 : x; p->sigw[m] = swf[m]; }
                 out->meas[k][m] = v[k][m];
                 out->sig[k][m] = sig[k][m];
+            }
+            for (int m = 0; m < AU_N_MEAS; m++) {
+                if (!step[m]) continue;
+                double x = xs[m], sigwf = swf[m], sigw = sw[m];
+                double band = r->s.attack_sigmas * sigwf + 0.01, band0 = r->s.attack_sigmas * sigw + 0.01, y = p->filt[m];
+                double rt = 2 * M_PI * r->s.trend_hz * dt, e = x - y;
+                p->trend[m] += rt / (1 + rt) * (e - p->trend[m]);
+                if (x - y > band) y = x - band;
+                else if (x - y < -band) y = x + band;
+                double fb = sigwf > 0.1 ? r->s.filter_min_hz * 0.1 / sigwf : r->s.filter_min_hz;
+                double rr = 2 * M_PI * fb * dt, alpha = rr / (1 + rr);
+                double fb0 = sigw > 0.1 ? r->s.filter_min_hz * 0.1 / sigw : r->s.filter_min_hz;
+                double rr0 = 2 * M_PI * fb0 * dt;
+                double sx = smooth01((x + 0.05) / 0.1);
+                double fk = r->s.follow_hz > 0 ? fast[k] * ((au_measures[m].ch_pos >= 0 ? sx : 0) + (au_measures[m].ch_neg >= 0 ? 1 - sx : 0)) : 0;
+                /* the follow on the pair's onset ratio; the dead zone opens on the row's own, as far as the other side agrees */
+                int o = r->s.pair_onset ? partner(m) : -1;
+                double st = fk * smooth01(((o >= 0 && step[o] ? pair_u(u[m], u[o]) : fabs(u[m])) - 0.5) / 0.4);
+                double so = fk * smooth01((fabs(u[m]) - 0.5) / 0.4);
+                if (o >= 0) so *= step[o] ? smooth01(4 * (u[m] < 0 ? -u[o] : u[o])) : 0;
+                if (st > 0) {
+                    double rf = 2 * M_PI * (sigwf > 0.1 ? r->s.follow_hz * 0.1 / sigwf : r->s.follow_hz) * dt, af = rf / (1 + rf);
+                    if (af > alpha) alpha += (af - alpha) * st;
+                }
+                y += alpha * (x - y);
+                p->filt[m] += follow[k][m] * (y - p->filt[m]);
+                /* the learning gate's filter: the same without the fast follow */
+                double yb = p->base[m];
+                if (x - yb > band0) yb = x - band0;
+                else if (x - yb < -band0) yb = x + band0;
+                yb += rr0 / (1 + rr0) * (x - yb);
+                p->base[m] += follow[k][m] * (yb - p->base[m]);
+                p->sigw[m] = sigwf >= p->sigw[m] ? sigwf : p->sigw[m] + 0.08 * (sigwf - p->sigw[m]);
+                /* the dead zone's opening: kept while |y| reads beyond the zone, closed from half of it and on a turned head */
+                if (m < NL) {
+                    double h = dead_width(r, p->sigw[m]) / 2;
+                    double keep = h > 0 ? smooth01((fabs(p->filt[m]) - h) / h) : 1;
+                    p->open[m] = fmax(so, p->open[m]) * keep * fast[k];
+                }
             }
             p->filt_init = 1;
             p->last_meas_ns = t;
         }
-        for (int m = 0; m < AU_N_MEAS; m++) out->two[k][m] = fmin(1, fmax(-1, dead(r, m, p->filt[m], p->sigw[m])));
+        for (int m = 0; m < AU_N_MEAS; m++) out->two[k][m] = fmin(1, fmax(-1, dead(r, m, p->filt[m], p->sigw[m], p->open[m])));
         for (int c = 0; c < AU_N_CH; c++) {
             int sign, m = au_channel_source(c, &sign);
             out->w[k][c] = m < 0 ? 0 : fmax(0, sign * out->two[k][m]);

@@ -31,6 +31,12 @@ for au in AU01_r AU02_r AU04_r AU26_r; do
     r=$(awk -v c="$au" '$2 == c { print $4; exit }' "$T/ev.txt")
     check "$au r $r >= 0.9" "awk -v r='$r' 'BEGIN { exit !(r >= 0.9) }'"
 done
+# onset latency (half the peak, frames late): the dead zone opened by a consistent onset (docs/au.md
+# 4) takes AU2 from +3..4 to +1 (AU1, AU4, AU26 0..1); AU12 stays +4 (the landmark fit's steps)
+for au in AU01_r AU02_r AU04_r AU26_r; do
+    l=$(awk -v c="$au" '$2 == c { print $6; exit }' "$T/ev.txt")
+    check "$au latency $l <= 2 frames" "awk -v l='$l' 'BEGIN { exit !(l + 0 <= 2 && l != \"-\") }'"
+done
 r=$(awk '$2 == "AU12_r" { print $4; exit }' "$T/ev.txt")
 # restored to 0.8 (docs/au.md "The default scene": 0.92..0.94 with the gated rest recovery)
 check "AU12_r r $r >= 0.8" "awk -v r='$r' 'BEGIN { exit !(r >= 0.8) }'"
