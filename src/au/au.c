@@ -805,18 +805,19 @@ static q16_t filter_step(const struct au *au, q16_t y, q16_t x, q16_t sigw, uint
     return y + q16_mul(alpha, x - y);
 }
 
-/* The dead zone's opening after this frame's step (q16 0..1): the follow share st of a consistent
- * onset opens it at once, as far as the filtered weight y reads beyond half the zone's width dz
- * (smoothstep over |y| = dz / 2..dz: a small coupled move, the brows in a blink, stays hidden);
- * it stays open while |y| stays beyond dz and closes the same way as the weight comes back to
- * rest; a turned head (fast, the follow's yaw gate) closes it. A still face's noise neither
- * trends nor leaves the zone: it keeps the zone closed. */
+/* The dead zone's opening after this frame's step (q16 0..1): this frame's opening share st
+ * (open_share) closes that part of what is still shut (open + st (1 - open): a few frames of a
+ * moderate onset open it as one strong frame does), as far as the filtered weight y reads beyond
+ * half the zone's width dz (smoothstep over |y| = dz / 2..dz: a small move stays hidden); it
+ * stays open while |y| stays beyond dz, closes the same way as the weight comes back to rest, and
+ * on a turned head (fast, the follow's yaw gate). A still face's noise does not leave the zone:
+ * it keeps the zone closed. */
 static q16_t onset_open(q16_t open, q16_t st, q16_t y, q16_t dz, q16_t fast)
 {
     q16_t a = y < 0 ? -y : y;
     q16_t h = dz >> 1;
     q16_t keep = h > 0 ? smooth01(q16_div(a - h, h)) : Q16_ONE;
-    q16_t o = st > open ? st : open;
+    q16_t o = open + q16_mul(st, Q16_ONE - open);
     return q16_mul(q16_mul(o, keep), fast);
 }
 
@@ -845,6 +846,50 @@ static int pair_of(int m)
     if (au_measures[m].side == 'L' && m + 1 < AU_N_LEARN && au_measures[m + 1].side == 'R') return m + 1;
     if (au_measures[m].side == 'R' && m > 0 && au_measures[m - 1].side == 'L') return m - 1;
     return -1;
+}
+
+/* How closed the eyes read (q16 0..1): the larger of either eye row's this-frame two-sided weight
+ * and its filtered weight of the frames before, below rest, smoothstep over -0.1..-0.2. */
+static q16_t eyes_shut(const struct au_person *p, const q16_t xs[AU_N_MEAS])
+{
+    q16_t shut = 0;
+    for (int e = AU_M_EYE_L; e <= AU_M_EYE_R; e++) {
+        q16_t c = -xs[e] > -p->filt_q16[e] ? -xs[e] : -p->filt_q16[e];
+        c = smooth01(q16_div(c - 6554 /* 0.1 */, 6554 /* 0.1 */));
+        if (c > shut) shut = c;
+    }
+    return shut;
+}
+
+/* 1: row m measures a point of an eye (the corners or the lids, 36..47): the fit moves those with
+ * the lids in a blink (the brows and the nose wings are measured from the eye corners). */
+static int eye_row(int m)
+{
+    for (int j = 0; j < 3; j++) {
+        int a = au_measures[m].a[j], b = au_measures[m].b[j];
+        if ((a >= 36 && a <= 47) || (b >= 36 && b <= 47)) return 1;
+    }
+    return 0;
+}
+
+/* The share of row m's dead zone this frame's onset opens (q16 0..1; onset_open scales it): the
+ * row's own onset ratio u[m], smoothstep over 0.3..0.7 (below the follow's 0.5..0.9: the zone
+ * reads the filtered weight, which noise moves less than the cutoff would), times gate
+ * (follow_gate); for a left / right row only
+ * as far as the other side moves the same way (smoothstep over its onset ratio 0..0.25 in this
+ * row's direction: a turning head's mouth-width rows, one side out and the other in, keep the
+ * zone). The rows measured from an eye's points (eye_row) move with the lids in the fit: the
+ * brows' zone opens only as far as the eyes read open (shut, eyes_shut: a blink's coupled brow
+ * move stays inside it), the eye, lid and nose-wing rows' never (the other eye closes by 45..70 %
+ * of a wink on the LFPW identities, the nose wings follow a blink for a few frames; docs/au.md). */
+static q16_t open_share(const struct au *au, int m, const q16_t u[AU_N_MEAS], const uint8_t step[AU_N_MEAS], q16_t gate, q16_t shut)
+{
+    if (eye_row(m) && m > AU_M_BROW_OUT_R) return 0;
+    q16_t so = q16_mul(smooth01(q16_div((u[m] < 0 ? -u[m] : u[m]) - 19661 /* 0.3 */, 26214 /* 0.4 */)), gate);
+    int o = au->s.pair_onset ? pair_of(m) : -1;
+    if (o >= 0) so = q16_mul(so, step[o] ? smooth01(4 * (u[m] < 0 ? -u[o] : u[o])) : 0);
+    if (eye_row(m)) so = q16_mul(so, Q16_ONE - shut);
+    return so;
 }
 
 /* The weight filter of every row of one measured face (x: this frame's two-sided weights): the
@@ -878,20 +923,16 @@ static void filter_rows(const struct au *au, struct au_person *p, const struct f
         u[m] = step[m] ? onset_ratio(p->filt_q16[m], x, filter_band(au, sigw_f), p->trend_q16[m]) : 0;
         if (!p->filt_init) { p->filt_q16[m] = p->base_q16[m] = m < AU_N_LEARN ? 0 : x; p->sigw_q16[m] = sigw_f; }
     }
+    q16_t shut = eyes_shut(p, xs);
     for (int m = 0; m < AU_N_MEAS; m++) {
         if (!step[m]) continue;
         q16_t x = xs[m];
         int o = au->s.pair_onset ? pair_of(m) : -1;
         q16_t own = u[m] < 0 ? -u[m] : u[m];
         q16_t gate = follow_gate(au, m, x, fm->fast_q16);
-        /* the follow reads the pair's onset; the dead zone opens on the row's own, and for a
-         * left / right row only as far as the other side moves the same way (smoothstep over
-         * its onset ratio 0..0.25 in this row's direction): a wink's coupled move on the other
-         * eye follows the pair but stays inside the zone, and a turning head's mouth-width rows
-         * (one side out, the other in) keep it */
+        /* the follow reads the pair's onset, the dead zone's opening the row's own (open_share) */
         q16_t st = follow_share(o >= 0 && step[o] ? pair_ratio(u[m], u[o]) : own, gate);
-        q16_t so = follow_share(own, gate);
-        if (o >= 0 && au->s.pair_onset) so = q16_mul(so, step[o] ? smooth01(4 * (u[m] < 0 ? -u[o] : u[o])) : 0);
+        q16_t so = open_share(au, m, u, step, gate, shut);
         /* a turned head: the rows the landmark model misplaces hold their weight (section 4) */
         q16_t yn = filter_step(au, p->filt_q16[m], x, swf[m], dt, st, &p->trend_q16[m]);
         p->filt_q16[m] = p->filt_q16[m] + q16_mul(fm->follow_q16[m], yn - p->filt_q16[m]);

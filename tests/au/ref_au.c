@@ -352,6 +352,14 @@ static int partner(int m)
     return -1;
 }
 
+/* 1: row m measures a point of an eye (36..47) */
+static int eye_pts(int m)
+{
+    for (int j = 0; j < 3; j++)
+        if ((au_measures[m].a[j] >= 36 && au_measures[m].a[j] <= 47) || (au_measures[m].b[j] >= 36 && au_measures[m].b[j] <= 47)) return 1;
+    return 0;
+}
+
 /* the trend of the frames before where this innovation agrees with it, over the band, signed as the trend */
 static double onset_u(double y, double x, double band, double trend)
 {
@@ -473,6 +481,9 @@ void ref_au_frame(struct ref_au *r, const struct au_face_in *faces, int n, uint6
                 out->meas[k][m] = v[k][m];
                 out->sig[k][m] = sig[k][m];
             }
+            /* how closed the eyes read (this frame's weight or the filtered one before, below rest) */
+            double shut = 0;
+            for (int e = AU_M_EYE_L; e <= AU_M_EYE_R; e++) shut = fmax(shut, smooth01((fmax(-xs[e], -p->filt[e]) - 0.1) / 0.1));
             for (int m = 0; m < AU_N_MEAS; m++) {
                 if (!step[m]) continue;
                 double x = xs[m], sigwf = swf[m], sigw = sw[m];
@@ -490,8 +501,10 @@ void ref_au_frame(struct ref_au *r, const struct au_face_in *faces, int n, uint6
                 /* the follow on the pair's onset ratio; the dead zone opens on the row's own, as far as the other side agrees */
                 int o = r->s.pair_onset ? partner(m) : -1;
                 double st = fk * smooth01(((o >= 0 && step[o] ? pair_u(u[m], u[o]) : fabs(u[m])) - 0.5) / 0.4);
-                double so = fk * smooth01((fabs(u[m]) - 0.5) / 0.4);
+                double so = fk * smooth01((fabs(u[m]) - 0.3) / 0.4);
                 if (o >= 0) so *= step[o] ? smooth01(4 * (u[m] < 0 ? -u[o] : u[o])) : 0;
+                /* rows measured from an eye's points: the brows not while the eyes read closed, the others never */
+                if (eye_pts(m)) so *= m <= AU_M_BROW_OUT_R ? 1 - shut : 0;
                 if (st > 0) {
                     double rf = 2 * M_PI * (sigwf > 0.1 ? r->s.follow_hz * 0.1 / sigwf : r->s.follow_hz) * dt, af = rf / (1 + rf);
                     if (af > alpha) alpha += (af - alpha) * st;
@@ -509,7 +522,7 @@ void ref_au_frame(struct ref_au *r, const struct au_face_in *faces, int n, uint6
                 if (m < NL) {
                     double h = dead_width(r, p->sigw[m]) / 2;
                     double keep = h > 0 ? smooth01((fabs(p->filt[m]) - h) / h) : 1;
-                    p->open[m] = fmax(so, p->open[m]) * keep * fast[k];
+                    p->open[m] = (p->open[m] + so * (1 - p->open[m])) * keep * fast[k];
                 }
             }
             p->filt_init = 1;

@@ -257,6 +257,64 @@ TEST(onset_latency)
     NOTE("step onsets: worst latency to half the plateau %d frame(s)", worst);
 }
 
+/* A bilateral ramp onset (both sides 0 -> amp over 9 frames, as the default scene's expressions)
+ * of channel pair cl / cl + 1 on a near-frontal face: the latency of the mean of the two sides
+ * past half its peak over its baseline, against the command's (the eval's definition, frames). */
+static int ramp_latency(const struct au_settings *set, int cl, double amp, uint32_t seed)
+{
+    struct au *au = open_au(set);
+    struct as_person p;
+    as_person_make(&p, seed, 1.0);
+    uint32_t s = seed;
+    double a[AU_N_CH];
+    enum { RAMP = 300, NF = 350 };
+    static double e[NF], c[NF];
+    for (int f = 0; f < NF; f++) {
+        memset(a, 0, sizeof a);
+        /* a few expressions to learn from, then the ramp at RAMP */
+        if ((f > 60 && f < 90) || (f > 150 && f < 200)) a[cl] = a[cl + 1] = 1;
+        c[f] = f < RAMP ? 0 : amp * fmin(1, (f - RAMP + 1) / 9.0);
+        if (f >= RAMP) a[cl] = a[cl + 1] = c[f];
+        struct as_view v;
+        motion(&v, f, 2, 2, 0);
+        one_face(au, &p, a, &v, 1, f, &s);
+        e[f] = (g_out.face[0].w_q15[cl] + g_out.face[0].w_q15[cl + 1]) / 65536.0;
+    }
+    int cc = RAMP, ec = RAMP - 10;
+    while (c[cc] < amp / 2) cc++;
+    double base = 0, peak = 0;
+    for (int f = RAMP - 10; f < RAMP; f++) base += e[f] / 10;
+    for (int f = RAMP - 10; f < NF; f++) if (e[f] > peak) peak = e[f];
+    while (ec < NF - 1 && e[ec] < base + (peak - base) / 2) ec++;
+    return peak - base >= 0.05 ? ec - cc : 99;
+}
+
+/* docs/au.md 4 (the dead zone opened by an onset): the bilateral ramps of the brows and the lip
+ * corners reach half their peak within 2 frames (1 each); with onset_open 0 and pair_onset off
+ * the dead zone's half width comes on top (2, 2, 2, 4). */
+TEST(ramp_onset)
+{
+    static const int pairs[4] = { AU_CH_AU01_L, AU_CH_AU02_L, AU_CH_AU04_L, AU_CH_AU12_L };
+    struct au_settings off = S;
+    off.onset_open = 0;
+    off.pair_onset = false;
+    int worst = 0, worst_off = 0, sum = 0, sum_off = 0;
+    char line[256] = "";
+    size_t ln = 0;
+    for (int i = 0; i < 4; i++) {
+        int l = ramp_latency(&S, pairs[i], 0.6, 1300u + (uint32_t)i);
+        int lo = ramp_latency(&off, pairs[i], 0.6, 1300u + (uint32_t)i);
+        ln += (size_t)snprintf(line + ln, sizeof line - ln, " %.4s %+d (%+d)", au_channels[pairs[i]].name, l, lo);
+        if (l > worst) worst = l;
+        if (lo > worst_off) worst_off = lo;
+        sum += l;
+        sum_off += lo;
+        CHECK(l <= 2);
+    }
+    NOTE("bilateral 9-frame ramps to 0.6, frontal, 0.3 px: latency of the two sides' mean to half its peak (onset_open 0, pair_onset off):%s", line);
+    CHECK(sum < sum_off);
+}
+
 TEST(neutral_stability)
 {
     double worst_canon = 0, worst_person = 0;
@@ -903,6 +961,7 @@ int main(void)
     RUN_AU(tracks_with_depth);
     RUN_AU(first_three_seconds);
     RUN_AU(onset_latency);
+    RUN_AU(ramp_onset);
     RUN_AU(neutral_stability);
     RUN_AU(head_turn_decoupling);
     RUN_AU(pose_hold);
