@@ -861,6 +861,21 @@ static q16_t eyes_shut(const struct au_person *p, const q16_t xs[AU_N_MEAS])
     return shut;
 }
 
+/* How still the head is (q16 0..1): 1 while the yaw and the pitch (their two-sided rows, this
+ * frame's against the filtered value of the frames before) move by up to 0.5 degrees a frame, 0
+ * from 1.5 (smoothstep between: 15..45 degrees/s at 30 fps). While the head turns the fit lags
+ * the face and the mouth and chin rows read the lag (the default scene's turn: 2 degrees a frame). */
+static q16_t head_still(const struct au_person *p, const q16_t xs[AU_N_MEAS])
+{
+    if (!p->filt_init) return Q16_ONE;
+    int64_t dy = (int64_t)xs[AU_M_YAW] - p->filt_q16[AU_M_YAW], dp = (int64_t)xs[AU_M_PITCH] - p->filt_q16[AU_M_PITCH];
+    /* two-sided angle rows: yaw / 45 degrees, pitch / 30 degrees (au_measures.def); in degrees q16 */
+    int64_t ay = (dy < 0 ? -dy : dy) * 45, ap = (dp < 0 ? -dp : dp) * 30;
+    int64_t a = ay > ap ? ay : ap;
+    if (a > 100 * (int64_t)Q16_ONE) a = 100 * (int64_t)Q16_ONE;
+    return Q16_ONE - smooth01((q16_t)a - 32768 /* 0.5 degree */);
+}
+
 /* 1: row m measures a point of an eye (the corners or the lids, 36..47): the fit moves those with
  * the lids in a blink (the brows and the nose wings are measured from the eye corners). */
 static int eye_row(int m)
@@ -923,7 +938,7 @@ static void filter_rows(const struct au *au, struct au_person *p, const struct f
         u[m] = step[m] ? onset_ratio(p->filt_q16[m], x, filter_band(au, sigw_f), p->trend_q16[m]) : 0;
         if (!p->filt_init) { p->filt_q16[m] = p->base_q16[m] = m < AU_N_LEARN ? 0 : x; p->sigw_q16[m] = sigw_f; }
     }
-    q16_t shut = eyes_shut(p, xs);
+    q16_t shut = eyes_shut(p, xs), still = head_still(p, xs);
     for (int m = 0; m < AU_N_MEAS; m++) {
         if (!step[m]) continue;
         q16_t x = xs[m];
@@ -932,7 +947,7 @@ static void filter_rows(const struct au *au, struct au_person *p, const struct f
         q16_t gate = follow_gate(au, m, x, fm->fast_q16);
         /* the follow reads the pair's onset, the dead zone's opening the row's own (open_share) */
         q16_t st = follow_share(o >= 0 && step[o] ? pair_ratio(u[m], u[o]) : own, gate);
-        q16_t so = open_share(au, m, u, step, gate, shut);
+        q16_t so = q16_mul(open_share(au, m, u, step, gate, shut), still);
         /* a turned head: the rows the landmark model misplaces hold their weight (section 4) */
         q16_t yn = filter_step(au, p->filt_q16[m], x, swf[m], dt, st, &p->trend_q16[m]);
         p->filt_q16[m] = p->filt_q16[m] + q16_mul(fm->follow_q16[m], yn - p->filt_q16[m]);

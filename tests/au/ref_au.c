@@ -484,6 +484,9 @@ void ref_au_frame(struct ref_au *r, const struct au_face_in *faces, int n, uint6
             /* how closed the eyes read (this frame's weight or the filtered one before, below rest) */
             double shut = 0;
             for (int e = AU_M_EYE_L; e <= AU_M_EYE_R; e++) shut = fmax(shut, smooth01((fmax(-xs[e], -p->filt[e]) - 0.1) / 0.1));
+            /* how still the head is: the yaw / pitch rows against their filtered values, 0.5..1.5 degrees a frame */
+            double mv = p->filt_init ? fmax(fabs(xs[AU_M_YAW] - p->filt[AU_M_YAW]) * 45, fabs(xs[AU_M_PITCH] - p->filt[AU_M_PITCH]) * 30) : 0;
+            double still = 1 - smooth01(mv - 0.5);
             for (int m = 0; m < AU_N_MEAS; m++) {
                 if (!step[m]) continue;
                 double x = xs[m], sigwf = swf[m], sigw = sw[m];
@@ -505,6 +508,7 @@ void ref_au_frame(struct ref_au *r, const struct au_face_in *faces, int n, uint6
                 if (o >= 0) so *= step[o] ? smooth01(4 * (u[m] < 0 ? -u[o] : u[o])) : 0;
                 /* rows measured from an eye's points: the brows not while the eyes read closed, the others never */
                 if (eye_pts(m)) so *= m <= AU_M_BROW_OUT_R ? 1 - shut : 0;
+                so *= still;
                 if (st > 0) {
                     double rf = 2 * M_PI * (sigwf > 0.1 ? r->s.follow_hz * 0.1 / sigwf : r->s.follow_hz) * dt, af = rf / (1 + rf);
                     if (af > alpha) alpha += (af - alpha) * st;
