@@ -890,10 +890,9 @@ static int eye_row(int m)
 /* The share of row m's dead zone this frame's onset opens (q16 0..1; onset_open scales it): the
  * row's own onset ratio u[m], smoothstep over 0.3..0.7 (below the follow's 0.5..0.9: the zone
  * reads the filtered weight, which noise moves less than the cutoff would), times gate
- * (follow_gate); for a left / right row only
- * as far as the other side moves the same way (smoothstep over its onset ratio 0..0.25 in this
- * row's direction: a turning head's mouth-width rows, one side out and the other in, keep the
- * zone). The rows measured from an eye's points (eye_row) move with the lids in the fit: the
+ * (follow_gate); for a left / right row only as far as the other side moves the same way
+ * (smoothstep over its onset ratio 0..0.25 in this row's direction: a turning head's mouth-width
+ * rows, one side out and the other in, keep the zone). The rows measured from an eye's points (eye_row) move with the lids in the fit: the
  * brows' zone opens only as far as the eyes read open (shut, eyes_shut: a blink's coupled brow
  * move stays inside it), the eye, lid and nose-wing rows' never (the other eye closes by 45..70 %
  * of a wink on the LFPW identities, the nose wings follow a blink for a few frames; docs/au.md). */
