@@ -62,6 +62,21 @@ struct rp_pkt {
 #define RP_WINDOW_BYTES (256u << 10)
 struct rp_window { uint8_t *buf; uint64_t off; size_t len; };
 
+/* The streams of a capture are interleaved in the file (a depth completion, a video one, ...), so
+ * a window of each stream's own reads every byte of the file once per stream. The ring reads it
+ * once for all of them: RP_RING_BYTES of the file, file offset f at buf[f % RP_RING_BYTES], the
+ * bytes [lo, hi) valid, extended RP_RING_STEP at a time (pread) as the leading stream needs them,
+ * as long as that keeps the next packet of every other active stream that it holds (replay_xfer.c
+ * fills the streams of a device in turns, one transfer each, so they stay close). A stream that
+ * cannot use it (far behind or ahead of the others, a packet larger than RP_WINDOW_BYTES) reads
+ * through its own window as before. A packet that wraps the ring's end is copied into the
+ * stream's window (two pieces). Only captures with two or more iso streams get a ring. Example:
+ * depth and video side by side in the 254 MB loop-310 capture: about 1000 reads of 256 KiB for the
+ * whole replay instead of about 2000 (each stream's window read the other's bytes too). */
+#define RP_RING_BYTES (1u << 20)
+#define RP_RING_STEP (256u << 10)
+struct rp_ring { uint8_t *buf; uint64_t lo, hi; };
+
 struct rp_xfer;
 struct rp_queue { struct rp_xfer *head, *tail; int n; };
 
@@ -162,6 +177,7 @@ struct rp_state {
     uint64_t size;             /* the capture's size when it was indexed */
     void *mem;
     struct avb_arena arena;
+    struct rp_ring ring;       /* the streams' shared view of the capture (carved from arena) */
     struct libusb_device devs[RP_MAX_DEVS];
     int n_devs;
     struct libusb_device *list[RP_MAX_DEVS + 1];
@@ -180,6 +196,10 @@ extern struct rp_state rp;
  * caller) or a read fails (logged). rp_window_drop forgets what it holds. */
 const uint8_t *rp_window_at(struct rp_window *w, uint64_t off, uint32_t len);
 void rp_window_drop(struct rp_window *w);
+/* Stream s's packet bytes [off, off + len) (len >= 1): through the shared ring (rp.ring) where it
+ * can, else through s->win; NULL as rp_window_at. rp_ring_drop forgets what the ring holds. */
+const uint8_t *rp_stream_bytes(struct rp_stream *s, uint64_t off, uint32_t len);
+void rp_ring_drop(void);
 /* Timestamp discontinuities bridged by the index: a jump forward of more than RP_TS_JUMP_US or
  * back by more than RP_TS_BACK_US between two completions of one endpoint (which completes every
  * 2 ms while it streams) is a clock step while recording. */

@@ -403,6 +403,7 @@ int rp_index_load(void)
     qsort(rp.devs, (size_t)rp.n_devs, sizeof rp.devs[0], cmp_dev);
     /* the arrays trimmed to size; one arena holds the streams' read windows */
     size_t bytes = 4096;
+    int n_streams = 0;
     for (int i = 0; i < rp.n_devs; i++) {
         struct libusb_device *d = &rp.devs[i];
         d->idx = i;
@@ -414,14 +415,18 @@ int rp_index_load(void)
             struct rp_stream *sm = &d->streams[k];
             trim_pkts(sm);
             bytes += RP_WINDOW_BYTES + 64;
+            n_streams++;
         }
     }
+    if (n_streams > 1) bytes += RP_RING_BYTES + 64;
     rp.mem = malloc(bytes);
     if (!rp.mem) { r = -ENOMEM; LOG_E("replay", "%s: no memory for the read windows (%zu bytes)", rp.path, bytes); goto fail; }
     avb_arena_init(&rp.arena, "replay", rp.mem, bytes);
     for (int i = 0; i < rp.n_devs; i++)
         for (int k = 0; k < rp.devs[i].n_streams; k++)
             rp.devs[i].streams[k].win = (struct rp_window){ carve(RP_WINDOW_BYTES, 1, "read window"), 0, 0 };
+    /* one stream reads through its own window; two or more share the ring (replay.h) */
+    rp.ring = (struct rp_ring){ n_streams > 1 ? carve(RP_RING_BYTES, 1, "read ring") : NULL, 0, 0 };
     avb_arena_seal(&rp.arena);
     if ((r = rp_finalize_devices()) < 0) goto fail;
     cap_pcap_close(rp.cap); /* indexed: control data copied, iso packets by offset */
@@ -447,6 +452,8 @@ void rp_index_unload(void)
         d->ctl = NULL;
         d->gm = NULL;
     }
+    rp_ring_drop();
+    rp.ring.buf = NULL;
     keep_free();
     if (rp.fd >= 0) close(rp.fd);
     rp.fd = -1;

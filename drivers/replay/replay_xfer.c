@@ -194,7 +194,7 @@ static int put_packet(struct rp_stream *s, struct rp_xfer *x, const struct rp_pk
     int st = rp_ms_errno_to_status(p->status);
     if (n > slot) { n = slot; st = LIBUSB_TRANSFER_OVERFLOW; }
     uint8_t *b = t->buffer + x->fill_off;
-    const uint8_t *src = n ? rp_window_at(&s->win, p->off, n) : NULL;
+    const uint8_t *src = n ? rp_stream_bytes(s, p->off, n) : NULL;
     if (n && !src) return -EFAULT;
     if (n) memcpy(b, src, n);
     pd->actual_length = n;
@@ -220,9 +220,11 @@ static void capture_shrank(struct rp_stream *s, const struct rp_pkt *p)
     s->shrunk = 1;
 }
 
-static void stream_fill(struct libusb_device *d, struct rp_stream *s, uint64_t now, uint64_t *wake)
+/* Fills the stream's first queued transfer with the packets due by now; 1 when it completed it
+ * (or the device left), 0 when it is waiting for packets or has nothing queued. */
+static int stream_fill(struct libusb_device *d, struct rp_stream *s, uint64_t now, uint64_t *wake)
 {
-    while (s->q.head && s->active && !d->gone) {
+    if (s->q.head && s->active && !d->gone) {
         struct rp_xfer *x = s->q.head;
         struct libusb_transfer *t = XPUB(x);
         while (x->filled < t->num_iso_packets) {
@@ -231,7 +233,7 @@ static void stream_fill(struct libusb_device *d, struct rp_stream *s, uint64_t n
                     if (!s->ended) { s->ended = 1; LOG_I("replay", "%s: end of capture on 0x%02x after %llu packets",
                                                           rp.path, s->ep, (unsigned long long)s->st_packets);
                                      rp_write_stats(); }
-                    return;
+                    return 0;
                 }
                 s->pos = 0;
                 s->st_loops++;
@@ -240,7 +242,7 @@ static void stream_fill(struct libusb_device *d, struct rp_stream *s, uint64_t n
             }
             const struct rp_pkt *p = &s->pkt[s->pos];
             uint64_t due = due_ns(s, p);
-            if (due > now) { if (due < *wake) *wake = due; return; }
+            if (due > now) { if (due < *wake) *wake = due; return 0; }
             if (due > s->last_due_ns) s->last_due_ns = due;
             if (put_packet(s, x, p)) { capture_shrank(s, p); continue; }
             s->pos++;
@@ -251,11 +253,13 @@ static void stream_fill(struct libusb_device *d, struct rp_stream *s, uint64_t n
                 complete(x, LIBUSB_TRANSFER_NO_DEVICE);
                 rp_device_gone(d);
                 rp_hp_left(p, now);
-                return;
+                return 1;
             }
         }
         complete(x, x->worst ? rp_ms_errno_to_status(x->worst) : LIBUSB_TRANSFER_COMPLETED);
+        return 1;
     }
+    return 0;
 }
 
 static void check_timeouts(struct rp_queue *q, uint64_t now, uint64_t *wake)
@@ -272,11 +276,16 @@ static void check_timeouts(struct rp_queue *q, uint64_t now, uint64_t *wake)
 static void progress(uint64_t now, uint64_t *wake)
 {
     rp_hp_tick(now, wake);
-    for (int i = 0; i < rp.n_devs; i++)
-        for (int k = 0; k < rp.devs[i].n_streams; k++) {
-            stream_fill(&rp.devs[i], &rp.devs[i].streams[k], now, wake);
-            check_timeouts(&rp.devs[i].streams[k].q, now, wake);
+    for (int i = 0; i < rp.n_devs; i++) {
+        /* a device's streams take turns, one transfer each: they move through the capture side by
+         * side (the order of the recording, where their completions alternate), so the shared ring
+         * reads the file once for all of them */
+        for (int moved = 1; moved;) {
+            moved = 0;
+            for (int k = 0; k < rp.devs[i].n_streams; k++) moved |= stream_fill(&rp.devs[i], &rp.devs[i].streams[k], now, wake);
         }
+        for (int k = 0; k < rp.devs[i].n_streams; k++) check_timeouts(&rp.devs[i].streams[k].q, now, wake);
+    }
     check_timeouts(&rp.waiting, now, wake);
 }
 

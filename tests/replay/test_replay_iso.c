@@ -52,6 +52,43 @@ static void stream_geometry(int n_xfers, int n_pkts, int slot)
     CHECK_EQ_INT(stat_value("ep82_frames"), frames);
 }
 
+/* Depth and video at once, their completions interleaved in the file (both read through the
+ * shared ring, which wraps many times over 2 x 300 URBs): every packet of both, in order, intact;
+ * with lag > 0 the video stream starts only once depth is that many URBs in, so for a while the
+ * two read far apart (the one that cannot share the ring reads through its own window). */
+static void two_streams(int lag)
+{
+    struct rpg_opts o;
+    rpg_defaults(&o);
+    o.depth_urbs = o.video_urbs = 300;
+    if (!mkcap(&o, "two")) { CHECK(0); return; }
+    CHECK_EQ_INT(start(cap, "0", 0), 0);
+    libusb_device_handle *h = open_dev(0x02ae);
+    CHECK(h != NULL);
+    if (!h) { libusb_exit(ctx); return; }
+    static struct client d, v;
+    CHECK_EQ_INT(client_start(&d, h, 0x82, 16, 16, 1920), 0);
+    CHECK_EQ_INT(client_start(&v, h, 0x81, 16, 16, 1920), 0);
+    int total = o.depth_urbs * RPG_PKTS;
+    CHECK_EQ_INT(write_reg(h, 0x06, 2, 1), 10);
+    if (lag) for (int i = 0; i < 400 && (int)d.next_g < lag * RPG_PKTS; i++) pump(1, 10);
+    CHECK_EQ_INT(write_reg(h, 0x05, 1, 2), 10);
+    for (int i = 0; i < 800 && ((int)d.next_g < total || (int)v.next_g < total); i++) pump(1, 10);
+    CHECK_EQ_INT(d.bad, 0);
+    CHECK_EQ_INT(v.bad, 0);
+    CHECK_EQ_INT(d.next_g, total);
+    CHECK_EQ_INT(v.next_g, total);
+    client_stop(&d);
+    client_stop(&v);
+    libusb_close(h);
+    libusb_exit(ctx);
+    CHECK_EQ_INT(stat_value("ep82_packets"), total);
+    CHECK_EQ_INT(stat_value("ep81_packets"), total);
+}
+
+TEST(two_streams_side_by_side) { two_streams(0); }
+TEST(two_streams_far_apart) { two_streams(200); }
+
 TEST(iso_layout_16x16x1920) { stream_geometry(16, 16, 1920); }
 TEST(iso_layout_5x7x2000) { stream_geometry(5, 7, 2000); }
 TEST(iso_layout_3x32x1000_overflow) { stream_geometry(3, 32, 1000); }
@@ -519,6 +556,8 @@ int main(void)
     RUN(iso_layout_16x16x1920);
     RUN(iso_layout_5x7x2000);
     RUN(iso_layout_3x32x1000_overflow);
+    RUN(two_streams_side_by_side);
+    RUN(two_streams_far_apart);
     RUN(cancellation);
     RUN(pacing_recorded_vs_speed0);
     RUN(pollfd_client);
