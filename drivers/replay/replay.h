@@ -92,6 +92,7 @@ struct rp_stream {
     struct rp_window win;      /* the part of the capture its next packets are read from */
     uint64_t st_packets, st_bytes, st_frames, st_loops;
     int shrunk;                /* the capture shrank under this stream: it ended at the first lost packet */
+    uint32_t pre_first, pre_pos, pre_n; /* this pass's packets read ahead into their slots (replay_xfer.c) */
     /* indexing: timestamp discontinuities (clock steps while recording) are bridged */
     int64_t ix_last_us, ix_off_us, ix_step_us;
     uint32_t ix_jumps;

@@ -18,6 +18,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/uio.h>
 #include <unistd.h>
 #include "replay/replay.h"
 #include "core/log.h"
@@ -182,6 +183,128 @@ static uint64_t due_ns(const struct rp_stream *s, const struct rp_pkt *p)
     return s->wall_base_ns + (uint64_t)((((unsigned __int128)dt * 1000u) << 16) / rp.speed_q16);
 }
 
+/* ---- reading ahead straight into the transfer buffers ----
+ * When a pass of the event loop has many packets due at once (SPEED=0, or catching up), the
+ * packets every queued transfer will take are known before they are filled: each stream's packets
+ * from its position on, in order, into the slots of its queued transfers (the rules of
+ * stream_fill and put_packet, stopping at anything they treat specially: not yet due, the end of
+ * the capture, a departure, an overflowing packet). pre_plan lists them, and pre_read reads them
+ * from the file in offset order with preadv, every packet straight into its slot and the bytes
+ * between them (record headers, slot padding) into a sink, one call for up to PRE_SPAN_BYTES of
+ * the file. put_packet then finds its packet already in place (pre_done: the same packet, slot and
+ * length as planned, and wholly read) instead of copying it from the ring; anything else (a short
+ * read: the file shrank; a plan that does not match) takes the ring or window path as before. The
+ * plan lives for one pass. This saves the copy from the ring into the slots: the capture's bytes
+ * are copied once, by the kernel, into the client's buffers (libusb's own usbfs path copies once
+ * too). */
+#define PRE_MAX 4096               /* packets planned per pass (16 transfers x 16 packets x 2 streams = 512) */
+#define PRE_SPAN_BYTES (512u << 10) /* file bytes per preadv */
+#define PRE_GAP_BYTES (16u << 10)   /* a larger gap between two planned packets ends the call */
+#define PRE_MIN_BYTES (128u << 10)  /* fewer planned bytes in a pass: not worth it (the ring reads them) */
+#define PRE_IOV 512
+struct pre_ent { uint64_t off; uint8_t *dst; uint32_t len; uint32_t ok; };
+static struct pre_ent pre[PRE_MAX];
+static uint32_t pre_count;
+static uint8_t pre_sink[PRE_GAP_BYTES];
+
+static uint64_t due_ns(const struct rp_stream *s, const struct rp_pkt *p);
+
+/* Plans stream s's packets into its queued transfers; returns the bytes planned. */
+static uint64_t pre_plan_stream(struct libusb_device *d, struct rp_stream *s, uint64_t now)
+{
+    s->pre_first = pre_count;
+    s->pre_pos = s->pos;
+    s->pre_n = 0;
+    if (!s->active || d->gone || s->shrunk) return 0;
+    uint64_t bytes = 0;
+    uint32_t pos = s->pos;
+    for (struct rp_xfer *x = s->q.head; x; x = x->next) {
+        struct libusb_transfer *t = XPUB(x);
+        uint32_t fill_off = x->fill_off;
+        for (int i = x->filled; i < t->num_iso_packets; i++) {
+            if (pos >= s->n || pre_count >= PRE_MAX) return bytes;
+            const struct rp_pkt *p = &s->pkt[pos];
+            if (due_ns(s, p) > now || p->urb_status == -ENODEV || p->urb_status == -ESHUTDOWN) return bytes;
+            uint32_t slot = t->iso_packet_desc[i].length;
+            if (fill_off > (uint32_t)t->length) slot = 0;
+            else if (slot > (uint32_t)t->length - fill_off) slot = (uint32_t)t->length - fill_off;
+            if (p->len > slot) return bytes; /* overflow: put_packet's own path */
+            pre[pre_count++] = (struct pre_ent){ p->off, t->buffer + fill_off, p->len, 0 };
+            s->pre_n++;
+            bytes += p->len;
+            fill_off += t->iso_packet_desc[i].length;
+            pos++;
+        }
+    }
+    return bytes;
+}
+
+/* One preadv: the planned packets es[0..n) (file order) from file offset at, gaps into the sink. */
+static void pre_flush(struct pre_ent **es, int n, struct iovec *iov, int niov, uint64_t at)
+{
+    if (!n) return;
+    ssize_t k;
+    do k = preadv(rp.fd, iov, niov, (off_t)at); while (k < 0 && errno == EINTR);
+    uint64_t end = k > 0 ? at + (uint64_t)k : at;
+    for (int i = 0; i < n; i++) es[i]->ok = es[i]->off + es[i]->len <= end;
+}
+
+/* Reads every planned packet of every stream, merged in file order. */
+static void pre_read(void)
+{
+    static struct pre_ent *batch[PRE_IOV];
+    static struct iovec iov[PRE_IOV];
+    struct rp_stream *ss[RP_MAX_DEVS * RP_MAX_STREAMS];
+    uint32_t next[RP_MAX_DEVS * RP_MAX_STREAMS];
+    int ns = 0;
+    for (int i = 0; i < rp.n_devs; i++)
+        for (int k = 0; k < rp.devs[i].n_streams; k++)
+            if (rp.devs[i].streams[k].pre_n) { ss[ns] = &rp.devs[i].streams[k]; next[ns++] = 0; }
+    int nb = 0, niov = 0;
+    uint64_t at = 0, end = 0;
+    for (;;) {
+        int best = -1;
+        for (int j = 0; j < ns; j++)
+            if (next[j] < ss[j]->pre_n &&
+                (best < 0 || pre[ss[j]->pre_first + next[j]].off < pre[ss[best]->pre_first + next[best]].off))
+                best = j;
+        if (best < 0) break;
+        struct pre_ent *e = &pre[ss[best]->pre_first + next[best]++];
+        if (!e->len) { e->ok = 1; continue; }
+        if (nb && (e->off < end || e->off - end > PRE_GAP_BYTES || niov + 2 > PRE_IOV || e->off + e->len - at > PRE_SPAN_BYTES)) {
+            pre_flush(batch, nb, iov, niov, at);
+            nb = niov = 0;
+        }
+        if (!nb) at = end = e->off;
+        if (e->off > end) iov[niov++] = (struct iovec){ pre_sink, (size_t)(e->off - end) };
+        iov[niov++] = (struct iovec){ e->dst, e->len };
+        batch[nb++] = e;
+        end = e->off + e->len;
+    }
+    pre_flush(batch, nb, iov, niov, at);
+}
+
+/* Plans and reads this pass's packets of device d's streams when there are enough of them. */
+static void pre_fetch(struct libusb_device *d, uint64_t now)
+{
+    pre_count = 0;
+    uint64_t bytes = 0;
+    for (int k = 0; k < d->n_streams; k++) bytes += pre_plan_stream(d, &d->streams[k], now);
+    if (bytes < PRE_MIN_BYTES) {
+        for (int k = 0; k < d->n_streams; k++) d->streams[k].pre_n = 0;
+        return;
+    }
+    pre_read();
+}
+
+/* 1 when packet p's n bytes are already in b, read there by pre_fetch in this pass. */
+static int pre_done(const struct rp_stream *s, const struct rp_pkt *p, const uint8_t *b, uint32_t n)
+{
+    if (s->pos < s->pre_pos || s->pos - s->pre_pos >= s->pre_n) return 0;
+    const struct pre_ent *e = &pre[s->pre_first + (s->pos - s->pre_pos)];
+    return e->ok && e->off == p->off && e->dst == b && e->len == n;
+}
+
 /* Copies one recorded packet into the transfer's next slot: 0, or -EFAULT when its bytes are no
  * longer in the capture file (it shrank under the replay; nothing was delivered). */
 static int put_packet(struct rp_stream *s, struct rp_xfer *x, const struct rp_pkt *p)
@@ -194,9 +317,11 @@ static int put_packet(struct rp_stream *s, struct rp_xfer *x, const struct rp_pk
     int st = rp_ms_errno_to_status(p->status);
     if (n > slot) { n = slot; st = LIBUSB_TRANSFER_OVERFLOW; }
     uint8_t *b = t->buffer + x->fill_off;
-    const uint8_t *src = n ? rp_stream_bytes(s, p->off, n) : NULL;
-    if (n && !src) return -EFAULT;
-    if (n) memcpy(b, src, n);
+    if (n && !pre_done(s, p, b, n)) {
+        const uint8_t *src = rp_stream_bytes(s, p->off, n);
+        if (!src) return -EFAULT;
+        memcpy(b, src, n);
+    }
     pd->actual_length = n;
     pd->status = (enum libusb_transfer_status)st;
     x->fill_off += pd->length;
@@ -280,11 +405,15 @@ static void progress(uint64_t now, uint64_t *wake)
         /* a device's streams take turns, one transfer each: they move through the capture side by
          * side (the order of the recording, where their completions alternate), so the shared ring
          * reads the file once for all of them */
+        pre_fetch(&rp.devs[i], now);
         for (int moved = 1; moved;) {
             moved = 0;
             for (int k = 0; k < rp.devs[i].n_streams; k++) moved |= stream_fill(&rp.devs[i], &rp.devs[i].streams[k], now, wake);
         }
-        for (int k = 0; k < rp.devs[i].n_streams; k++) check_timeouts(&rp.devs[i].streams[k].q, now, wake);
+        for (int k = 0; k < rp.devs[i].n_streams; k++) {
+            rp.devs[i].streams[k].pre_n = 0; /* the plan lives for this pass */
+            check_timeouts(&rp.devs[i].streams[k].q, now, wake);
+        }
     }
     check_timeouts(&rp.waiting, now, wake);
 }
