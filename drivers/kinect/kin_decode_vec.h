@@ -43,7 +43,8 @@ extern const struct kin_vec_ops kin_vec_avx2;
 /* Pixel k of a group starts at bit 11k: byte b = 11k / 8, bit offset o = 11k % 8. Its 32-bit lane
  * gets bytes b, b+1, b+2 big-endian (the lane bytes, little-endian, are b+2, b+1, b, zero); times
  * 2^o it has the pixel at bits 13..23, so (lane * 2^o) >> 13 & 0x7FF is the value. Reads 12 bytes
- * (one past the group: the last group is read from a 16-byte copy). */
+ * (one past the group: the last group is read from the 16 bytes that end with it, or from a
+ * 16-byte copy when it is the only one). */
 static inline __attribute__((always_inline)) void unpack_groups_body(const uint8_t *in, uint16_t *out, int n)
 {
     static const uint8_t idx_lo[16] = { 2, 1, 0, 0x80, 3, 2, 1, 0x80, 4, 3, 2, 0x80, 6, 5, 4, 0x80 };
@@ -54,14 +55,16 @@ static inline __attribute__((always_inline)) void unpack_groups_body(const uint8
     int g = 0;
 #if AVB_SIMD_W
     /* two groups per step, one per lane: the second group's load ends 27 bytes after the first's
-     * start, inside the input while g + 2 < n */
+     * start, inside the input while g + 2 < n. (lane * 2^o) >> 13 is lane >> (13 - o) (the
+     * product stays below 2^31): one variable shift instead of a multiply and a shift */
     {
+        static const uint32_t shr_lo[4] = { 13, 10, 7, 12 }, shr_hi[4] = { 9, 6, 11, 8 };
         const avb_w8 wl = avb_wdup8x16(idx_lo), wh = avb_wdup8x16(idx_hi);
-        const avb_w32 wml = avb_wdup32x4(mul_lo), wmh = avb_wdup32x4(mul_hi);
+        const avb_w32 wsl = avb_wdup32x4(shr_lo), wsh = avb_wdup32x4(shr_hi);
         for (; g + 2 < n; g += 2, in += 22, out += 16) {
             avb_w8 v = avb_wld8x2(in, in + 11);
-            avb_w32 a = avb_wand32(avb_wshr32(avb_wmul32(avb_wtbl8(v, wl), wml), 13), 0x7FF);
-            avb_w32 b = avb_wand32(avb_wshr32(avb_wmul32(avb_wtbl8(v, wh), wmh), 13), 0x7FF);
+            avb_w32 a = avb_wand32(avb_wshrv32(avb_wtbl8(v, wl), wsl), 0x7FF);
+            avb_w32 b = avb_wand32(avb_wshrv32(avb_wtbl8(v, wh), wsh), 0x7FF);
             avb_wst16_from32(out, a, b);
         }
     }
@@ -72,12 +75,25 @@ static inline __attribute__((always_inline)) void unpack_groups_body(const uint8
         avb_v32 b = avb_and32(avb_shr32(avb_mul32(avb_as32(avb_tbl8(v, ih)), mh), 13), 0x7FF);
         avb_st16_from32(out, a, b);
     }
-    /* the last group from a 16-byte copy: the same vector step, no read past the input */
-    uint8_t tail[16] = { 0 };
-    memcpy(tail, in, 11);
-    avb_v8 v = avb_ld8(tail);
-    avb_v32 a = avb_and32(avb_shr32(avb_mul32(avb_as32(avb_tbl8(v, il)), ml), 13), 0x7FF);
-    avb_v32 b = avb_and32(avb_shr32(avb_mul32(avb_as32(avb_tbl8(v, ih)), mh), 13), 0x7FF);
+    /* the last group: the 16 bytes that end with it (the group before is input too), the indices
+     * 5 further; a lone group from a 16-byte copy. No read past the input either way. */
+    avb_v8 v;
+    avb_v8 tl = il, th = ih;
+    if (n >= 2) {
+        static const uint8_t idx_lo5[16] = { 7, 6, 5, 0x80, 8, 7, 6, 0x80, 9, 8, 7, 0x80, 11, 10, 9, 0x80 };
+        /* pixel 7's lane would take byte 16, the one past the group, which its value never uses
+         * (the shift drops it): zero instead */
+        static const uint8_t idx_hi5[16] = { 12, 11, 10, 0x80, 13, 12, 11, 0x80, 15, 14, 13, 0x80, 0x80, 15, 14, 0x80 };
+        v = avb_ld8(in - 5);
+        tl = avb_ld8(idx_lo5);
+        th = avb_ld8(idx_hi5);
+    } else {
+        uint8_t tail[16] = { 0 };
+        memcpy(tail, in, 11);
+        v = avb_ld8(tail);
+    }
+    avb_v32 a = avb_and32(avb_shr32(avb_mul32(avb_as32(avb_tbl8(v, tl)), ml), 13), 0x7FF);
+    avb_v32 b = avb_and32(avb_shr32(avb_mul32(avb_as32(avb_tbl8(v, th)), mh), 13), 0x7FF);
     avb_st16_from32(out, a, b);
 }
 static void unpack_groups_vec(const uint8_t *in, uint16_t *out, int n) { unpack_groups_body(in, out, n); }

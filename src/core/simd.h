@@ -160,6 +160,8 @@ static inline avb_w8 avb_wtbl8(avb_w8 v, avb_w8 idx) { return _mm256_shuffle_epi
 static inline avb_w32 avb_wmul32(avb_w32 a, avb_w32 b) { return _mm256_mullo_epi32(a, b); }
 static inline avb_w32 avb_wand32(avb_w32 a, uint32_t k) { return _mm256_and_si256(a, _mm256_set1_epi32((int)k)); }
 #define avb_wshr32(v, n) _mm256_srli_epi32((v), (n))
+/* each 32-bit lane of a shifted right by the count in the same lane of n (0..31) */
+static inline avb_w32 avb_wshrv32(avb_w32 a, avb_w32 n) { return _mm256_srlv_epi32(a, n); }
 /* per lane: 4 x uint32 of lo then 4 of hi (each < 65536) -> 8 x uint16; 16 stored */
 static inline void avb_wst16_from32(uint16_t *p, avb_w32 lo, avb_w32 hi) { _mm256_storeu_si256((__m256i *)(void *)p, _mm256_packus_epi32(lo, hi)); }
 #else

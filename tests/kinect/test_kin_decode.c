@@ -103,6 +103,28 @@ TEST(depth_every_raw_value_and_damage)
     NOTE("decoder: %s", kin_decode_simd_name());
 }
 
+/* The per-packet unpack of the state machine's unpacked delivery: every group count 1..240 (a
+ * packet holds 158-159), from a buffer of exactly 11 n bytes at every alignment, against the
+ * reference unpacker; the words after the output stay untouched. */
+TEST(unpack_groups_every_count)
+{
+    static uint8_t in[11 * 240 + 16];
+    static uint16_t got[8 * 240 + 8], want[8 * 240 + 8];
+    unsigned seed = 5;
+    int bad = 0;
+    for (int n = 1; n <= 240; n++)
+        for (int a = 0; a < 4; a++) {
+            uint8_t *src = in + sizeof in - 11 * (size_t)n - (size_t)a; /* ends a bytes before the buffer's end */
+            for (int i = 0; i < 11 * n; i++) { seed = seed * 1103515245u + 12345u; src[i] = (uint8_t)(seed >> 16); }
+            memset(got, 0xCD, sizeof got);
+            kin_unpack11_groups(src, want, (size_t)n);
+            kin_depth_unpack_groups(src, got, n);
+            bad += memcmp(got, want, sizeof(uint16_t) * 8 * (size_t)n) != 0 || got[8 * n] != 0xCDCD;
+        }
+    CHECK_EQ_INT(bad, 0);
+    kin_depth_unpack_groups(in, got, 0); /* nothing */
+}
+
 TEST(depth_argument_errors)
 {
     setup_reg();
@@ -201,6 +223,7 @@ int main(void)
         NOTE("kernels %s", sets[k]);
         runs++;
         RUN(depth_every_raw_value_and_damage);
+        RUN(unpack_groups_every_count);
         RUN(bayer_synthetic_all_sizes);
         RUN(real_frames);
     }
