@@ -9,8 +9,9 @@
  *   unpack_row_vec(in, out)    one 880-byte row (80 groups), the count fixed at compile time
  *   unpack_groups_vec(in, out, n)  n >= 1 11-byte groups of 11-bit depth -> 8 n values, reading
  *                              exactly the 11 n input bytes (AVB_SIMD_TBL only); a row is 80 groups
- *   bayer_span_vec(...)        16 Bayer pixels per step from x = 2 while x + 17 <= w; returns the
- *                              first x not done (AVB_SIMD only)
+ *   bayer_span_vec(...)        16 Bayer pixels per step from x = 2 while x + 17 <= w, then one
+ *                              step at the last even x that fits (overlapping); returns the first
+ *                              x not done (AVB_SIMD only)
  * struct kin_vec_ops names one compiled set: NULL members where the set has no vector kernel. */
 #ifndef AVB_KIN_DECODE_VEC_H
 #define AVB_KIN_DECODE_VEC_H
@@ -103,37 +104,50 @@ static void unpack_row_vec(const uint8_t *in, uint16_t *out) { unpack_groups_bod
 
 #if AVB_SIMD
 /* 16 pixels from even x (x >= 2, x + 17 <= w): the same averages for every lane, then the site's
- * colour picked by lane parity. Returns the first x not done. */
+ * colour picked by lane parity. */
+static inline __attribute__((always_inline)) void bayer_step(const uint8_t *up, const uint8_t *cur, const uint8_t *dn,
+                                                             int x, int odd_row, avb_v8 m, uint8_t *rgb, uint8_t *luma,
+                                                             uint8_t *avg)
+{
+    avb_v8 c = avb_ld8(cur + x);
+    avb_v8 hs = avb_avgt8(avb_ld8(cur + x - 1), avb_ld8(cur + x + 1));
+    avb_v8 vs = avb_avgt8(avb_ld8(up + x), avb_ld8(dn + x));
+    avb_v8 dl = avb_avgt8(avb_ld8(up + x - 1), avb_ld8(dn + x - 1));
+    avb_v8 dr = avb_avgt8(avb_ld8(up + x + 1), avb_ld8(dn + x + 1));
+    avb_v8 ds = avb_avgt8(dl, dr), cross = avb_avgt8(hs, vs);
+    avb_v8 r, g, b;
+    if (!odd_row) { r = avb_sel8(m, hs, c); g = avb_sel8(m, c, cross); b = avb_sel8(m, vs, ds); }
+    else { r = avb_sel8(m, ds, vs); g = avb_sel8(m, cross, c); b = avb_sel8(m, c, hs); }
+    if (rgb) avb_st3_8(rgb + 3 * x, r, g, b);
+    avb_v16 rl = avb_lo16(r), rh = avb_hi16(r), gl = avb_lo16(g), gh = avb_hi16(g);
+    avb_v16 bl = avb_lo16(b), bh = avb_hi16(b);
+    if (luma) {
+        const avb_v16 half = avb_dup16(128);
+        avb_v16 lo = avb_add16(avb_add16(avb_mul16(rl, 77), avb_mul16(gl, 150)), avb_add16(avb_mul16(bl, 29), half));
+        avb_v16 hi = avb_add16(avb_add16(avb_mul16(rh, 77), avb_mul16(gh, 150)), avb_add16(avb_mul16(bh, 29), half));
+        avb_st8(luma + x, avb_pack16(avb_shr16(lo, 8), avb_shr16(hi, 8)));
+    }
+    if (avg) { /* (s * 21846) >> 16 == s / 3 for every s <= 765 */
+        avb_v16 lo = avb_mulhi16(avb_add16(avb_add16(rl, gl), bl), 21846);
+        avb_v16 hi = avb_mulhi16(avb_add16(avb_add16(rh, gh), bh), 21846);
+        avb_st8(avg + x, avb_pack16(lo, hi));
+    }
+}
+
+/* The steps from x = 2, then one more at the last even x with x + 17 <= w, overlapping the step
+ * before it (those pixels get the same values again), so at most 2 pixels are left for the scalar
+ * border. Returns the first x not done. */
 static int bayer_span_vec(const uint8_t *up, const uint8_t *cur, const uint8_t *dn, int w, int odd_row,
                           uint8_t *rgb, uint8_t *luma, uint8_t *avg)
 {
     static const uint8_t even_lanes[16] = { 255, 0, 255, 0, 255, 0, 255, 0, 255, 0, 255, 0, 255, 0, 255, 0 };
     const avb_v8 m = avb_ld8(even_lanes);
+    const int last = (w - 17) & ~1;
     int x = 2;
-    for (; x + 17 <= w; x += 16) {
-        avb_v8 c = avb_ld8(cur + x);
-        avb_v8 hs = avb_avgt8(avb_ld8(cur + x - 1), avb_ld8(cur + x + 1));
-        avb_v8 vs = avb_avgt8(avb_ld8(up + x), avb_ld8(dn + x));
-        avb_v8 dl = avb_avgt8(avb_ld8(up + x - 1), avb_ld8(dn + x - 1));
-        avb_v8 dr = avb_avgt8(avb_ld8(up + x + 1), avb_ld8(dn + x + 1));
-        avb_v8 ds = avb_avgt8(dl, dr), cross = avb_avgt8(hs, vs);
-        avb_v8 r, g, b;
-        if (!odd_row) { r = avb_sel8(m, hs, c); g = avb_sel8(m, c, cross); b = avb_sel8(m, vs, ds); }
-        else { r = avb_sel8(m, ds, vs); g = avb_sel8(m, cross, c); b = avb_sel8(m, c, hs); }
-        if (rgb) avb_st3_8(rgb + 3 * x, r, g, b);
-        avb_v16 rl = avb_lo16(r), rh = avb_hi16(r), gl = avb_lo16(g), gh = avb_hi16(g);
-        avb_v16 bl = avb_lo16(b), bh = avb_hi16(b);
-        if (luma) {
-            const avb_v16 half = avb_dup16(128);
-            avb_v16 lo = avb_add16(avb_add16(avb_mul16(rl, 77), avb_mul16(gl, 150)), avb_add16(avb_mul16(bl, 29), half));
-            avb_v16 hi = avb_add16(avb_add16(avb_mul16(rh, 77), avb_mul16(gh, 150)), avb_add16(avb_mul16(bh, 29), half));
-            avb_st8(luma + x, avb_pack16(avb_shr16(lo, 8), avb_shr16(hi, 8)));
-        }
-        if (avg) { /* (s * 21846) >> 16 == s / 3 for every s <= 765 */
-            avb_v16 lo = avb_mulhi16(avb_add16(avb_add16(rl, gl), bl), 21846);
-            avb_v16 hi = avb_mulhi16(avb_add16(avb_add16(rh, gh), bh), 21846);
-            avb_st8(avg + x, avb_pack16(lo, hi));
-        }
+    for (; x + 17 <= w; x += 16) bayer_step(up, cur, dn, x, odd_row, m, rgb, luma, avg);
+    if (last >= 2 && last + 16 > x) {
+        bayer_step(up, cur, dn, last, odd_row, m, rgb, luma, avg);
+        x = last + 16;
     }
     return x;
 }
