@@ -5,3 +5,6 @@ MODULES += kinect
 kinect_SRCS := $(wildcard drivers/kinect/*.c)
 kinect_DEPS := core
 kinect_LDLIBS :=
+# The decoders' per-pixel loops (the registration scatter above all) run 7 % faster at -O3
+# (bench_kinect, preprocess depth per frame: 0.457 -> 0.424 ms); the rest of the driver keeps -O2.
+$(B)/obj/drivers/kinect/kin_decode.o: CFLAGS += -O3
