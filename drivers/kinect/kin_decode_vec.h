@@ -134,7 +134,41 @@ static inline __attribute__((always_inline)) void bayer_step(const uint8_t *up, 
     }
 }
 
-/* The steps from x = 2, then one more at the last even x with x + 17 <= w, overlapping the step
+#if AVB_SIMD_W
+/* bayer_step on 32 pixels from even x (x >= 2, x + 33 <= w): pixels x..x+15 in the low lanes,
+ * x+16..x+31 in the high ones, the same operations lane by lane. */
+static inline __attribute__((always_inline)) void bayer_step2(const uint8_t *up, const uint8_t *cur, const uint8_t *dn,
+                                                              int x, int odd_row, avb_w8 m, uint8_t *rgb, uint8_t *luma,
+                                                              uint8_t *avg)
+{
+    avb_w8 c = avb_wld8(cur + x);
+    avb_w8 hs = avb_wavgt8(avb_wld8(cur + x - 1), avb_wld8(cur + x + 1));
+    avb_w8 vs = avb_wavgt8(avb_wld8(up + x), avb_wld8(dn + x));
+    avb_w8 dl = avb_wavgt8(avb_wld8(up + x - 1), avb_wld8(dn + x - 1));
+    avb_w8 dr = avb_wavgt8(avb_wld8(up + x + 1), avb_wld8(dn + x + 1));
+    avb_w8 ds = avb_wavgt8(dl, dr), cross = avb_wavgt8(hs, vs);
+    avb_w8 r, g, b;
+    if (!odd_row) { r = avb_wsel8(m, hs, c); g = avb_wsel8(m, c, cross); b = avb_wsel8(m, vs, ds); }
+    else { r = avb_wsel8(m, ds, vs); g = avb_wsel8(m, cross, c); b = avb_wsel8(m, c, hs); }
+    if (rgb) avb_wst3_8(rgb + 3 * x, r, g, b);
+    avb_w16 rl = avb_wlo16(r), rh = avb_whi16(r), gl = avb_wlo16(g), gh = avb_whi16(g);
+    avb_w16 bl = avb_wlo16(b), bh = avb_whi16(b);
+    if (luma) {
+        const avb_w16 half = avb_wdup16(128);
+        avb_w16 lo = avb_wadd16(avb_wadd16(avb_wmul16(rl, 77), avb_wmul16(gl, 150)), avb_wadd16(avb_wmul16(bl, 29), half));
+        avb_w16 hi = avb_wadd16(avb_wadd16(avb_wmul16(rh, 77), avb_wmul16(gh, 150)), avb_wadd16(avb_wmul16(bh, 29), half));
+        avb_wst8(luma + x, avb_wpack16(avb_wshr16(lo, 8), avb_wshr16(hi, 8)));
+    }
+    if (avg) {
+        avb_w16 lo = avb_wmulhi16(avb_wadd16(avb_wadd16(rl, gl), bl), 21846);
+        avb_w16 hi = avb_wmulhi16(avb_wadd16(avb_wadd16(rh, gh), bh), 21846);
+        avb_wst8(avg + x, avb_wpack16(lo, hi));
+    }
+}
+#endif
+
+/* The steps from x = 2 (32 pixels at a time where the set has 256-bit vectors), then one more at
+ * the last even x with x + 17 <= w, overlapping the step
  * before it (those pixels get the same values again), so at most 2 pixels are left for the scalar
  * border. Returns the first x not done. */
 static int bayer_span_vec(const uint8_t *up, const uint8_t *cur, const uint8_t *dn, int w, int odd_row,
@@ -144,6 +178,12 @@ static int bayer_span_vec(const uint8_t *up, const uint8_t *cur, const uint8_t *
     const avb_v8 m = avb_ld8(even_lanes);
     const int last = (w - 17) & ~1;
     int x = 2;
+#if AVB_SIMD_W
+    {
+        const avb_w8 wm = avb_wld8x2(even_lanes, even_lanes);
+        for (; x + 33 <= w; x += 32) bayer_step2(up, cur, dn, x, odd_row, wm, rgb, luma, avg);
+    }
+#endif
     for (; x + 17 <= w; x += 16) bayer_step(up, cur, dn, x, odd_row, m, rgb, luma, avg);
     if (last >= 2 && last + 16 > x) {
         bayer_step(up, cur, dn, last, odd_row, m, rgb, luma, avg);

@@ -162,6 +162,47 @@ static inline avb_w32 avb_wand32(avb_w32 a, uint32_t k) { return _mm256_and_si25
 #define avb_wshr32(v, n) _mm256_srli_epi32((v), (n))
 /* each 32-bit lane of a shifted right by the count in the same lane of n (0..31) */
 static inline avb_w32 avb_wshrv32(avb_w32 a, avb_w32 n) { return _mm256_srlv_epi32(a, n); }
+/* The byte and 16-bit operations of the 128-bit set, on 32 bytes (each 128-bit lane as the
+ * 128-bit operation does it: avb_wlo16/avb_wpack16 widen and narrow within a lane, so a pack of
+ * the two halves gives the bytes back in load order). */
+typedef __m256i avb_w16;
+static inline avb_w8 avb_wld8(const uint8_t *p) { return _mm256_loadu_si256((const __m256i *)(const void *)p); }
+static inline void avb_wst8(uint8_t *p, avb_w8 v) { _mm256_storeu_si256((__m256i *)(void *)p, v); }
+static inline avb_w8 avb_wavgt8(avb_w8 a, avb_w8 b)
+{
+    return _mm256_sub_epi8(_mm256_avg_epu8(a, b), _mm256_and_si256(_mm256_xor_si256(a, b), _mm256_set1_epi8(1)));
+}
+static inline avb_w8 avb_wsel8(avb_w8 m, avb_w8 a, avb_w8 b) { return _mm256_blendv_epi8(b, a, m); }
+static inline avb_w16 avb_wlo16(avb_w8 v) { return _mm256_unpacklo_epi8(v, _mm256_setzero_si256()); }
+static inline avb_w16 avb_whi16(avb_w8 v) { return _mm256_unpackhi_epi8(v, _mm256_setzero_si256()); }
+static inline avb_w8 avb_wpack16(avb_w16 lo, avb_w16 hi) { return _mm256_packus_epi16(lo, hi); }
+static inline avb_w16 avb_wadd16(avb_w16 a, avb_w16 b) { return _mm256_add_epi16(a, b); }
+static inline avb_w16 avb_wmul16(avb_w16 a, uint16_t k) { return _mm256_mullo_epi16(a, _mm256_set1_epi16((short)k)); }
+static inline avb_w16 avb_wdup16(uint16_t k) { return _mm256_set1_epi16((short)k); }
+#define avb_wshr16(v, n) _mm256_srli_epi16((v), (n))
+static inline avb_w16 avb_wmulhi16(avb_w16 v, uint16_t k) { return _mm256_mulhi_epu16(v, _mm256_set1_epi16((short)k)); }
+/* avb_st3_8 of each lane: the low lanes' 48 interleaved bytes at p, the high lanes' at p + 48 */
+static inline void avb_wst3_8(uint8_t *p, avb_w8 a, avb_w8 b, avb_w8 c)
+{
+    static const uint8_t m[3][3][16] = {
+        { { 0, 0x80, 0x80, 1, 0x80, 0x80, 2, 0x80, 0x80, 3, 0x80, 0x80, 4, 0x80, 0x80, 5 },
+          { 0x80, 0, 0x80, 0x80, 1, 0x80, 0x80, 2, 0x80, 0x80, 3, 0x80, 0x80, 4, 0x80, 0x80 },
+          { 0x80, 0x80, 0, 0x80, 0x80, 1, 0x80, 0x80, 2, 0x80, 0x80, 3, 0x80, 0x80, 4, 0x80 } },
+        { { 0x80, 0x80, 6, 0x80, 0x80, 7, 0x80, 0x80, 8, 0x80, 0x80, 9, 0x80, 0x80, 10, 0x80 },
+          { 5, 0x80, 0x80, 6, 0x80, 0x80, 7, 0x80, 0x80, 8, 0x80, 0x80, 9, 0x80, 0x80, 10 },
+          { 0x80, 5, 0x80, 0x80, 6, 0x80, 0x80, 7, 0x80, 0x80, 8, 0x80, 0x80, 9, 0x80, 0x80 } },
+        { { 0x80, 11, 0x80, 0x80, 12, 0x80, 0x80, 13, 0x80, 0x80, 14, 0x80, 0x80, 15, 0x80, 0x80 },
+          { 0x80, 0x80, 11, 0x80, 0x80, 12, 0x80, 0x80, 13, 0x80, 0x80, 14, 0x80, 0x80, 15, 0x80 },
+          { 10, 0x80, 0x80, 11, 0x80, 0x80, 12, 0x80, 0x80, 13, 0x80, 0x80, 14, 0x80, 0x80, 15 } },
+    };
+    for (int k = 0; k < 3; k++) {
+        __m256i v = _mm256_or_si256(_mm256_shuffle_epi8(a, _mm256_broadcastsi128_si256(_mm_loadu_si128((const __m128i *)(const void *)m[k][0]))),
+                                    _mm256_shuffle_epi8(b, _mm256_broadcastsi128_si256(_mm_loadu_si128((const __m128i *)(const void *)m[k][1]))));
+        v = _mm256_or_si256(v, _mm256_shuffle_epi8(c, _mm256_broadcastsi128_si256(_mm_loadu_si128((const __m128i *)(const void *)m[k][2]))));
+        _mm_storeu_si128((__m128i *)(void *)(p + 16 * k), _mm256_castsi256_si128(v));
+        _mm_storeu_si128((__m128i *)(void *)(p + 48 + 16 * k), _mm256_extracti128_si256(v, 1));
+    }
+}
 /* per lane: 4 x uint32 of lo then 4 of hi (each < 65536) -> 8 x uint16; 16 stored */
 static inline void avb_wst16_from32(uint16_t *p, avb_w32 lo, avb_w32 hi) { _mm256_storeu_si256((__m256i *)(void *)p, _mm256_packus_epi32(lo, hi)); }
 #else
