@@ -15,7 +15,7 @@
  * Bayer (GRBG, w x h even >= 2): libfreenect's bilinear demosaic (kin_bayer_to_rgb) computed once
  * per pixel and written as any of RGB24, BT.601 luma (77R + 150G + 29B + 128) >> 8, and dlib's grey
  * (R + G + B) / 3 truncated, without an RGB image in between. 16 pixels per vector step (SSE2 is
- * enough), borders in plain C.
+ * enough; 32 with the AVX2 kernels), borders in plain C.
  * The _scalar twins are the same algorithms without vectors (tests, and the figure benchmarks
  * compare against). Threads: pure functions, any thread. Memory: a 640-entry row on the stack.
  * Errors: -EINVAL (size, or mm/reg_mm without r), logged. */
