@@ -103,68 +103,44 @@ static void unpack_row_vec(const uint8_t *in, uint16_t *out) { unpack_groups_bod
 #endif
 
 #if AVB_SIMD
-/* 16 pixels from even x (x >= 2, x + 17 <= w): the same averages for every lane, then the site's
- * colour picked by lane parity. */
-static inline __attribute__((always_inline)) void bayer_step(const uint8_t *up, const uint8_t *cur, const uint8_t *dn,
-                                                             int x, int odd_row, avb_v8 m, uint8_t *rgb, uint8_t *luma,
-                                                             uint8_t *avg)
-{
-    avb_v8 c = avb_ld8(cur + x);
-    avb_v8 hs = avb_avgt8(avb_ld8(cur + x - 1), avb_ld8(cur + x + 1));
-    avb_v8 vs = avb_avgt8(avb_ld8(up + x), avb_ld8(dn + x));
-    avb_v8 dl = avb_avgt8(avb_ld8(up + x - 1), avb_ld8(dn + x - 1));
-    avb_v8 dr = avb_avgt8(avb_ld8(up + x + 1), avb_ld8(dn + x + 1));
-    avb_v8 ds = avb_avgt8(dl, dr), cross = avb_avgt8(hs, vs);
-    avb_v8 r, g, b;
-    if (!odd_row) { r = avb_sel8(m, hs, c); g = avb_sel8(m, c, cross); b = avb_sel8(m, vs, ds); }
-    else { r = avb_sel8(m, ds, vs); g = avb_sel8(m, cross, c); b = avb_sel8(m, c, hs); }
-    if (rgb) avb_st3_8(rgb + 3 * x, r, g, b);
-    avb_v16 rl = avb_lo16(r), rh = avb_hi16(r), gl = avb_lo16(g), gh = avb_hi16(g);
-    avb_v16 bl = avb_lo16(b), bh = avb_hi16(b);
-    if (luma) {
-        const avb_v16 half = avb_dup16(128);
-        avb_v16 lo = avb_add16(avb_add16(avb_mul16(rl, 77), avb_mul16(gl, 150)), avb_add16(avb_mul16(bl, 29), half));
-        avb_v16 hi = avb_add16(avb_add16(avb_mul16(rh, 77), avb_mul16(gh, 150)), avb_add16(avb_mul16(bh, 29), half));
-        avb_st8(luma + x, avb_pack16(avb_shr16(lo, 8), avb_shr16(hi, 8)));
+/* One step of the demosaic from even x (x >= 2): the same averages for every lane, then the site's
+ * colour picked by lane parity. Written once for both vector widths: P is the operations' prefix
+ * ("" or w, core/simd.h), T the type letter (v or w); bayer_step takes 16 pixels (x + 17 <= w),
+ * bayer_step2 32 (x + 33 <= w; x..x+15 in the low 128-bit lanes, x+16..x+31 in the high ones). */
+#define KIN_BAYER_STEP(NAME, P, T)                                                                                    \
+    static inline __attribute__((always_inline)) void NAME(const uint8_t *up, const uint8_t *cur, const uint8_t *dn,   \
+                                                           int x, int odd_row, avb_##T##8 m, uint8_t *rgb,               \
+                                                           uint8_t *luma, uint8_t *avg)                                  \
+    {                                                                                                                    \
+        avb_##T##8 c = avb_##P##ld8(cur + x);                                                                            \
+        avb_##T##8 hs = avb_##P##avgt8(avb_##P##ld8(cur + x - 1), avb_##P##ld8(cur + x + 1));                            \
+        avb_##T##8 vs = avb_##P##avgt8(avb_##P##ld8(up + x), avb_##P##ld8(dn + x));                                      \
+        avb_##T##8 dl = avb_##P##avgt8(avb_##P##ld8(up + x - 1), avb_##P##ld8(dn + x - 1));                              \
+        avb_##T##8 dr = avb_##P##avgt8(avb_##P##ld8(up + x + 1), avb_##P##ld8(dn + x + 1));                              \
+        avb_##T##8 ds = avb_##P##avgt8(dl, dr), cross = avb_##P##avgt8(hs, vs);                                          \
+        avb_##T##8 r, g, b;                                                                                              \
+        if (!odd_row) { r = avb_##P##sel8(m, hs, c); g = avb_##P##sel8(m, c, cross); b = avb_##P##sel8(m, vs, ds); }     \
+        else { r = avb_##P##sel8(m, ds, vs); g = avb_##P##sel8(m, cross, c); b = avb_##P##sel8(m, c, hs); }              \
+        if (rgb) avb_##P##st3_8(rgb + 3 * x, r, g, b);                                                                   \
+        avb_##T##16 rl = avb_##P##lo16(r), rh = avb_##P##hi16(r), gl = avb_##P##lo16(g), gh = avb_##P##hi16(g);          \
+        avb_##T##16 bl = avb_##P##lo16(b), bh = avb_##P##hi16(b);                                                        \
+        if (luma) {                                                                                                      \
+            const avb_##T##16 half = avb_##P##dup16(128);                                                                \
+            avb_##T##16 lo = avb_##P##add16(avb_##P##add16(avb_##P##mul16(rl, 77), avb_##P##mul16(gl, 150)),             \
+                                            avb_##P##add16(avb_##P##mul16(bl, 29), half));                               \
+            avb_##T##16 hi = avb_##P##add16(avb_##P##add16(avb_##P##mul16(rh, 77), avb_##P##mul16(gh, 150)),             \
+                                            avb_##P##add16(avb_##P##mul16(bh, 29), half));                               \
+            avb_##P##st8(luma + x, avb_##P##pack16(avb_##P##shr16(lo, 8), avb_##P##shr16(hi, 8)));                      \
+        }                                                                                                                \
+        if (avg) { /* (s * 21846) >> 16 == s / 3 for every s <= 765 */                                                   \
+            avb_##T##16 lo = avb_##P##mulhi16(avb_##P##add16(avb_##P##add16(rl, gl), bl), 21846);                        \
+            avb_##T##16 hi = avb_##P##mulhi16(avb_##P##add16(avb_##P##add16(rh, gh), bh), 21846);                        \
+            avb_##P##st8(avg + x, avb_##P##pack16(lo, hi));                                                              \
+        }                                                                                                                \
     }
-    if (avg) { /* (s * 21846) >> 16 == s / 3 for every s <= 765 */
-        avb_v16 lo = avb_mulhi16(avb_add16(avb_add16(rl, gl), bl), 21846);
-        avb_v16 hi = avb_mulhi16(avb_add16(avb_add16(rh, gh), bh), 21846);
-        avb_st8(avg + x, avb_pack16(lo, hi));
-    }
-}
-
+KIN_BAYER_STEP(bayer_step, , v)
 #if AVB_SIMD_W
-/* bayer_step on 32 pixels from even x (x >= 2, x + 33 <= w): pixels x..x+15 in the low lanes,
- * x+16..x+31 in the high ones, the same operations lane by lane. */
-static inline __attribute__((always_inline)) void bayer_step2(const uint8_t *up, const uint8_t *cur, const uint8_t *dn,
-                                                              int x, int odd_row, avb_w8 m, uint8_t *rgb, uint8_t *luma,
-                                                              uint8_t *avg)
-{
-    avb_w8 c = avb_wld8(cur + x);
-    avb_w8 hs = avb_wavgt8(avb_wld8(cur + x - 1), avb_wld8(cur + x + 1));
-    avb_w8 vs = avb_wavgt8(avb_wld8(up + x), avb_wld8(dn + x));
-    avb_w8 dl = avb_wavgt8(avb_wld8(up + x - 1), avb_wld8(dn + x - 1));
-    avb_w8 dr = avb_wavgt8(avb_wld8(up + x + 1), avb_wld8(dn + x + 1));
-    avb_w8 ds = avb_wavgt8(dl, dr), cross = avb_wavgt8(hs, vs);
-    avb_w8 r, g, b;
-    if (!odd_row) { r = avb_wsel8(m, hs, c); g = avb_wsel8(m, c, cross); b = avb_wsel8(m, vs, ds); }
-    else { r = avb_wsel8(m, ds, vs); g = avb_wsel8(m, cross, c); b = avb_wsel8(m, c, hs); }
-    if (rgb) avb_wst3_8(rgb + 3 * x, r, g, b);
-    avb_w16 rl = avb_wlo16(r), rh = avb_whi16(r), gl = avb_wlo16(g), gh = avb_whi16(g);
-    avb_w16 bl = avb_wlo16(b), bh = avb_whi16(b);
-    if (luma) {
-        const avb_w16 half = avb_wdup16(128);
-        avb_w16 lo = avb_wadd16(avb_wadd16(avb_wmul16(rl, 77), avb_wmul16(gl, 150)), avb_wadd16(avb_wmul16(bl, 29), half));
-        avb_w16 hi = avb_wadd16(avb_wadd16(avb_wmul16(rh, 77), avb_wmul16(gh, 150)), avb_wadd16(avb_wmul16(bh, 29), half));
-        avb_wst8(luma + x, avb_wpack16(avb_wshr16(lo, 8), avb_wshr16(hi, 8)));
-    }
-    if (avg) {
-        avb_w16 lo = avb_wmulhi16(avb_wadd16(avb_wadd16(rl, gl), bl), 21846);
-        avb_w16 hi = avb_wmulhi16(avb_wadd16(avb_wadd16(rh, gh), bh), 21846);
-        avb_wst8(avg + x, avb_wpack16(lo, hi));
-    }
-}
+KIN_BAYER_STEP(bayer_step2, w, w)
 #endif
 
 /* The steps from x = 2 (32 pixels at a time where the set has 256-bit vectors), then one more at
