@@ -550,6 +550,45 @@ TEST(capture_shrinking_while_replayed)
     libusb_exit(ctx);
 }
 
+/* The same with both streams at SPEED=0, so every pass reads its packets ahead straight into the
+ * transfers (preadv) and through the shared ring: after the cut, whatever was already read is
+ * delivered intact, then each stream ends at its first packet no longer in the file. */
+TEST(capture_shrinking_under_read_ahead)
+{
+    struct rpg_opts o;
+    rpg_defaults(&o);
+    o.depth_urbs = o.video_urbs = 300;
+    if (!mkcap(&o, "shrink2")) { CHECK(0); return; }
+    log_start();
+    CHECK_EQ_INT(start(cap, "0", 0), 0);
+    libusb_device_handle *h = open_dev(0x02ae);
+    if (!h) { CHECK(0); log_stop(); libusb_exit(ctx); return; }
+    static struct client d, v;
+    CHECK_EQ_INT(client_start(&d, h, 0x82, 16, 16, 1920), 0);
+    CHECK_EQ_INT(client_start(&v, h, 0x81, 16, 16, 1920), 0);
+    CHECK_EQ_INT(write_reg(h, 0x06, 2, 1), 10);
+    CHECK_EQ_INT(write_reg(h, 0x05, 1, 2), 10);
+    pump(3, 10);
+    CHECK(d.callbacks >= 16 && v.callbacks >= 16);
+    CHECK_EQ_INT(truncate(cap, 24), 0);
+    for (int i = 0; i < 200 && !strstr(logbuf, "shrank"); i++) pump(1, 10);
+    pump(3, 10);
+    int got_d = d.callbacks, got_v = v.callbacks;
+    pump(5, 10);
+    log_stop();
+    NOTE("%d + %d URBs delivered before the shrink showed", got_d, got_v);
+    CHECK(strstr(logbuf, "the file shrank while being replayed: record") != NULL);
+    CHECK_EQ_INT(d.callbacks, got_d); /* idle: nothing more */
+    CHECK_EQ_INT(v.callbacks, got_v);
+    CHECK(got_d < 300 && got_v < 300);
+    CHECK_EQ_INT(d.bad, 0);
+    CHECK_EQ_INT(v.bad, 0);
+    client_stop(&d);
+    client_stop(&v);
+    libusb_close(h);
+    libusb_exit(ctx);
+}
+
 int main(void)
 {
     rp_setup("replay-iso");
@@ -570,6 +609,7 @@ int main(void)
     RUN(damaged_record_inside_is_skipped);
     RUN(clock_step_is_bridged);
     RUN(capture_shrinking_while_replayed);
+    RUN(capture_shrinking_under_read_ahead);
     int r = test_summary();
     rp_cleanup();
     return r;
