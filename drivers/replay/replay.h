@@ -72,7 +72,9 @@ struct rp_window { uint8_t *buf; uint64_t off; size_t len; };
  * through its own window as before. A packet that wraps the ring's end is copied into the
  * stream's window (two pieces). Only captures with two or more iso streams get a ring. Example:
  * depth and video side by side in the 254 MB loop-310 capture: about 1000 reads of 256 KiB for the
- * whole replay instead of about 2000 (each stream's window read the other's bytes too). */
+ * whole replay instead of about 2000 (each stream's window read the other's bytes too). Packets
+ * due many at once (SPEED=0) are mostly read straight into the transfers instead (replay_xfer.c,
+ * "reading ahead"); the ring serves the rest, e.g. a replay at the recorded pace. */
 #define RP_RING_BYTES (1u << 20)
 #define RP_RING_STEP (256u << 10)
 struct rp_ring { uint8_t *buf; uint64_t lo, hi; };
