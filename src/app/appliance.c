@@ -376,7 +376,7 @@ struct held_frames {
 };
 
 /* Every frame in the order the device completed it (kin_frame_info.order), for a loop that sees
- * every frame (a replay paced by the loop, fifo tools): which depth frame a video frame meets
+ * every frame (a replay paced by the loop): which depth frame a video frame meets
  * then depends on the capture alone, not on how far the event thread ran ahead, so a replay gives
  * the same rows on any machine at any load. One frame of each stream is held at most; a frame of
  * the other stream that became ready earlier is already on its ring when this one is taken (one
@@ -429,7 +429,9 @@ int avb_app_run(struct avb_app *app, const struct avb_app_hooks *hooks, int prin
     int result = 0;
     uint32_t wd_frames = 0;
     app->end = AVB_END_SIGNAL;
-    const int in_order = app->every_frame || app->fifo;
+    /* not with fifo: there kin_poll runs on this thread, and a frame held while the poll fills the
+     * pool would leave the stream's callback waiting for a slot only this thread can free */
+    const int in_order = app->every_frame && !app->fifo;
     struct held_frames held;
     memset(&held, 0, sizeof held);
     while (!avb_sig_stop_requested()) {
