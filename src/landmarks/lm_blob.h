@@ -8,16 +8,27 @@
  *   ANCHOR      uint8 [C][K]           feature-pool anchor landmark (< P)
  *   DELTA_Q24   int32 [C][K][2]        pool offset from its anchor, box units Q24 (0.1 = 1677722)
  *   ACC_SHIFT   uint8 [C]              q_c: Q of cascade c's int32 leaf accumulator
- *   LEAF_SHIFT  uint8 [C][T][L]        s_l <= q_c: leaf value = leaf_q * 2^-s_l box units (per leaf)
- *   SPLIT       lm_split [C][T][N]     tree nodes, heap order (children 2i+1 left, 2i+2 right)
+ *   TREE        uint32 [C][T][L]       one tree per 4L bytes (64 = one cache line at depth 4): word i
+ *                                      (i < N) is node i in heap order (children 2i+1 left, 2i+2
+ *                                      right) plus leaf i's shift; word N carries leaf N's shift only
  *   LEAF_Q      int16 [C][T][L][2P]    shape increments, Q(s_l) box units, learning rate folded in
  *   MEAN_F, DELTA_F, LEAF_F            float copies (flag LM_BLOB_FLOAT only: the reference blob)
  * with P points, C cascades, T trees per cascade, K pool features, depth D, N = 2^D - 1, L = 2^D.
- * Split thresholds are in the pixel-intensity domain: node goes left iff f[i1] - f[i2] > thr, where
- * thr = floor(dlib's float threshold). For integer intensities this is exactly dlib's float test.
+ * A TREE word (lm_tree_word() packs it, LM_NODE_* unpack it):
+ *   bits  0.. 8  i1, bits 9..17 i2     pool indices (K <= 512)
+ *   bits 18..27  thr                   two's complement, -512..511 (the writer stores -256..256)
+ *   bits 28..31  d_l = q_c - s_l       leaf l's shift below the accumulator's Q (0..15)
+ * A node goes left iff f[i1] - f[i2] > thr, thr = floor(dlib's float threshold): for integer
+ * intensities exactly dlib's float test. Leaf l of the tree adds leaf_q * 2^d_l to the Q(q_c)
+ * accumulator. Example: i1 = 300, i2 = 17, thr = -20, leaf shift s_l = 22 under q_c = 25 (d = 3):
+ *   300 | 17 << 9 | (-20 & 1023) << 18 | 3 << 28 = 0x3FB1_212C; the walk reads 300, 17, -20, and the
+ *   sum adds the leaf's int16 values times 8. One line per tree holds every node the walk visits and
+ *   the shift of the leaf it ends in (the leaf row itself is 2P int16, 272 bytes at P = 68).
  * CRC32 (IEEE 802.3, zlib's crc32) covers bytes [24, file_bytes): the rest of the header and all
  * sections. Example: the 68-point, 15 x 500, depth-4, pool-500 dlib model gives file_bytes
- * 33 503 360 (compact; 32.6 MB of it int16 leaves) and 98 843 968 with the float section. */
+ * 33 188 352 (compact; 32.6 MB of it int16 leaves, 0.48 MB trees) and 98 528 960 with the float
+ * section. Version 1 stored 6-byte nodes {u16 i1, u16 i2, i16 thr} and the leaf shifts apart
+ * (LEAF_SHIFT uint8 [C][T][L]): a walk touched 2-3 lines of nodes and one more for the shift. */
 #ifndef AVB_LM_BLOB_H
 #define AVB_LM_BLOB_H
 #include <stdint.h>
@@ -25,7 +36,7 @@
 #include "core/crc32.h"  /* avb_crc32: the checksum of this format */
 
 #define LM_BLOB_MAGIC      "AVBLM68\n"
-#define LM_BLOB_VERSION    1u
+#define LM_BLOB_VERSION    2u
 #define LM_BLOB_HEADER     128u
 #define LM_BLOB_ALIGN      64u
 #define LM_BLOB_CRC_FROM   24u         /* first byte covered by the CRC (after the crc field) */
@@ -33,16 +44,26 @@
 
 #define LM_MAX_CASCADES    64          /* stack/overflow bounds checked at load */
 #define LM_MAX_TREES       4096        /* leaf indices per cascade live on the stack (uint8) */
-#define LM_MAX_POOL        2048        /* feature values per cascade live on the stack (uint8) */
+#define LM_MAX_POOL        512         /* 9-bit indices in a TREE word; feature values on the stack */
 #define LM_MAX_DEPTH       8           /* 256 leaves: leaf index fits uint8 */
 #define LM_SHAPE_Q         24          /* fixed-path shape: box units Q24 in int32, saturated at +-32 */
 
 enum lm_section {
-    LM_SEC_MEAN_Q24, LM_SEC_ANCHOR, LM_SEC_DELTA_Q24, LM_SEC_ACC_SHIFT, LM_SEC_LEAF_SHIFT, LM_SEC_SPLIT, LM_SEC_LEAF_Q,
+    LM_SEC_MEAN_Q24, LM_SEC_ANCHOR, LM_SEC_DELTA_Q24, LM_SEC_ACC_SHIFT, LM_SEC_TREE, LM_SEC_LEAF_Q,
     LM_SEC_MEAN_F, LM_SEC_DELTA_F, LM_SEC_LEAF_F, LM_SEC_COUNT
 };
 
-struct lm_split { uint16_t i1, i2; int16_t thr; };      /* 6 bytes, 15 per depth-4 tree */
+/* TREE word fields (layout above) */
+#define LM_NODE_I1(w)      ((int)((w) & 511u))
+#define LM_NODE_I2(w)      ((int)(((w) >> 9) & 511u))
+#define LM_NODE_THR(w)     ((int32_t)((uint32_t)(w) << 4) >> 22)  /* arithmetic shift: sign of bit 27 */
+#define LM_LEAF_D(w)       ((int)((w) >> 28))
+#define LM_THR_MIN         (-512)
+#define LM_THR_MAX         511
+static inline uint32_t lm_tree_word(unsigned i1, unsigned i2, int thr, unsigned d)
+{
+    return (i1 & 511u) | (i2 & 511u) << 9 | ((uint32_t)thr & 1023u) << 18 | (d & 15u) << 28;
+}
 
 struct lm_blob_header {
     char magic[8];
@@ -56,7 +77,6 @@ struct lm_blob_header {
     uint8_t pad[LM_BLOB_HEADER - 40 - 4 * LM_SEC_COUNT];
 };
 _Static_assert(sizeof(struct lm_blob_header) == LM_BLOB_HEADER, "blob header is 128 bytes");
-_Static_assert(sizeof(struct lm_split) == 6, "split node is 6 bytes");
 
 /* Size in bytes of section s for the given counts (0 for float sections when flags lack the bit). */
 size_t lm_blob_section_bytes(const struct lm_blob_header *h, int s);

@@ -6,7 +6,8 @@
  *   delta  -> Q24 int32, round to nearest; |delta| must be < 1 box unit (sample positions need
  *             ~1e-7 box precision: a 1e-5 error already flips ~1% of nearest-pixel features).
  *   thresh -> floor(thresh), clamped to [-256, 256] (intensity differences lie in [-255, 255], so
- *             the clamp changes no decision); exact for integer pixel values.
+ *             the clamp changes no decision); exact for integer pixel values. Packed with the two
+ *             pool indices and the leaf shifts into one TREE line per tree (lm_blob.h).
  *   leaves -> per leaf vector l: s_nat = the largest s <= 30 with max|leaf| * 2^s <= 32767; per
  *             cascade c: q_c = s_min + log2 headroom so that T * 32768 * 2^(q_c - s_min) < 2^31 (the
  *             int32 accumulator cannot overflow), and s_l = min(s_nat, q_c); leaf_q = round(leaf *
@@ -76,11 +77,15 @@ int lm_blob_write(const char *path, const struct lm_blob_src *s, int with_float,
         return -EFBIG;
     }
     h.file_bytes = (uint32_t)off;
-    uint8_t *b = calloc(1, off);
-    if (!b)
-        return -ENOMEM;
     const int P2 = 2 * s->points, C = s->cascades, T = s->trees, K = s->pool;
     const int N = (1 << s->depth) - 1, L = 1 << s->depth;
+    uint8_t *b = calloc(1, off);
+    uint32_t *tw = calloc((size_t)C * T * L, sizeof *tw);       /* TREE words; leaf shifts added below */
+    if (!b || !tw) {
+        free(b);
+        free(tw);
+        return -ENOMEM;
+    }
     rc = -ERANGE;
 
     for (int i = 0; i < P2; i++) {
@@ -122,10 +127,7 @@ int lm_blob_write(const char *path, const struct lm_blob_src *s, int with_float,
         }
         double ft = floor((double)t);
         ft = ft < -256 ? -256 : ft > 256 ? 256 : ft;
-        uint8_t *p = b + h.offset[LM_SEC_SPLIT] + 6 * (size_t)i;
-        avb_put_le16(p, (uint16_t)i1);
-        avb_put_le16(p + 2, (uint16_t)i2);
-        avb_put_le16(p + 4, (uint16_t)ft);
+        tw[(size_t)(i / N) * L + i % N] = lm_tree_word(i1, i2, (int)ft, 0);
     }
     size_t per_c = (size_t)T * L * P2;
     uint8_t lsh[LM_MAX_TREES * 16];
@@ -168,7 +170,7 @@ int lm_blob_write(const char *path, const struct lm_blob_src *s, int with_float,
         uint8_t *q16 = b + h.offset[LM_SEC_LEAF_Q] + 2 * per_c * c;
         for (int l = 0; l < T * L; l++) {
             int sh = lsh[l] < q ? lsh[l] : q;
-            b[h.offset[LM_SEC_LEAF_SHIFT] + (size_t)c * T * L + l] = (uint8_t)sh;
+            tw[(size_t)c * T * L + l] |= (uint32_t)(q - sh) << 28;     /* d_l <= 7: the bound above */
             for (int e = 0; e < P2; e++)
                 avb_put_le16(q16 + 2 * ((size_t)l * P2 + e), (uint16_t)(int)rint(ldexp((double)lf[(size_t)l * P2 + e], sh)));
         }
@@ -179,6 +181,8 @@ int lm_blob_write(const char *path, const struct lm_blob_src *s, int with_float,
         }
         progress_bar(progress, "quantise", (size_t)c + 1, (size_t)C);
     }
+    for (size_t i = 0; i < (size_t)C * T * L; i++)
+        avb_put_le32(b + h.offset[LM_SEC_TREE] + 4 * i, tw[i]);
     h.crc32 = 0;
     memcpy(b, &h, LM_BLOB_HEADER);
     h.crc32 = avb_crc32(0, b + LM_BLOB_CRC_FROM, off - LM_BLOB_CRC_FROM);
@@ -206,6 +210,7 @@ int lm_blob_write(const char *path, const struct lm_blob_src *s, int with_float,
     }
     rc = 0;
 out:
+    free(tw);
     free(b);
     return rc;
 }

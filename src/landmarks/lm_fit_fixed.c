@@ -8,10 +8,11 @@
  *  2. Pool pixels: p = box(sR*delta + cur[anchor]) in pixel Q16, rounded like dlib (floor(v + 0.5));
  *     outside the image reads 0. The box map is folded into sR (M = diag(bw, bh) * sR) and into the
  *     68 anchor positions, so each feature costs 4 multiplies and no division.
- *  3. Trees: all leaf indices first (splits prefetched 8 trees ahead: in the loop they are cold), each
- *     tree's selected leaf row prefetched towards L2 the moment its index is known; then the leaves
- *     (int16 at their own Q s_l) are summed into an int32 accumulator at the cascade's Q q_c
- *     (leaf * 2^(q_c - s_l)), with a second prefetch (to L1) a few trees ahead: the leaves are the
+ *  3. Trees: all leaf indices first (each tree is one 64-byte TREE line holding its 15 nodes and its
+ *     16 leaf shifts, prefetched 8 trees ahead: in the loop they are cold), each tree's selected
+ *     leaf row prefetched towards L2 the moment its index is known; then the leaves (int16 at their
+ *     own Q s_l) are summed into an int32 accumulator at the cascade's Q q_c (leaf * 2^d_l,
+ *     d_l = q_c - s_l from the tree line), with a second prefetch (to L1) a few trees ahead: the leaves are the
  *     only large stream (2 MB per face, 7,500 rows in as many 4 KiB pages) and each is read once.
  *     Measured (bench_landmarks, "cold + idle": caches evicted and the thread asleep 30 ms before
  *     each fit, as in the loop): the early row prefetch takes ~18% off; a pipelined variant (walk
@@ -28,46 +29,49 @@
 #define LM_PREFETCH_AHEAD 12   /* trees ahead: 12 x 272-byte leaves in flight (no prefetch: 440-500 us/face,
                                   4: ~300-350, 8-24: ~270 on the 2-core EPYC host) */
 
-#define LM_SPLIT_AHEAD 8      /* trees ahead for the split prefetch */
+#define LM_SPLIT_AHEAD 8      /* trees ahead for the tree-line prefetch */
 
 static inline int64_t clamp64(int64_t v, int64_t lim) { return v > lim ? lim : v < -lim ? -lim : v; }
 
-static void leaves_of_cascade(const struct lm_model *m, int c, const uint8_t *feat, uint8_t *leaf)
+/* Walks the cascade's trees: leaf[t] = the leaf tree t ends in, dsh[t] = its shift d_l. */
+static void leaves_of_cascade(const struct lm_model *m, int c, const uint8_t *feat, uint8_t *leaf, uint8_t *dsh)
 {
-    const struct lm_split *sp = m->split + (size_t)c * m->trees * m->nodes;
     const int depth = m->depth, nodes = m->nodes, P2 = 2 * LM_POINTS, L = m->leaves;
+    const uint32_t *tw = m->tree + (size_t)c * m->trees * L;
+    const uint32_t *end = m->tree + (size_t)m->cascades * m->trees * L;
     const char *rows = (const char *)(m->leaf_q + (size_t)c * m->trees * L * P2);
-    for (int t = 0; t < m->trees; t++, sp += nodes) {
-        /* the splits are read once per frame and are cold in the loop (the other stages evict them
-         * between frames): fetch the tree LM_SPLIT_AHEAD ahead (90 bytes, 2 lines at most) */
-        if ((c * m->trees + t + LM_SPLIT_AHEAD) < m->cascades * m->trees) { /* into the next cascade too */
-            const char *pf = (const char *)(sp + LM_SPLIT_AHEAD * nodes);
-            __builtin_prefetch(pf, 0, 0);
-            __builtin_prefetch(pf + nodes * (int)sizeof *sp - 1, 0, 0);
+    for (int t = 0; t < m->trees; t++, tw += L) {
+        /* the tree lines are read once per frame and are cold in the loop (the other stages evict
+         * them between frames): fetch the tree LM_SPLIT_AHEAD ahead (one line at depth 4), into the
+         * next cascade too */
+        if (tw + LM_SPLIT_AHEAD * L < end) {
+            const char *pf = (const char *)(tw + LM_SPLIT_AHEAD * L);
+            for (int o = 0; o < L * 4; o += 64)
+                __builtin_prefetch(pf + o, 0, 0);
         }
         int i = 0;
         for (int d = 0; d < depth; d++) {
-            const struct lm_split *s = &sp[i];
-            int go_left = (int)feat[s->i1] - (int)feat[s->i2] > s->thr;
+            const uint32_t w = tw[i];
+            int go_left = (int)feat[LM_NODE_I1(w)] - (int)feat[LM_NODE_I2(w)] > LM_NODE_THR(w);
             i = 2 * i + 2 - go_left;
         }
-        leaf[t] = (uint8_t)(i - nodes);
+        const int l = i - nodes;
+        leaf[t] = (uint8_t)l;
+        dsh[t] = (uint8_t)LM_LEAF_D(tw[l]);
         /* the leaf row this tree selects, towards L2 as soon as its index is known: the walk of the
          * remaining trees hides its DRAM latency, and sum_leaves then finds the 500 rows in flight or
          * arrived instead of fetching them LM_PREFETCH_AHEAD at a time */
-        const char *row = rows + ((size_t)t * L + leaf[t]) * P2 * 2;
+        const char *row = rows + ((size_t)t * L + l) * P2 * 2;
         for (int o = 0; o < P2 * 2; o += 64)
             __builtin_prefetch(row + o, 0, 2);
         __builtin_prefetch(row + P2 * 2 - 1, 0, 2);
     }
 }
 
-static void sum_leaves(const struct lm_model *m, int c, const uint8_t *leaf, int32_t *acc)
+static void sum_leaves(const struct lm_model *m, int c, const uint8_t *leaf, const uint8_t *dsh, int32_t *acc)
 {
     const int P2 = 2 * LM_POINTS, L = m->leaves, T = m->trees;
     const int16_t *base = m->leaf_q + (size_t)c * T * L * P2;
-    const uint8_t *lsh = m->leaf_shift + (size_t)c * T * L;
-    const int q = m->acc_shift[c];
     memset(acc, 0, sizeof(int32_t) * P2);
     for (int t = 0; t < T; t++) {
         if (t + LM_PREFETCH_AHEAD < T) {
@@ -78,7 +82,7 @@ static void sum_leaves(const struct lm_model *m, int c, const uint8_t *leaf, int
             __builtin_prefetch(pf + P2 * 2 - 1, 0, 0);
         }
         const int16_t *lv = base + ((size_t)t * L + leaf[t]) * P2;
-        const int32_t mul = (int32_t)1 << (q - lsh[t * L + leaf[t]]);   /* s_l <= q_c: checked at load */
+        const int32_t mul = (int32_t)1 << dsh[t];     /* d_l <= q_c, T * 2^15 * 2^d_l < 2^31: checked at load */
         for (int e = 0; e < P2; e++)
             acc[e] += lv[e] * mul;
     }
@@ -91,7 +95,7 @@ void lm_fixed_shape(const struct lm_model *m, const struct avb_grey *g, const st
     const int P = LM_POINTS, P2 = 2 * LM_POINTS;
     int32_t cur[2 * LM_POINTS], acc[2 * LM_POINTS];
     int64_t ax[LM_POINTS], ay[LM_POINTS];
-    uint8_t feat[LM_MAX_POOL], leaf[LM_MAX_TREES];
+    uint8_t feat[LM_MAX_POOL], leaf[LM_MAX_TREES], dsh[LM_MAX_TREES];
     const int64_t bw = (int64_t)box->right - box->left, bh = (int64_t)box->bottom - box->top;
     const int64_t left_q16 = (int64_t)box->left * 65536, top_q16 = (int64_t)box->top * 65536;
     memcpy(cur, m->mean_q24, sizeof cur);
@@ -126,8 +130,8 @@ void lm_fixed_shape(const struct lm_model *m, const struct avb_grey *g, const st
                           ? img[(size_t)py * (size_t)stride + (size_t)px] : 0;
         }
         /* 3. trees, 4. update */
-        leaves_of_cascade(m, c, feat, leaf);
-        sum_leaves(m, c, leaf, acc);
+        leaves_of_cascade(m, c, feat, leaf, dsh);
+        sum_leaves(m, c, leaf, dsh, acc);
         const int sh = m->acc_shift[c];
         if (sh >= LM_SHAPE_Q) {
             const int r = sh - LM_SHAPE_Q;

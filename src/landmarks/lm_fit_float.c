@@ -55,11 +55,11 @@ void lm_float_shape(const struct lm_model *m, const struct avb_grey *g, const st
             feat[k] = (X >= 0 && X <= w - 1 && Y >= 0 && Y <= h - 1)
                           ? img[(size_t)Y * (size_t)stride + (size_t)X] : 0;
         }
-        const struct lm_split *sp = m->split + (size_t)c * T * m->nodes;
-        for (int t = 0; t < T; t++, sp += m->nodes) {
+        const uint32_t *tw = m->tree + (size_t)c * T * L;
+        for (int t = 0; t < T; t++, tw += L) {
             int i = 0;
             for (int d = 0; d < m->depth; d++)
-                i = 2 * i + 2 - ((int)feat[sp[i].i1] - (int)feat[sp[i].i2] > sp[i].thr);
+                i = 2 * i + 2 - ((int)feat[LM_NODE_I1(tw[i])] - (int)feat[LM_NODE_I2(tw[i])] > LM_NODE_THR(tw[i]));
             leaf[t] = (uint8_t)(i - m->nodes);
         }
         const float *base = m->leaf_f + (size_t)c * T * L * P2;

@@ -14,8 +14,7 @@ struct lm_model {
     const uint8_t *anchor;            /* [C][K] */
     const int32_t *delta_q24;         /* [C][K][2] */
     const uint8_t *acc_shift;         /* [C] */
-    const uint8_t *leaf_shift;        /* [C][T][L] */
-    const struct lm_split *split;     /* [C][T][N] */
+    const uint32_t *tree;             /* [C][T][L] TREE words: nodes and leaf shifts (lm_blob.h) */
     const int16_t *leaf_q;            /* [C][T][L][2P] */
     const float *mean_f, *delta_f, *leaf_f;   /* NULL in the compact blob */
     /* Derived at load for the integer similarity: the mean shape centred on its centroid (Q24) and

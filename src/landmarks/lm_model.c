@@ -2,7 +2,7 @@
 /* lm_model.c — loads and validates the converted landmark blob (layout in lm_blob.h).
  * One read of the whole file into arena memory, then every check that inference relies on:
  * magic, version, sizes (truncation), CRC32, counts against the stack bounds, section placement,
- * split/anchor index ranges and the fixed-point overflow bound. Nothing is allocated afterwards. */
+ * node/anchor index ranges and the fixed-point overflow bound. Nothing is allocated afterwards. */
 #include "landmarks/lm_internal.h"
 #include "core/log.h"
 #include <errno.h>
@@ -15,15 +15,14 @@
 size_t lm_blob_section_bytes(const struct lm_blob_header *h, int s)
 {
     size_t P2 = 2u * h->points, C = h->cascades, T = h->trees, K = h->pool;
-    size_t N = ((size_t)1 << h->depth) - 1, L = (size_t)1 << h->depth;
+    size_t L = (size_t)1 << h->depth;
     int fl = (h->flags & LM_BLOB_FLOAT) != 0;
     switch (s) {
     case LM_SEC_MEAN_Q24:   return P2 * 4;
     case LM_SEC_ANCHOR:     return C * K;
     case LM_SEC_DELTA_Q24:  return C * K * 2 * 4;
     case LM_SEC_ACC_SHIFT:  return C;
-    case LM_SEC_LEAF_SHIFT: return C * T * L;
-    case LM_SEC_SPLIT:      return C * T * N * sizeof(struct lm_split);
+    case LM_SEC_TREE:       return C * T * L * 4;
     case LM_SEC_LEAF_Q:     return C * T * L * P2 * 2;
     case LM_SEC_MEAN_F:     return fl ? P2 * 4 : 0;
     case LM_SEC_DELTA_F:    return fl ? C * K * 2 * 4 : 0;
@@ -33,7 +32,7 @@ size_t lm_blob_section_bytes(const struct lm_blob_header *h, int s)
 }
 
 static const char *const sec_name[LM_SEC_COUNT] = {
-    "mean_q24", "anchor", "delta_q24", "acc_shift", "leaf_shift", "split", "leaf_q", "mean_f", "delta_f", "leaf_f"
+    "mean_q24", "anchor", "delta_q24", "acc_shift", "tree", "leaf_q", "mean_f", "delta_f", "leaf_f"
 };
 
 /* Header checks that need no payload; *why names the field. */
@@ -102,12 +101,19 @@ static int check_header(const struct lm_blob_header *h, uint64_t actual, const c
 /* Index and range checks on the payload: inference indexes with these values unchecked. */
 static int check_payload(const struct lm_model *m, const char *path)
 {
-    size_t nsplit = (size_t)m->cascades * m->trees * m->nodes;
-    for (size_t i = 0; i < nsplit; i++) {
-        const struct lm_split *s = &m->split[i];
-        if (s->i1 >= m->pool || s->i2 >= m->pool) {
-            LOG_E(MOD, "%s: split %zu (cascade %zu tree %zu node %zu): index %u/%u >= pool %d", path, i,
-                  i / ((size_t)m->trees * m->nodes), i / m->nodes % m->trees, i % m->nodes, s->i1, s->i2, m->pool);
+    const size_t ntree = (size_t)m->cascades * m->trees;
+    for (size_t t = 0; t < ntree; t++) {
+        const uint32_t *w = m->tree + t * m->leaves;
+        for (int i = 0; i < m->nodes; i++)
+            if (LM_NODE_I1(w[i]) >= m->pool || LM_NODE_I2(w[i]) >= m->pool) {
+                LOG_E(MOD, "%s: tree word %zu (cascade %zu tree %zu node %d): index %d/%d >= pool %d", path,
+                      t * m->leaves + i, t / m->trees, t % m->trees, i, LM_NODE_I1(w[i]), LM_NODE_I2(w[i]), m->pool);
+                return -EBADMSG;
+            }
+        if (w[m->nodes] & 0x0FFFFFFFu) {
+            LOG_E(MOD, "%s: tree word %zu (cascade %zu tree %zu): the last word carries a leaf shift only, "
+                  "bits 0..27 are 0x%07x", path, t * m->leaves + m->nodes, t / m->trees, t % m->trees,
+                  (unsigned)(w[m->nodes] & 0x0FFFFFFFu));
             return -EBADMSG;
         }
     }
@@ -117,7 +123,7 @@ static int check_payload(const struct lm_model *m, const char *path)
             return -EBADMSG;
         }
     /* Bounds. Mean within +-2 box units (the integer similarity's int64 sums rely on it); the
-     * accumulator of cascade c: T * 32768 * 2^(q_c - s_l) < 2^31 for every leaf. The shape itself
+     * accumulator of cascade c: T * 32768 * 2^d_l < 2^31 for every leaf (d_l = q_c - s_l). The shape itself
      * saturates at +-32 box units in lm_fit_fixed, so it needs no bound here. */
     double mean_max = 0;
     for (int i = 0; i < 2 * m->points; i++)
@@ -130,15 +136,14 @@ static int check_payload(const struct lm_model *m, const char *path)
     const size_t per_c = (size_t)m->trees * m->leaves;
     for (int c = 0; c < m->cascades; c++) {
         const int q = m->acc_shift[c];
-        int smin = 99, above_q = 0;
+        int dmax = 0;
         for (size_t l = 0; l < per_c; l++) {
-            int sl = m->leaf_shift[c * per_c + l];
-            above_q |= sl > q;
-            smin = sl < smin ? sl : smin;
+            int d = LM_LEAF_D(m->tree[c * per_c + l]);
+            dmax = d > dmax ? d : dmax;
         }
-        if (q > 30 || above_q || (double)m->trees * ldexp(32768.0, q - smin) >= 2147483648.0) {
-            LOG_E(MOD, "%s: cascade %d: acc_shift %d, leaf_shift min %d%s: breaks the int32 accumulator bound",
-                  path, c, q, smin, above_q ? " (a leaf_shift exceeds acc_shift)" : "");
+        if (q > 30 || dmax > q || (double)m->trees * ldexp(32768.0, dmax) >= 2147483648.0) {
+            LOG_E(MOD, "%s: cascade %d: acc_shift %d, leaf shift below it up to %d: breaks the int32 "
+                  "accumulator bound (trees x 2^15 x 2^d < 2^31, d <= acc_shift)", path, c, q, dmax);
             return -EBADMSG;
         }
     }
@@ -284,8 +289,7 @@ int lm_model_load(const char *path, struct avb_arena *arena, struct lm_model **o
     m->anchor = blob + h.offset[LM_SEC_ANCHOR];
     m->delta_q24 = (const int32_t *)(blob + h.offset[LM_SEC_DELTA_Q24]);
     m->acc_shift = blob + h.offset[LM_SEC_ACC_SHIFT];
-    m->leaf_shift = blob + h.offset[LM_SEC_LEAF_SHIFT];
-    m->split = (const struct lm_split *)(blob + h.offset[LM_SEC_SPLIT]);
+    m->tree = (const uint32_t *)(blob + h.offset[LM_SEC_TREE]);
     m->leaf_q = (const int16_t *)(blob + h.offset[LM_SEC_LEAF_Q]);
     if (h.flags & LM_BLOB_FLOAT) {
         m->mean_f = (const float *)(blob + h.offset[LM_SEC_MEAN_F]);

@@ -307,7 +307,12 @@ TEST(loader_rejects_bad_blobs)
     CHECK_EQ_INT(write_bytes(p, bad, n), 0);
     CHECK_EQ_INT(load_blob(p, &a, &m), -EBADMSG);
 
-    memcpy(bad, good, n); bad[8] = 2;                                      /* version 2 */
+    memcpy(bad, good, n); bad[8] = 1;                                      /* version 1 (6-byte nodes) */
+    reseal_crc(bad, n);
+    CHECK_EQ_INT(write_bytes(p, bad, n), 0);
+    CHECK_EQ_INT(load_blob(p, &a, &m), -EPROTO);
+
+    memcpy(bad, good, n); bad[8] = LM_BLOB_VERSION + 1;                    /* a later version */
     reseal_crc(bad, n);
     CHECK_EQ_INT(write_bytes(p, bad, n), 0);
     CHECK_EQ_INT(load_blob(p, &a, &m), -EPROTO);
@@ -323,8 +328,26 @@ TEST(loader_rejects_bad_blobs)
     CHECK_EQ_INT(write_bytes(p, bad, n), 0);
     CHECK_EQ_INT(load_blob(p, &a, &m), -ERANGE);
 
-    memcpy(bad, good, n); memcpy(&h, bad, sizeof h);                       /* split index >= pool */
-    bad[h.offset[LM_SEC_SPLIT] + 2] = 4;
+    memcpy(bad, good, n); memcpy(&h, bad, sizeof h);                       /* node index i1 >= pool */
+    bad[h.offset[LM_SEC_TREE]] = 4;
+    reseal_crc(bad, n);
+    CHECK_EQ_INT(write_bytes(p, bad, n), 0);
+    CHECK_EQ_INT(load_blob(p, &a, &m), -EBADMSG);
+
+    memcpy(bad, good, n); memcpy(&h, bad, sizeof h);                       /* node index i2 >= pool */
+    bad[h.offset[LM_SEC_TREE] + 1] |= 0x08;                                /* bit 11: i2 += 4 */
+    reseal_crc(bad, n);
+    CHECK_EQ_INT(write_bytes(p, bad, n), 0);
+    CHECK_EQ_INT(load_blob(p, &a, &m), -EBADMSG);
+
+    memcpy(bad, good, n); memcpy(&h, bad, sizeof h);                       /* node bits in the shift-only word */
+    bad[h.offset[LM_SEC_TREE] + 4 * 3] = 1;                                /* depth 2: word 3 is the last */
+    reseal_crc(bad, n);
+    CHECK_EQ_INT(write_bytes(p, bad, n), 0);
+    CHECK_EQ_INT(load_blob(p, &a, &m), -EBADMSG);
+
+    memcpy(bad, good, n); memcpy(&h, bad, sizeof h);                       /* leaf shift breaks the int32 bound */
+    bad[h.offset[LM_SEC_TREE] + 3] |= 0xF0;                                /* d = 15: 2 x 2^15 x 2^15 >= 2^31 */
     reseal_crc(bad, n);
     CHECK_EQ_INT(write_bytes(p, bad, n), 0);
     CHECK_EQ_INT(load_blob(p, &a, &m), -EBADMSG);
@@ -415,7 +438,10 @@ TEST(real_blob_loads_fast)
         CHECK_NEAR(m->mean_q24[17] / 16777216.0, 1.069708, 1e-5);
         for (int c = 0; c < 15; c++)
             CHECK(m->acc_shift[c] >= 19 && m->acc_shift[c] <= 30);
-        CHECK(m->leaf_shift[0] >= 19 && m->leaf_shift[0] <= m->acc_shift[0]);
+        CHECK(m->acc_shift[0] - LM_LEAF_D(m->tree[0]) >= 19);             /* leaf 0's s_l */
+        /* tree words decode to what the writer packed: node 0 of the first tree in range */
+        CHECK(LM_NODE_I1(m->tree[0]) < 500 && LM_NODE_I2(m->tree[0]) < 500);
+        CHECK(LM_NODE_THR(m->tree[0]) >= -256 && LM_NODE_THR(m->tree[0]) <= 256);
         /* a flat image: every feature equal, the fit stays near the mean shape inside the box */
         static uint8_t img[240 * 320];
         memset(img, 128, sizeof img);
