@@ -29,58 +29,85 @@
 #define LM_PREFETCH_AHEAD 12   /* trees ahead: 12 x 272-byte leaves in flight (no prefetch: 440-500 us/face,
                                   4: ~300-350, 8-24: ~270 on the 2-core EPYC host) */
 
-#define LM_SPLIT_AHEAD 8      /* trees ahead for the tree-line prefetch */
+#define LM_WALK_GROUP 8        /* trees walked side by side, level by level */
+#define LM_TREE_AHEAD 16       /* trees ahead for the tree-line prefetch */
 
 static inline int64_t clamp64(int64_t v, int64_t lim) { return v > lim ? lim : v < -lim ? -lim : v; }
 
-/* Walks the cascade's trees: leaf[t] = the leaf tree t ends in, dsh[t] = its shift d_l. */
+/* Walks the cascade's trees: leaf[t] = the leaf tree t ends in, dsh[t] = its shift d_l. One tree
+ * alone is a chain of dependent loads (node word, two pool values, compare: ~6 ns per level);
+ * LM_WALK_GROUP trees stepped together level by level overlap their chains (the walk of the 7,500
+ * trees of a fit: 175 -> 40 us). */
 static void leaves_of_cascade(const struct lm_model *m, int c, const uint8_t *feat, uint8_t *leaf, uint8_t *dsh)
 {
-    const int depth = m->depth, nodes = m->nodes, P2 = 2 * LM_POINTS, L = m->leaves;
-    const uint32_t *tw = m->tree + (size_t)c * m->trees * L;
-    const uint32_t *end = m->tree + (size_t)m->cascades * m->trees * L;
-    const char *rows = (const char *)(m->leaf_q + (size_t)c * m->trees * L * P2);
-    for (int t = 0; t < m->trees; t++, tw += L) {
+    const int depth = m->depth, nodes = m->nodes, P2 = 2 * LM_POINTS, L = m->leaves, T = m->trees;
+    const uint32_t *tw = m->tree + (size_t)c * T * L;
+    const size_t ntrees = (size_t)m->cascades * T;
+    const char *rows = (const char *)(m->leaf_q + (size_t)c * T * L * P2);
+    int t = 0;
+    for (; t + LM_WALK_GROUP <= T; t += LM_WALK_GROUP) {
+        const uint32_t *g = tw + (size_t)t * L;
         /* the tree lines are read once per frame and are cold in the loop (the other stages evict
-         * them between frames): fetch the tree LM_SPLIT_AHEAD ahead (one line at depth 4), into the
-         * next cascade too */
-        if (tw + LM_SPLIT_AHEAD * L < end) {
-            const char *pf = (const char *)(tw + LM_SPLIT_AHEAD * L);
-            for (int o = 0; o < L * 4; o += 64)
-                __builtin_prefetch(pf + o, 0, 0);
+         * them between frames): the group LM_TREE_AHEAD trees ahead, into the next cascade too */
+        for (int k = 0; k < LM_WALK_GROUP; k++)
+            if ((size_t)c * T + t + LM_TREE_AHEAD + k < ntrees)
+                for (int o = 0; o < L; o += 16)
+                    __builtin_prefetch(g + (size_t)(LM_TREE_AHEAD + k) * L + o, 0, 3);
+        int idx[LM_WALK_GROUP];
+        for (int k = 0; k < LM_WALK_GROUP; k++)
+            idx[k] = 0;
+        for (int d = 0; d < depth; d++)
+            for (int k = 0; k < LM_WALK_GROUP; k++) {
+                const uint32_t w = g[k * L + idx[k]];
+                idx[k] = 2 * idx[k] + 2 - ((int)feat[LM_NODE_I1(w)] - (int)feat[LM_NODE_I2(w)] > LM_NODE_THR(w));
+            }
+        for (int k = 0; k < LM_WALK_GROUP; k++) {
+            const int l = idx[k] - nodes;
+            leaf[t + k] = (uint8_t)l;
+            dsh[t + k] = (uint8_t)LM_LEAF_D(g[k * L + l]);
+            /* the leaf row this tree selects, towards L2 as soon as its index is known: the walk of
+             * the remaining trees hides its DRAM latency, and sum_leaves then finds the 500 rows in
+             * flight or arrived instead of fetching them LM_PREFETCH_AHEAD at a time */
+            const char *row = rows + ((size_t)(t + k) * L + l) * P2 * 2;
+            for (int o = 0; o < P2 * 2; o += 64)
+                __builtin_prefetch(row + o, 0, 2);
+            __builtin_prefetch(row + P2 * 2 - 1, 0, 2);
         }
+    }
+    for (; t < T; t++) {                         /* the rest (500 = 62 groups + 4) */
+        const uint32_t *g = tw + (size_t)t * L;
         int i = 0;
         for (int d = 0; d < depth; d++) {
-            const uint32_t w = tw[i];
-            int go_left = (int)feat[LM_NODE_I1(w)] - (int)feat[LM_NODE_I2(w)] > LM_NODE_THR(w);
-            i = 2 * i + 2 - go_left;
+            const uint32_t w = g[i];
+            i = 2 * i + 2 - ((int)feat[LM_NODE_I1(w)] - (int)feat[LM_NODE_I2(w)] > LM_NODE_THR(w));
         }
         const int l = i - nodes;
         leaf[t] = (uint8_t)l;
-        dsh[t] = (uint8_t)LM_LEAF_D(tw[l]);
-        /* the leaf row this tree selects, towards L2 as soon as its index is known: the walk of the
-         * remaining trees hides its DRAM latency, and sum_leaves then finds the 500 rows in flight or
-         * arrived instead of fetching them LM_PREFETCH_AHEAD at a time */
-        const char *row = rows + ((size_t)t * L + l) * P2 * 2;
-        for (int o = 0; o < P2 * 2; o += 64)
-            __builtin_prefetch(row + o, 0, 2);
-        __builtin_prefetch(row + P2 * 2 - 1, 0, 2);
+        dsh[t] = (uint8_t)LM_LEAF_D(g[l]);
     }
 }
 
+/* acc = sum over trees of leaf_q * 2^d_l, four rows per pass over acc (lm_rows4). */
 static void sum_leaves(const struct lm_model *m, int c, const uint8_t *leaf, const uint8_t *dsh, int32_t *acc)
 {
     const int P2 = 2 * LM_POINTS, L = m->leaves, T = m->trees;
     const int16_t *base = m->leaf_q + (size_t)c * T * L * P2;
     memset(acc, 0, sizeof(int32_t) * P2);
-    for (int t = 0; t < T; t++) {
-        if (t + LM_PREFETCH_AHEAD < T) {
-            const char *pf = (const char *)(base + ((size_t)(t + LM_PREFETCH_AHEAD) * L +
-                                                    leaf[t + LM_PREFETCH_AHEAD]) * P2);
+    int t = 0;
+    for (; t + 4 <= T; t += 4) {
+        for (int k = 0; k < 4 && t + k + LM_PREFETCH_AHEAD < T; k++) {
+            const char *pf = (const char *)(base + ((size_t)(t + k + LM_PREFETCH_AHEAD) * L +
+                                                    leaf[t + k + LM_PREFETCH_AHEAD]) * P2);
             for (int o = 0; o < P2 * 2; o += 64)
                 __builtin_prefetch(pf + o, 0, 0);
             __builtin_prefetch(pf + P2 * 2 - 1, 0, 0);
         }
+        const int16_t *const r[4] = {
+            base + ((size_t)t * L + leaf[t]) * P2, base + ((size_t)(t + 1) * L + leaf[t + 1]) * P2,
+            base + ((size_t)(t + 2) * L + leaf[t + 2]) * P2, base + ((size_t)(t + 3) * L + leaf[t + 3]) * P2 };
+        lm_rows4(acc, r, dsh + t, P2);           /* T >= 4 here: its bounds hold (lm_internal.h) */
+    }
+    for (; t < T; t++) {
         const int16_t *lv = base + ((size_t)t * L + leaf[t]) * P2;
         const int32_t mul = (int32_t)1 << dsh[t];     /* d_l <= q_c, T * 2^15 * 2^d_l < 2^31: checked at load */
         for (int e = 0; e < P2; e++)

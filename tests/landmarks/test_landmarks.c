@@ -164,10 +164,11 @@ static uint32_t rng = 12345;
 static uint32_t rnd(void) { rng = rng * 1664525u + 1013904223u; return rng >> 8; }
 static float frnd(float lo, float hi) { return lo + (hi - lo) * (float)(rnd() & 0xFFFF) / 65535.0f; }
 
-TEST(fixed_matches_float_on_random_model)
+/* T = 32: whole groups of the walk (8 trees) and of the sum (4 rows); T = 29: the rest paths too. */
+static void random_model_case(int T, const char *name)
 {
     static struct syn s;
-    const int C = 4, T = 32, D = 4, K = 64, N = 15, L = 16;
+    const int C = 4, D = 4, K = 64, N = 15, L = 16;
     syn_init(&s, C, T, D, K);
     for (int i = 0; i < C * K; i++) {
         s.anchor[i] = rnd() % LM_POINTS;
@@ -181,10 +182,10 @@ TEST(fixed_matches_float_on_random_model)
     }
     for (int i = 0; i < C * T * L * 2 * LM_POINTS; i++)
         s.leaf[i] = frnd(-0.01f, 0.01f);
-    CHECK_EQ_INT(lm_blob_write(syn_path("rand.bin"), &s.src, 1, NULL), 0);
+    CHECK_EQ_INT(lm_blob_write(syn_path(name), &s.src, 1, NULL), 0);
     struct avb_arena a;
     struct lm_model *m;
-    CHECK_EQ_INT(load_blob(syn_path("rand.bin"), &a, &m), 0);
+    CHECK_EQ_INT(load_blob(syn_path(name), &a, &m), 0);
     if (!m)
         return;
     static uint8_t img[240 * 320];
@@ -207,9 +208,47 @@ TEST(fixed_matches_float_on_random_model)
             total++;
         }
     }
-    NOTE("random model: fixed vs float max %.4f px, integer points equal %d/%d", maxd, exact, total);
+    NOTE("random model, %d trees per cascade: fixed vs float max %.4f px, integer points equal %d/%d", T, maxd,
+         exact, total);
     CHECK(maxd < 0.02);
     CHECK(exact >= total * 99 / 100);
+}
+
+TEST(fixed_matches_float_on_random_model)
+{
+    random_model_case(32, "rand32.bin");
+    random_model_case(29, "rand29.bin");
+}
+
+/* The leaf-sum kernel (SSE2 / NEON / C, whichever this build has) against an int64 sum, on random
+ * rows, the int16 extremes and every shift 0..13 (lengths 136 and 13: the vector body and its tail). */
+TEST(rows4_kernel_is_exact)
+{
+    static int16_t rows[4][136];
+    int32_t acc[136];
+    int64_t ref[136];
+    int bad = 0;
+    for (int trial = 0; trial < 200; trial++) {
+        const int n = trial % 2 ? 136 : 13;
+        uint8_t d[4];
+        for (int k = 0; k < 4; k++) {
+            d[k] = (uint8_t)((trial + 3 * k) % 14);
+            for (int e = 0; e < n; e++)
+                rows[k][e] = trial < 4 ? (int16_t)(trial % 2 ? -32768 : 32767) : (int16_t)(rnd() & 0xFFFF);
+        }
+        for (int e = 0; e < n; e++) {
+            acc[e] = (int32_t)(rnd() & 0xFFFFF) - 0x80000;
+            ref[e] = acc[e];
+            for (int k = 0; k < 4; k++)
+                ref[e] += (int64_t)rows[k][e] << d[k];
+        }
+        const int16_t *const r[4] = { rows[0], rows[1], rows[2], rows[3] };
+        lm_rows4(acc, r, d, n);
+        for (int e = 0; e < n; e++)
+            bad += acc[e] != ref[e];
+    }
+    NOTE("lm_rows4 (%s): %d mismatches", LM_ROWS4_NAME, bad);
+    CHECK_EQ_INT(bad, 0);
 }
 
 /* Two threads fitting on one shared model give exactly the single-threaded results (no hidden
@@ -230,7 +269,7 @@ TEST(fit_is_thread_safe_on_shared_model)
 {
     struct avb_arena a;
     struct lm_model *m;
-    CHECK_EQ_INT(load_blob(syn_path("rand.bin"), &a, &m), 0);     /* written by the random test */
+    CHECK_EQ_INT(load_blob(syn_path("rand32.bin"), &a, &m), 0);     /* written by the random test */
     if (!m)
         return;
     static uint8_t img[240 * 320];
@@ -514,6 +553,7 @@ int main(void)
     RUN(one_split_chooses_leaf);
     RUN(similarity_moves_pool_points);
     RUN(fixed_matches_float_on_random_model);
+    RUN(rows4_kernel_is_exact);
     RUN(fit_is_thread_safe_on_shared_model);
     RUN(loader_rejects_bad_blobs);
     RUN(fit_rejects_bad_arguments);
