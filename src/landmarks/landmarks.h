@@ -17,7 +17,7 @@
  * outside read 0, as in dlib) but its coordinates must lie within +-32767.
  *
  * lm_fit_fixed: the product path. Integer similarity transforms, int16 leaves with per-leaf scales,
- *   int32 accumulation; fixed work (15 cascades x 500 trees x depth 4 for the dlib model), ~5 KB of
+ *   int32 accumulation; fixed work (15 cascades x 500 trees x depth 4 for the dlib model), ~11 KB of
  *   stack, no allocation, no division in the loops, thread-safe on a shared model. Matches dlib's
  *   integer points on 98% of points (mean 0.02 px). Needs only lm68.bin (33.2 MB).
  * lm_fit_float: the reference path, dlib's own float/double arithmetic step by step; reproduces

@@ -8,16 +8,20 @@
  *  2. Pool pixels: p = box(sR*delta + cur[anchor]) in pixel Q16, rounded like dlib (floor(v + 0.5));
  *     outside the image reads 0. The box map is folded into sR (M = diag(bw, bh) * sR) and into the
  *     68 anchor positions, so each feature costs 4 multiplies and no division.
- *  3. Trees: all leaf indices first (each tree is one 64-byte TREE line holding its 15 nodes and its
- *     16 leaf shifts, prefetched 8 trees ahead: in the loop they are cold), each tree's selected
- *     leaf row prefetched towards L2 the moment its index is known; then the leaves (int16 at their
- *     own Q s_l) are summed into an int32 accumulator at the cascade's Q q_c (leaf * 2^d_l,
- *     d_l = q_c - s_l from the tree line), with a second prefetch (to L1) a few trees ahead: the leaves are the
- *     only large stream (2 MB per face, 7,500 rows in as many 4 KiB pages) and each is read once.
- *     Measured (bench_landmarks, "cold + idle": caches evicted and the thread asleep 30 ms before
- *     each fit, as in the loop): the early row prefetch takes ~18% off; a pipelined variant (walk
- *     tree t, add the row of tree t - 12 or t - 64) was 25% slower, prefetching the next cascade's
- *     splits/offsets during the sums 10% slower.
+ *  3. Trees: all leaf indices first, LM_WALK_GROUP (8) trees stepped together level by level so that
+ *     their chains of dependent loads overlap (each tree is one 64-byte TREE line holding its 15
+ *     nodes and its 16 leaf shifts, prefetched 16 trees ahead: in the loop they are cold); each
+ *     tree's selected leaf row prefetched towards L2 the moment its index is known; then the leaves
+ *     (int16 at their own Q s_l) are summed into an int32 accumulator at the cascade's Q q_c
+ *     (leaf * 2^d_l, d_l = q_c - s_l from the tree line), four rows per pass (lm_rows4: SSE2
+ *     pmaddwd / NEON vmlal), with a second prefetch (to L1) a few trees ahead: the leaves are the
+ *     only large stream (2 MB per face, 7,500 rows of 272 bytes, 5 cache lines each) and each is
+ *     read once. Measured (bench_landmarks, "cold + idle": caches evicted and the thread asleep
+ *     30 ms before each fit, as in the loop): the early row prefetch takes ~18% off; a pipelined
+ *     variant (walk tree t, add the row of tree t - 12 or t - 64) was 25% slower, prefetching the
+ *     next cascade's splits/offsets during the sums 10% slower (both with the one-tree walk).
+ *     The grouped walk and the 4-row sum: pass 257 -> 162 us, cold 309 -> 220, idle 590 -> 370
+ *     (docs/landmarks.md, "Speed").
  *  4. cur += acc rescaled from Q q_c to Q24 (rounded), saturated at +-32 box units (a diverged
  *     shape only; real faces stay within -0.5..1.5), which bounds every int64 product above.
  * Output: pixel Q24 = (left << 24) + bw * x_q24, then Q8 (>> 16) and the integer view (>> 24), both

@@ -22,3 +22,8 @@ test_landmarks_dlib_DEPS := landmarks core
 BENCHES += bench_landmarks
 bench_landmarks_SRCS := tests/landmarks/bench_landmarks.c tests/landmarks/lm_testdata.c
 bench_landmarks_DEPS := landmarks core
+
+# how compressible the leaves are, against dlib (a study, run by hand: build/bench/lm_leaf_study)
+BENCH_TOOLS += lm_leaf_study
+lm_leaf_study_SRCS := tests/landmarks/lm_leaf_study.c tests/landmarks/lm_testdata.c
+lm_leaf_study_DEPS := landmarks core
