@@ -8,15 +8,20 @@
  *  2. Pool pixels: p = box(sR*delta + cur[anchor]) in pixel Q16, rounded like dlib (floor(v + 0.5));
  *     outside the image reads 0. The box map is folded into sR (M = diag(bw, bh) * sR) and into the
  *     68 anchor positions, so each feature costs 4 multiplies and no division.
- *  3. Trees: all leaf indices first (splits prefetched 8 trees ahead: in the loop they are cold), each
+ *  3. Trees: all leaf indices first, LM_WALK_GROUP (8) trees stepped together level by level so that
+ *     their chains of dependent loads overlap (each tree is one 64-byte TREE line holding its 15
+ *     nodes and its 16 leaf shifts, prefetched 16 trees ahead: in the loop they are cold); each
  *     tree's selected leaf row prefetched towards L2 the moment its index is known; then the leaves
  *     (int16 at their own Q s_l) are summed into an int32 accumulator at the cascade's Q q_c
- *     (leaf * 2^(q_c - s_l)), with a second prefetch (to L1) a few trees ahead: the leaves are the
- *     only large stream (2 MB per face, 7,500 rows in as many 4 KiB pages) and each is read once.
- *     Measured (bench_landmarks, "cold + idle": caches evicted and the thread asleep 30 ms before
- *     each fit, as in the loop): the early row prefetch takes ~18% off; a pipelined variant (walk
- *     tree t, add the row of tree t - 12 or t - 64) was 25% slower, prefetching the next cascade's
- *     splits/offsets during the sums 10% slower.
+ *     (leaf * 2^d_l, d_l = q_c - s_l from the tree line), four rows per pass (lm_rows4: SSE2
+ *     pmaddwd / NEON vmlal), with a second prefetch (to L1) a few trees ahead: the leaves are the
+ *     only large stream (2 MB per face, 7,500 rows of 272 bytes, 5 cache lines each) and each is
+ *     read once. Measured (bench_landmarks, "cold + idle": caches evicted and the thread asleep
+ *     30 ms before each fit, as in the loop): the early row prefetch takes ~18% off; a pipelined
+ *     variant (walk tree t, add the row of tree t - 12 or t - 64) was 25% slower, prefetching the
+ *     next cascade's splits/offsets during the sums 10% slower (both with the one-tree walk).
+ *     The grouped walk and the 4-row sum: pass 257 -> 162 us, cold 309 -> 220, idle 590 -> 370
+ *     (docs/landmarks.md, "Speed").
  *  4. cur += acc rescaled from Q q_c to Q24 (rounded), saturated at +-32 box units (a diverged
  *     shape only; real faces stay within -0.5..1.5), which bounds every int64 product above.
  * Output: pixel Q24 = (left << 24) + bw * x_q24, then Q8 (>> 16) and the integer view (>> 24), both
@@ -28,57 +33,87 @@
 #define LM_PREFETCH_AHEAD 12   /* trees ahead: 12 x 272-byte leaves in flight (no prefetch: 440-500 us/face,
                                   4: ~300-350, 8-24: ~270 on the 2-core EPYC host) */
 
-#define LM_SPLIT_AHEAD 8      /* trees ahead for the split prefetch */
+#define LM_WALK_GROUP 8        /* trees walked side by side, level by level */
+#define LM_TREE_AHEAD 16       /* trees ahead for the tree-line prefetch */
 
 static inline int64_t clamp64(int64_t v, int64_t lim) { return v > lim ? lim : v < -lim ? -lim : v; }
 
-static void leaves_of_cascade(const struct lm_model *m, int c, const uint8_t *feat, uint8_t *leaf)
+/* Walks the cascade's trees: leaf[t] = the leaf tree t ends in, dsh[t] = its shift d_l. One tree
+ * alone is a chain of dependent loads (node word, two pool values, compare: ~6 ns per level);
+ * LM_WALK_GROUP trees stepped together level by level overlap their chains (the walk of the 7,500
+ * trees of a fit: 175 -> 40 us). */
+static void leaves_of_cascade(const struct lm_model *m, int c, const uint8_t *feat, uint8_t *leaf, uint8_t *dsh)
 {
-    const struct lm_split *sp = m->split + (size_t)c * m->trees * m->nodes;
-    const int depth = m->depth, nodes = m->nodes, P2 = 2 * LM_POINTS, L = m->leaves;
-    const char *rows = (const char *)(m->leaf_q + (size_t)c * m->trees * L * P2);
-    for (int t = 0; t < m->trees; t++, sp += nodes) {
-        /* the splits are read once per frame and are cold in the loop (the other stages evict them
-         * between frames): fetch the tree LM_SPLIT_AHEAD ahead (90 bytes, 2 lines at most) */
-        if ((c * m->trees + t + LM_SPLIT_AHEAD) < m->cascades * m->trees) { /* into the next cascade too */
-            const char *pf = (const char *)(sp + LM_SPLIT_AHEAD * nodes);
-            __builtin_prefetch(pf, 0, 0);
-            __builtin_prefetch(pf + nodes * (int)sizeof *sp - 1, 0, 0);
+    const int depth = m->depth, nodes = m->nodes, P2 = 2 * LM_POINTS, L = m->leaves, T = m->trees;
+    const uint32_t *tw = m->tree + (size_t)c * T * L;
+    const size_t ntrees = (size_t)m->cascades * T;
+    const char *rows = (const char *)(m->leaf_q + (size_t)c * T * L * P2);
+    int t = 0;
+    for (; t + LM_WALK_GROUP <= T; t += LM_WALK_GROUP) {
+        const uint32_t *g = tw + (size_t)t * L;
+        /* the tree lines are read once per frame and are cold in the loop (the other stages evict
+         * them between frames): the group LM_TREE_AHEAD trees ahead, into the next cascade too */
+        for (int k = 0; k < LM_WALK_GROUP; k++)
+            if ((size_t)c * T + t + LM_TREE_AHEAD + k < ntrees)
+                for (int o = 0; o < L; o += 16)
+                    __builtin_prefetch(g + (size_t)(LM_TREE_AHEAD + k) * L + o, 0, 3);
+        int idx[LM_WALK_GROUP];
+        for (int k = 0; k < LM_WALK_GROUP; k++)
+            idx[k] = 0;
+        for (int d = 0; d < depth; d++)
+            for (int k = 0; k < LM_WALK_GROUP; k++) {
+                const uint32_t w = g[k * L + idx[k]];
+                idx[k] = 2 * idx[k] + 2 - ((int)feat[LM_NODE_I1(w)] - (int)feat[LM_NODE_I2(w)] > LM_NODE_THR(w));
+            }
+        for (int k = 0; k < LM_WALK_GROUP; k++) {
+            const int l = idx[k] - nodes;
+            leaf[t + k] = (uint8_t)l;
+            dsh[t + k] = (uint8_t)LM_LEAF_D(g[k * L + l]);
+            /* the leaf row this tree selects, towards L2 as soon as its index is known: the walk of
+             * the remaining trees hides its DRAM latency, and sum_leaves then finds the 500 rows in
+             * flight or arrived instead of fetching them LM_PREFETCH_AHEAD at a time */
+            const char *row = rows + ((size_t)(t + k) * L + l) * P2 * 2;
+            for (int o = 0; o < P2 * 2; o += 64)
+                __builtin_prefetch(row + o, 0, 2);
+            __builtin_prefetch(row + P2 * 2 - 1, 0, 2);
         }
+    }
+    for (; t < T; t++) {                         /* the rest (500 = 62 groups + 4) */
+        const uint32_t *g = tw + (size_t)t * L;
         int i = 0;
         for (int d = 0; d < depth; d++) {
-            const struct lm_split *s = &sp[i];
-            int go_left = (int)feat[s->i1] - (int)feat[s->i2] > s->thr;
-            i = 2 * i + 2 - go_left;
+            const uint32_t w = g[i];
+            i = 2 * i + 2 - ((int)feat[LM_NODE_I1(w)] - (int)feat[LM_NODE_I2(w)] > LM_NODE_THR(w));
         }
-        leaf[t] = (uint8_t)(i - nodes);
-        /* the leaf row this tree selects, towards L2 as soon as its index is known: the walk of the
-         * remaining trees hides its DRAM latency, and sum_leaves then finds the 500 rows in flight or
-         * arrived instead of fetching them LM_PREFETCH_AHEAD at a time */
-        const char *row = rows + ((size_t)t * L + leaf[t]) * P2 * 2;
-        for (int o = 0; o < P2 * 2; o += 64)
-            __builtin_prefetch(row + o, 0, 2);
-        __builtin_prefetch(row + P2 * 2 - 1, 0, 2);
+        const int l = i - nodes;
+        leaf[t] = (uint8_t)l;
+        dsh[t] = (uint8_t)LM_LEAF_D(g[l]);
     }
 }
 
-static void sum_leaves(const struct lm_model *m, int c, const uint8_t *leaf, int32_t *acc)
+/* acc = sum over trees of leaf_q * 2^d_l, four rows per pass over acc (lm_rows4). */
+static void sum_leaves(const struct lm_model *m, int c, const uint8_t *leaf, const uint8_t *dsh, int32_t *acc)
 {
     const int P2 = 2 * LM_POINTS, L = m->leaves, T = m->trees;
     const int16_t *base = m->leaf_q + (size_t)c * T * L * P2;
-    const uint8_t *lsh = m->leaf_shift + (size_t)c * T * L;
-    const int q = m->acc_shift[c];
     memset(acc, 0, sizeof(int32_t) * P2);
-    for (int t = 0; t < T; t++) {
-        if (t + LM_PREFETCH_AHEAD < T) {
-            const char *pf = (const char *)(base + ((size_t)(t + LM_PREFETCH_AHEAD) * L +
-                                                    leaf[t + LM_PREFETCH_AHEAD]) * P2);
+    int t = 0;
+    for (; t + 4 <= T; t += 4) {
+        for (int k = 0; k < 4 && t + k + LM_PREFETCH_AHEAD < T; k++) {
+            const char *pf = (const char *)(base + ((size_t)(t + k + LM_PREFETCH_AHEAD) * L +
+                                                    leaf[t + k + LM_PREFETCH_AHEAD]) * P2);
             for (int o = 0; o < P2 * 2; o += 64)
                 __builtin_prefetch(pf + o, 0, 0);
             __builtin_prefetch(pf + P2 * 2 - 1, 0, 0);
         }
+        const int16_t *const r[4] = {
+            base + ((size_t)t * L + leaf[t]) * P2, base + ((size_t)(t + 1) * L + leaf[t + 1]) * P2,
+            base + ((size_t)(t + 2) * L + leaf[t + 2]) * P2, base + ((size_t)(t + 3) * L + leaf[t + 3]) * P2 };
+        lm_rows4(acc, r, dsh + t, P2);           /* T >= 4 here: its bounds hold (lm_internal.h) */
+    }
+    for (; t < T; t++) {
         const int16_t *lv = base + ((size_t)t * L + leaf[t]) * P2;
-        const int32_t mul = (int32_t)1 << (q - lsh[t * L + leaf[t]]);   /* s_l <= q_c: checked at load */
+        const int32_t mul = (int32_t)1 << dsh[t];     /* d_l <= q_c, T * 2^15 * 2^d_l < 2^31: checked at load */
         for (int e = 0; e < P2; e++)
             acc[e] += lv[e] * mul;
     }
@@ -91,7 +126,7 @@ void lm_fixed_shape(const struct lm_model *m, const struct avb_grey *g, const st
     const int P = LM_POINTS, P2 = 2 * LM_POINTS;
     int32_t cur[2 * LM_POINTS], acc[2 * LM_POINTS];
     int64_t ax[LM_POINTS], ay[LM_POINTS];
-    uint8_t feat[LM_MAX_POOL], leaf[LM_MAX_TREES];
+    uint8_t feat[LM_MAX_POOL], leaf[LM_MAX_TREES], dsh[LM_MAX_TREES];
     const int64_t bw = (int64_t)box->right - box->left, bh = (int64_t)box->bottom - box->top;
     const int64_t left_q16 = (int64_t)box->left * 65536, top_q16 = (int64_t)box->top * 65536;
     memcpy(cur, m->mean_q24, sizeof cur);
@@ -126,8 +161,8 @@ void lm_fixed_shape(const struct lm_model *m, const struct avb_grey *g, const st
                           ? img[(size_t)py * (size_t)stride + (size_t)px] : 0;
         }
         /* 3. trees, 4. update */
-        leaves_of_cascade(m, c, feat, leaf);
-        sum_leaves(m, c, leaf, acc);
+        leaves_of_cascade(m, c, feat, leaf, dsh);
+        sum_leaves(m, c, leaf, dsh, acc);
         const int sh = m->acc_shift[c];
         if (sh >= LM_SHAPE_Q) {
             const int r = sh - LM_SHAPE_Q;
