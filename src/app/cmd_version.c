@@ -5,7 +5,7 @@
  *   avatarbox 0.1.0 (board linux-pc, host build, x86_64, built Dec 18 2026)
  *   commands: run dump record faces version config synth basis preview display
  *   backends: usb libusb 1.0.26.11724; gpio libgpiod 1.6 (library 1.6.3); opencv 4.6.0
- *   models (config/avatarbox.conf): build/models/lm68.bin v1 crc32 9f13d21c (32.0 MiB); ...; basis ...
+ *   models (config/avatarbox.conf): build/models/lm68.bin v2 crc32 2d2af812 (31.7 MiB); ...; basis ...
  *   build: gcc 12.2.0, OPT -O2, C11, no sanitizers
  *
  * Commands are those of this build (a kiosk build has the KIOSK ones of commands.def). Backends are
