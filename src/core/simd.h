@@ -91,14 +91,19 @@ static inline avb_v8 avb_avgt8(avb_v8 a, avb_v8 b)
     return _mm_sub_epi8(_mm_avg_epu8(a, b), _mm_and_si128(_mm_xor_si128(a, b), _mm_set1_epi8(1)));
 }
 static inline avb_v8 avb_sel8(avb_v8 m, avb_v8 a, avb_v8 b) { return _mm_or_si128(_mm_and_si128(m, a), _mm_andnot_si128(m, b)); }
-static inline avb_v16 avb_lo16(avb_v8 v) { return _mm_unpacklo_epi8(v, _mm_setzero_si128()); }
-static inline avb_v16 avb_hi16(avb_v8 v) { return _mm_unpackhi_epi8(v, _mm_setzero_si128()); }
-static inline avb_v8 avb_pack16(avb_v16 lo, avb_v16 hi) { return _mm_packus_epi16(lo, hi); }
-static inline avb_v16 avb_add16(avb_v16 a, avb_v16 b) { return _mm_add_epi16(a, b); }
-static inline avb_v16 avb_mul16(avb_v16 a, uint16_t k) { return _mm_mullo_epi16(a, _mm_set1_epi16((short)k)); }
-static inline avb_v16 avb_dup16(uint16_t k) { return _mm_set1_epi16((short)k); }
+/* The 16-bit lane operations, one definition for the 128- and the 256-bit sets (the same
+ * intrinsics by prefix): W the name's infix ("" or w), V8 / V16 the types, M the intrinsic
+ * prefix, Z the zero vector. */
+#define AVB_X86_LANE16_OPS(W, V8, V16, M, Z)                                                         \
+    static inline V16 avb_##W##lo16(V8 v) { return M##_unpacklo_epi8(v, Z); }                      \
+    static inline V16 avb_##W##hi16(V8 v) { return M##_unpackhi_epi8(v, Z); }                      \
+    static inline V8 avb_##W##pack16(V16 lo, V16 hi) { return M##_packus_epi16(lo, hi); }          \
+    static inline V16 avb_##W##add16(V16 a, V16 b) { return M##_add_epi16(a, b); }                \
+    static inline V16 avb_##W##mul16(V16 a, uint16_t k) { return M##_mullo_epi16(a, M##_set1_epi16((short)k)); } \
+    static inline V16 avb_##W##dup16(uint16_t k) { return M##_set1_epi16((short)k); }              \
+    static inline V16 avb_##W##mulhi16(V16 v, uint16_t k) { return M##_mulhi_epu16(v, M##_set1_epi16((short)k)); }
+AVB_X86_LANE16_OPS(, avb_v8, avb_v16, _mm, _mm_setzero_si128())
 #define avb_shr16(v, n) _mm_srli_epi16((v), (n))
-static inline avb_v16 avb_mulhi16(avb_v16 v, uint16_t k) { return _mm_mulhi_epu16(v, _mm_set1_epi16((short)k)); }
 #if defined(__SSSE3__) && defined(__SSE4_1__)
 /* 3-way byte interleave by shuffles: output byte q takes byte q / 3 of a, b or c (q % 3 = 0, 1, 2);
  * each 16-byte third k of the output ORs one shuffle of each input, avb_st3_mask[k][input]
@@ -175,14 +180,8 @@ static inline avb_w8 avb_wavgt8(avb_w8 a, avb_w8 b)
     return _mm256_sub_epi8(_mm256_avg_epu8(a, b), _mm256_and_si256(_mm256_xor_si256(a, b), _mm256_set1_epi8(1)));
 }
 static inline avb_w8 avb_wsel8(avb_w8 m, avb_w8 a, avb_w8 b) { return _mm256_blendv_epi8(b, a, m); }
-static inline avb_w16 avb_wlo16(avb_w8 v) { return _mm256_unpacklo_epi8(v, _mm256_setzero_si256()); }
-static inline avb_w16 avb_whi16(avb_w8 v) { return _mm256_unpackhi_epi8(v, _mm256_setzero_si256()); }
-static inline avb_w8 avb_wpack16(avb_w16 lo, avb_w16 hi) { return _mm256_packus_epi16(lo, hi); }
-static inline avb_w16 avb_wadd16(avb_w16 a, avb_w16 b) { return _mm256_add_epi16(a, b); }
-static inline avb_w16 avb_wmul16(avb_w16 a, uint16_t k) { return _mm256_mullo_epi16(a, _mm256_set1_epi16((short)k)); }
-static inline avb_w16 avb_wdup16(uint16_t k) { return _mm256_set1_epi16((short)k); }
+AVB_X86_LANE16_OPS(w, avb_w8, avb_w16, _mm256, _mm256_setzero_si256())
 #define avb_wshr16(v, n) _mm256_srli_epi16((v), (n))
-static inline avb_w16 avb_wmulhi16(avb_w16 v, uint16_t k) { return _mm256_mulhi_epu16(v, _mm256_set1_epi16((short)k)); }
 /* avb_st3_8 of each lane: the low lanes' 48 interleaved bytes at p, the high lanes' at p + 48 */
 static inline void avb_wst3_8(uint8_t *p, avb_w8 a, avb_w8 b, avb_w8 c)
 {
