@@ -61,6 +61,7 @@ struct au_person {
                                    * half the zone); q16: 1 -> 65536, half open 32768 */
     int32_t sig_q24[AU_N_MEAS];   /* the last sample's uncertainty, measurement units, Q24 */
     int filt_init;
+    q16_t yaw_last_q16;           /* the yaw row's last two-sided value (head_turning), weight units q16 */
     q16_t gate_q16[AU_N_MEAS];    /* 1: the rest sits at the histogram's mode, the learning gate applies */
     q16_t noise_q16[AU_N_LEARN];  /* measured noise: running robust mean of |frame-to-frame change| / the model's sigma, q16
                                    * (white noise at the model's sigma settles at AU_NOISE_EQ = 1.04 -> 68140) */
@@ -158,6 +159,7 @@ int au_open(const struct au_settings *s, const struct pose_camera *cam, struct a
     AU_CHECK(s->follow_yaw_deg > 0, "follow_yaw_deg");
     AU_CHECK(s->sym_yaw_deg > 0, "sym_yaw_deg");
     AU_CHECK(s->noise_floor > 0 && s->noise_floor <= 1, "noise_floor");
+    AU_CHECK(s->move_sigma >= 0, "move_sigma");
 #undef AU_CHECK
     for (int m = 0; m < AU_N_MEAS; m++) {
         const struct au_measure_info *mi = &au_measures[m];
@@ -909,6 +911,45 @@ static q16_t head_still(const struct au_person *p, const q16_t xs[AU_N_MEAS])
     return Q16_ONE - smooth01((q16_t)a - 32768 /* 0.5 degree */);
 }
 
+/* |x| in degrees (q16) of a two-sided angle row's weight x (q16) whose span is deg degrees, at most 100 */
+static q16_t angle_deg_q16(int64_t x, int deg)
+{
+    int64_t a = (x < 0 ? -x : x) * deg;
+    return (q16_t)(a > 100 * (int64_t)Q16_ONE ? 100 * (int64_t)Q16_ONE : a);
+}
+
+/* How clearly the head turns (q16 0..1; move_sigma), the larger of two readings:
+ * - a steady turn: for the yaw and the pitch (their two-sided rows), the smaller of this frame's
+ *   move against the filtered value of the frames before and the trend of those frames (the
+ *   low-passed innovation, trend_hz), 0 where they differ in sign; the larger angle, smoothstep over
+ *   1.15..1.65 degrees a frame (the synthetic faces' head motion, up to 0.6 degrees a frame, reads
+ *   up to 1.1 here with the filtered angle's lag);
+ * - a turn's first large step: the yaw's frame-to-frame change (yaw_last_q16), smoothstep over
+ *   2..2.75 degrees, as far as the trend of the frames before agrees in sign (smoothstep over its
+ *   0.5..1.5 degrees a frame): a still head's pose noise (up to 1.5 degrees from frame to frame on
+ *   the LFPW identities and the synthetic depth faces, alternating in sign) has no such trend.
+ * The default scene's turns (2 degrees a frame) read 1 from their fourth frame, where the yaw's
+ * step is 2.9 degrees. Updates yaw_last_q16. */
+static q16_t head_turning(struct au_person *p, const q16_t xs[AU_N_MEAS])
+{
+    int64_t dy = (int64_t)xs[AU_M_YAW] - p->yaw_last_q16;
+    p->yaw_last_q16 = xs[AU_M_YAW];
+    if (!p->filt_init) return 0;
+    static const int rows[2] = { AU_M_YAW, AU_M_PITCH }, deg[2] = { 45, 30 };   /* the rows' spans, degrees */
+    q16_t a = 0;
+    for (int i = 0; i < 2; i++) {
+        int64_t d = (int64_t)xs[rows[i]] - p->filt_q16[rows[i]], t = p->trend_q16[rows[i]];
+        if (!d || !t || (d > 0) != (t > 0)) continue;
+        q16_t m = angle_deg_q16((d < 0 ? -d : d) < (t < 0 ? -t : t) ? d : t, deg[i]);
+        if (m > a) a = m;
+    }
+    q16_t steady = smooth01((a - 75366 /* 1.15 degrees */) * 2);   /* over 0.5 degree */
+    int64_t ty = p->trend_q16[AU_M_YAW];
+    q16_t agree = dy && ty && (dy > 0) == (ty > 0) ? smooth01(angle_deg_q16(ty, 45) - 32768 /* 0.5 degree */) : 0;
+    q16_t jump = q16_mul(smooth01(q16_div(angle_deg_q16(dy, 45) - 131072 /* 2 degrees */, 49152 /* 0.75 */)), agree);
+    return steady > jump ? steady : jump;
+}
+
 /* 1: row m measures a point of an eye (the corners or the lids, 36..47): the fit moves those with
  * the lids in a blink (the brows and the nose wings are measured from the eye corners). */
 static int eye_row(int m)
@@ -947,6 +988,10 @@ static void filter_rows(const struct au *au, struct au_person *p, const struct f
 {
     q16_t sw[AU_N_MEAS], swf[AU_N_MEAS], u[AU_N_MEAS];
     uint8_t step[AU_N_MEAS];
+    /* a turning head: the rows the fit misplaces on it take move_sigma x head_turning more
+     * uncertainty, in quadrature (Q24 squared, Q48) */
+    int64_t mv_q24 = avb_rshift_round((int64_t)au->move_sig_q16 * head_turning(p, xs), 8);
+    int64_t mv2_q48 = mv_q24 * mv_q24;
     for (int m = 0; m < AU_N_MEAS; m++) {
         int64_t r[3];
         range_of24(au, p, m, r);
@@ -954,14 +999,21 @@ static void filter_rows(const struct au *au, struct au_person *p, const struct f
         /* the span on x's side, blended across x = -0.25..0.25 (sigma_w continuous in x, and not steep: the spans of a row differ up to 5x) */
         q16_t bl = q16_clamp(q16_div(x + 16384, 32768), 0, Q16_ONE);
         int64_t span = (r[1] - r[0]) + avb_rshift_round(bl * ((r[2] - r[1]) - (r[1] - r[0])), 16);   /* Q24 */
-        q16_t sigw = span > 0 ? avb_sat_i32(avb_div_round((int64_t)fm->sig_q24[m] * 65536, span)) : Q16_MAX;
+        int64_t mv2 = m < AU_N_LEARN && au_measure_move_misfit(m) ? mv2_q48 : 0;
+        if (mv2 && au_measure_pose_held(m)) {   /* the pairs of sym_pairs: near-frontal only (the pair's mean takes over when turned) */
+            int64_t mr = avb_rshift_round(mv_q24 * fm->sym_q16, 16);
+            mv2 = mr * mr;
+        }
+        int64_t sig24 = fm->sig_q24[m];
+        if (mv2) sig24 = (int64_t)avb_isqrt64((uint64_t)(sig24 * sig24 + mv2));
+        q16_t sigw = span > 0 ? avb_sat_i32(avb_div_round(sig24 * 65536, span)) : Q16_MAX;
         /* the output filter and the dead zone take the row's measured noise where it is
          * below the model's (the head-turn term kept); the learning gate's filter the model's */
         q16_t sigw_f = sigw;
         q16_t sh = m < AU_N_LEARN && fm->w[m] >= au->conf_min_q16 ? noise_share(au, p, m, fm->v_q24[m], fm->lm0_sig_q24[m]) : Q16_ONE;
         if (sh < Q16_ONE && span > 0) {
             int64_t s24 = avb_rshift_round((int64_t)fm->lm_sig_q24[m] * sh, 16);
-            int64_t sf = avb_isqrt64((uint64_t)(s24 * s24 + fm->turn2_q48));   /* Q24 */
+            int64_t sf = avb_isqrt64((uint64_t)(s24 * s24 + fm->turn2_q48 + mv2));   /* Q24 */
             sigw_f = avb_sat_i32(avb_div_round(sf * 65536, span));
         }
         sw[m] = sigw;

@@ -91,6 +91,13 @@ static inline int au_measure_pose_held(int m)
     return m == AU_M_NOSE_L || m == AU_M_NOSE_R || m == AU_M_WIDTH_L || m == AU_M_WIDTH_R;
 }
 
+/* 1: row m is one the landmark fit misplaces while the head turns (it lags the face: the nose
+ * wings, the mouth corners (height and width) and the chin; move_sigma). */
+static inline int au_measure_move_misfit(int m)
+{
+    return au_measure_pose_held(m) || m == AU_M_CORNER_L || m == AU_M_CORNER_R || m == AU_M_CHIN;
+}
+
 enum au_arkit {
 #define ARKIT(name, c0, g0, c1, g1, c2, g2) AU_ARKIT_##name,
 #include "../../config/arkit.def"   /* relative to this header */
@@ -148,6 +155,7 @@ struct au_settings {
     double noise_floor;       /* the filter's sigma shrinks to the measured frame-to-frame noise of the row, not below this share of the model's (1: off) */
     bool pair_onset;          /* a left / right row's fast follow reads both sides' trends together where they agree */
     double onset_open;        /* share of the dead zone a consistent onset opens (kept while the weight reads beyond half the zone; 0: off) */
+    double move_sigma;        /* uncertainty (IOD) added to the nose-wing, mouth-corner, mouth-width and chin rows while the head clearly turns (0: off) */
 };
 extern const struct avb_cfg_key au_cfg_keys[];
 /* The documented defaults (the same text as au_cfg_keys), for callers without a config file. */

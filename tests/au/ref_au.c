@@ -463,18 +463,37 @@ void ref_au_frame(struct ref_au *r, const struct au_face_in *faces, int n, uint6
             }
             double sw[AU_N_MEAS], swf[AU_N_MEAS], u[AU_N_MEAS];
             int step[AU_N_MEAS];
+            /* how clearly the head turns: a steady turn (per angle the smaller of this frame's move and
+             * the trend of the frames before where they agree in sign, 1.15..1.65 degrees a frame) or a
+             * turn's first large step (below); the rows the fit misplaces on a turning head take
+             * move_sigma x that more, in quadrature (the pairs of sym_pairs near-frontal only) */
+            double turning = 0;
+            for (int i = 0; i < 2 && p->filt_init; i++) {
+                int a = i ? AU_M_PITCH : AU_M_YAW;
+                double d = xs[a] - p->filt[a], tr = p->trend[a];
+                if (d * tr > 0) turning = fmax(turning, fmin(fabs(d), fabs(tr)) * (i ? 30 : 45));
+            }
+            /* a turn's first large step: the yaw's frame-to-frame change, 2..2.75 degrees */
+            double jump = p->filt_init ? smooth01((fabs(xs[AU_M_YAW] - p->yaw_last) * 45 - 2.0) / 0.75) : 0;
+            /* as far as the yaw's trend of the frames before agrees, 0.5..1.5 degrees a frame */
+            double dyaw = xs[AU_M_YAW] - p->yaw_last, tyaw = p->trend[AU_M_YAW];
+            jump *= smooth01((dyaw * tyaw > 0 ? fabs(tyaw) * 45 : 0) - 0.5);
+            p->yaw_last = xs[AU_M_YAW];
+            double smv = r->s.move_sigma * fmax(smooth01((turning - 1.15) / 0.5), jump);
             for (int m = 0; m < AU_N_MEAS; m++) {
                 double rg[3];
                 range_of(r, p, m, rg);
                 double x = xs[m];
                 double bl = fmin(1, fmax(0, (x + 0.25) / 0.5));
                 double span = (rg[1] - rg[0]) + bl * ((rg[2] - rg[1]) - (rg[1] - rg[0]));
-                double sigw = sig[k][m] / span;
+                double smr = au_measure_pose_held(m) ? smv * sym[k] : smv;   /* the pairs: near-frontal only */
+                double mv2 = m < NL && au_measure_move_misfit(m) ? smr * smr : 0;
+                double sigw = sqrt(sig[k][m] * sig[k][m] + mv2) / span;
                 /* the output filter and the dead zone: the row's measured noise where it is lower */
                 double sh = m < NL && w[k][m] >= r->s.conf_min ? noise_share(r, p, m, v[k][m], lsig0[k][m]) : 1;
                 double sls = lsig[k][m] * sh;
                 sw[m] = sigw;
-                swf[m] = sh < 1 ? sqrt(sls * sls + turn[k] * turn[k]) * (1 + r->perturb_sig) / span : sigw;
+                swf[m] = sh < 1 ? sqrt(sls * sls + turn[k] * turn[k] + mv2) * (1 + r->perturb_sig) / span : sigw;
                 step[m] = p->filt_init && w[k][m] >= r->s.conf_min;
                 u[m] = step[m] ? onset_u(p->filt[m], x, r->s.attack_sigmas * swf[m] + 0.01, p->trend[m]) : 0;
                 if (!p->filt_init) { p->filt[m] = p->base[m] = m < NL ? 0 : x; p->sigw[m] = swf[m]; }

@@ -15,6 +15,7 @@ struct ref_person {
     uint32_t frames;
     double gate[AU_N_MEAS];
     double c[AU_N_MEAS][3], filt[AU_N_MEAS], trend[AU_N_MEAS], base[AU_N_MEAS], sigw[AU_N_MEAS], sig[AU_N_MEAS];
+    double yaw_last;   /* the yaw row's last value (the turning head's frame-to-frame step) */
     double open[AU_N_MEAS];   /* 0..1: the share of the dead zone an onset has opened */
     double noise[REF_N_LEARN], last_v[REF_N_LEARN];   /* measured noise / the model's (1.04 at the model's), last measurement */
     int last_ok[REF_N_LEARN];

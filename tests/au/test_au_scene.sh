@@ -50,6 +50,6 @@ ev --min-neutral 0.9
 check "neutral stability >= 0.9 of settled neutral frames" "[ $? -eq 0 ]"
 ev --max-blink-brow 0.05 --max-wink 0.1
 check "blink isolation (brows <= 0.05) and wink leak (<= 0.1)" "[ $? -eq 0 ]"
-ev --max-turn-leak 0.3
-check "head-turn leak (<= 0.3; measured 0.05..0.21 with the nose-wing and mouth-width pairs, 0.26..0.38 without, 0.47..0.54 at each point's lifted depth, the old engine 0.96)" "[ $? -eq 0 ]"
+ev --max-turn-leak 0.1
+check "head-turn leak (<= 0.1; measured 0.011 with the turning-head term move_sigma 0.05, 0.162 without it (move_sigma 0), 0.26..0.38 without the nose-wing and mouth-width pairs, 0.47..0.54 at each point's lifted depth, the old engine 0.96)" "[ $? -eq 0 ]"
 # jitter is printed above, not checked: frames the loaded host skips make single large steps
