@@ -240,7 +240,7 @@ TEST(rows4_kernel_is_exact)
             acc[e] = (int32_t)(rnd() & 0xFFFFF) - 0x80000;
             ref[e] = acc[e];
             for (int k = 0; k < 4; k++)
-                ref[e] += (int64_t)rows[k][e] << d[k];
+                ref[e] += (int64_t)rows[k][e] * ((int64_t)1 << d[k]); /* a multiply: a negative value shifted left is undefined */
         }
         const int16_t *const r[4] = { rows[0], rows[1], rows[2], rows[3] };
         lm_rows4(acc, r, d, n);
