@@ -60,16 +60,24 @@ static inline int test_summary(void)
     return t_failed ? 1 : 0;
 }
 
-/* Path of the shared real data (../shared/data from the project root), or NULL when absent. */
+/* Path of the shared real data ($AVATARBOX_SHARED_DATA, else ../shared/data from the project
+ * root), or NULL when it is absent (no README.md there): the tests that need it then skip. A
+ * variable naming a folder without the data says so once on stderr. */
 static inline const char *test_shared_data(void)
 {
     const char *p = getenv("AVATARBOX_SHARED_DATA");
     static char buf[4096];
-    if (p && *p) return p;
-    FILE *f = fopen("../shared/data/README.md", "r");
-    if (!f) return NULL;
+    static int told;
+    snprintf(buf, sizeof buf, "%s", p && *p ? p : "../shared/data");
+    char readme[4200];
+    snprintf(readme, sizeof readme, "%s/README.md", buf);
+    FILE *f = fopen(readme, "r");
+    if (!f) {
+        if (p && *p && !told++)
+            fprintf(stderr, "# AVATARBOX_SHARED_DATA=%s: no README.md there, the shared data is taken as absent\n", p);
+        return NULL;
+    }
     fclose(f);
-    snprintf(buf, sizeof buf, "../shared/data");
     return buf;
 }
 #endif
