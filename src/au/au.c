@@ -652,12 +652,18 @@ static q16_t noise_share(const struct au *au, struct au_person *p, int m, int32_
     return sh;
 }
 
+/* smoothstep of t over 0..1 (q16, clamped) */
+static q16_t smooth01(q16_t t)
+{
+    t = q16_clamp(t, 0, Q16_ONE);
+    return q16_mul(q16_mul(t, t), 3 * Q16_ONE - 2 * t);
+}
+
 /* 1 up to |a| = a0, 0 from 2 a0, smoothstep between (q16) */
 static q16_t hold_ramp_q16(q16_t a, q16_t a0)
 {
     if (a < 0) a = -a;
-    q16_t t = q16_clamp(q16_div(a - a0, a0), 0, Q16_ONE);
-    return Q16_ONE - q16_mul(q16_mul(t, t), 3 * Q16_ONE - 2 * t);
+    return Q16_ONE - smooth01(q16_div(a - a0, a0));
 }
 
 static void measure_face(const struct au *au, const struct au_face_in *f, struct face_meas *fm, struct au_face_out *o)
@@ -787,21 +793,13 @@ static q16_t pair_ratio(q16_t ua, q16_t ub)
     return pr > a ? pr : a;
 }
 
-/* smoothstep of t over 0..1 (q16, clamped) */
-static q16_t smooth01(q16_t t)
-{
-    t = q16_clamp(t, 0, Q16_ONE);
-    return q16_mul(q16_mul(t, t), 3 * Q16_ONE - 2 * t);
-}
-
 /* The share of a row's fast follow its head and its side allow (q16 0..1): the head's yaw gate
  * fast (q16), only towards a side with an AU channel (smoothstep across x = -0.05..0.05: a row's
  * other side, the jaw below rest, is no onset to follow); 0 with follow_hz 0. */
 static q16_t follow_gate(const struct au *au, int m, q16_t x, q16_t fast)
 {
     if (au->follow_hz_q16 <= 0 || fast <= 0) return 0;
-    q16_t sx = q16_clamp(q16_div(x + 3277, 6554), 0, Q16_ONE);
-    sx = q16_mul(q16_mul(sx, sx), 3 * Q16_ONE - 2 * sx);
+    q16_t sx = smooth01(q16_div(x + 3277, 6554));
     return q16_mul(fast, (au_measures[m].ch_pos >= 0 ? sx : 0) + (au_measures[m].ch_neg >= 0 ? Q16_ONE - sx : 0));
 }
 
@@ -1121,8 +1119,7 @@ int au_frame(struct au *au, const struct au_face_in *faces, int n, uint64_t t_ns
             int side_au = y > 0 ? au_measures[m].ch_pos >= 0 : au_measures[m].ch_neg >= 0;
             if (p->frames > au->learn_gate_frames && side_au) {
                 /* smoothstep from |w2| = 0.2 (factor 1) to 0.4 (expressive_weight) */
-                q16_t t = q16_clamp(q16_div((y < 0 ? -y : y) - 13107, 13107), 0, Q16_ONE);
-                q16_t st = q16_mul(q16_mul(t, t), 3 * Q16_ONE - 2 * t);
+                q16_t st = smooth01(q16_div((y < 0 ? -y : y) - 13107, 13107));
                 w = q16_mul(w, Q16_ONE - q16_mul(q16_mul(Q16_ONE - au->expr_w_q16, st), p->gate_q16[m]));
             }
             hist_add(au, p, m, fm[k].v_q24[m], w);
