@@ -207,8 +207,6 @@ static struct pre_ent pre[PRE_MAX];
 static uint32_t pre_count;
 static uint8_t pre_sink[PRE_GAP_BYTES];
 
-static uint64_t due_ns(const struct rp_stream *s, const struct rp_pkt *p);
-
 /* Plans stream s's packets into its queued transfers; returns the bytes planned. */
 static uint64_t pre_plan_stream(struct libusb_device *d, struct rp_stream *s, uint64_t now)
 {
