@@ -898,22 +898,20 @@ static q16_t eyes_shut(const struct au_person *p, const q16_t xs[AU_N_MEAS])
  * frame's against the filtered value of the frames before) move by up to 0.5 degrees a frame, 0
  * from 1.5 (smoothstep between: 15..45 degrees/s at 30 fps). While the head turns the fit lags
  * the face and the mouth and chin rows read the lag (the default scene's turn: 2 degrees a frame). */
-static q16_t head_still(const struct au_person *p, const q16_t xs[AU_N_MEAS])
-{
-    if (!p->filt_init) return Q16_ONE;
-    int64_t dy = (int64_t)xs[AU_M_YAW] - p->filt_q16[AU_M_YAW], dp = (int64_t)xs[AU_M_PITCH] - p->filt_q16[AU_M_PITCH];
-    /* two-sided angle rows: yaw / 45 degrees, pitch / 30 degrees (au_measures.def); in degrees q16 */
-    int64_t ay = (dy < 0 ? -dy : dy) * 45, ap = (dp < 0 ? -dp : dp) * 30;
-    int64_t a = ay > ap ? ay : ap;
-    if (a > 100 * (int64_t)Q16_ONE) a = 100 * (int64_t)Q16_ONE;
-    return Q16_ONE - smooth01((q16_t)a - 32768 /* 0.5 degree */);
-}
-
 /* |x| in degrees (q16) of a two-sided angle row's weight x (q16) whose span is deg degrees, at most 100 */
 static q16_t angle_deg_q16(int64_t x, int deg)
 {
     int64_t a = (x < 0 ? -x : x) * deg;
     return (q16_t)(a > 100 * (int64_t)Q16_ONE ? 100 * (int64_t)Q16_ONE : a);
+}
+
+static q16_t head_still(const struct au_person *p, const q16_t xs[AU_N_MEAS])
+{
+    if (!p->filt_init) return Q16_ONE;
+    /* two-sided angle rows: yaw / 45 degrees, pitch / 30 degrees (au_measures.def) */
+    q16_t ay = angle_deg_q16((int64_t)xs[AU_M_YAW] - p->filt_q16[AU_M_YAW], 45);
+    q16_t ap = angle_deg_q16((int64_t)xs[AU_M_PITCH] - p->filt_q16[AU_M_PITCH], 30);
+    return Q16_ONE - smooth01((ay > ap ? ay : ap) - 32768 /* 0.5 degree */);
 }
 
 /* How clearly the head turns (q16 0..1; move_sigma), the larger of two readings:
